@@ -1,0 +1,59 @@
+cmake_minimum_required(VERSION 3.25)
+project(appell VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(APPELL_BUILD_TESTS "Build the GoogleTest suites" ON)
+
+find_package(PkgConfig REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
+pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
+pkg_check_modules(CONSOLE_BRIDGE REQUIRED IMPORTED_TARGET console_bridge)
+find_package(nlohmann_json 3 REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+# Every folder of server/ is one library; dependencies point app -> api -> {trajectory, model} -> engine.
+add_library(appell_engine
+  server/engine/model.cpp
+  server/engine/data.cpp
+  server/engine/forward_kinematics.cpp
+  server/engine/differential_matrix.cpp
+  server/engine/motion_derivatives.cpp
+  server/engine/acceleration_energy.cpp
+  server/engine/generalized_forces.cpp
+  server/engine/trace_form.cpp
+  server/engine/matrix_form.cpp)
+target_include_directories(appell_engine PUBLIC server)
+target_link_libraries(appell_engine PUBLIC Eigen3::Eigen)
+
+add_library(appell_model
+  server/model/urdf_loader.cpp)
+target_link_libraries(appell_model PUBLIC appell_engine
+  PRIVATE PkgConfig::URDFDOM PkgConfig::TINYXML2 PkgConfig::CONSOLE_BRIDGE)
+
+add_library(appell_trajectory
+  server/trajectory/polynomial.cpp)
+target_link_libraries(appell_trajectory PUBLIC appell_engine)
+
+add_library(appell_api
+  server/api/errors.cpp
+  server/api/json_fields.cpp
+  server/api/model_source.cpp
+  server/api/energy_request.cpp)
+target_link_libraries(appell_api PUBLIC appell_engine appell_model appell_trajectory nlohmann_json::nlohmann_json)
+
+add_executable(appell server/app/main.cpp)
+target_link_libraries(appell PRIVATE appell_api)
+
+if(APPELL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
