@@ -1,0 +1,201 @@
+// Model construction: topological sort, validation, twists and pseudo-inertias (MATH.md §1, §4).
+#include "engine/model.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace appell::engine {
+namespace {
+
+// Relative tolerance for the physical checks on an inertia tensor (symmetry, PSD, triangle).
+constexpr double kInertiaRelTol = 1e-9;
+constexpr double kInertiaAbsTol = 1e-12;
+// How far the rotation part of pose0 may be from orthonormal.
+constexpr double kRotationTol = 1e-9;
+
+[[noreturn]] void fail(const JointSpec& spec, const std::string& what) {
+  throw std::invalid_argument("joint '" + spec.jointName + "': " + what);
+}
+
+std::string formatMoments(const Vector3& moments) {
+  std::ostringstream out;
+  out << moments(0) << ", " << moments(1) << ", " << moments(2);
+  return out.str();
+}
+
+// Rejects a body that cannot exist: negative or non-finite mass, an inertia that is not
+// symmetric, not positive semidefinite, or whose principal moments break I1 + I2 >= I3.
+void checkBody(const JointSpec& spec) {
+  const MassProperties& body = spec.body;
+  if (!std::isfinite(body.mass) || body.mass < 0) {
+    std::ostringstream out;
+    out << "body '" << spec.bodyName << "': mass must be finite and >= 0, got " << body.mass;
+    fail(spec, out.str());
+  }
+  if (!body.com.allFinite()) fail(spec, "body '" + spec.bodyName + "': centre of mass is not finite");
+  if (!body.inertia.allFinite()) fail(spec, "body '" + spec.bodyName + "': inertia is not finite");
+  const double tol = kInertiaRelTol * std::abs(body.inertia.trace()) + kInertiaAbsTol;
+  if ((body.inertia - body.inertia.transpose()).cwiseAbs().maxCoeff() > tol) {
+    fail(spec, "body '" + spec.bodyName + "': inertia is not symmetric");
+  }
+  const Matrix3 symmetric = 0.5 * (body.inertia + body.inertia.transpose());
+  // Principal moments, ascending.
+  const Vector3 moments = Eigen::SelfAdjointEigenSolver<Matrix3>(symmetric, Eigen::EigenvaluesOnly)
+                              .eigenvalues();
+  if (moments(0) < -tol) {
+    fail(spec, "body '" + spec.bodyName + "': inertia is not positive semidefinite (principal moments " +
+                   formatMoments(moments) + ")");
+  }
+  if (moments(0) + moments(1) < moments(2) - tol) {
+    fail(spec, "body '" + spec.bodyName + "': principal moments " + formatMoments(moments) +
+                   " break the triangle inequality");
+  }
+}
+
+void checkSpec(const JointSpec& spec) {
+  if (spec.type != JointType::kRevolute && spec.type != JointType::kPrismatic) {
+    fail(spec, "unknown joint type");
+  }
+  if (!spec.axis.allFinite()) fail(spec, "axis is not finite");
+  if (spec.axis.norm() == 0) fail(spec, "axis is zero");
+  if (!spec.point.allFinite()) fail(spec, "point on the axis is not finite");
+  if (!spec.pose0.matrix().allFinite()) fail(spec, "initial pose is not finite");
+  const Matrix3 rotation = spec.pose0.linear();
+  if ((rotation.transpose() * rotation - Matrix3::Identity()).cwiseAbs().maxCoeff() > kRotationTol ||
+      rotation.determinant() < 0) {
+    fail(spec, "initial pose has a rotation part that is not a rotation");
+  }
+  checkBody(spec);
+  const JointLimits& limits = spec.limits;
+  if (std::isnan(limits.lower) || std::isnan(limits.upper) || limits.lower > limits.upper) {
+    std::ostringstream out;
+    out << "limits must satisfy lower <= upper, got [" << limits.lower << ", " << limits.upper << "]";
+    fail(spec, out.str());
+  }
+  if (std::isnan(limits.velocity) || limits.velocity < 0) fail(spec, "velocity limit must be >= 0");
+  if (std::isnan(limits.effort) || limits.effort < 0) fail(spec, "effort limit must be >= 0");
+}
+
+// Stable topological order: repeatedly the earliest spec whose parent is already placed.
+// Returns order[i] = the user index of model body i.
+std::vector<int> topologicalOrder(const std::vector<JointSpec>& joints) {
+  const int n = static_cast<int>(joints.size());
+  for (const JointSpec& spec : joints) {
+    if (spec.parent < -1 || spec.parent >= n) {
+      fail(spec, "parent index " + std::to_string(spec.parent) + " is out of range [-1, " +
+                     std::to_string(n) + ")");
+    }
+  }
+  std::vector<int> order;
+  order.reserve(n);
+  std::vector<bool> placed(n, false);
+  while (static_cast<int>(order.size()) < n) {
+    int next = -1;
+    for (int j = 0; j < n && next < 0; ++j) {
+      if (!placed[j] && (joints[j].parent == -1 || placed[joints[j].parent])) next = j;
+    }
+    if (next < 0) {
+      // Everything left waits on something unplaced: a cycle. Name the first joint left.
+      for (int j = 0; j < n; ++j) {
+        if (!placed[j]) fail(joints[j], "its parent chain is a cycle (never reaches the base)");
+      }
+    }
+    placed[next] = true;
+    order.push_back(next);
+  }
+  return order;
+}
+
+}  // namespace
+
+// J = [[m c cᵀ + ½ tr(I_C) 𝟙 − I_C, m c], [m cᵀ, m]] (MATH.md §4, eq. 9).
+Matrix4 pseudoInertia(const MassProperties& body) {
+  const double m = body.mass;
+  const Vector3& c = body.com;
+  Matrix4 j = Matrix4::Zero();
+  j.topLeftCorner<3, 3>() =
+      m * c * c.transpose() + 0.5 * body.inertia.trace() * Matrix3::Identity() - body.inertia;
+  j.topRightCorner<3, 1>() = m * c;
+  j.bottomLeftCorner<1, 3>() = m * c.transpose();
+  j(3, 3) = m;
+  return j;
+}
+
+// Inverse of eq. (9): m = J₃₃, c = J[0:3,3]/m, Σ_C = Σ − m c cᵀ, I_C = tr(Σ_C) 𝟙 − Σ_C.
+MassProperties massProperties(const Matrix4& pseudoInertia) {
+  MassProperties body;
+  const double m = pseudoInertia(3, 3);
+  if (m == 0) return body;
+  body.mass = m;
+  body.com = pseudoInertia.topRightCorner<3, 1>() / m;
+  const Matrix3 secondMoment =
+      pseudoInertia.topLeftCorner<3, 3>() - m * body.com * body.com.transpose();
+  body.inertia = secondMoment.trace() * Matrix3::Identity() - secondMoment;
+  return body;
+}
+
+Model buildModel(const std::vector<JointSpec>& joints, const Vector3& gravity) {
+  if (!gravity.allFinite()) throw std::invalid_argument("gravity is not finite");
+  for (const JointSpec& spec : joints) checkSpec(spec);
+  const std::vector<int> order = topologicalOrder(joints);
+  const int n = static_cast<int>(joints.size());
+
+  std::vector<int> modelIndex(n);  // user index -> model index
+  for (int i = 0; i < n; ++i) modelIndex[order[i]] = i;
+
+  Model model;
+  model.nq = n;
+  model.gravity = gravity;
+  model.parent.reserve(n);
+  for (int i = 0; i < n; ++i) {
+    const JointSpec& spec = joints[order[i]];
+    const double delta = spec.type == JointType::kRevolute ? 1.0 : 0.0;  // Δ_j
+    const Vector3 k = spec.axis.normalized();
+    // ξ_j = (Δ k, Δ p×k + (1−Δ) k) (MATH.md §1, eq. 13).
+    Vector6 twist;
+    twist.head<3>() = delta * k;
+    twist.tail<3>() = delta * spec.point.cross(k) + (1.0 - delta) * k;
+
+    MassProperties body = spec.body;
+    body.inertia = 0.5 * (body.inertia + body.inertia.transpose());
+
+    model.parent.push_back(spec.parent < 0 ? -1 : modelIndex[spec.parent]);
+    model.jointType.push_back(spec.type);
+    model.jointTwist.push_back(twist);
+    model.pose0.push_back(spec.pose0);
+    model.pseudoInertia.push_back(pseudoInertia(body));
+    // Σ_C = ½ tr(I_C) 𝟙 − I_C (MATH.md §7).
+    model.secondMoment.push_back(0.5 * body.inertia.trace() * Matrix3::Identity() - body.inertia);
+    model.body.push_back(body);
+    model.limits.push_back(spec.limits);
+    model.jointNames.push_back(spec.jointName);
+    model.bodyNames.push_back(spec.bodyName);
+    model.userIndex.push_back(order[i]);
+  }
+  return model;
+}
+
+Eigen::VectorXd toModelOrder(const Model& model, const Eigen::VectorXd& user) {
+  if (user.size() != model.nq) {
+    throw std::invalid_argument("expected " + std::to_string(model.nq) + " joint values, got " +
+                                std::to_string(user.size()));
+  }
+  Eigen::VectorXd internal(model.nq);
+  for (int i = 0; i < model.nq; ++i) internal(i) = user(model.userIndex[i]);
+  return internal;
+}
+
+Eigen::VectorXd toUserOrder(const Model& model, const Eigen::VectorXd& internal) {
+  if (internal.size() != model.nq) {
+    throw std::invalid_argument("expected " + std::to_string(model.nq) + " joint values, got " +
+                                std::to_string(internal.size()));
+  }
+  Eigen::VectorXd user(model.nq);
+  for (int i = 0; i < model.nq; ++i) user(model.userIndex[i]) = internal(i);
+  return user;
+}
+
+}  // namespace appell::engine
