@@ -1,0 +1,442 @@
+// URDF -> engine::Model: joint frames evaluated at q = 0 (MATH.md §1), fixed links merged
+// into their moving body through pseudo-inertias (MATH.md §4).
+#include "model/urdf_loader.hpp"
+
+#include <console_bridge/console.h>
+#include <tinyxml2.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <unordered_map>
+#include <vector>
+
+namespace appell::model {
+namespace {
+
+using engine::JointSpec;
+using engine::JointType;
+using engine::MassProperties;
+using engine::Matrix3;
+using engine::Matrix4;
+using engine::Vector3;
+
+// Same tolerance as the engine's check: a relative 1e-9 of the trace, plus 1e-12 kg·m².
+constexpr double kInertiaRelTol = 1e-9;
+constexpr double kInertiaAbsTol = 1e-12;
+
+[[noreturn]] void fail(const std::string& message) { throw ModelError(message); }
+
+std::string inQuotes(const std::string& name) { return "'" + name + "'"; }
+
+// ---------------------------------------------------------------------------------------
+// Capturing console_bridge: urdfdom reports through it (to stderr by default).
+
+// Lives for the whole program, so console_bridge never holds a dangling "previous" handler.
+// Outside a capture it forwards to the standard handler.
+class CaptureHandler : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char* filename,
+           int line) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (sink_ == nullptr) {
+      fallback_.log(text, level, filename, line);
+    } else if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) {
+      sink_->push_back(text);
+    }
+  }
+
+  void setSink(std::vector<std::string>* sink) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    sink_ = sink;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<std::string>* sink_ = nullptr;
+  console_bridge::OutputHandlerSTD fallback_;
+};
+
+CaptureHandler& captureHandler() {
+  static CaptureHandler handler;
+  return handler;
+}
+
+// console_bridge has one global handler: captures are serialised.
+std::mutex& captureMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
+// While alive, urdfdom's error messages go to messages() instead of stderr.
+class ConsoleCapture {
+ public:
+  ConsoleCapture() : lock_(captureMutex()), level_(console_bridge::getLogLevel()) {
+    captureHandler().setSink(&messages_);
+    console_bridge::useOutputHandler(&captureHandler());
+    if (level_ > console_bridge::CONSOLE_BRIDGE_LOG_ERROR) {
+      console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_ERROR);
+    }
+  }
+  ~ConsoleCapture() {
+    console_bridge::restorePreviousOutputHandler();
+    console_bridge::setLogLevel(level_);
+    captureHandler().setSink(nullptr);
+  }
+  ConsoleCapture(const ConsoleCapture&) = delete;
+  ConsoleCapture& operator=(const ConsoleCapture&) = delete;
+
+  const std::vector<std::string>& messages() const { return messages_; }
+
+ private:
+  std::lock_guard<std::mutex> lock_;
+  console_bridge::LogLevel level_;
+  std::vector<std::string> messages_;
+};
+
+urdf::ModelInterfaceSharedPtr parseWithUrdfdom(const std::string& text) {
+  std::vector<std::string> messages;
+  urdf::ModelInterfaceSharedPtr model;
+  {
+    ConsoleCapture capture;
+    try {
+      model = urdf::parseURDF(text);
+    } catch (const std::exception& e) {
+      model.reset();
+      messages.push_back(e.what());
+    }
+    messages.insert(messages.begin(), capture.messages().begin(), capture.messages().end());
+  }
+  // urdfdom sometimes logs an error and still returns a model (a malformed <inertial> is
+  // dropped to mass 0, for one): any error rejects the URDF.
+  if (model == nullptr || !messages.empty()) {
+    std::string joined;
+    for (const std::string& message : messages) joined += (joined.empty() ? "" : "; ") + message;
+    fail("urdfdom rejected the URDF: " + (joined.empty() ? std::string("no reason given") : joined));
+  }
+  return model;
+}
+
+// ---------------------------------------------------------------------------------------
+// Document order and graph checks (tinyxml2), before urdfdom sees the text.
+
+struct XmlJoint {
+  std::string name;
+  std::string type;
+  std::string parentLink;
+  std::string childLink;
+};
+
+struct XmlGraph {
+  std::vector<std::string> links;  // document order
+  std::vector<XmlJoint> joints;    // document order
+  std::string root;
+};
+
+std::string requiredAttribute(const tinyxml2::XMLElement* element, const char* attribute,
+                              const std::string& owner) {
+  const char* value = element->Attribute(attribute);
+  if (value == nullptr || *value == '\0') {
+    fail(owner + ": <" + element->Name() + "> has no '" + attribute + "' attribute (line " +
+         std::to_string(element->GetLineNum()) + ")");
+  }
+  return value;
+}
+
+std::string childLinkAttribute(const tinyxml2::XMLElement* joint, const char* tag,
+                               const std::string& owner) {
+  const tinyxml2::XMLElement* element = joint->FirstChildElement(tag);
+  if (element == nullptr) fail(owner + ": no <" + tag + "> element");
+  return requiredAttribute(element, "link", owner);
+}
+
+XmlGraph readGraph(const std::string& text) {
+  tinyxml2::XMLDocument doc;
+  if (doc.Parse(text.data(), text.size()) != tinyxml2::XML_SUCCESS) {
+    fail("malformed XML at line " + std::to_string(doc.ErrorLineNum()) + ": " + doc.ErrorStr());
+  }
+  const tinyxml2::XMLElement* robot = doc.FirstChildElement("robot");
+  if (robot == nullptr) fail("malformed URDF: no <robot> element");
+
+  XmlGraph graph;
+  std::unordered_map<std::string, bool> linkSeen;
+  for (const auto* link = robot->FirstChildElement("link"); link != nullptr;
+       link = link->NextSiblingElement("link")) {
+    const std::string name = requiredAttribute(link, "name", "a link");
+    if (linkSeen[name]) fail("link " + inQuotes(name) + ": defined twice");
+    linkSeen[name] = true;
+    graph.links.push_back(name);
+  }
+  if (graph.links.empty()) fail("malformed URDF: no <link> element");
+
+  std::unordered_map<std::string, bool> jointSeen;
+  for (const auto* element = robot->FirstChildElement("joint"); element != nullptr;
+       element = element->NextSiblingElement("joint")) {
+    XmlJoint joint;
+    joint.name = requiredAttribute(element, "name", "a joint");
+    const std::string owner = "joint " + inQuotes(joint.name);
+    if (jointSeen[joint.name]) fail(owner + ": defined twice");
+    jointSeen[joint.name] = true;
+    joint.type = requiredAttribute(element, "type", owner);
+    if (joint.type == "floating" || joint.type == "planar") {
+      fail(owner + ": " + joint.type + " joints are not supported");
+    }
+    if (joint.type != "revolute" && joint.type != "continuous" && joint.type != "prismatic" &&
+        joint.type != "fixed") {
+      fail(owner + ": unknown joint type '" + joint.type + "'");
+    }
+    if (element->FirstChildElement("mimic") != nullptr) {
+      fail(owner + ": mimic joints are not supported");
+    }
+    joint.parentLink = childLinkAttribute(element, "parent", owner);
+    joint.childLink = childLinkAttribute(element, "child", owner);
+    if (!linkSeen.contains(joint.parentLink)) {
+      fail(owner + ": parent link " + inQuotes(joint.parentLink) + " does not exist");
+    }
+    if (!linkSeen.contains(joint.childLink)) {
+      fail(owner + ": child link " + inQuotes(joint.childLink) + " does not exist");
+    }
+    if (joint.parentLink == joint.childLink) {
+      fail(owner + ": connects link " + inQuotes(joint.childLink) + " to itself (a cycle)");
+    }
+    graph.joints.push_back(joint);
+  }
+
+  // Each link has at most one parent joint.
+  std::unordered_map<std::string, int> parentJoint;
+  for (int j = 0; j < static_cast<int>(graph.joints.size()); ++j) {
+    const XmlJoint& joint = graph.joints[j];
+    const auto [it, inserted] = parentJoint.emplace(joint.childLink, j);
+    if (!inserted) {
+      fail("link " + inQuotes(joint.childLink) + ": has two parent joints, " +
+           inQuotes(graph.joints[it->second].name) + " and " + inQuotes(joint.name));
+    }
+  }
+
+  // Following parent joints from any link must end at a root, not loop.
+  enum class Mark { kNew, kOnPath, kDone };
+  std::unordered_map<std::string, Mark> mark;
+  for (const std::string& link : graph.links) {
+    std::vector<std::string> path;
+    std::string current = link;
+    while (mark[current] == Mark::kNew) {
+      mark[current] = Mark::kOnPath;
+      path.push_back(current);
+      const auto up = parentJoint.find(current);
+      if (up == parentJoint.end()) break;
+      current = graph.joints[up->second].parentLink;
+      if (mark[current] == Mark::kOnPath) {
+        fail("joint " + inQuotes(graph.joints[up->second].name) + ": closes a cycle through link " +
+             inQuotes(current));
+      }
+    }
+    for (const std::string& visited : path) mark[visited] = Mark::kDone;
+  }
+
+  std::vector<std::string> roots;
+  for (const std::string& link : graph.links) {
+    if (!parentJoint.contains(link)) roots.push_back(link);
+  }
+  if (roots.size() > 1) {
+    std::string names;
+    for (const std::string& root : roots) names += (names.empty() ? "" : ", ") + inQuotes(root);
+    fail("the links are not all connected: " + std::to_string(roots.size()) +
+         " root links (" + names + "); link " + inQuotes(roots[1]) + " is not attached to " +
+         inQuotes(roots[0]));
+  }
+  graph.root = roots.front();  // non-empty: without a root, the walk above finds a cycle
+  return graph;
+}
+
+// ---------------------------------------------------------------------------------------
+// Values.
+
+Eigen::Isometry3d toIsometry(const urdf::Pose& pose) {
+  const Eigen::Quaterniond rotation(pose.rotation.w, pose.rotation.x, pose.rotation.y,
+                                    pose.rotation.z);
+  Eigen::Isometry3d transform = Eigen::Isometry3d::Identity();
+  transform.linear() = rotation.normalized().toRotationMatrix();
+  transform.translation() = Vector3(pose.position.x, pose.position.y, pose.position.z);
+  return transform;
+}
+
+bool isFinite(const urdf::Pose& pose) {
+  return std::isfinite(pose.position.x) && std::isfinite(pose.position.y) &&
+         std::isfinite(pose.position.z) && std::isfinite(pose.rotation.x) &&
+         std::isfinite(pose.rotation.y) && std::isfinite(pose.rotation.z) &&
+         std::isfinite(pose.rotation.w);
+}
+
+std::string formatVector(const Vector3& v) {
+  std::ostringstream out;
+  out << "(" << v(0) << ", " << v(1) << ", " << v(2) << ")";
+  return out.str();
+}
+
+// The link's <inertial> as mass properties in the link frame: com = origin xyz,
+// I_link = R I Rᵀ with R the origin's rotation. Rejects what no body can have.
+MassProperties linkMassProperties(const urdf::Link& link) {
+  MassProperties body;
+  if (link.inertial == nullptr) return body;  // massless
+  const urdf::Inertial& inertial = *link.inertial;
+  const std::string owner = "link " + inQuotes(link.name);
+  if (!std::isfinite(inertial.mass)) fail(owner + ": mass is not finite");
+  if (inertial.mass < 0) {
+    std::ostringstream out;
+    out << owner << ": negative mass " << inertial.mass << " kg";
+    fail(out.str());
+  }
+  if (!isFinite(inertial.origin)) fail(owner + ": inertial origin is not finite");
+  Matrix3 inertia;
+  inertia << inertial.ixx, inertial.ixy, inertial.ixz,  //
+      inertial.ixy, inertial.iyy, inertial.iyz,         //
+      inertial.ixz, inertial.iyz, inertial.izz;
+  if (!inertia.allFinite()) fail(owner + ": inertia is not finite");
+  // Principal moments, ascending: all >= 0 and I1 + I2 >= I3.
+  const Vector3 moments =
+      Eigen::SelfAdjointEigenSolver<Matrix3>(inertia, Eigen::EigenvaluesOnly).eigenvalues();
+  const double tol = kInertiaRelTol * std::abs(inertia.trace()) + kInertiaAbsTol;
+  if (moments(0) < -tol) {
+    fail(owner + ": inertia is not positive semidefinite (principal moments " +
+         formatVector(moments) + ")");
+  }
+  if (moments(0) + moments(1) < moments(2) - tol) {
+    fail(owner + ": principal moments " + formatVector(moments) +
+         " break the triangle inequality I1 + I2 >= I3");
+  }
+  const Eigen::Isometry3d origin = toIsometry(inertial.origin);
+  body.mass = inertial.mass;
+  body.com = origin.translation();
+  body.inertia = origin.linear() * inertia * origin.linear().transpose();
+  return body;
+}
+
+engine::JointLimits jointLimits(const urdf::Joint& joint) {
+  engine::JointLimits limits;
+  if (joint.limits != nullptr) {
+    if (joint.type != urdf::Joint::CONTINUOUS) {
+      limits.lower = joint.limits->lower;
+      limits.upper = joint.limits->upper;
+    }
+    limits.velocity = joint.limits->velocity;
+    limits.effort = joint.limits->effort;
+  }
+  if (limits.lower > limits.upper) {
+    std::ostringstream out;
+    out << "joint " << inQuotes(joint.name) << ": lower limit " << limits.lower
+        << " is above upper limit " << limits.upper;
+    fail(out.str());
+  }
+  return limits;
+}
+
+bool isMovable(const XmlJoint& joint) { return joint.type != "fixed"; }
+
+}  // namespace
+
+engine::Model loadUrdf(const std::string& urdfText, const engine::Vector3& gravity) {
+  const XmlGraph graph = readGraph(urdfText);
+  const urdf::ModelInterfaceSharedPtr urdfModel = parseWithUrdfdom(urdfText);
+
+  // Movable joints in document order are the user's joint order.
+  std::unordered_map<std::string, int> specIndex;  // joint name -> spec
+  std::vector<const XmlJoint*> movable;
+  for (const XmlJoint& joint : graph.joints) {
+    if (!isMovable(joint)) continue;
+    specIndex[joint.name] = static_cast<int>(movable.size());
+    movable.push_back(&joint);
+  }
+  if (movable.empty()) fail("no movable joint: the URDF has only fixed joints or none");
+
+  std::map<std::string, std::vector<const XmlJoint*>> childJoints;  // link -> joints below it
+  for (const XmlJoint& joint : graph.joints) childJoints[joint.parentLink].push_back(&joint);
+
+  // Walk from the root: each link's frame at q = 0 (T_child = T_parent · origin), and the
+  // body that carries it (-1 = the fixed base).
+  std::unordered_map<std::string, Eigen::Isometry3d> linkPose{
+      {graph.root, Eigen::Isometry3d::Identity()}};
+  std::unordered_map<std::string, int> linkBody{{graph.root, -1}};
+  std::vector<JointSpec> specs(movable.size());
+  std::vector<std::string> stack{graph.root};
+  while (!stack.empty()) {
+    const std::string link = stack.back();
+    stack.pop_back();
+    for (const XmlJoint* xmlJoint : childJoints[link]) {
+      const urdf::JointConstSharedPtr joint = urdfModel->getJoint(xmlJoint->name);
+      if (joint == nullptr) fail("joint " + inQuotes(xmlJoint->name) + ": not found by urdfdom");
+      if (!isFinite(joint->parent_to_joint_origin_transform)) {
+        fail("joint " + inQuotes(joint->name) + ": origin is not finite");
+      }
+      const Eigen::Isometry3d pose =
+          linkPose.at(link) * toIsometry(joint->parent_to_joint_origin_transform);
+      linkPose[xmlJoint->childLink] = pose;
+      if (isMovable(*xmlJoint)) {
+        const int index = specIndex.at(xmlJoint->name);
+        const Vector3 axis(joint->axis.x, joint->axis.y, joint->axis.z);
+        if (!axis.allFinite()) fail("joint " + inQuotes(joint->name) + ": axis is not finite");
+        if (axis.norm() == 0) fail("joint " + inQuotes(joint->name) + ": axis is zero");
+        JointSpec& spec = specs[index];
+        spec.jointName = joint->name;
+        spec.bodyName = xmlJoint->childLink;
+        spec.parent = linkBody.at(link);
+        spec.type = joint->type == urdf::Joint::PRISMATIC ? JointType::kPrismatic
+                                                            : JointType::kRevolute;
+        // k_j^(0) = R_child(0) · axis, p_j^(0) = child origin at q = 0 (MATH.md §1).
+        spec.axis = (pose.linear() * axis.normalized()).normalized();
+        spec.point = pose.translation();
+        spec.pose0 = pose;
+        spec.limits = jointLimits(*joint);
+        linkBody[xmlJoint->childLink] = index;
+      } else {
+        linkBody[xmlJoint->childLink] = linkBody.at(link);
+      }
+      stack.push_back(xmlJoint->childLink);
+    }
+  }
+
+  // Merge every link into its body: J_body = Σ X J_link Xᵀ, X = pose of the link in the
+  // body frame (MATH.md §4); links on the base are not dynamics.
+  std::vector<Matrix4> bodyPseudoInertia(specs.size(), Matrix4::Zero());
+  for (const std::string& linkName : graph.links) {
+    const urdf::LinkConstSharedPtr link = urdfModel->getLink(linkName);
+    if (link == nullptr) fail("link " + inQuotes(linkName) + ": not found by urdfdom");
+    const MassProperties local = linkMassProperties(*link);  // validates even base links
+    const int body = linkBody.at(linkName);
+    if (body < 0) continue;
+    const Matrix4 x = (specs[body].pose0.inverse() * linkPose.at(linkName)).matrix();
+    bodyPseudoInertia[body] += x * engine::pseudoInertia(local) * x.transpose();
+  }
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    specs[i].body = engine::massProperties(bodyPseudoInertia[i]);
+  }
+
+  try {
+    return engine::buildModel(specs, gravity);
+  } catch (const std::invalid_argument& e) {
+    throw ModelError(e.what());
+  }
+}
+
+engine::Model loadUrdfFile(const std::string& path, const engine::Vector3& gravity) {
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error)) {
+    fail(path + ": cannot read the file (missing or not a regular file)");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in.is_open()) fail(path + ": cannot open the file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) fail(path + ": cannot read the file");
+  try {
+    return loadUrdf(text.str(), gravity);
+  } catch (const ModelError& e) {
+    throw ModelError(path + ": " + e.what());
+  }
+}
+
+}  // namespace appell::model
