@@ -1,0 +1,31 @@
+// Point-to-point polynomial moves (MATH.md §10): one polynomial per joint in s = t/T.
+#pragma once
+
+#include <Eigen/Core>
+
+namespace appell::trajectory {
+
+class PolynomialMove {
+ public:
+  // degree 5, 7 or 9; duration T > 0 (s). start/goal are n × r with r = (degree + 1) / 2:
+  // column k holds the k-th time derivative at that end (positions, velocities, …), so a
+  // degree-5 move fixes q, q̇, q̈ at both ends. Throws std::invalid_argument.
+  PolynomialMove(int degree, double duration, const Eigen::MatrixXd& start, const Eigen::MatrixXd& goal);
+
+  // Rest to rest: every derivative up to order r − 1 zero at both ends.
+  static PolynomialMove restToRest(int degree, double duration, const Eigen::VectorXd& start,
+                                   const Eigen::VectorXd& goal);
+
+  int dof() const { return static_cast<int>(coefficients_.rows()); }
+  int degree() const { return static_cast<int>(coefficients_.cols()) - 1; }
+  double duration() const { return duration_; }
+
+  // Column k of the result = q^(k)(t), k = 0..maxOrder, for t in [0, T] (exact; zero above the degree).
+  Eigen::MatrixXd derivatives(double t, int maxOrder) const;
+
+ private:
+  double duration_;
+  Eigen::MatrixXd coefficients_;  // n × (degree + 1): q_i(s) = Σ_c coefficients_(i, c) s^c, s = t/T
+};
+
+}  // namespace appell::trajectory
