@@ -1,0 +1,17 @@
+// The v1 energy request -> response (DESIGN.md "Request/response contract"), shared by
+// `appell energy` and POST /api/v1/energy.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+namespace appell::api {
+
+struct EnergyLimits {
+  int maxSamples = 100'000;  // trajectory.samples
+  int maxOrder = 6;          // highest energy order p a request may ask for
+};
+
+// Throws ApiError for bad input; the response holds only finite numbers.
+nlohmann::json energy(const nlohmann::json& request, const EnergyLimits& limits = {});
+
+}  // namespace appell::api

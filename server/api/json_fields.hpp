@@ -1,0 +1,29 @@
+// Reading request fields with errors that name them (JSON pointers).
+#pragma once
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "api/errors.hpp"
+
+namespace appell::api {
+
+using nlohmann::json;
+
+// The member `key` of object `parent` (at `pointer`), or nullptr when absent.
+const json* member(const json& parent, const std::string& pointer, const std::string& key);
+// The same, but a missing member is an error.
+const json& required(const json& parent, const std::string& pointer, const std::string& key);
+
+const json& expectObject(const json& value, const std::string& pointer);
+double readNumber(const json& value, const std::string& pointer);  // finite
+int readInteger(const json& value, const std::string& pointer);
+const std::string& readString(const json& value, const std::string& pointer);
+// An array of `size` finite numbers (size < 0: any length).
+Eigen::VectorXd readVector(const json& value, const std::string& pointer, int size = -1);
+
+// 422 invalid_value: a well-formed value that is impossible.
+[[noreturn]] void invalidValue(const std::string& pointer, const std::string& message);
+
+}  // namespace appell::api

@@ -1,0 +1,79 @@
+// appell: the command line. `appell energy [FILE|-]` answers one v1 energy request.
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <sstream>
+#include <string>
+
+#include "api/energy_request.hpp"
+#include "api/errors.hpp"
+
+namespace {
+
+constexpr const char* kVersion = "0.1.0";
+constexpr int kBadInput = 2;
+
+const char* const kUsage =
+    "usage: appell <command> [arguments]\n"
+    "\n"
+    "commands:\n"
+    "  energy [FILE|-]   read a v1 energy request (JSON) from FILE or standard input and\n"
+    "                    write the response (JSON) to standard output\n"
+    "  --version         print the version\n"
+    "  --help            print this text\n"
+    "\n"
+    "Bad input gives {\"error\": {...}} on standard output and exit status 2.\n";
+
+// Prints the error document; the CLI's exit status for bad input.
+int fail(const appell::api::ApiError& error) {
+  std::cout << appell::api::errorBody(error).dump() << '\n';
+  return kBadInput;
+}
+
+int energyCommand(int argc, char** argv) {
+  if (argc > 3) return fail({400, "usage", "", "energy takes at most one FILE argument"});
+  const std::string source = argc == 3 ? argv[2] : "-";
+  std::string text;
+  if (source == "-") {
+    text.assign(std::istreambuf_iterator<char>(std::cin), {});
+  } else {
+    std::ifstream in(source, std::ios::binary);
+    if (!in) return fail({400, "unreadable_request", "", "cannot read request file \"" + source + "\""});
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  nlohmann::json request;
+  try {
+    request = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    return fail({400, "invalid_json", "", std::string("the request is not valid JSON: ") + e.what()});
+  }
+  try {
+    std::cout << appell::api::energy(request).dump() << '\n';
+  } catch (const appell::api::ApiError& e) {
+    return fail(e);
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string command = argc > 1 ? argv[1] : "";
+  try {
+    if (command == "energy") return energyCommand(argc, argv);
+    if (command == "--version") {
+      std::cout << "appell " << kVersion << '\n';
+      return 0;
+    }
+    if (command == "--help" || command == "-h") {
+      std::cout << kUsage;
+      return 0;
+    }
+    std::cerr << (command.empty() ? "appell: no command given\n" : "appell: unknown command \"" + command + "\"\n")
+              << kUsage;
+    return kBadInput;
+  } catch (const std::exception& e) {
+    std::cout << appell::api::errorBody({500, "internal", "", std::string("internal error: ") + e.what()}).dump() << '\n';
+    return 1;
+  }
+}
