@@ -1,0 +1,43 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+pkg_check_modules(OROCOS_KDL REQUIRED IMPORTED_TARGET orocos-kdl)
+
+# Test support: inline robot fixtures and the Orocos KDL reference (kdl_parser has no
+# usable pkg-config file on Debian, so it is linked by name).
+add_library(appell_test_support
+  support/robots.cpp
+  support/kdl_reference.cpp)
+target_include_directories(appell_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(appell_test_support PUBLIC appell_engine
+  PRIVATE PkgConfig::OROCOS_KDL kdl_parser urdfdom_model console_bridge)
+
+# appell_test(NAME source... LIBS lib...): one GoogleTest executable, its tests registered with ctest.
+function(appell_test name)
+  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} appell_test_support GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    APPELL_SOURCE_DIR="${PROJECT_SOURCE_DIR}" APPELL_BINARY="$<TARGET_FILE:appell>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+appell_test(engine_tests
+  engine/closed_form_test.cpp
+  engine/differential_matrix_test.cpp
+  engine/routes_test.cpp
+  engine/generalized_forces_test.cpp
+  LIBS appell_engine appell_model)
+
+appell_test(model_tests
+  model/urdf_loader_test.cpp
+  LIBS appell_model)
+
+appell_test(trajectory_tests
+  trajectory/polynomial_test.cpp
+  LIBS appell_trajectory)
+
+appell_test(api_tests
+  api/energy_request_test.cpp
+  api/cli_test.cpp
+  LIBS appell_api nlohmann_json::nlohmann_json)
+add_dependencies(api_tests appell)

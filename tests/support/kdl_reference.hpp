@@ -1,0 +1,22 @@
+// Orocos KDL as the third-party reference: kdl_parser builds a chain from URDF text and
+// ChainIdSolver_RNE gives the inverse-dynamics torques.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace appell::test {
+
+struct KdlTorques {
+  std::vector<std::string> jointNames;  // chain order (movable joints only)
+  Eigen::VectorXd tau;                  // N·m or N, same order
+};
+
+// Torques of the chain from root to tip for joint values given in chain order.
+KdlTorques kdlInverseDynamics(const std::string& urdfText, const std::string& root,
+                              const std::string& tip, const Eigen::VectorXd& q,
+                              const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd,
+                              const Eigen::Vector3d& gravity);
+
+}  // namespace appell::test

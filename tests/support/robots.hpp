@@ -1,0 +1,41 @@
+// Robots written inline for the tests (URDF text), shared by several suites.
+#pragma once
+
+#include <string>
+
+namespace appell::test {
+
+// One link of mass m rotating about the base z axis, with inertia Izz about the axis:
+// the pendulum of MATH.md §8.
+// Root link "base", revolute joint "joint" (axis z through the origin), child link "arm"
+// with its centre of mass at (radius, 0, 0). Throws std::invalid_argument when
+// izz < mass·radius² (or mass < 0).
+std::string pendulumUrdf(double mass, double radius, double izz);
+
+// A 6R industrial-style arm with a fixed tool link at the flange (a serial chain).
+// Root "base_link", joints joint_1..joint_6 (axes z, y, y, x, y, x) with links
+// link_1..link_6, fixed joint "tool_joint" to the tip link "tool".
+std::string sixAxisArmUrdf();
+
+// A tree: two branches from one torso, a prismatic joint and fixed joints inside each branch.
+// base -torso_joint(R)-> torso;
+//   torso -left_shoulder(R)-> left_upper -left_bracket_joint(fixed)-> left_bracket
+//         -left_slide(P)-> left_slider;
+//   torso -right_shoulder(R)-> right_upper -right_elbow(R)-> right_lower
+//         -right_hand_joint(fixed)-> right_hand.
+// Movable joints in text order: torso_joint, left_shoulder, left_slide, right_shoulder,
+// right_elbow.
+std::string treeWithPrismaticUrdf();
+
+// A random serial chain of n joints (revolute, one prismatic when n >= 3) with tilted axes,
+// joint origins with non-zero rpy and rotated inertials with products of inertia.
+// Root "base", joints j1..jn (j3 prismatic), links l1..ln (tip "l<n>"). Deterministic
+// for a given (n, seed) on every platform. Throws std::invalid_argument when n < 1.
+std::string randomChainUrdf(int n, unsigned seed);
+
+// Writes URDF text to a fresh file under the system temp directory (the name contains
+// `stem` and the process id) and returns its path; for loadUrdfFile and CLI tests.
+// Throws std::runtime_error if the file cannot be written.
+std::string writeTempUrdf(const std::string& urdfText, const std::string& stem);
+
+}  // namespace appell::test
