@@ -17,6 +17,7 @@ pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
 pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
 pkg_check_modules(CONSOLE_BRIDGE REQUIRED IMPORTED_TARGET console_bridge)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(assimp REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 
@@ -35,9 +36,13 @@ target_include_directories(appell_engine PUBLIC server)
 target_link_libraries(appell_engine PUBLIC Eigen3::Eigen)
 
 add_library(appell_model
-  server/model/urdf_loader.cpp)
-target_link_libraries(appell_model PUBLIC appell_engine
-  PRIVATE PkgConfig::URDFDOM PkgConfig::TINYXML2 PkgConfig::CONSOLE_BRIDGE)
+  server/model/urdf_loader.cpp
+  server/model/mesh.cpp
+  server/model/mass_properties.cpp
+  server/model/catalog.cpp)
+target_compile_definitions(appell_model PRIVATE APPELL_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+target_link_libraries(appell_model PUBLIC appell_engine nlohmann_json::nlohmann_json
+  PRIVATE PkgConfig::URDFDOM PkgConfig::TINYXML2 PkgConfig::CONSOLE_BRIDGE assimp::assimp)
 
 add_library(appell_trajectory
   server/trajectory/polynomial.cpp)
@@ -47,6 +52,7 @@ add_library(appell_api
   server/api/errors.cpp
   server/api/json_fields.cpp
   server/api/model_source.cpp
+  server/api/model_document.cpp
   server/api/energy_request.cpp)
 target_link_libraries(appell_api PUBLIC appell_engine appell_model appell_trajectory nlohmann_json::nlohmann_json)
 

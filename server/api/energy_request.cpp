@@ -112,9 +112,9 @@ void requireFinite(const Eigen::MatrixXd& m, const std::string& what, double t) 
 
 }  // namespace
 
-json energy(const json& request, const EnergyLimits& limits) {
+json energy(const json& request, const model::ModelCatalog& catalog, const EnergyLimits& limits) {
   expectObject(request, "");
-  const engine::Model model = resolveModel(request);
+  const engine::Model model = resolveModel(request, catalog);
   const std::vector<int> orders = readOrders(request, limits);
   const int maxOrder = orders.back();
   const int derivativeOrder = std::max(maxOrder + 1, kForceOrder + 2);  // K

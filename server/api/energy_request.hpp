@@ -4,6 +4,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "model/catalog.hpp"
+
 namespace appell::api {
 
 struct EnergyLimits {
@@ -12,6 +14,7 @@ struct EnergyLimits {
 };
 
 // Throws ApiError for bad input; the response holds only finite numbers.
-nlohmann::json energy(const nlohmann::json& request, const EnergyLimits& limits = {});
+nlohmann::json energy(const nlohmann::json& request, const model::ModelCatalog& catalog,
+                      const EnergyLimits& limits = {});
 
 }  // namespace appell::api

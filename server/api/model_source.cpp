@@ -6,33 +6,78 @@
 #include "model/urdf_loader.hpp"
 
 namespace appell::api {
+namespace {
 
-engine::Model resolveModel(const json& request) {
+engine::Model robotOf(const json& request, const model::ModelCatalog& catalog) {
   const json* modelField = member(request, "", "model");
   const json* urdfField = member(request, "", "urdf");
   if ((modelField == nullptr) == (urdfField == nullptr))
-    throw ApiError(400, "missing_field", "/model", "give exactly one of \"model\" (a model id or .urdf path) and \"urdf\" (URDF text)");
-
-  engine::Vector3 gravity(0, 0, -9.81);
-  if (const json* g = member(request, "", "gravity")) gravity = readVector(*g, "/gravity", 3);
-
+    throw ApiError(400, "missing_field", "/model",
+                   "give exactly one of \"model\" (a bundled model id or a .urdf path) and \"urdf\" (URDF text)");
   if (urdfField != nullptr) {
-    const std::string& text = readString(*urdfField, "/urdf");
     try {
-      return model::loadUrdf(text, gravity);
+      return model::loadUrdf(readString(*urdfField, "/urdf"));
     } catch (const model::ModelError& e) {
       throw ApiError(422, "invalid_urdf", "/urdf", e.what());
     }
   }
-  const std::string& path = readString(*modelField, "/model");
+  const std::string& id = readString(*modelField, "/model");
+  if (const auto bundled = catalog.model(id)) return *bundled;
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    throw ApiError(404, "unknown_model", "/model", "no model named \"" + path + "\"");
-  try {
-    return model::loadUrdfFile(path, gravity);
-  } catch (const model::ModelError& e) {
-    throw ApiError(422, "invalid_urdf", "/model", e.what());
+  if (id.ends_with(".urdf") && std::filesystem::is_regular_file(id, ec)) {
+    try {
+      return model::loadUrdfFile(id);
+    } catch (const model::ModelError& e) {
+      throw ApiError(422, "invalid_urdf", "/model", e.what());
+    }
   }
+  std::string known;
+  for (const auto& entry : catalog.entries()) known += (known.empty() ? "" : ", ") + entry.id;
+  throw ApiError(404, "unknown_model", "/model",
+                 "no bundled model or .urdf file named \"" + id + "\" (bundled: " + known + ")");
+}
+
+// `payload`: {"link", "mass" (kg), "com" (m, link frame), "inertia" ([ixx, iyy, izz, ixy, ixz, iyz],
+// kg·m² about the payload's centre of mass, link axes)}; the default link is the last one of the chain.
+void attachPayload(engine::Model& model, const json& payload) {
+  const std::string ptr = "/payload";
+  expectObject(payload, ptr);
+  const engine::Frame* frame = nullptr;
+  if (const json* link = member(payload, ptr, "link")) {
+    const std::string& name = readString(*link, ptr + "/link");
+    for (const engine::Frame& f : model.frames)
+      if (f.name == name) frame = &f;
+    if (frame == nullptr) invalidValue(ptr + "/link", "no link named \"" + name + "\" in the model");
+    if (frame->body < 0) invalidValue(ptr + "/link", "link \"" + name + "\" is fixed to the base and does not move");
+  }
+  const int body = frame != nullptr ? frame->body : model.nq - 1;
+  const Eigen::Isometry3d placement = frame != nullptr ? frame->placement : Eigen::Isometry3d::Identity();
+
+  engine::MassProperties local;
+  local.mass = readNumber(required(payload, ptr, "mass"), ptr + "/mass");
+  if (local.mass <= 0) invalidValue(ptr + "/mass", "expected a mass > 0 (kg)");
+  if (const json* com = member(payload, ptr, "com")) local.com = readVector(*com, ptr + "/com", 3);
+  if (const json* inertia = member(payload, ptr, "inertia")) {
+    const Eigen::VectorXd i = readVector(*inertia, ptr + "/inertia", 6);
+    local.inertia << i(0), i(3), i(4), i(3), i(1), i(5), i(4), i(5), i(2);
+  }
+  engine::MassProperties inBody = local;
+  inBody.com = placement * local.com;
+  inBody.inertia = placement.linear() * local.inertia * placement.linear().transpose();
+  try {
+    engine::attachPayload(model, body, inBody);
+  } catch (const std::invalid_argument& e) {
+    invalidValue(ptr + "/inertia", e.what());
+  }
+}
+
+}  // namespace
+
+engine::Model resolveModel(const json& request, const model::ModelCatalog& catalog) {
+  engine::Model model = robotOf(request, catalog);
+  if (const json* g = member(request, "", "gravity")) model.gravity = readVector(*g, "/gravity", 3);
+  if (const json* payload = member(request, "", "payload")) attachPayload(model, *payload);
+  return model;
 }
 
 }  // namespace appell::api

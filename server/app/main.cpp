@@ -7,6 +7,8 @@
 
 #include "api/energy_request.hpp"
 #include "api/errors.hpp"
+#include "api/model_document.hpp"
+#include "model/catalog.hpp"
 
 namespace {
 
@@ -19,15 +21,40 @@ const char* const kUsage =
     "commands:\n"
     "  energy [FILE|-]   read a v1 energy request (JSON) from FILE or standard input and\n"
     "                    write the response (JSON) to standard output\n"
+    "  models            list the bundled models: id, dof, name, source\n"
+    "  model ID          print a bundled model (joints, links, mass properties) as JSON\n"
     "  --version         print the version\n"
     "  --help            print this text\n"
     "\n"
-    "Bad input gives {\"error\": {...}} on standard output and exit status 2.\n";
+    "\n"
+    "Bad input gives {\"error\": {...}} on standard output and exit status 2.\n"
+    "The bundled models are read from APPELL_MODELS if set, else from the source tree's models/.\n";
 
 // Prints the error document; the CLI's exit status for bad input.
 int fail(const appell::api::ApiError& error) {
   std::cout << appell::api::errorBody(error).dump() << '\n';
   return kBadInput;
+}
+
+const appell::model::ModelCatalog& catalog() {
+  static const appell::model::ModelCatalog instance(appell::model::defaultModelsDirectory());
+  return instance;
+}
+
+int modelsCommand() {
+  for (const auto& e : catalog().entries())
+    std::cout << e.id << "\t" << e.dof << " dof\t" << e.name << "\t" << e.source << '\n';
+  return 0;
+}
+
+int modelCommand(int argc, char** argv) {
+  if (argc != 3) return fail({400, "usage", "", "model takes one model id"});
+  try {
+    std::cout << appell::api::modelDocument(catalog(), argv[2]).dump(2) << '\n';
+  } catch (const appell::api::ApiError& e) {
+    return fail(e);
+  }
+  return 0;
 }
 
 int energyCommand(int argc, char** argv) {
@@ -48,7 +75,7 @@ int energyCommand(int argc, char** argv) {
     return fail({400, "invalid_json", "", std::string("the request is not valid JSON: ") + e.what()});
   }
   try {
-    std::cout << appell::api::energy(request).dump() << '\n';
+    std::cout << appell::api::energy(request, catalog()).dump() << '\n';
   } catch (const appell::api::ApiError& e) {
     return fail(e);
   }
@@ -61,6 +88,8 @@ int main(int argc, char** argv) {
   const std::string command = argc > 1 ? argv[1] : "";
   try {
     if (command == "energy") return energyCommand(argc, argv);
+    if (command == "models") return modelsCommand();
+    if (command == "model") return modelCommand(argc, argv);
     if (command == "--version") {
       std::cout << "appell " << kVersion << '\n';
       return 0;

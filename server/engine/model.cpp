@@ -109,6 +109,15 @@ std::vector<int> topologicalOrder(const std::vector<JointSpec>& joints) {
   return order;
 }
 
+// Sets body i's mass properties and what derives from them: J_i (eq. 9) and Σ_C (MATH.md §7).
+void setBody(Model& model, int i, MassProperties body) {
+  body.inertia = 0.5 * (body.inertia + body.inertia.transpose());
+  model.pseudoInertia[i] = pseudoInertia(body);
+  // Σ_C = ½ tr(I_C) 𝟙 − I_C (MATH.md §7).
+  model.secondMoment[i] = 0.5 * body.inertia.trace() * Matrix3::Identity() - body.inertia;
+  model.body[i] = body;
+}
+
 }  // namespace
 
 // J = [[m c cᵀ + ½ tr(I_C) 𝟙 − I_C, m c], [m cᵀ, m]] (MATH.md §4, eq. 9).
@@ -137,7 +146,7 @@ MassProperties massProperties(const Matrix4& pseudoInertia) {
   return body;
 }
 
-Model buildModel(const std::vector<JointSpec>& joints, const Vector3& gravity) {
+Model buildModel(const std::vector<JointSpec>& joints, const Vector3& gravity, const std::vector<Frame>& frames) {
   if (!gravity.allFinite()) throw std::invalid_argument("gravity is not finite");
   for (const JointSpec& spec : joints) checkSpec(spec);
   const std::vector<int> order = topologicalOrder(joints);
@@ -150,6 +159,9 @@ Model buildModel(const std::vector<JointSpec>& joints, const Vector3& gravity) {
   model.nq = n;
   model.gravity = gravity;
   model.parent.reserve(n);
+  model.pseudoInertia.resize(n);
+  model.secondMoment.resize(n);
+  model.body.resize(n);
   for (int i = 0; i < n; ++i) {
     const JointSpec& spec = joints[order[i]];
     const double delta = spec.type == JointType::kRevolute ? 1.0 : 0.0;  // Δ_j
@@ -159,23 +171,32 @@ Model buildModel(const std::vector<JointSpec>& joints, const Vector3& gravity) {
     twist.head<3>() = delta * k;
     twist.tail<3>() = delta * spec.point.cross(k) + (1.0 - delta) * k;
 
-    MassProperties body = spec.body;
-    body.inertia = 0.5 * (body.inertia + body.inertia.transpose());
-
     model.parent.push_back(spec.parent < 0 ? -1 : modelIndex[spec.parent]);
     model.jointType.push_back(spec.type);
     model.jointTwist.push_back(twist);
     model.pose0.push_back(spec.pose0);
-    model.pseudoInertia.push_back(pseudoInertia(body));
-    // Σ_C = ½ tr(I_C) 𝟙 − I_C (MATH.md §7).
-    model.secondMoment.push_back(0.5 * body.inertia.trace() * Matrix3::Identity() - body.inertia);
-    model.body.push_back(body);
+    setBody(model, i, spec.body);
     model.limits.push_back(spec.limits);
     model.jointNames.push_back(spec.jointName);
     model.bodyNames.push_back(spec.bodyName);
     model.userIndex.push_back(order[i]);
   }
+  for (Frame frame : frames) {
+    if (frame.body < -1 || frame.body >= n) throw std::invalid_argument("frame '" + frame.name + "': no such body");
+    if (frame.body >= 0) frame.body = modelIndex[frame.body];
+    model.frames.push_back(std::move(frame));
+  }
   return model;
+}
+
+void attachPayload(Model& model, int body, const MassProperties& payload) {
+  if (body < 0 || body >= model.nq) throw std::invalid_argument("payload: no such body");
+  JointSpec check;
+  check.jointName = model.jointNames[body];
+  check.bodyName = "payload";
+  check.body = payload;
+  checkBody(check);
+  setBody(model, body, massProperties(model.pseudoInertia[body] + pseudoInertia(payload)));
 }
 
 Eigen::VectorXd toModelOrder(const Model& model, const Eigen::VectorXd& user) {

@@ -44,6 +44,13 @@ struct JointSpec {
   JointLimits limits;
 };
 
+// A named frame rigidly attached to a body: every URDF link is one, fixed links included.
+struct Frame {
+  std::string name;
+  int body = -1;                                                // -1 = the fixed base
+  Eigen::Isometry3d placement = Eigen::Isometry3d::Identity();  // in the body frame (base frame for -1)
+};
+
 // Built once, then shared read-only by every thread. Bodies are in topological order
 // (parent[i] < i); body i is moved by joint i. Fields are indexed by body unless noted.
 struct Model {
@@ -59,6 +66,7 @@ struct Model {
   std::vector<std::string> jointNames;
   std::vector<std::string> bodyNames;
   std::vector<int> userIndex;             // userIndex[i]: place of joint i in the user's joint order
+  std::vector<Frame> frames;              // every link of the description, in its document order
   Vector3 gravity{0, 0, -9.81};           // m/s², base frame
 };
 
@@ -72,7 +80,13 @@ MassProperties massProperties(const Matrix4& pseudoInertia);
 // same list): sorts them topologically, keeping the user's order where it already is one,
 // and derives twists and pseudo-inertias. Throws std::invalid_argument naming the joint
 // (cycle, bad parent, zero axis, negative mass, inertia that is not physical).
-Model buildModel(const std::vector<JointSpec>& joints, const Vector3& gravity);
+// Frames name their body by its spec index (or -1); buildModel renumbers them.
+Model buildModel(const std::vector<JointSpec>& joints, const Vector3& gravity,
+                 const std::vector<Frame>& frames = {});
+
+// Rigidly attaches a payload to a body (mass properties in that body's frame): the
+// pseudo-inertias add (MATH.md §4). Throws std::invalid_argument for an impossible payload.
+void attachPayload(Model& model, int body, const MassProperties& payload);
 
 // Vectors in the user's joint order <-> model (topological) order.
 Eigen::VectorXd toModelOrder(const Model& model, const Eigen::VectorXd& user);

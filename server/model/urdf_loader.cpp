@@ -414,9 +414,15 @@ engine::Model loadUrdf(const std::string& urdfText, const engine::Vector3& gravi
   for (std::size_t i = 0; i < specs.size(); ++i) {
     specs[i].body = engine::massProperties(bodyPseudoInertia[i]);
   }
+  std::vector<engine::Frame> frames;
+  for (const std::string& linkName : graph.links) {
+    const int body = linkBody.at(linkName);
+    const Eigen::Isometry3d bodyPose = body < 0 ? Eigen::Isometry3d::Identity() : specs[body].pose0;
+    frames.push_back({linkName, body, bodyPose.inverse() * linkPose.at(linkName)});
+  }
 
   try {
-    return engine::buildModel(specs, gravity);
+    return engine::buildModel(specs, gravity, frames);
   } catch (const std::invalid_argument& e) {
     throw ModelError(e.what());
   }

@@ -49,7 +49,7 @@ json request() {
 TEST(Cli, EnergyFromAFileEqualsTheHandler) {
   const CliRun r = run("energy " + writeFile(request().dump(), "request.json"));
   ASSERT_EQ(r.status, 0) << r.out;
-  EXPECT_EQ(json::parse(r.out), api::energy(request()));
+  EXPECT_EQ(json::parse(r.out), api::energy(request(), model::ModelCatalog(APPELL_SOURCE_DIR "/models")));
 }
 
 TEST(Cli, EnergyFromStandardInput) {
@@ -64,7 +64,7 @@ TEST(Cli, ModelGivenAsAUrdfPath) {
   req["model"] = test::writeTempUrdf(test::sixAxisArmUrdf(), "arm");
   const CliRun r = run("energy " + writeFile(req.dump(), "path.json"));
   ASSERT_EQ(r.status, 0) << r.out;
-  EXPECT_EQ(json::parse(r.out)["energy"], api::energy(request())["energy"]);
+  EXPECT_EQ(json::parse(r.out)["energy"], api::energy(request(), model::ModelCatalog(APPELL_SOURCE_DIR "/models"))["energy"]);
 }
 
 TEST(Cli, BadInputExitsWithStatusTwoAndAnErrorDocument) {

@@ -6,6 +6,7 @@
 
 #include "api/energy_request.hpp"
 #include "api/errors.hpp"
+#include "model/urdf_loader.hpp"
 #include "support/checks.hpp"
 #include "support/robots.hpp"
 
@@ -14,6 +15,12 @@ namespace {
 
 using nlohmann::json;
 
+const model::ModelCatalog& catalog() {
+  static const model::ModelCatalog instance(APPELL_SOURCE_DIR "/models");
+  return instance;
+}
+json energyOf(const json& request) { return api::energy(request, catalog()); }
+
 const double kIzz = 0.7;
 json pendulumRequest() {
   return {{"urdf", test::pendulumUrdf(2.0, 0.4, kIzz)},
@@ -21,7 +28,7 @@ json pendulumRequest() {
 }
 
 TEST(EnergyRequest, StateOfThePendulumGivesTheClosedForms) {
-  const json r = api::energy(pendulumRequest());
+  const json r = energyOf(pendulumRequest());
   const double a = 1.5, b = -0.5, c = 2.0;
   EXPECT_EQ(r["joints"], json({"joint"}));
   EXPECT_EQ(r["links"], json({"arm"}));
@@ -43,7 +50,7 @@ TEST(EnergyRequest, PolynomialSamplesSpanTheMove) {
   json request = pendulumRequest();
   request["trajectory"] = {{"type", "polynomial"}, {"degree", 7}, {"duration", 2.0}, {"start", {0.0}}, {"goal", {1.0}}, {"samples", 5}};
   request["orders"] = {2, 0};
-  const json r = api::energy(request);
+  const json r = energyOf(request);
   EXPECT_EQ(r["time"], json({0.0, 0.5, 1.0, 1.5, 2.0}));
   EXPECT_EQ(r["q"].size(), 5u);
   EXPECT_NEAR(r["q"][4][0].get<double>(), 1.0, 1e-14);
@@ -68,10 +75,10 @@ TEST(EnergyRequest, VectorsFollowTheJointOrderOfTheUrdfText) {
       <origin xyz="0.4 0 0" rpy="0.1 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="3"/></joint>)";
   auto robot = [&](const std::string& joints) { return "<robot name=\"two\">" + links + joints + "</robot>"; };
   const json trajectory = {{"type", "state"}, {"q", {0.3, -0.8}}, {"qd", {1.0, 0.5}}, {"qdd", {-0.2, 0.9}}};
-  const json inOrder = api::energy({{"urdf", robot(shoulder + elbow)}, {"trajectory", trajectory}});
+  const json inOrder = energyOf({{"urdf", robot(shoulder + elbow)}, {"trajectory", trajectory}});
   json swapped = trajectory;
   for (const char* key : {"q", "qd", "qdd"}) swapped[key] = {trajectory[key][1], trajectory[key][0]};
-  const json reversed = api::energy({{"urdf", robot(elbow + shoulder)}, {"trajectory", swapped}});
+  const json reversed = energyOf({{"urdf", robot(elbow + shoulder)}, {"trajectory", swapped}});
   EXPECT_EQ(inOrder["joints"], json({"shoulder", "elbow"}));
   EXPECT_EQ(reversed["joints"], json({"elbow", "shoulder"}));
   for (const char* order : {"0", "1", "2"}) {
@@ -81,6 +88,40 @@ TEST(EnergyRequest, VectorsFollowTheJointOrderOfTheUrdfText) {
     EXPECT_NEAR(a[1].get<double>(), b[0].get<double>(), 1e-12);
   }
   EXPECT_NEAR(inOrder["energy"]["3"][0].get<double>(), reversed["energy"]["3"][0].get<double>(), 1e-9);
+}
+
+// A point payload m at distance r from the pendulum's axis adds m r² to its moment of inertia.
+TEST(EnergyRequest, PayloadAddsToTheLinkItIsAttachedTo) {
+  json request = pendulumRequest();
+  request["payload"] = {{"link", "arm"}, {"mass", 1.5}, {"com", {0.0, 0.6, 0.1}}, {"inertia", {0.02, 0.01, 0.03, 0, 0, 0}}};
+  const json r = energyOf(request);
+  const double inertia = kIzz + 1.5 * 0.36 + 0.03;
+  EXPECT_TRUE(test::relativelyNear(r["energy"]["0"][0].get<double>(), 0.5 * inertia * 1.5 * 1.5, 1e-12));
+  EXPECT_TRUE(test::relativelyNear(r["generalized_force"]["0"][0][0].get<double>(), inertia * -0.5, 1e-12));
+  request["payload"].erase("link");  // the default: the last link of the chain
+  EXPECT_EQ(energyOf(request)["energy"], r["energy"]);
+}
+
+// On a link fixed to the last body, the payload sits where that link's frame is.
+TEST(EnergyRequest, PayloadOnAFixedLinkUsesItsPlacement) {
+  json onTool = {{"urdf", test::sixAxisArmUrdf()},
+                 {"trajectory", {{"type", "state"}, {"q", {0.1, 0.2, 0.3, 0.4, 0.5, 0.6}}, {"qd", {1, -1, 1, -1, 1, -1}}}},
+                 {"payload", {{"link", "tool"}, {"mass", 2.0}}}};
+  const json a = energyOf(onTool);
+  const json plain = energyOf({{"urdf", onTool["urdf"]}, {"trajectory", onTool["trajectory"]}});
+  EXPECT_GT(a["energy"]["0"][0].get<double>(), plain["energy"]["0"][0].get<double>() + 1e-3);
+  // The same payload given on link_6 at the tool frame's origin.
+  json onFlange = onTool;
+  engine::Model arm = model::loadUrdf(test::sixAxisArmUrdf());
+  for (const auto& f : arm.frames)
+    if (f.name == "tool") {
+      const Eigen::Vector3d p = f.placement.translation();
+      onFlange["payload"] = {{"link", "link_6"}, {"mass", 2.0}, {"com", {p.x(), p.y(), p.z()}}};
+    }
+  const json b = energyOf(onFlange);
+  EXPECT_TRUE(test::relativelyNear(a["energy"]["0"][0].get<double>(), b["energy"]["0"][0].get<double>(), 1e-12));
+  EXPECT_TRUE(test::relativelyNear(a["generalized_force"]["0"][0][1].get<double>(),
+                                   b["generalized_force"]["0"][0][1].get<double>(), 1e-12));
 }
 
 struct BadRequest {
@@ -98,7 +139,7 @@ TEST_P(BadRequests, AreRejectedWithTheFieldNamed) {
   json request = pendulumRequest();
   GetParam().edit(request);
   try {
-    api::energy(request);
+    energyOf(request);
     FAIL() << "accepted";
   } catch (const api::ApiError& e) {
     EXPECT_EQ(e.status, GetParam().status) << e.what();
@@ -131,12 +172,18 @@ INSTANTIATE_TEST_SUITE_P(
         BadRequest{"TooManySamples", [](json& r) { r["trajectory"] = polynomial(); r["trajectory"]["samples"] = 100001; }, 422, "invalid_value", "/trajectory/samples"},
         BadRequest{"OrderTooHigh", [](json& r) { r["orders"] = {1, 7}; }, 422, "invalid_value", "/orders/1"},
         BadRequest{"GravityShort", [](json& r) { r["gravity"] = {0, 0}; }, 422, "invalid_value", "/gravity"},
+        BadRequest{"PayloadUnknownLink", [](json& r) { r["payload"] = {{"link", "nope"}, {"mass", 1}}; }, 422, "invalid_value", "/payload/link"},
+        BadRequest{"PayloadOnTheBase", [](json& r) { r["payload"] = {{"link", "base"}, {"mass", 1}}; }, 422, "invalid_value", "/payload/link"},
+        BadRequest{"PayloadNoMass", [](json& r) { r["payload"] = {{"link", "arm"}}; }, 400, "missing_field", "/payload/mass"},
+        BadRequest{"PayloadNegativeMass", [](json& r) { r["payload"] = {{"mass", -1}}; }, 422, "invalid_value", "/payload/mass"},
+        BadRequest{"PayloadImpossibleInertia", [](json& r) { r["payload"] = {{"mass", 1}, {"inertia", {1, 0.1, 0.1, 0, 0, 0}}}; }, 422, "invalid_value", "/payload/inertia"},
+        BadRequest{"UnknownBundledModel", [](json& r) { r.erase("urdf"); r["model"] = "no_such_robot"; }, 404, "unknown_model", "/model"},
         BadRequest{"Overflow", [](json& r) { r["trajectory"]["qd"] = {1e200}; }, 422, "non_finite_result", ""}),
     [](const auto& info) { return std::string(info.param.name); });
 
 TEST(EnergyRequest, RequestMustBeAnObject) {
   try {
-    api::energy(json::array());
+    energyOf(json::array());
     FAIL();
   } catch (const api::ApiError& e) {
     EXPECT_EQ(e.status, 400);

@@ -1,0 +1,81 @@
+#include "api/model_document.hpp"
+
+#include <cmath>
+
+#include "api/errors.hpp"
+
+namespace appell::api {
+namespace {
+
+using nlohmann::json;
+
+json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+json finiteOrNull(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
+// URDF's convention: R = Rz(yaw) Ry(pitch) Rx(roll).
+json pose(const Eigen::Isometry3d& t) {
+  const Eigen::Vector3d ypr = t.linear().eulerAngles(2, 1, 0);
+  return {{"xyz", vec(t.translation())}, {"rpy", {ypr(2), ypr(1), ypr(0)}}};
+}
+
+json inertia(const Eigen::Matrix3d& i) {
+  return {{"ixx", i(0, 0)}, {"iyy", i(1, 1)}, {"izz", i(2, 2)}, {"ixy", i(0, 1)}, {"ixz", i(0, 2)}, {"iyz", i(1, 2)}};
+}
+
+}  // namespace
+
+json modelList(const model::ModelCatalog& catalog) {
+  json list = json::array();
+  for (const auto& e : catalog.entries())
+    list.push_back({{"id", e.id}, {"name", e.name}, {"dof", e.dof}, {"source", e.source}});
+  return list;
+}
+
+json modelDocument(const model::ModelCatalog& catalog, const std::string& id) {
+  const model::CatalogEntry* entry = catalog.find(id);
+  if (entry == nullptr) throw ApiError(404, "unknown_model", "", "no bundled model \"" + id + "\"");
+  const engine::Model& m = *catalog.model(id);
+
+  json joints = json::array();
+  for (int u = 0; u < m.nq; ++u) joints.push_back(nullptr);
+  for (int i = 0; i < m.nq; ++i) {
+    const bool revolute = m.jointType[i] == engine::JointType::kRevolute;
+    const engine::Vector6& xi = m.jointTwist[i];
+    const engine::JointLimits& l = m.limits[i];
+    joints[m.userIndex[i]] = {
+        {"name", m.jointNames[i]},
+        {"type", revolute ? "revolute" : "prismatic"},
+        {"link", m.bodyNames[i]},
+        {"parent_link", m.parent[i] < 0 ? json(nullptr) : json(m.bodyNames[m.parent[i]])},
+        {"axis", vec(revolute ? Eigen::Vector3d(xi.head<3>()) : Eigen::Vector3d(xi.tail<3>()))},
+        {"origin", pose(m.pose0[i])},
+        {"limits", {{"lower", finiteOrNull(l.lower)}, {"upper", finiteOrNull(l.upper)},
+                    {"velocity", finiteOrNull(l.velocity)}, {"effort", finiteOrNull(l.effort)}}}};
+  }
+  json links = json::array();
+  for (const engine::Frame& f : m.frames) {
+    json link = {{"name", f.name},
+                 {"moved_by", f.body < 0 ? json(nullptr) : json(m.jointNames[f.body])},
+                 {"placement", pose(f.placement)}};
+    if (f.body >= 0 && m.bodyNames[f.body] == f.name) {
+      const engine::MassProperties& b = m.body[f.body];
+      link["mass"] = b.mass;
+      link["com"] = vec(b.com);
+      link["inertia"] = inertia(b.inertia);
+    }
+    links.push_back(std::move(link));
+  }
+  return {{"id", entry->id},
+          {"name", entry->name},
+          {"source", entry->source},
+          {"dof", m.nq},
+          {"gravity", vec(m.gravity)},
+          {"units", {{"length", "m"}, {"angle", "rad"}, {"mass", "kg"}, {"inertia", "kg·m² about the centre of mass"},
+                     {"velocity", "rad/s or m/s"}, {"effort", "N·m or N"}}},
+          {"conventions", "joint axis and origin: base frame at q = 0; link placement: in the frame of the link that moves it (base frame if fixed); mass properties: merged with fixed children, in the link's frame"},
+          {"joints", joints},
+          {"links", links}};
+}
+
+}  // namespace appell::api
