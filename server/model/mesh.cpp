@@ -1,0 +1,448 @@
+#include "model/mesh.hpp"
+
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
+#include <assimp/config.h>
+#include <assimp/material.h>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <bit>
+#include <cctype>
+#include <cmath>
+#include <exception>
+#include <filesystem>
+#include <memory>
+#include <numbers>
+#include <sstream>
+#include <string_view>
+#include <unordered_map>
+
+namespace appell::model {
+namespace {
+
+namespace fs = std::filesystem;
+
+using Vector3 = Eigen::Vector3d;
+using Affine = Eigen::Affine3d;
+
+Affine toAffine(const aiMatrix4x4& m) {
+  Eigen::Matrix4d t;
+  t << m.a1, m.a2, m.a3, m.a4,  //
+      m.b1, m.b2, m.b3, m.b4,   //
+      m.c1, m.c2, m.c3, m.c4,   //
+      m.d1, m.d2, m.d3, m.d4;
+  return Affine(t);
+}
+
+// Appends every mesh under `node` to `out`, transformed by T_root_node. A transform with
+// negative determinant mirrors the mesh, so its triangles are re-wound to stay outward.
+void flattenNode(const aiScene& scene, const aiNode& node, const Affine& parentTransform, TriangleMesh& out) {
+  const Affine transform = parentTransform * toAffine(node.mTransformation);
+  const bool mirrored = transform.linear().determinant() < 0;
+  for (unsigned i = 0; i < node.mNumMeshes; ++i) {
+    if (node.mMeshes[i] >= scene.mNumMeshes) continue;
+    const aiMesh& mesh = *scene.mMeshes[node.mMeshes[i]];
+    const auto base = static_cast<std::uint32_t>(out.vertices.size());
+    for (unsigned v = 0; v < mesh.mNumVertices; ++v) {
+      const aiVector3D& p = mesh.mVertices[v];
+      out.vertices.push_back(transform * Vector3(p.x, p.y, p.z));
+    }
+    for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
+      const aiFace& face = mesh.mFaces[f];
+      if (face.mNumIndices != 3) continue;  // points and lines carry no surface
+      std::array<std::uint32_t, 3> tri{};
+      bool valid = true;
+      for (int k = 0; k < 3; ++k) {
+        valid = valid && face.mIndices[k] < mesh.mNumVertices;
+        tri[k] = base + face.mIndices[k];
+      }
+      if (!valid) continue;
+      if (mirrored) std::swap(tri[1], tri[2]);
+      out.triangles.push_back(tri);
+    }
+  }
+  for (unsigned c = 0; c < node.mNumChildren; ++c) flattenNode(scene, *node.mChildren[c], transform, out);
+}
+
+// Key of a position for exact welding; +0.0 stands for −0.0 too.
+struct PositionKey {
+  std::array<std::uint64_t, 3> bits;
+  bool operator==(const PositionKey&) const = default;
+};
+struct PositionKeyHash {
+  std::size_t operator()(const PositionKey& k) const {
+    std::size_t h = 0;
+    for (std::uint64_t b : k.bits) h = h * 0x9E3779B97F4A7C15ull + (b ^ (b >> 29));
+    return h;
+  }
+};
+PositionKey keyOf(const Vector3& p) {
+  return {{std::bit_cast<std::uint64_t>(p.x() + 0.0), std::bit_cast<std::uint64_t>(p.y() + 0.0),
+           std::bit_cast<std::uint64_t>(p.z() + 0.0)}};
+}
+
+// Merges vertices with bitwise-equal positions (across the meshes of a scene), drops
+// triangles with a repeated vertex and vertices no triangle uses.
+TriangleMesh weld(const TriangleMesh& raw) {
+  std::unordered_map<PositionKey, std::uint32_t, PositionKeyHash> index;
+  std::vector<std::uint32_t> remap(raw.vertices.size());
+  TriangleMesh out;
+  std::vector<Vector3> unique;
+  for (std::size_t v = 0; v < raw.vertices.size(); ++v) {
+    auto [it, inserted] = index.try_emplace(keyOf(raw.vertices[v]), static_cast<std::uint32_t>(unique.size()));
+    if (inserted) unique.push_back(raw.vertices[v]);
+    remap[v] = it->second;
+  }
+  std::vector<std::uint32_t> compact(unique.size(), UINT32_MAX);
+  for (const auto& t : raw.triangles) {
+    std::array<std::uint32_t, 3> w{remap[t[0]], remap[t[1]], remap[t[2]]};
+    if (w[0] == w[1] || w[1] == w[2] || w[0] == w[2]) continue;
+    for (auto& i : w) {
+      if (compact[i] == UINT32_MAX) {
+        compact[i] = static_cast<std::uint32_t>(out.vertices.size());
+        out.vertices.push_back(unique[i]);
+      }
+      i = compact[i];
+    }
+    out.triangles.push_back(w);
+  }
+  return out;
+}
+
+void requirePositive(double value, const char* what) {
+  if (!(value > 0) || !std::isfinite(value))
+    throw std::invalid_argument(std::string(what) + ": expected a finite number > 0, got " + std::to_string(value));
+}
+
+std::string percentDecode(const std::string& s) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '%' && i + 2 < s.size() && std::isxdigit(static_cast<unsigned char>(s[i + 1])) &&
+        std::isxdigit(static_cast<unsigned char>(s[i + 2]))) {
+      out += static_cast<char>(std::stoi(s.substr(i + 1, 2), nullptr, 16));
+      i += 2;
+    } else {
+      out += s[i];
+    }
+  }
+  return out;
+}
+
+// The formats loadMesh() reads (any case); assimp's other importers stay unused.
+constexpr std::string_view kMeshExtensions[] = {".stl", ".obj", ".dae", ".gltf", ".glb"};
+
+bool isRegularFile(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_regular_file(p, ec);
+}
+
+bool isDirectory(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_directory(p, ec);
+}
+
+}  // namespace
+
+// Collada and the up axis (measured with assimp 5.2.5): assimp folds <unit meter> and the
+// up-axis conversion into the root node's transform, never into the vertices. Without
+// AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION a Z_UP file gets root = unit·[x, z, −y]
+// (rotated into Y-up, −90° about x) and a Y_UP file root = unit·𝟙. With the flag both
+// get root = unit·𝟙: coordinates come back as authored, in metres, whatever <up_axis>
+// says. URDF is Z-up and ROS tools take mesh coordinates as they are in the file, so a
+// Z_UP file (the usual CAD export) lands as authored; a Y_UP file is not turned either.
+// assimp 5.2 has no switch to ignore <unit>.
+//
+// STL and JoinIdenticalVertices: assimp's STL reader gives each facet three vertices of
+// its own carrying the facet normal, and JoinIdenticalVertices compares normals too, so
+// on its own it joins nothing (a 12-triangle box stays at 36 vertices). Normals, texture
+// coordinates and colours are therefore removed first (aiProcess_RemoveComponent); then
+// it joins by position (within a few float ulps) inside each mesh, and weld() joins
+// equal positions across the meshes of the scene (an OBJ with several groups).
+TriangleMesh loadMesh(const std::string& path, const Vector3& scale) {
+  if (!isRegularFile(path)) {
+    std::error_code ec;
+    throw MeshError("mesh file " + path + ": " + (fs::exists(path, ec) ? "not a regular file" : "no such file"));
+  }
+  std::string extension = fs::path(path).extension().string();
+  std::transform(extension.begin(), extension.end(), extension.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (std::find(std::begin(kMeshExtensions), std::end(kMeshExtensions), extension) == std::end(kMeshExtensions)) {
+    throw MeshError("mesh file " + path + ": unsupported format '" + extension +
+                    "', expected .stl, .obj, .dae, .gltf or .glb");
+  }
+  if (!scale.allFinite() || (scale.array() == 0).any()) {
+    std::ostringstream s;
+    s << "mesh file " << path << ": scale must be finite and non-zero, got " << scale.transpose();
+    throw MeshError(s.str());
+  }
+
+  Assimp::Importer importer;
+  importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
+  importer.SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS, aiComponent_NORMALS | aiComponent_TANGENTS_AND_BITANGENTS |
+                                                          aiComponent_COLORS | aiComponent_TEXCOORDS |
+                                                          aiComponent_BONEWEIGHTS);
+  const unsigned flags = aiProcess_RemoveComponent | aiProcess_Triangulate | aiProcess_JoinIdenticalVertices;
+  const aiScene* scene = nullptr;
+  try {
+    scene = importer.ReadFile(path, flags);
+  } catch (const std::exception& e) {
+    throw MeshError("mesh file " + path + ": cannot be read: " + e.what());
+  }
+  if (scene == nullptr || scene->mRootNode == nullptr || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) != 0) {
+    const std::string why = importer.GetErrorString();
+    throw MeshError("mesh file " + path + ": cannot be read" + (why.empty() ? std::string() : ": " + why));
+  }
+
+  TriangleMesh raw;
+  flattenNode(*scene, *scene->mRootNode, Affine::Identity(), raw);
+  for (auto& v : raw.vertices) v = v.cwiseProduct(scale);
+  if (scale.prod() < 0)
+    for (auto& t : raw.triangles) std::swap(t[1], t[2]);
+
+  TriangleMesh mesh = weld(raw);
+  if (mesh.triangles.empty()) throw MeshError("mesh file " + path + ": holds no triangle");
+  return mesh;
+}
+
+TriangleMesh boxMesh(const Vector3& size) {
+  requirePositive(size.x(), "box size x");
+  requirePositive(size.y(), "box size y");
+  requirePositive(size.z(), "box size z");
+  TriangleMesh m;
+  // Vertex i has coordinate k at +half if bit k of i is set.
+  for (int i = 0; i < 8; ++i) {
+    m.vertices.emplace_back((i & 1 ? 0.5 : -0.5) * size.x(), (i & 2 ? 0.5 : -0.5) * size.y(),
+                            (i & 4 ? 0.5 : -0.5) * size.z());
+  }
+  // Two triangles per face, counter-clockwise seen from outside.
+  m.triangles = {{0, 2, 3}, {0, 3, 1},   // −z
+                 {4, 5, 7}, {4, 7, 6},   // +z
+                 {0, 1, 5}, {0, 5, 4},   // −y
+                 {2, 6, 7}, {2, 7, 3},   // +y
+                 {0, 4, 6}, {0, 6, 2},   // −x
+                 {1, 3, 7}, {1, 7, 5}};  // +x
+  return m;
+}
+
+TriangleMesh cylinderMesh(double radius, double length, int segments) {
+  requirePositive(radius, "cylinder radius");
+  requirePositive(length, "cylinder length");
+  if (segments < 3) throw std::invalid_argument("cylinder segments: expected >= 3, got " + std::to_string(segments));
+  const auto n = static_cast<std::uint32_t>(segments);
+  TriangleMesh m;
+  // Bottom ring 0..n−1, top ring n..2n−1, bottom centre 2n, top centre 2n+1.
+  for (int z = 0; z < 2; ++z) {
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const double a = 2 * std::numbers::pi * i / n;
+      m.vertices.emplace_back(radius * std::cos(a), radius * std::sin(a), (z ? 0.5 : -0.5) * length);
+    }
+  }
+  m.vertices.emplace_back(0, 0, -0.5 * length);
+  m.vertices.emplace_back(0, 0, 0.5 * length);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const std::uint32_t j = (i + 1) % n;
+    m.triangles.push_back({i, j, n + j});      // side
+    m.triangles.push_back({i, n + j, n + i});  // side
+    m.triangles.push_back({2 * n, j, i});      // bottom cap, normal −z
+    m.triangles.push_back({2 * n + 1, n + i, n + j});  // top cap, normal +z
+  }
+  return m;
+}
+
+TriangleMesh sphereMesh(double radius, int rings, int segments) {
+  requirePositive(radius, "sphere radius");
+  if (rings < 2) throw std::invalid_argument("sphere rings: expected >= 2, got " + std::to_string(rings));
+  if (segments < 3) throw std::invalid_argument("sphere segments: expected >= 3, got " + std::to_string(segments));
+  const auto n = static_cast<std::uint32_t>(segments);
+  const auto r = static_cast<std::uint32_t>(rings);
+  TriangleMesh m;
+  // North pole 0; ring k = 1..r−1 at polar angle πk/r, vertex j at ring(k, j); south pole last.
+  m.vertices.emplace_back(0, 0, radius);
+  for (std::uint32_t k = 1; k < r; ++k) {
+    const double polar = std::numbers::pi * k / r;
+    for (std::uint32_t j = 0; j < n; ++j) {
+      const double azimuth = 2 * std::numbers::pi * j / n;
+      m.vertices.emplace_back(radius * std::sin(polar) * std::cos(azimuth),
+                              radius * std::sin(polar) * std::sin(azimuth), radius * std::cos(polar));
+    }
+  }
+  m.vertices.emplace_back(0, 0, -radius);
+  const std::uint32_t south = static_cast<std::uint32_t>(m.vertices.size()) - 1;
+  const auto ring = [n](std::uint32_t k, std::uint32_t j) { return 1 + (k - 1) * n + j % n; };
+  for (std::uint32_t j = 0; j < n; ++j) {
+    m.triangles.push_back({0, ring(1, j), ring(1, j + 1)});
+    for (std::uint32_t k = 1; k + 1 < r; ++k) {
+      m.triangles.push_back({ring(k, j), ring(k + 1, j), ring(k + 1, j + 1)});
+      m.triangles.push_back({ring(k, j), ring(k + 1, j + 1), ring(k, j + 1)});
+    }
+    m.triangles.push_back({south, ring(r - 1, j + 1), ring(r - 1, j)});
+  }
+  return m;
+}
+
+std::string resolveMeshUri(const std::string& uri, const std::string& urdfDirectory,
+                           const std::vector<std::string>& searchPath) {
+  if (uri.empty()) throw MeshError("mesh URI is empty");
+  const bool haveDirectory = !urdfDirectory.empty();
+  std::vector<fs::path> candidates;
+  std::vector<std::string> notes;
+
+  const std::string kPackage = "package://";
+  const std::string kFile = "file://";
+  if (uri.rfind(kPackage, 0) == 0) {
+    const std::string rest = uri.substr(kPackage.size());
+    const auto slash = rest.find('/');
+    if (slash == std::string::npos || slash == 0 || slash + 1 == rest.size())
+      throw MeshError("mesh URI " + uri + ": expected package://<package>/<path>");
+    const std::string package = rest.substr(0, slash);
+    const fs::path relative = rest.substr(slash + 1);
+    for (const auto& dir : searchPath) candidates.push_back(fs::path(dir) / package / relative);
+    if (haveDirectory) {
+      std::error_code ec;
+      fs::path up = fs::absolute(urdfDirectory, ec).lexically_normal();
+      if (ec) up = fs::path(urdfDirectory).lexically_normal();
+      if (!up.has_filename() && up.has_relative_path()) up = up.parent_path();  // drop a trailing '/'
+      bool anyPackageFolder = false;
+      for (;;) {
+        if (isDirectory(up / package)) {
+          candidates.push_back(up / package / relative);
+          anyPackageFolder = true;
+        }
+        if (!up.has_relative_path() || up.parent_path() == up) break;
+        up = up.parent_path();
+      }
+      if (!anyPackageFolder) notes.push_back("no folder above " + urdfDirectory + " contains a folder named " + package);
+      candidates.push_back(fs::path(urdfDirectory) / relative);
+    }
+  } else if (uri.rfind(kFile, 0) == 0) {
+    std::string rest = uri.substr(kFile.size());
+    if (rest.rfind("localhost/", 0) == 0) rest = rest.substr(std::string("localhost").size());
+    const fs::path p = percentDecode(rest);
+    if (p.is_absolute()) {
+      candidates.push_back(p);
+    } else if (haveDirectory) {
+      candidates.push_back(fs::path(urdfDirectory) / p);
+    }
+  } else if (const auto scheme = uri.find("://"); scheme != std::string::npos &&
+                                                 uri.find('/') > scheme) {
+    throw MeshError("mesh URI " + uri + ": unsupported scheme " + uri.substr(0, scheme) +
+                    "://, expected package://, file:// or a path");
+  } else {
+    const fs::path p = uri;
+    if (p.is_absolute()) {
+      candidates.push_back(p);
+    } else if (haveDirectory) {
+      candidates.push_back(fs::path(urdfDirectory) / p);
+    }
+  }
+
+  for (const auto& c : candidates)
+    if (isRegularFile(c)) return c.lexically_normal().string();
+
+  std::string message = "mesh URI " + uri + ": no such file; tried ";
+  if (candidates.empty()) message += "nothing (relative URI and no URDF directory)";
+  for (std::size_t i = 0; i < candidates.size(); ++i)
+    message += (i ? ", " : "") + candidates[i].lexically_normal().string();
+  for (const auto& note : notes) message += "; " + note;
+  throw MeshError(message);
+}
+
+std::string exportGlb(const TriangleMesh& mesh) {
+  const std::size_t nv = mesh.vertices.size();
+  for (const auto& t : mesh.triangles)
+    for (auto i : t)
+      if (i >= nv) throw MeshError("exportGlb: triangle index " + std::to_string(i) + " out of range");
+  if (mesh.triangles.empty()) throw MeshError("exportGlb: the mesh holds no triangle");
+
+  // Face normals (unit, zero for a degenerate triangle), corner angles, and the corners
+  // around each vertex: cornersAt[first[v] .. first[v + 1]) holds 3·triangle + corner.
+  const std::size_t nt = mesh.triangles.size();
+  std::vector<Vector3> faceNormal(nt);
+  std::vector<double> cornerAngle(3 * nt);
+  std::vector<std::uint32_t> first(nv + 1, 0), cornersAt(3 * nt);
+  for (std::size_t f = 0; f < nt; ++f) {
+    const auto& t = mesh.triangles[f];
+    const Vector3 n = (mesh.vertices[t[1]] - mesh.vertices[t[0]]).cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]);
+    faceNormal[f] = n.norm() > 0 ? Vector3(n.normalized()) : Vector3::Zero();
+    for (int k = 0; k < 3; ++k) {
+      const Vector3 a = mesh.vertices[t[(k + 1) % 3]] - mesh.vertices[t[k]];
+      const Vector3 b = mesh.vertices[t[(k + 2) % 3]] - mesh.vertices[t[k]];
+      cornerAngle[3 * f + k] = std::atan2(a.cross(b).norm(), a.dot(b));
+      ++first[t[k] + 1];
+    }
+  }
+  for (std::size_t v = 0; v < nv; ++v) first[v + 1] += first[v];
+  {
+    std::vector<std::uint32_t> next(first.begin(), first.end() - 1);
+    for (std::size_t f = 0; f < nt; ++f)
+      for (int k = 0; k < 3; ++k) cornersAt[next[mesh.triangles[f][k]]++] = static_cast<std::uint32_t>(3 * f + k);
+  }
+
+  // Creased normal of each corner: the angle-weighted mean of the normals of the
+  // triangles at its vertex that lie within kCreaseAngle of its own triangle's. Output
+  // vertices are the distinct (vertex, normal) pairs; unused vertices are left out.
+  const double cosCrease = std::cos(kCreaseAngle);
+  std::vector<aiVector3D> positions, normals;
+  std::vector<unsigned> cornerOut(3 * nt);
+  for (std::size_t v = 0; v < nv; ++v) {
+    const std::size_t here = positions.size();  // this vertex's outputs start here
+    for (std::uint32_t i = first[v]; i < first[v + 1]; ++i) {
+      const Vector3& own = faceNormal[cornersAt[i] / 3];
+      Vector3 sum = Vector3::Zero();
+      for (std::uint32_t j = first[v]; j < first[v + 1]; ++j) {
+        const Vector3& other = faceNormal[cornersAt[j] / 3];
+        if (other.dot(own) >= cosCrease) sum += cornerAngle[cornersAt[j]] * other;
+      }
+      if (sum.norm() == 0)  // a degenerate triangle: take every neighbour
+        for (std::uint32_t j = first[v]; j < first[v + 1]; ++j)
+          sum += cornerAngle[cornersAt[j]] * faceNormal[cornersAt[j] / 3];
+      const Vector3 n = sum.norm() > 0 ? Vector3(sum.normalized()) : Vector3::UnitZ();
+      const aiVector3D normal(static_cast<float>(n.x()), static_cast<float>(n.y()), static_cast<float>(n.z()));
+      std::size_t out = here;
+      while (out < positions.size() && !(normals[out] == normal)) ++out;
+      if (out == positions.size()) {
+        const Vector3& p = mesh.vertices[v];
+        positions.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+        normals.push_back(normal);
+      }
+      cornerOut[cornersAt[i]] = static_cast<unsigned>(out);
+    }
+  }
+
+  // A scene of one node, one mesh, one material; aiScene's destructor frees it all.
+  auto scene = std::make_unique<aiScene>();
+  scene->mRootNode = new aiNode("mesh");
+  scene->mRootNode->mNumMeshes = 1;
+  scene->mRootNode->mMeshes = new unsigned[1]{0};
+  scene->mNumMaterials = 1;
+  scene->mMaterials = new aiMaterial*[1]{new aiMaterial()};
+  const aiString materialName("appell");
+  scene->mMaterials[0]->AddProperty(&materialName, AI_MATKEY_NAME);
+  scene->mNumMeshes = 1;
+  scene->mMeshes = new aiMesh*[1]{new aiMesh()};
+  aiMesh& out = *scene->mMeshes[0];
+  out.mPrimitiveTypes = aiPrimitiveType_TRIANGLE;
+  out.mMaterialIndex = 0;
+  out.mNumVertices = static_cast<unsigned>(positions.size());
+  out.mVertices = new aiVector3D[positions.size()];
+  out.mNormals = new aiVector3D[positions.size()];
+  std::copy(positions.begin(), positions.end(), out.mVertices);
+  std::copy(normals.begin(), normals.end(), out.mNormals);
+  out.mNumFaces = static_cast<unsigned>(nt);
+  out.mFaces = new aiFace[nt];
+  for (std::size_t f = 0; f < nt; ++f) {
+    out.mFaces[f].mNumIndices = 3;
+    out.mFaces[f].mIndices = new unsigned[3]{cornerOut[3 * f], cornerOut[3 * f + 1], cornerOut[3 * f + 2]};
+  }
+
+  Assimp::Exporter exporter;
+  const aiExportDataBlob* blob = exporter.ExportToBlob(scene.get(), "glb2");
+  if (blob == nullptr || blob->data == nullptr)
+    throw MeshError(std::string("exportGlb: assimp glb2 export failed: ") + exporter.GetErrorString());
+  return std::string(static_cast<const char*>(blob->data), blob->size);
+}
+
+}  // namespace appell::model
