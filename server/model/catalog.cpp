@@ -2,6 +2,9 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <functional>
+#include <sstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "model/urdf_loader.hpp"
@@ -31,6 +34,16 @@ ModelCatalog::ModelCatalog(const std::string& directory) : directory_(directory)
     entry.urdfPath = directory + "/" + entry.id + "/" + entry.id + ".urdf";
     auto model = std::make_shared<const engine::Model>(loadUrdfFile(entry.urdfPath));
     entry.dof = model->nq;
+    std::ifstream urdf(entry.urdfPath);
+    const std::string text((std::istreambuf_iterator<char>(urdf)), std::istreambuf_iterator<char>());
+    VisualSet visuals = loadVisuals(text, directory + "/" + entry.id, {directory});
+    for (const Visual& v : visuals.visuals) {
+      std::string bytes = exportGlb(v.mesh);
+      std::ostringstream etag;
+      etag << '"' << std::hex << std::hash<std::string>{}(bytes) << '-' << bytes.size() << '"';
+      glb_[{entry.id, v.name}] = {std::move(bytes), etag.str()};
+    }
+    visuals_[entry.id] = std::move(visuals);
     models_[entry.id] = std::move(model);
     entries_.push_back(std::move(entry));
   }
@@ -45,6 +58,16 @@ const CatalogEntry* ModelCatalog::find(const std::string& id) const {
 std::shared_ptr<const engine::Model> ModelCatalog::model(const std::string& id) const {
   const auto it = models_.find(id);
   return it == models_.end() ? nullptr : it->second;
+}
+
+const VisualSet* ModelCatalog::visuals(const std::string& id) const {
+  const auto it = visuals_.find(id);
+  return it == visuals_.end() ? nullptr : &it->second;
+}
+
+const GlbFile* ModelCatalog::meshGlb(const std::string& id, const std::string& visualName) const {
+  const auto it = glb_.find({id, visualName});
+  return it == glb_.end() ? nullptr : &it->second;
 }
 
 std::string defaultModelsDirectory() {

@@ -1,0 +1,33 @@
+// The visual geometry of a URDF: each <visual> as a triangle mesh in its link's frame,
+// with its colour — what the renderer draws and the browser loads.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "model/mesh.hpp"
+
+namespace appell::model {
+
+struct Visual {
+  std::string link;                 // URDF link it belongs to
+  std::string name;                 // unique within the robot: "<link>" or "<link>_<k>" (k = 1, 2, … for further visuals)
+  std::string source;               // the mesh file (resolved path), or "box", "cylinder", "sphere"
+  Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  // in the link frame
+  Eigen::Vector4d rgba{0.7, 0.7, 0.7, 1.0};                  // from the URDF material, grey if none
+  TriangleMesh mesh;                // in the visual's own frame (origin applies), m, scale applied
+};
+
+struct VisualSet {
+  std::vector<Visual> visuals;
+  std::vector<std::string> errors;  // meshes that could not be read: "link 'x': <file>: why"
+};
+
+// Reads every <visual> of a URDF already accepted by loadUrdf. Mesh URIs resolve against
+// urdfDirectory ("" for URDF given as text) and searchPath (see resolveMeshUri). A mesh that
+// cannot be read is left out and reported in `errors`; the robot still loads for dynamics.
+VisualSet loadVisuals(const std::string& urdfText, const std::string& urdfDirectory,
+                      const std::vector<std::string>& searchPath = {});
+
+}  // namespace appell::model
