@@ -39,13 +39,18 @@ add_library(appell_model
   server/model/urdf_loader.cpp
   server/model/mesh.cpp
   server/model/mass_properties.cpp
-  server/model/catalog.cpp)
+  server/model/catalog.cpp
+  server/model/visuals.cpp
+  server/model/mesh_builder.cpp
+  server/model/fanuc_lrmate.cpp)
 target_compile_definitions(appell_model PRIVATE APPELL_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 target_link_libraries(appell_model PUBLIC appell_engine nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::URDFDOM PkgConfig::TINYXML2 PkgConfig::CONSOLE_BRIDGE assimp::assimp)
 
 add_library(appell_trajectory
-  server/trajectory/polynomial.cpp)
+  server/trajectory/polynomial.cpp
+  server/trajectory/spline.cpp
+  server/trajectory/smoothing_spline.cpp)
 target_link_libraries(appell_trajectory PUBLIC appell_engine)
 
 add_library(appell_api
@@ -53,10 +58,15 @@ add_library(appell_api
   server/api/json_fields.cpp
   server/api/model_source.cpp
   server/api/model_document.cpp
+  server/api/mesh_document.cpp
+  server/api/presets.cpp
   server/api/energy_request.cpp)
 target_link_libraries(appell_api PUBLIC appell_engine appell_model appell_trajectory nlohmann_json::nlohmann_json)
 
 add_executable(appell server/app/main.cpp)
+# Writes the generated bundled models (tests check the committed files are its output).
+add_executable(appell_make_models server/app/make_models.cpp)
+target_link_libraries(appell_make_models PRIVATE appell_model)
 target_link_libraries(appell PRIVATE appell_api)
 
 if(APPELL_BUILD_TESTS)

@@ -32,12 +32,16 @@ appell_test(model_tests
   model/urdf_loader_test.cpp
   LIBS appell_model)
 
+appell_test(mesh_tests model/mesh_test.cpp model/fanuc_model_test.cpp LIBS appell_model)
+
 appell_test(trajectory_tests
   trajectory/polynomial_test.cpp
+  trajectory/spline_test.cpp
   LIBS appell_trajectory)
 
 appell_test(api_tests
   api/energy_request_test.cpp
   api/cli_test.cpp
+  api/presets_test.cpp
   LIBS appell_api nlohmann_json::nlohmann_json)
 add_dependencies(api_tests appell)

@@ -7,6 +7,7 @@
 
 #include "api/json_fields.hpp"
 #include "api/model_source.hpp"
+#include "api/presets.hpp"
 #include "engine/acceleration_energy.hpp"
 #include "engine/generalized_forces.hpp"
 #include "trajectory/polynomial.hpp"
@@ -105,6 +106,84 @@ json unitsOf(const std::vector<int>& orders) {
 
 json vectorJson(const Eigen::VectorXd& v) { return json(std::vector<double>(v.data(), v.data() + v.size())); }
 
+// One array per row (sample) of a samples × joints matrix.
+json rowsJson(const Eigen::MatrixXd& m) {
+  json rows = json::array();
+  for (Eigen::Index r = 0; r < m.rows(); ++r) rows.push_back(vectorJson(m.row(r).transpose()));
+  return rows;
+}
+
+json jointNamesInUserOrder(const engine::Model& model, const std::vector<std::string>& names) {
+  std::vector<std::string> user(model.nq);
+  for (int i = 0; i < model.nq; ++i) user[model.userIndex[i]] = names[i];
+  return user;
+}
+
+// Trapezoid rule over the samples (0 for a single instant).
+double timeIntegral(const std::vector<double>& time, const Eigen::VectorXd& value) {
+  double sum = 0;
+  for (std::size_t s = 1; s < time.size(); ++s) sum += 0.5 * (time[s] - time[s - 1]) * (value(s) + value(s - 1));
+  return sum;
+}
+
+// Peaks and integrals of the energies; the peak |d^kQ/dt^k| of each joint.
+json summaryOf(const engine::Model& model, const std::vector<double>& time, const std::vector<int>& orders,
+               const std::vector<Eigen::VectorXd>& energy, const std::vector<Eigen::MatrixXd>& force) {
+  json energies = json::object();
+  for (int p : orders) {
+    Eigen::Index at;
+    const double peak = energy[p].maxCoeff(&at);
+    energies[std::to_string(p)] = {{"peak", peak}, {"peak_time", time[at]}, {"integral", timeIntegral(time, energy[p])}};
+  }
+  const json names = jointNamesInUserOrder(model, model.jointNames);
+  json forces = json::object();
+  for (std::size_t k = 0; k < force.size(); ++k) {
+    json perJoint = json::array();
+    for (int u = 0; u < model.nq; ++u) {
+      Eigen::Index at;
+      const double peak = force[k].col(u).cwiseAbs().maxCoeff(&at);
+      perJoint.push_back({{"joint", names[u]}, {"peak", peak}, {"peak_time", time[at]}});
+    }
+    forces[std::to_string(k)] = std::move(perJoint);
+  }
+  return {{"energy", energies}, {"generalized_force", forces}};
+}
+
+// The worst excess of each joint over its position and velocity limits (warnings, not errors).
+json limitWarnings(const engine::Model& model, const std::vector<double>& time, const Eigen::MatrixXd& q,
+                   const Eigen::MatrixXd& qd) {
+  json warnings = json::array();
+  for (int i = 0; i < model.nq; ++i) {
+    const int u = model.userIndex[i];
+    const engine::JointLimits& limit = model.limits[i];
+    struct Check {
+      const char* kind;
+      Eigen::VectorXd excess;  // > 0 where the limit is exceeded
+      Eigen::VectorXd value;
+    };
+    const Eigen::VectorXd position = q.col(u), speed = qd.col(u).cwiseAbs();
+    const Check checks[] = {
+        {"position_limit", (position.array() - limit.upper).max(limit.lower - position.array()).matrix(), position},
+        {"velocity_limit", (speed.array() - limit.velocity).matrix(), speed}};
+    for (const Check& c : checks) {
+      Eigen::Index at;
+      if (c.excess.maxCoeff(&at) <= 0) continue;
+      const double bound = std::string(c.kind) == "velocity_limit" ? limit.velocity
+                           : c.value(at) > limit.upper             ? limit.upper
+                                                                   : limit.lower;
+      warnings.push_back({{"kind", c.kind},
+                          {"joint", model.jointNames[i]},
+                          {"time", time[at]},
+                          {"value", c.value(at)},
+                          {"limit", bound},
+                          {"message", model.jointNames[i] + ": " + (std::string(c.kind) == "velocity_limit" ? "speed " : "position ") +
+                                          json(c.value(at)).dump() + " exceeds its limit " + json(bound).dump() + " at t = " +
+                                          json(time[at]).dump() + " s"}});
+    }
+  }
+  return warnings;
+}
+
 void requireFinite(const Eigen::MatrixXd& m, const std::string& what, double t) {
   if (!m.allFinite())
     throw ApiError(422, "non_finite_result", "", what + " is not finite at t = " + json(t).dump() + " s; the motion is too large for double precision");
@@ -112,32 +191,26 @@ void requireFinite(const Eigen::MatrixXd& m, const std::string& what, double t) 
 
 }  // namespace
 
-json energy(const json& request, const model::ModelCatalog& catalog, const EnergyLimits& limits) {
-  expectObject(request, "");
+json energy(const json& rawRequest, const model::ModelCatalog& catalog, const EnergyLimits& limits) {
+  const json request = expandPreset(expectObject(rawRequest, ""));
   const engine::Model model = resolveModel(request, catalog);
   const std::vector<int> orders = readOrders(request, limits);
   const int maxOrder = orders.back();
   const int derivativeOrder = std::max(maxOrder + 1, kForceOrder + 2);  // K
   const Samples samples = readTrajectory(request, model.nq, derivativeOrder, limits);
+  const int n = model.nq;
+  const int count = static_cast<int>(samples.time.size());
+  const int shownDerivatives = std::max(4, maxOrder + 1);
+
+  // Every series in the user's joint order: [order](sample, joint) or [order](sample).
+  std::vector<Eigen::MatrixXd> motion(shownDerivatives + 1, Eigen::MatrixXd(count, n));
+  std::vector<Eigen::VectorXd> energy(maxOrder + 1, Eigen::VectorXd(count)), highest = energy;
+  std::vector<Eigen::MatrixXd> byLink(maxOrder + 1, Eigen::MatrixXd(count, n)), gradient = byLink;
+  std::vector<Eigen::MatrixXd> force(kForceOrder + 1, Eigen::MatrixXd(count, n));
 
   engine::Data data(model, derivativeOrder);
-  const int n = model.nq;
-  json joints = json::array(), links = json::array();
-  for (int u = 0; u < n; ++u) joints.push_back(""), links.push_back("");
-  for (int i = 0; i < n; ++i) joints[model.userIndex[i]] = model.jointNames[i], links[model.userIndex[i]] = model.bodyNames[i];
-
-  const int shownDerivatives = std::max(4, maxOrder + 1);
-  std::vector<json> motion(shownDerivatives + 1, json::array());
-  json energy = json::object(), highest = json::object(), byLink = json::object(), gradient = json::object(),
-       force = json::object();
-  for (int p : orders) {
-    const std::string key = std::to_string(p);
-    energy[key] = highest[key] = byLink[key] = gradient[key] = json::array();
-  }
-  for (int k = 0; k <= kForceOrder; ++k) force[std::to_string(k)] = json::array();
-
   Eigen::MatrixXd qk(n, derivativeOrder + 1);
-  for (std::size_t s = 0; s < samples.time.size(); ++s) {
+  for (int s = 0; s < count; ++s) {
     const double t = samples.time[s];
     const Eigen::MatrixXd user = samples.at(s);
     for (int i = 0; i < n; ++i) qk.row(i) = user.row(model.userIndex[i]);
@@ -148,28 +221,39 @@ json energy(const json& request, const model::ModelCatalog& catalog, const Energ
     requireFinite(data.energyGradient.leftCols(maxOrder + 1), "the energy gradient", t);
     requireFinite(data.generalizedForce.leftCols(kForceOrder + 1), "the generalized force", t);
 
-    for (int k = 0; k <= shownDerivatives; ++k) motion[k].push_back(vectorJson(user.col(k)));
+    for (int k = 0; k <= shownDerivatives; ++k) motion[k].row(s) = user.col(k).transpose();
     for (int p : orders) {
-      const std::string key = std::to_string(p);
-      energy[key].push_back(data.energy(p));
-      highest[key].push_back(data.energyHighest(p));
-      byLink[key].push_back(vectorJson(engine::toUserOrder(model, data.bodyEnergy.col(p))));
-      gradient[key].push_back(vectorJson(engine::toUserOrder(model, data.energyGradient.col(p))));
+      energy[p](s) = data.energy(p);
+      highest[p](s) = data.energyHighest(p);
+      byLink[p].row(s) = engine::toUserOrder(model, data.bodyEnergy.col(p)).transpose();
+      gradient[p].row(s) = engine::toUserOrder(model, data.energyGradient.col(p)).transpose();
     }
     for (int k = 0; k <= kForceOrder; ++k)
-      force[std::to_string(k)].push_back(vectorJson(engine::toUserOrder(model, data.generalizedForce.col(k))));
+      force[k].row(s) = engine::toUserOrder(model, data.generalizedForce.col(k)).transpose();
   }
 
-  json response = {{"joints", joints},
+  json response = {{"joints", jointNamesInUserOrder(model, model.jointNames)},
                    {"joint_types", jointTypes(model)},
-                   {"links", links},
+                   {"links", jointNamesInUserOrder(model, model.bodyNames)},
                    {"time", samples.time}};
-  for (int k = 0; k <= shownDerivatives; ++k) response[derivativeKey(k)] = std::move(motion[k]);
-  response["energy"] = std::move(energy);
-  response["energy_highest"] = std::move(highest);
-  response["energy_by_link"] = std::move(byLink);
-  response["energy_gradient"] = std::move(gradient);
-  response["generalized_force"] = std::move(force);
+  for (int k = 0; k <= shownDerivatives; ++k) response[derivativeKey(k)] = rowsJson(motion[k]);
+  json energyJson = json::object(), highestJson = json::object(), byLinkJson = json::object(), gradientJson = json::object();
+  for (int p : orders) {
+    const std::string key = std::to_string(p);
+    energyJson[key] = vectorJson(energy[p]);
+    highestJson[key] = vectorJson(highest[p]);
+    byLinkJson[key] = rowsJson(byLink[p]);
+    gradientJson[key] = rowsJson(gradient[p]);
+  }
+  json forceJson = json::object();
+  for (int k = 0; k <= kForceOrder; ++k) forceJson[std::to_string(k)] = rowsJson(force[k]);
+  response["energy"] = std::move(energyJson);
+  response["energy_highest"] = std::move(highestJson);
+  response["energy_by_link"] = std::move(byLinkJson);
+  response["energy_gradient"] = std::move(gradientJson);
+  response["generalized_force"] = std::move(forceJson);
+  response["summary"] = summaryOf(model, samples.time, orders, energy, force);
+  response["warnings"] = limitWarnings(model, samples.time, motion[0], motion[1]);
   response["units"] = unitsOf(orders);
   return response;
 }

@@ -66,6 +66,17 @@ json modelDocument(const model::ModelCatalog& catalog, const std::string& id) {
     }
     links.push_back(std::move(link));
   }
+  json visuals = json::array(), visualErrors = json::array();
+  if (const model::VisualSet* set = catalog.visuals(id)) {
+    for (const model::Visual& v : set->visuals)
+      visuals.push_back({{"name", v.name},
+                         {"link", v.link},
+                         {"origin", pose(v.origin)},
+                         {"rgba", {v.rgba(0), v.rgba(1), v.rgba(2), v.rgba(3)}},
+                         {"triangles", v.mesh.triangles.size()},
+                         {"mesh", "/api/v1/models/" + id + "/meshes/" + v.name}});
+    visualErrors = set->errors;
+  }
   return {{"id", entry->id},
           {"name", entry->name},
           {"source", entry->source},
@@ -73,9 +84,11 @@ json modelDocument(const model::ModelCatalog& catalog, const std::string& id) {
           {"gravity", vec(m.gravity)},
           {"units", {{"length", "m"}, {"angle", "rad"}, {"mass", "kg"}, {"inertia", "kg·m² about the centre of mass"},
                      {"velocity", "rad/s or m/s"}, {"effort", "N·m or N"}}},
-          {"conventions", "joint axis and origin: base frame at q = 0; link placement: in the frame of the link that moves it (base frame if fixed); mass properties: merged with fixed children, in the link's frame"},
+          {"conventions", "joint axis and origin: base frame at q = 0; link placement: in the frame of the link that moves it (base frame if fixed); visual origin: in its link's frame; mass properties: merged with fixed children, in the link's frame"},
           {"joints", joints},
-          {"links", links}};
+          {"links", links},
+          {"visuals", visuals},
+          {"visual_errors", visualErrors}};
 }
 
 }  // namespace appell::api

@@ -8,6 +8,7 @@
 #include "api/energy_request.hpp"
 #include "api/errors.hpp"
 #include "api/model_document.hpp"
+#include "api/presets.hpp"
 #include "model/catalog.hpp"
 
 namespace {
@@ -23,6 +24,7 @@ const char* const kUsage =
     "                    write the response (JSON) to standard output\n"
     "  models            list the bundled models: id, dof, name, source\n"
     "  model ID          print a bundled model (joints, links, mass properties) as JSON\n"
+    "  presets           list the named requests (\"preset\": ID in a request)\n"
     "  --version         print the version\n"
     "  --help            print this text\n"
     "\n"
@@ -54,6 +56,12 @@ int modelCommand(int argc, char** argv) {
   } catch (const appell::api::ApiError& e) {
     return fail(e);
   }
+  return 0;
+}
+
+int presetsCommand() {
+  for (const auto& preset : appell::api::presetList())
+    std::cout << preset["id"].get<std::string>() << "\t" << preset["title"].get<std::string>() << '\n';
   return 0;
 }
 
@@ -90,6 +98,7 @@ int main(int argc, char** argv) {
     if (command == "energy") return energyCommand(argc, argv);
     if (command == "models") return modelsCommand();
     if (command == "model") return modelCommand(argc, argv);
+    if (command == "presets") return presetsCommand();
     if (command == "--version") {
       std::cout << "appell " << kVersion << '\n';
       return 0;
