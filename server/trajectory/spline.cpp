@@ -1,0 +1,225 @@
+#include "trajectory/spline.hpp"
+
+#include <Eigen/LU>
+#include <Eigen/SparseCore>
+#include <Eigen/SparseLU>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace appell::trajectory {
+namespace {
+
+constexpr int kDegree = 9;
+constexpr int kCoefficients = kDegree + 1;  // 10 per piece
+constexpr int kHermiteOrder = 4;            // derivatives 0 … 4 fixed at each end of a piece
+constexpr int kEndValues = kHermiteOrder + 1;
+
+// c (c−1) … (c−k+1) = d^k/ds^k s^c / s^(c−k); zero when k > c.
+double fallingFactorial(int c, int k) {
+  double f = 1;
+  for (int i = 0; i < k; ++i) f *= c - i;
+  return f;
+}
+
+// The degree-9 Hermite basis on [0, 1]: coefficients a = H δ, where
+// δ = (p(0), p'(0), …, p''''(0), p(1), p'(1), …, p''''(1)) (derivatives in s) and
+// p(s) = Σ a_c s^c. H is the inverse of the 10 × 10 moment matrix
+//   S(k, c) = d^k s^c/ds^k at s = 0 (= k! δ_kc),  S(5 + k, c) = d^k s^c/ds^k at s = 1 (= c!/(c−k)!),
+// inverted once in long double so that every entry of H is correct to double precision.
+const Eigen::Matrix<double, kCoefficients, kCoefficients>& hermiteInverse() {
+  static const Eigen::Matrix<double, kCoefficients, kCoefficients> inverse = [] {
+    using Matrix = Eigen::Matrix<long double, kCoefficients, kCoefficients>;
+    Matrix moments = Matrix::Zero();
+    for (int k = 0; k < kEndValues; ++k)
+      for (int c = k; c < kCoefficients; ++c) {
+        if (c == k) moments(k, c) = static_cast<long double>(fallingFactorial(c, k));
+        moments(kEndValues + k, c) = static_cast<long double>(fallingFactorial(c, k));
+      }
+    const Matrix inv = moments.fullPivLu().inverse();
+    return Eigen::Matrix<double, kCoefficients, kCoefficients>(inv.cast<double>());
+  }();
+  return inverse;
+}
+
+// Row vector F with F · δ = p^(r)(s_end) for the Hermite interpolant of δ (s_end = 0 or 1).
+Eigen::Matrix<double, 1, kCoefficients> derivativeFunctional(int r, bool atOne) {
+  Eigen::Matrix<double, 1, kCoefficients> e = Eigen::Matrix<double, 1, kCoefficients>::Zero();
+  for (int c = r; c < kCoefficients; ++c) e(c) = atOne ? fallingFactorial(c, r) : (c == r ? fallingFactorial(r, r) : 0.0);
+  return e * hermiteInverse();
+}
+
+std::string formatNumber(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+void validateTimes(const Eigen::VectorXd& times) {
+  if (times.size() < 2)
+    throw std::invalid_argument("times: expected at least 2 values, got " + std::to_string(times.size()));
+  for (Eigen::Index j = 0; j < times.size(); ++j) {
+    if (!std::isfinite(times(j)))
+      throw std::invalid_argument("times: expected finite values, got t[" + std::to_string(j) +
+                                  "] = " + formatNumber(times(j)));
+    if (j > 0 && !(times(j) > times(j - 1)))
+      throw std::invalid_argument("times: expected strictly increasing values, got t[" + std::to_string(j) +
+                                  "] = " + formatNumber(times(j)) + " <= t[" + std::to_string(j - 1) +
+                                  "] = " + formatNumber(times(j - 1)));
+  }
+}
+
+void validateFinite(const Eigen::MatrixXd& m, const std::string& name) {
+  for (Eigen::Index j = 0; j < m.cols(); ++j)
+    for (Eigen::Index i = 0; i < m.rows(); ++i)
+      if (!std::isfinite(m(i, j)))
+        throw std::invalid_argument(name + ": expected finite values, got " + name + "(" + std::to_string(i) +
+                                    ", " + std::to_string(j) + ") = " + formatNumber(m(i, j)));
+}
+
+// n × 4 end derivatives (orders 1 … 4) from the caller's n × r (r ≤ 4, or 0 × 0 for rest).
+Eigen::MatrixXd endConditions(const Eigen::MatrixXd& given, Eigen::Index n, const std::string& name) {
+  Eigen::MatrixXd full = Eigen::MatrixXd::Zero(n, kHermiteOrder);
+  if (given.size() == 0) return full;
+  if (given.rows() != n || given.cols() > kHermiteOrder)
+    throw std::invalid_argument(name + ": expected n × r with n = " + std::to_string(n) +
+                                " joints and r <= 4 (columns: orders 1..4), got " + std::to_string(given.rows()) +
+                                " × " + std::to_string(given.cols()));
+  validateFinite(given, name);
+  full.leftCols(given.cols()) = given;
+  return full;
+}
+
+}  // namespace
+
+WaypointSpline::WaypointSpline(const Eigen::VectorXd& times, const Eigen::MatrixXd& positions)
+    : WaypointSpline(times, positions, Eigen::MatrixXd(), Eigen::MatrixXd()) {}
+
+WaypointSpline::WaypointSpline(const Eigen::VectorXd& times, const Eigen::MatrixXd& positions,
+                               const Eigen::MatrixXd& startDerivatives, const Eigen::MatrixXd& endDerivatives) {
+  validateTimes(times);
+  const int m = static_cast<int>(times.size()) - 1;
+  if (positions.rows() < 1 || positions.cols() != m + 1)
+    throw std::invalid_argument("positions: expected n × (m+1) with n >= 1 joints and m+1 = " +
+                                std::to_string(m + 1) + " columns (one per time), got " +
+                                std::to_string(positions.rows()) + " × " + std::to_string(positions.cols()));
+  validateFinite(positions, "positions");
+  dof_ = positions.rows();
+  const Eigen::Index n = dof_;
+  const Eigen::MatrixXd startD = endConditions(startDerivatives, n, "startDerivatives");
+  const Eigen::MatrixXd endD = endConditions(endDerivatives, n, "endDerivatives");
+  times_.assign(times.data(), times.data() + times.size());
+
+  std::vector<double> h(m), hbar(m + 1, 1.0);  // steps; mean neighbouring step at interior knots
+  for (int i = 0; i < m; ++i) h[i] = times(i + 1) - times(i);
+  for (int j = 1; j < m; ++j) hbar[j] = 0.5 * (h[j - 1] + h[j]);
+
+  // knotDerivatives[j](joint, k) = q^(k)(t_j), k = 0 … 4.
+  std::vector<Eigen::MatrixXd> knotDerivatives(m + 1, Eigen::MatrixXd::Zero(n, kEndValues));
+  for (int j = 0; j <= m; ++j) knotDerivatives[j].col(0) = positions.col(j);
+  knotDerivatives[0].rightCols(kHermiteOrder) = startD;
+  knotDerivatives[m].rightCols(kHermiteOrder) = endD;
+
+  if (m > 1) {
+    // Unknown x_{j,k} = h̄_j^k q^(k)(t_j), interior knot j = 1 … m − 1, k = 1 … 4, at index 4(j−1) + k − 1.
+    // Equation (j, r), r = 5 … 8, at index 4(j−1) + r − 5, scaled by h̄_j^r:
+    //   (h̄_j/h_{j−1})^r F1_r · δ_{j−1} − (h̄_j/h_j)^r F0_r · δ_j = 0,
+    // where δ_i = (h_i^k q^(k)(t_i), h_i^k q^(k)(t_{i+1}))_{k=0…4} and F1_r, F0_r give the r-th
+    // s-derivative of the Hermite piece at s = 1, s = 0; q^(r)(t) = h^(−r) p^(r)(s).
+    const int unknowns = kHermiteOrder * (m - 1);
+    std::vector<Eigen::Triplet<double>> entries;
+    entries.reserve(static_cast<size_t>(unknowns) * 3 * kHermiteOrder);
+    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(unknowns, n);
+
+    // Adds α · q^(k)(t_l) to equation `row`: an unknown, or a known value moved to the right-hand side.
+    auto addTerm = [&](int row, int l, int k, double alpha) {
+      if (k == 0 || l == 0 || l == m) {
+        rhs.row(row) -= alpha * knotDerivatives[l].col(k).transpose();
+      } else {
+        entries.emplace_back(row, kHermiteOrder * (l - 1) + k - 1, alpha / std::pow(hbar[l], k));
+      }
+    };
+    // Adds α · F · δ_piece (F a row over the 10 end values of the piece).
+    auto addPiece = [&](int row, int piece, const Eigen::Matrix<double, 1, kCoefficients>& f, double alpha) {
+      for (int k = 0; k < kEndValues; ++k) {
+        const double hk = std::pow(h[piece], k);
+        addTerm(row, piece, k, alpha * f(k) * hk);
+        addTerm(row, piece + 1, k, alpha * f(kEndValues + k) * hk);
+      }
+    };
+
+    std::array<Eigen::Matrix<double, 1, kCoefficients>, kDegree> atZero, atOne;
+    for (int r = kEndValues; r < kDegree; ++r) {
+      atZero[r] = derivativeFunctional(r, false);
+      atOne[r] = derivativeFunctional(r, true);
+    }
+    for (int j = 1; j < m; ++j)
+      for (int r = kEndValues; r < kDegree; ++r) {
+        const int row = kHermiteOrder * (j - 1) + r - kEndValues;
+        addPiece(row, j - 1, atOne[r], std::pow(hbar[j] / h[j - 1], r));
+        addPiece(row, j, atZero[r], -std::pow(hbar[j] / h[j], r));
+      }
+
+    Eigen::SparseMatrix<double> system(unknowns, unknowns);
+    system.setFromTriplets(entries.begin(), entries.end());
+    system.makeCompressed();
+    Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
+    lu.compute(system);
+    if (lu.info() != Eigen::Success) throw std::invalid_argument("times: the spline system is singular");
+    Eigen::MatrixXd x = lu.solve(rhs);
+    x += lu.solve(rhs - system * x);  // one step of iterative refinement
+    for (int j = 1; j < m; ++j)
+      for (int k = 1; k <= kHermiteOrder; ++k)
+        knotDerivatives[j].col(k) = x.row(kHermiteOrder * (j - 1) + k - 1).transpose() / std::pow(hbar[j], k);
+  }
+
+  // Each piece: a = H δ per joint.
+  const auto& hermite = hermiteInverse();
+  coefficients_.resize(n, static_cast<Eigen::Index>(kCoefficients) * m);
+  for (int i = 0; i < m; ++i) {
+    Eigen::Matrix<double, Eigen::Dynamic, kCoefficients> delta(n, kCoefficients);
+    for (int k = 0; k < kEndValues; ++k) {
+      const double hk = std::pow(h[i], k);
+      delta.col(k) = hk * knotDerivatives[i].col(k);
+      delta.col(kEndValues + k) = hk * knotDerivatives[i + 1].col(k);
+    }
+    coefficients_.middleCols(kCoefficients * i, kCoefficients) = delta * hermite.transpose();
+  }
+}
+
+Eigen::MatrixXd WaypointSpline::pieceDerivatives(int piece, double t, int maxOrder) const {
+  if (maxOrder < 0) throw std::invalid_argument("maxOrder: expected a value >= 0, got " + std::to_string(maxOrder));
+  if (piece < 0 || piece >= pieces()) throw std::out_of_range("piece: expected 0.." + std::to_string(pieces() - 1));
+  const double h = times_[piece + 1] - times_[piece];
+  const double s = (t - times_[piece]) / h;
+  const auto a = coefficients_.middleCols(kCoefficients * piece, kCoefficients);
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(dof_, maxOrder + 1);
+  double scale = 1;  // h^(−k)
+  for (int k = 0; k <= std::min(maxOrder, kDegree); ++k, scale /= h) {
+    for (Eigen::Index j = 0; j < dof_; ++j) {
+      double sum = 0;
+      for (int c = kDegree; c >= k; --c) sum = sum * s + a(j, c) * fallingFactorial(c, k);  // Horner in s
+      out(j, k) = sum * scale;
+    }
+  }
+  return out;
+}
+
+Eigen::MatrixXd WaypointSpline::derivatives(double t, int maxOrder) const {
+  const double t0 = times_.front(), tm = times_.back();
+  const double slack = 1e-9 * (tm - t0);
+  if (!(t >= t0 - slack && t <= tm + slack))
+    throw std::out_of_range("t: expected a time in [" + formatNumber(t0) + ", " + formatNumber(tm) + "], got " +
+                            formatNumber(t));
+  t = std::clamp(t, t0, tm);
+  // Piece i holds [t_i, t_{i+1}); the last piece also holds t_m.
+  const auto it = std::upper_bound(times_.begin(), times_.end(), t);
+  const int piece = std::min(static_cast<int>(it - times_.begin()) - 1, pieces() - 1);
+  return pieceDerivatives(piece, t, maxOrder);
+}
+
+}  // namespace appell::trajectory

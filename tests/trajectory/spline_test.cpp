@@ -1,0 +1,2 @@
+// Waypoint and smoothing splines (in progress).
+#include <gtest/gtest.h>
