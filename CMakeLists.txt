@@ -60,6 +60,10 @@ add_library(appell_api
   server/api/model_document.cpp
   server/api/mesh_document.cpp
   server/api/presets.cpp
+  server/api/trajectory_request.cpp
+  server/api/evaluation.cpp
+  server/api/sensor.cpp
+  server/api/duration_tuning.cpp
   server/api/energy_request.cpp)
 target_link_libraries(appell_api PUBLIC appell_engine appell_model appell_trajectory nlohmann_json::nlohmann_json)
 

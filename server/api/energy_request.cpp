@@ -2,66 +2,18 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <set>
 
 #include "api/json_fields.hpp"
 #include "api/model_source.hpp"
 #include "api/presets.hpp"
-#include "engine/acceleration_energy.hpp"
-#include "engine/generalized_forces.hpp"
-#include "trajectory/polynomial.hpp"
+#include "api/duration_tuning.hpp"
+#include "api/evaluation.hpp"
+#include "api/sensor.hpp"
+#include "api/trajectory_request.hpp"
 
 namespace appell::api {
 namespace {
-
-constexpr int kForceOrder = 2;  // Q, dQ/dt, d²Q/dt²
-// JSON keys of q^(k); orders above 4 are q5, q6, …
-std::string derivativeKey(int k) {
-  static const char* const kKeys[] = {"q", "qd", "qdd", "qddd", "qdddd"};
-  return k < 5 ? kKeys[k] : "q" + std::to_string(k);
-}
-
-// Samples of the joint motion in the user's joint order: at(s) is n × (K+1), column k = q^(k).
-struct Samples {
-  std::vector<double> time;
-  std::function<Eigen::MatrixXd(std::size_t)> at;
-};
-
-Samples readState(const json& t, const std::string& ptr, int nq, int order) {
-  Eigen::MatrixXd qk = Eigen::MatrixXd::Zero(nq, order + 1);
-  qk.col(0) = readVector(required(t, ptr, "q"), ptr + "/q", nq);
-  for (int k = 1; k <= order; ++k)
-    if (const json* v = member(t, ptr, derivativeKey(k))) qk.col(k) = readVector(*v, ptr + "/" + derivativeKey(k), nq);
-  return {{0.0}, [qk](std::size_t) { return qk; }};
-}
-
-Samples readPolynomial(const json& t, const std::string& ptr, int nq, int order, const EnergyLimits& limits) {
-  const int degree = readInteger(required(t, ptr, "degree"), ptr + "/degree");
-  if (degree != 5 && degree != 7 && degree != 9) invalidValue(ptr + "/degree", "expected 5, 7 or 9, got " + std::to_string(degree));
-  const double duration = readNumber(required(t, ptr, "duration"), ptr + "/duration");
-  if (!(duration > 0)) invalidValue(ptr + "/duration", "expected a number > 0 (s), got " + json(duration).dump());
-  const Eigen::VectorXd start = readVector(required(t, ptr, "start"), ptr + "/start", nq);
-  const Eigen::VectorXd goal = readVector(required(t, ptr, "goal"), ptr + "/goal", nq);
-  int samples = 101;
-  if (const json* s = member(t, ptr, "samples")) samples = readInteger(*s, ptr + "/samples");
-  if (samples < 2 || samples > limits.maxSamples)
-    invalidValue(ptr + "/samples", "expected 2.." + std::to_string(limits.maxSamples) + ", got " + std::to_string(samples));
-
-  auto move = std::make_shared<trajectory::PolynomialMove>(trajectory::PolynomialMove::restToRest(degree, duration, start, goal));
-  std::vector<double> time(samples);
-  for (int s = 0; s < samples; ++s) time[s] = duration * s / (samples - 1);
-  return {time, [move, time, order](std::size_t s) { return move->derivatives(time[s], order); }};
-}
-
-Samples readTrajectory(const json& request, int nq, int order, const EnergyLimits& limits) {
-  const std::string ptr = "/trajectory";
-  const json& t = expectObject(required(request, "", "trajectory"), ptr);
-  const std::string& type = readString(required(t, ptr, "type"), ptr + "/type");
-  if (type == "state") return readState(t, ptr, nq, order);
-  if (type == "polynomial") return readPolynomial(t, ptr, nq, order, limits);
-  invalidValue(ptr + "/type", "expected \"state\" or \"polynomial\", got \"" + type + "\"");
-}
 
 std::vector<int> readOrders(const json& request, const EnergyLimits& limits) {
   const json* field = member(request, "", "orders");
@@ -184,76 +136,44 @@ json limitWarnings(const engine::Model& model, const std::vector<double>& time, 
   return warnings;
 }
 
-void requireFinite(const Eigen::MatrixXd& m, const std::string& what, double t) {
-  if (!m.allFinite())
-    throw ApiError(422, "non_finite_result", "", what + " is not finite at t = " + json(t).dump() + " s; the motion is too large for double precision");
-}
-
 }  // namespace
 
 json energy(const json& rawRequest, const model::ModelCatalog& catalog, const EnergyLimits& limits) {
-  const json request = expandPreset(expectObject(rawRequest, ""));
+  json request = expandPreset(expectObject(rawRequest, ""));
   const engine::Model model = resolveModel(request, catalog);
   const std::vector<int> orders = readOrders(request, limits);
   const int maxOrder = orders.back();
-  const int derivativeOrder = std::max(maxOrder + 1, kForceOrder + 2);  // K
-  const Samples samples = readTrajectory(request, model.nq, derivativeOrder, limits);
-  const int n = model.nq;
-  const int count = static_cast<int>(samples.time.size());
-  const int shownDerivatives = std::max(4, maxOrder + 1);
-
-  // Every series in the user's joint order: [order](sample, joint) or [order](sample).
-  std::vector<Eigen::MatrixXd> motion(shownDerivatives + 1, Eigen::MatrixXd(count, n));
-  std::vector<Eigen::VectorXd> energy(maxOrder + 1, Eigen::VectorXd(count)), highest = energy;
-  std::vector<Eigen::MatrixXd> byLink(maxOrder + 1, Eigen::MatrixXd(count, n)), gradient = byLink;
-  std::vector<Eigen::MatrixXd> force(kForceOrder + 1, Eigen::MatrixXd(count, n));
-
-  engine::Data data(model, derivativeOrder);
-  Eigen::MatrixXd qk(n, derivativeOrder + 1);
-  for (int s = 0; s < count; ++s) {
-    const double t = samples.time[s];
-    const Eigen::MatrixXd user = samples.at(s);
-    for (int i = 0; i < n; ++i) qk.row(i) = user.row(model.userIndex[i]);
-    engine::motionDerivatives(model, data, qk);
-    engine::accelerationEnergies(model, data, qk, maxOrder);
-    engine::generalizedForces(model, data, kForceOrder);
-    requireFinite(data.energy.head(maxOrder + 1), "the energy", t);
-    requireFinite(data.energyGradient.leftCols(maxOrder + 1), "the energy gradient", t);
-    requireFinite(data.generalizedForce.leftCols(kForceOrder + 1), "the generalized force", t);
-
-    for (int k = 0; k <= shownDerivatives; ++k) motion[k].row(s) = user.col(k).transpose();
-    for (int p : orders) {
-      energy[p](s) = data.energy(p);
-      highest[p](s) = data.energyHighest(p);
-      byLink[p].row(s) = engine::toUserOrder(model, data.bodyEnergy.col(p)).transpose();
-      gradient[p].row(s) = engine::toUserOrder(model, data.energyGradient.col(p)).transpose();
-    }
-    for (int k = 0; k <= kForceOrder; ++k)
-      force[k].row(s) = engine::toUserOrder(model, data.generalizedForce.col(k)).transpose();
-  }
+  json tuning;
+  request = tuneDuration(request, model, limits.maxSamples, tuning);
+  const SampledTrajectory trajectory = readTrajectory(request, model.nq, derivativeOrderFor(maxOrder), {limits.maxSamples});
+  const Series s = evaluateSeries(model, trajectory, maxOrder);
 
   json response = {{"joints", jointNamesInUserOrder(model, model.jointNames)},
                    {"joint_types", jointTypes(model)},
                    {"links", jointNamesInUserOrder(model, model.bodyNames)},
-                   {"time", samples.time}};
-  for (int k = 0; k <= shownDerivatives; ++k) response[derivativeKey(k)] = rowsJson(motion[k]);
-  json energyJson = json::object(), highestJson = json::object(), byLinkJson = json::object(), gradientJson = json::object();
+                   {"time", trajectory.time}};
+  const int shownDerivatives = std::max(4, maxOrder + 1);
+  for (int k = 0; k <= shownDerivatives; ++k) response[derivativeKey(k)] = rowsJson(s.motion[k]);
+  json energy = json::object(), highest = json::object(), byLink = json::object(), gradient = json::object();
   for (int p : orders) {
     const std::string key = std::to_string(p);
-    energyJson[key] = vectorJson(energy[p]);
-    highestJson[key] = vectorJson(highest[p]);
-    byLinkJson[key] = rowsJson(byLink[p]);
-    gradientJson[key] = rowsJson(gradient[p]);
+    energy[key] = vectorJson(s.energy[p]);
+    highest[key] = vectorJson(s.highest[p]);
+    byLink[key] = rowsJson(s.byLink[p]);
+    gradient[key] = rowsJson(s.gradient[p]);
   }
-  json forceJson = json::object();
-  for (int k = 0; k <= kForceOrder; ++k) forceJson[std::to_string(k)] = rowsJson(force[k]);
-  response["energy"] = std::move(energyJson);
-  response["energy_highest"] = std::move(highestJson);
-  response["energy_by_link"] = std::move(byLinkJson);
-  response["energy_gradient"] = std::move(gradientJson);
-  response["generalized_force"] = std::move(forceJson);
-  response["summary"] = summaryOf(model, samples.time, orders, energy, force);
-  response["warnings"] = limitWarnings(model, samples.time, motion[0], motion[1]);
+  json force = json::object();
+  for (int k = 0; k <= kForceOrder; ++k) force[std::to_string(k)] = rowsJson(s.force[k]);
+  response["energy"] = std::move(energy);
+  response["energy_highest"] = std::move(highest);
+  response["energy_by_link"] = std::move(byLink);
+  response["energy_gradient"] = std::move(gradient);
+  response["generalized_force"] = std::move(force);
+  response["summary"] = summaryOf(model, trajectory.time, orders, s.energy, s.force);
+  response["warnings"] = limitWarnings(model, trajectory.time, s.motion[0], s.motion[1]);
+  if (!trajectory.fit.is_null()) response["fit"] = trajectory.fit;
+  if (const json sensor = sensorResponse(request, model, trajectory); !sensor.is_null()) response["sensor"] = sensor;
+  if (!tuning.is_null()) response["tuning"] = tuning;
   response["units"] = unitsOf(orders);
   return response;
 }

@@ -1,0 +1,30 @@
+// The engine run over a sampled trajectory: every series of the v1 response, as numbers.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "api/trajectory_request.hpp"
+#include "engine/model.hpp"
+
+namespace appell::api {
+
+inline constexpr int kForceOrder = 2;  // Q, dQ/dt, d²Q/dt²
+
+// Matrices are samples × joints in the user's joint order; vectors are per sample.
+struct Series {
+  std::vector<Eigen::MatrixXd> motion;    // [k]: q^(k), k = 0..max(4, maxOrder + 1)
+  std::vector<Eigen::VectorXd> energy;    // [p]: E^(p), p = 0..maxOrder
+  std::vector<Eigen::VectorXd> highest;   // [p]: the part of E^(p) that contains q^(p+1)
+  std::vector<Eigen::MatrixXd> byLink;    // [p]: each moving link's share of E^(p)
+  std::vector<Eigen::MatrixXd> gradient;  // [p]: ∂E^(p)/∂q^(p+1)
+  std::vector<Eigen::MatrixXd> force;     // [k]: d^kQ/dt^k, k = 0..kForceOrder
+};
+
+// The highest time derivative of the motion a request up to energy order maxOrder needs.
+int derivativeOrderFor(int maxOrder);
+
+// Throws ApiError 422 (non_finite_result) if a result is not finite.
+Series evaluateSeries(const engine::Model& model, const SampledTrajectory& trajectory, int maxOrder);
+
+}  // namespace appell::api

@@ -1,0 +1,172 @@
+// Trajectory types of the v1 request, the accelerometer, and duration tuning.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "api/energy_request.hpp"
+#include "api/errors.hpp"
+#include "support/checks.hpp"
+#include "trajectory/polynomial.hpp"
+
+namespace appell {
+namespace {
+
+using nlohmann::json;
+
+const model::ModelCatalog& catalog() {
+  static const model::ModelCatalog instance(APPELL_SOURCE_DIR "/models");
+  return instance;
+}
+json run(const json& request) { return api::energy(request, catalog()); }
+
+// The error a request gets: "status code field".
+std::string errorOf(const json& request) {
+  try {
+    run(request);
+  } catch (const api::ApiError& e) {
+    return std::to_string(e.status) + " " + e.code + " " + e.field;
+  }
+  return "accepted";
+}
+
+json planar(const json& trajectory) { return {{"model", "planar_2r"}, {"trajectory", trajectory}}; }
+
+TEST(Trajectories, PolynomialWithGivenEndVelocitiesAndExplicitTimes) {
+  const json r = run(planar({{"type", "polynomial"}, {"degree", 5}, {"duration", 2.0}, {"start", {0.1, 0.2}}, {"goal", {1.0, -0.5}},
+                             {"start_qd", {0.3, 0.0}}, {"goal_qdd", {0.0, 1.5}}, {"at", {0.0, 0.5, 2.0}}}));
+  EXPECT_EQ(r["time"], json({0.0, 0.5, 2.0}));
+  EXPECT_NEAR(r["q"][0][0].get<double>(), 0.1, 1e-14);
+  EXPECT_NEAR(r["qd"][0][0].get<double>(), 0.3, 1e-13);
+  EXPECT_NEAR(r["q"][2][1].get<double>(), -0.5, 1e-13);
+  EXPECT_NEAR(r["qdd"][2][1].get<double>(), 1.5, 1e-12);
+  EXPECT_NEAR(r["qd"][2][0].get<double>(), 0.0, 1e-13);
+}
+
+TEST(Trajectories, WaypointsPassThroughEveryViaPointAndStartAtRest) {
+  const json r = run(planar({{"type", "waypoints"}, {"times", {0.0, 0.4, 1.0, 1.5}},
+                             {"positions", {{0, 0}, {0.5, -0.2}, {0.2, 0.6}, {1.0, 0.0}}}, {"at", {0.0, 0.4, 1.0, 1.5}}}));
+  EXPECT_NEAR(r["q"][1][0].get<double>(), 0.5, 1e-12);
+  EXPECT_NEAR(r["q"][2][1].get<double>(), 0.6, 1e-12);
+  for (const char* key : {"qd", "qdd", "qddd", "qdddd"}) EXPECT_NEAR(r[key][0][0].get<double>(), 0.0, 1e-9) << key;
+  EXPECT_NEAR(r["energy"]["3"][3].get<double>(), 0.0, 1e-9);  // rest at the end too: no snap
+}
+
+// Measured positions of a known degree-5 move at uneven times give back its derivatives.
+TEST(Trajectories, SamplesOfAPolynomialGiveBackItsDerivatives) {
+  const Eigen::Vector2d start(0.0, 0.3), goal(1.2, -0.4);
+  const auto move = trajectory::PolynomialMove::restToRest(5, 1.0, start, goal);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3);
+  json times = json::array(), positions = json::array();
+  std::string csv = "time,shoulder,elbow\n";
+  for (int i = 0; i <= 200; ++i) {
+    const double t = std::clamp((i + (i > 0 && i < 200 ? jitter(rng) : 0.0)) / 200.0, 0.0, 1.0);
+    const Eigen::Vector2d q = move.derivatives(t, 0).col(0);
+    times.push_back(t);
+    positions.push_back({q(0), q(1)});
+    csv += json(t).dump() + "," + json(q(0)).dump() + "," + json(q(1)).dump() + "\n";
+  }
+  const json r = run(planar({{"type", "samples"}, {"times", times}, {"positions", positions}, {"at", {0.25, 0.5, 0.8}}}));
+  for (int j = 0; j < 3; ++j) {
+    const Eigen::MatrixXd exact = move.derivatives(r["time"][j].get<double>(), 4);
+    for (int k = 0; k <= 4; ++k) {
+      const char* key[] = {"q", "qd", "qdd", "qddd", "qdddd"};
+      const double scale = std::max(1.0, exact.col(k).cwiseAbs().maxCoeff());
+      EXPECT_NEAR(r[key[k]][j][0].get<double>(), exact(0, k), 1e-5 * scale) << key[k];
+    }
+  }
+  EXPECT_LT(r["fit"]["residual_rms"][0].get<double>(), 1e-9);
+  const json fromCsv = run(planar({{"type", "samples"}, {"csv", csv}, {"at", {0.25, 0.5, 0.8}}}));
+  EXPECT_TRUE(test::relativelyNear(fromCsv["qdd"][1][1].get<double>(), r["qdd"][1][1].get<double>(), 1e-12));
+}
+
+TEST(Trajectories, BadTrajectoriesNameTheirField) {
+  const json poly = {{"type", "polynomial"}, {"degree", 5}, {"duration", 1.0}, {"start", {0, 0}}, {"goal", {1, 1}}};
+  json jerk = poly;
+  jerk["start_qddd"] = {1, 1};
+  EXPECT_EQ(errorOf(planar(jerk)), "422 invalid_value /trajectory/start_qddd");
+  json outside = poly;
+  outside["at"] = {0.5, 1.5};
+  EXPECT_EQ(errorOf(planar(outside)), "422 invalid_value /trajectory/at/1");
+  EXPECT_EQ(errorOf(planar({{"type", "waypoints"}, {"times", {0.0, 1.0, 1.0}}, {"positions", {{0, 0}, {1, 1}, {2, 2}}}})),
+            "422 invalid_value /trajectory/times/2");
+  EXPECT_EQ(errorOf(planar({{"type", "waypoints"}, {"times", {0.0, 1.0}}, {"positions", {{0, 0}}}})),
+            "422 invalid_value /trajectory/positions");
+  EXPECT_EQ(errorOf(planar({{"type", "samples"}, {"csv", "t,a,b\n0,1,2\n0.1,1\n"}})), "422 invalid_value /trajectory/csv");
+  EXPECT_EQ(errorOf(planar({{"type", "samples"}, {"times", {0.0, 0.1}}, {"positions", {{0, "x"}, {1, 1}}}})),
+            "400 invalid_field /trajectory/positions/0/1");
+}
+
+// The pendulum turns about z; a sensor at radius r reads r q̈ tangentially, −r q̇² radially
+// (specific force points inward) and +g vertically.
+TEST(Sensor, PendulumAccelerometerReadsTheClosedForm) {
+  const double q = 0.4, qd = 1.3, qdd = -0.7, r = 0.25;
+  auto reading = [&](const json& axis, bool gravity) {
+    const json response = run({{"model", "pendulum"},
+                               {"trajectory", {{"type", "state"}, {"q", {q}}, {"qd", {qd}}, {"qdd", {qdd}}}},
+                               {"sensor", {{"link", "arm"}, {"point", {r, 0, 0}}, {"axis", axis}, {"gravity", gravity}}}});
+    return response["sensor"]["reading"][0].get<double>();
+  };
+  EXPECT_NEAR(reading({0, 1, 0}, true), r * qdd, 1e-12);
+  EXPECT_NEAR(reading({1, 0, 0}, true), -r * qd * qd, 1e-12);
+  EXPECT_NEAR(reading({0, 0, 1}, true), 9.81, 1e-12);
+  EXPECT_NEAR(reading({0, 0, 1}, false), 0.0, 1e-12);
+}
+
+TEST(Sensor, MeasuredSeriesGivesResidualsAndTheDelay) {
+  const json base = {{"model", "pendulum"},
+                     {"trajectory", {{"type", "polynomial"}, {"degree", 5}, {"duration", 1.0}, {"start", {0}}, {"goal", {2}}, {"samples", 201}}},
+                     {"sensor", {{"link", "arm"}, {"point", {0.3, 0, 0}}, {"axis", {0, 1, 0}}}}};
+  const json plain = run(base);
+  // The "measurement": the model's own reading delayed by 0.05 s.
+  json measured = {{"times", json::array()}, {"values", json::array()}};
+  for (int i = 0; i <= 200; ++i) {
+    const double t = i / 200.0;
+    measured["times"].push_back(t);
+    measured["values"].push_back(t >= 0.05 ? plain["sensor"]["reading"][i - 10] : plain["sensor"]["reading"][0]);
+  }
+  json request = base;
+  request["sensor"]["measured"] = measured;
+  const json m = run(request)["sensor"]["measured"];
+  EXPECT_GT(m["rmse"].get<double>(), 0.1);
+  EXPECT_NEAR(m["best_time_shift"].get<double>(), 0.05, 1e-9);
+  EXPECT_LT(m["rmse_at_best_shift"].get<double>(), 1e-12);
+  EXPECT_GT(m["correlation"].get<double>(), 0.5);
+  EXPECT_EQ(m["residual"].size(), 201u);
+}
+
+TEST(DurationTuning, VelocityLimitOfADegreeFiveMoveIsFifteenEighthsDeltaOverVmax) {
+  const json r = run({{"preset", "negrean2015"}, {"tune_duration", {{"velocity", true}}}});
+  const double expected = 15.0 / 8.0 * std::numbers::pi / 6.9813;
+  EXPECT_NEAR(r["tuning"]["duration"].get<double>(), expected, 1e-8 * expected);
+  EXPECT_EQ(r["tuning"]["binding"]["kind"], "velocity");
+  EXPECT_EQ(r["tuning"]["binding"]["joint"], "joint_3");
+  EXPECT_NEAR(r["time"].back().get<double>(), r["tuning"]["duration"].get<double>(), 1e-15);
+  EXPECT_TRUE(r["warnings"].empty());
+}
+
+// E^(2) of the pendulum's move peaks at I·44591.39/T⁶ (MATH.md §10).
+TEST(DurationTuning, EnergyLimitFollowsTheSixthPowerLaw) {
+  const json r = run({{"model", "pendulum"},
+                      {"trajectory", {{"type", "polynomial"}, {"degree", 5}, {"duration", 1.0}, {"start", {0}}, {"goal", {std::numbers::pi}}}},
+                      {"tune_duration", {{"energy", {{"2", 1e4}}}}}});
+  const double expected = std::pow(0.701 * 44591.39 / 1e4, 1.0 / 6.0);
+  EXPECT_NEAR(r["tuning"]["duration"].get<double>(), expected, 1e-6 * expected);
+  EXPECT_EQ(r["tuning"]["binding"]["kind"], "energy");
+  EXPECT_NEAR(r["summary"]["energy"]["2"]["peak"].get<double>(), 1e4, 1e-4 * 1e4);
+}
+
+TEST(DurationTuning, ImpossibleLimitsAreRejected) {
+  // Holding the planar arm out horizontally takes more than 1 N·m at the shoulder, whatever the duration.
+  const json request = planar({{"type", "polynomial"}, {"degree", 5}, {"duration", 1.0}, {"start", {0, 0}}, {"goal", {0.1, 0}}});
+  json tooStrict = request;
+  tooStrict["tune_duration"] = {{"generalized_force", {1.0, nullptr}}};
+  EXPECT_EQ(errorOf(tooStrict), "422 invalid_value /tune_duration");
+  json state = {{"model", "planar_2r"}, {"trajectory", {{"type", "state"}, {"q", {0, 0}}}}, {"tune_duration", {{"velocity", true}}}};
+  EXPECT_EQ(errorOf(state), "422 invalid_value /tune_duration");
+}
+
+}  // namespace
+}  // namespace appell
