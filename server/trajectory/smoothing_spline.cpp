@@ -3,7 +3,6 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -18,6 +17,9 @@ constexpr double kConditionTarget = 65536.0;
 // The penalty never falls below that of b = Δ/2: it is what fixes the d coefficients of the
 // B-splines that reach beyond the sample span, which the data alone barely see.
 constexpr double kLeastSmoothing = 0.5;
+// GCV with each degree of freedom counted 1.4 times (Kim & Gu's modified GCV, also mgcv's
+// `gamma`): plain GCV now and then undersmooths badly, which the fourth derivative shows most.
+constexpr double kGcvGamma = 1.4;
 
 double fallingFactorial(int c, int k) {
   double f = 1;
@@ -134,52 +136,57 @@ class BandedLeastSquares {
  public:
   BandedLeastSquares(int unknowns, int width, int rhsColumns)
       : n_(unknowns), w_(width), r_(static_cast<size_t>(unknowns) * width, 0.0),
-        z_(Eigen::MatrixXd::Zero(unknowns, rhsColumns)), used_(unknowns, false), row_(width), rhs_(rhsColumns) {}
+        z_(RowMajor::Zero(unknowns, rhsColumns)), used_(unknowns, false), buffer_(2 * static_cast<size_t>(width), 0.0), rhs_(rhsColumns) {}
 
-  // Adds the row (row[0 … len−1] at columns first …) with right-hand side `rhs` (length m).
+  // Adds the row (row[0 … len−1] at columns first …, len ≤ w) with right-hand side `rhs`.
+  // Rows must come in non-decreasing `first`: then R rows beyond first + w − 1 are still empty
+  // and a row is absorbed after at most w rotations (O(w (w + m)) per row).
   template <class Rhs>
   void addRow(int first, const double* row, int len, const Rhs& rhs) {
-    std::fill(row_.begin(), row_.end(), 0.0);
-    std::copy(row, row + len, row_.begin());
+    // buffer_[offset + k] holds the entry at column j + k while the row meets R row j; with
+    // the ordering above nothing reaches beyond column first + w − 1.
+    std::fill(buffer_.begin(), buffer_.end(), 0.0);
+    std::copy(row, row + len, buffer_.begin());
     rhs_ = rhs;
-    for (int j = first; j < n_; ++j) {
-      if (row_[0] != 0) {
-        double* rj = &r_[static_cast<size_t>(j) * w_];
-        if (!used_[j]) {
-          std::copy(row_.begin(), row_.end(), rj);
-          z_.row(j) = rhs_;
-          used_[j] = true;
-          return;
-        }
-        const double h = std::hypot(rj[0], row_[0]), c = rj[0] / h, s = row_[0] / h;
-        for (int k = 0; k < w_; ++k) {
-          const double a = rj[k], b = row_[k];
-          rj[k] = c * a + s * b;
-          row_[k] = c * b - s * a;
-        }
-        for (Eigen::Index k = 0; k < rhs_.size(); ++k) {
-          const double a = z_(j, k), b = rhs_(k);
-          z_(j, k) = c * a + s * b;
-          rhs_(k) = c * b - s * a;
-        }
+    const int last = std::min(n_, first + w_);
+    for (int j = first, offset = 0; j < last; ++j, ++offset) {
+      double* x = &buffer_[offset];
+      if (x[0] == 0) continue;
+      double* rj = &r_[static_cast<size_t>(j) * w_];
+      if (!used_[j]) {
+        std::copy(x, x + w_, rj);
+        z_.row(j) = rhs_;
+        used_[j] = true;
+        return;
       }
-      std::rotate(row_.begin(), row_.begin() + 1, row_.end());  // the entry at column j is now 0
-      row_.back() = 0;
-      if (std::all_of(row_.begin(), row_.end(), [](double v) { return v == 0; })) return;
+      const double h = std::sqrt(rj[0] * rj[0] + x[0] * x[0]), c = rj[0] / h, s = x[0] / h;
+      rj[0] = h;
+      x[0] = 0;
+      for (int k = 1; k < w_; ++k) {
+        const double a = rj[k], b = x[k];
+        rj[k] = c * a + s * b;
+        x[k] = c * b - s * a;
+      }
+      for (Eigen::Index k = 0; k < rhs_.size(); ++k) {
+        const double a = z_(j, k), b = rhs_(k);
+        z_(j, k) = c * a + s * b;
+        rhs_(k) = c * b - s * a;
+      }
     }
   }
 
   // x = R^(−1) z; false if R is (numerically) singular.
-  bool solve(Eigen::MatrixXd& x) const {
+  bool solve(Eigen::MatrixXd& solution) const {
     double largest = 0;
     for (int j = 0; j < n_; ++j) largest = std::max(largest, std::abs(r(j, 0)));
     for (int j = 0; j < n_; ++j)
       if (!used_[j] || !(std::abs(r(j, 0)) > 1e-13 * largest)) return false;
-    x = z_;
+    RowMajor x = z_;
     for (int i = n_ - 1; i >= 0; --i) {
       for (int k = 1; k < w_ && i + k < n_; ++k) x.row(i) -= r(i, k) * x.row(i + k);
       x.row(i) /= r(i, 0);
     }
+    solution = x;
     return true;
   }
 
@@ -194,12 +201,13 @@ class BandedLeastSquares {
   }
 
  private:
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   double r(int j, int k) const { return r_[static_cast<size_t>(j) * w_ + k]; }  // R(j, j + k)
   int n_, w_;
   std::vector<double> r_;
-  Eigen::MatrixXd z_;
+  RowMajor z_;
   std::vector<bool> used_;
-  std::vector<double> row_;
+  std::vector<double> buffer_;
   Eigen::RowVectorXd rhs_;
 };
 
@@ -242,24 +250,23 @@ struct Problem {
     const bool jumpPenalty = order == d + 1;
     BandedLeastSquares ls(unknowns, jumpPenalty ? d + 2 : d + 1, n);
 
-    // Penalty rows, scaled by √(λ Δ^(1−2r)) = √(ρ Δ (b/Δ)^(2r)) (the penalty in u-derivatives).
-    const double scale = std::sqrt(density * out.spacing * std::pow(out.b / out.spacing, 2 * order));
-    const Eigen::MatrixXd rows = scale * penalty;
+    // Rows in order of their first column (see BandedLeastSquares): the penalty rows with first
+    // column ≤ i go in before the data rows of interval i.
+    // Penalty rows, scaled by √(λ Δ^(1−2r)) = √(ρ Δ (b/Δ)^(2r)) (the penalty in u-derivatives):
+    // one jump row per interior knot τ_k (first column k − 1), or the rows of interval i (first i).
+    const Eigen::MatrixXd rows = std::sqrt(density * out.spacing * std::pow(out.b / out.spacing, 2 * order)) * penalty;
     const Eigen::RowVectorXd zero = Eigen::RowVectorXd::Zero(n);
     const int rowLength = static_cast<int>(rows.cols());
     Eigen::RowVectorXd row(rowLength);
-    if (jumpPenalty) {
-      for (int k = 1; k < out.intervals; ++k) {
-        row = rows.row(0);
-        ls.addRow(k - 1, row.data(), rowLength, zero);
-      }
-    } else {
-      for (int i = 0; i < out.intervals; ++i)
+    const int penaltyFirst = jumpPenalty ? 1 : 0, penaltyEnd = out.intervals;  // τ_k or interval i
+    int nextPenalty = penaltyFirst;
+    auto addPenaltyUpTo = [&](int column) {
+      for (; nextPenalty < penaltyEnd && nextPenalty - penaltyFirst <= column; ++nextPenalty)
         for (Eigen::Index e = 0; e < rows.rows(); ++e) {
           row = rows.row(e);
-          ls.addRow(i, row.data(), rowLength, zero);
+          ls.addRow(nextPenalty - penaltyFirst, row.data(), rowLength, zero);
         }
-    }
+    };
 
     // Data rows √w_s B(t_s) with right-hand side √w_s y_s; BᵀWB for tr H.
     BandMatrix gram(unknowns, d);
@@ -278,21 +285,25 @@ struct Problem {
       }
       const double w = weights(s), root = std::sqrt(w);
       weighted = root * at.row(s);
+      addPenaltyUpTo(i);
       ls.addRow(i, weighted.data(), d + 1, root * values.col(s).transpose());
       if (withTrace)
         for (int l = 0; l <= d; ++l)
           for (int m = 0; m <= l; ++m) gram.at(i + l, i + m) += w * at(s, l) * at(s, m);
     }
+    addPenaltyUpTo(unknowns);
     if (!ls.solve(out.coefficients)) return out;
 
     out.weightedRss = Eigen::VectorXd::Zero(n);
     out.rss = Eigen::VectorXd::Zero(n);
-    for (int s = 0; s < samples; ++s) {
-      const Eigen::VectorXd r =
-          values.col(s) - out.coefficients.middleRows(first[s], d + 1).transpose() * at.row(s).transpose();
-      out.rss += r.cwiseAbs2();
-      out.weightedRss += weights(s) * r.cwiseAbs2();
-    }
+    for (int j = 0; j < n; ++j)
+      for (int s = 0; s < samples; ++s) {
+        double fitted = 0;
+        for (int l = 0; l <= d; ++l) fitted += out.coefficients(first[s] + l, j) * at(s, l);
+        const double r2 = (values(j, s) - fitted) * (values(j, s) - fitted);
+        out.rss(j) += r2;
+        out.weightedRss(j) += weights(s) * r2;
+      }
     if (withTrace) {
       // tr H = tr((BᵀWB + λP)^(−1) BᵀWB) = Σ_ij Σ_ij G_ij over the band of G = BᵀWB.
       const BandMatrix inverse = ls.inverseBand();
@@ -307,14 +318,15 @@ struct Problem {
     return out;
   }
 
-  // GCV(b) = (1/N) Σ w_i r_i² / (1 − tr H/N)² for joint j. A residual below the rounding level
-  // of the data, (8 ε max|y|)² per unit weight, counts as that level: exact data then prefer
-  // the smoothest fit (smallest tr H) instead of chasing rounding noise.
+  // GCV(b) = (1/N) Σ w_i r_i² / (1 − γ tr H/N)² for joint j, γ = kGcvGamma. An RMS residual
+  // below 10^(−12) of the data's magnitude is below what the fit resolves in double precision
+  // (the rounding of N rotations) and counts as that level: exact data then get the smoothest
+  // fit (smallest tr H) instead of one that chases rounding noise.
   double gcv(const Fit& f, int j) const {
     const double samples = static_cast<double>(times.size());
-    const double freedom = 1 - f.trace / samples;
+    const double freedom = 1 - kGcvGamma * f.trace / samples;
     if (!f.ok || !(freedom > 1e-9)) return std::numeric_limits<double>::infinity();
-    const double rounding = 8 * std::numeric_limits<double>::epsilon() * values.row(j).cwiseAbs().maxCoeff();
+    const double rounding = 1e-12 * values.row(j).cwiseAbs().maxCoeff();
     const double rss = std::max(f.weightedRss(j), weights.sum() * rounding * rounding);
     return rss / samples / (freedom * freedom);
   }
@@ -405,7 +417,7 @@ SmoothingSpline::SmoothingSpline(const Eigen::VectorXd& times, const Eigen::Matr
     for (int j = 0; j < n; ++j) keep(f, j, 0);
   } else {
     // Geometric grid in b, then a parabola through the three grid values around each joint's minimum.
-    const double low = 0.5 * problem.meanSpacing, high = problem.span, ratio = std::pow(2.0, 0.25);
+    const double low = 0.5 * problem.meanSpacing, high = problem.span, ratio = std::sqrt(2.0);
     std::vector<double> grid;
     for (double b = low; b < high * ratio; b *= ratio) grid.push_back(std::min(b, high));
     Eigen::MatrixXd scores(grid.size(), n);

@@ -177,17 +177,23 @@ WaypointSpline::WaypointSpline(const Eigen::VectorXd& times, const Eigen::Matrix
         knotDerivatives[j].col(k) = x.row(kHermiteOrder * (j - 1) + k - 1).transpose() / std::pow(hbar[j], k);
   }
 
-  // Each piece: a = H δ per joint.
+  // Each piece, expanded at both of its ends: a = H δ in s, and ã = H δ̃ in σ = 1 − s, where
+  // δ̃ = ((−1)^k δ_{5+k}, (−1)^k δ_k)_k are the same end values seen from t_{i+1}. Evaluating
+  // from the nearer end keeps the end values exact: a degree-9 polynomial in s summed at s = 1
+  // would lose digits to cancellation.
   const auto& hermite = hermiteInverse();
-  coefficients_.resize(n, static_cast<Eigen::Index>(kCoefficients) * m);
+  coefficients_.resize(n, static_cast<Eigen::Index>(2 * kCoefficients) * m);
   for (int i = 0; i < m; ++i) {
-    Eigen::Matrix<double, Eigen::Dynamic, kCoefficients> delta(n, kCoefficients);
+    Eigen::Matrix<double, Eigen::Dynamic, kCoefficients> delta(n, kCoefficients), mirrored(n, kCoefficients);
     for (int k = 0; k < kEndValues; ++k) {
-      const double hk = std::pow(h[i], k);
+      const double hk = std::pow(h[i], k), sign = k % 2 ? -1.0 : 1.0;
       delta.col(k) = hk * knotDerivatives[i].col(k);
       delta.col(kEndValues + k) = hk * knotDerivatives[i + 1].col(k);
+      mirrored.col(k) = sign * delta.col(kEndValues + k);
+      mirrored.col(kEndValues + k) = sign * delta.col(k);
     }
-    coefficients_.middleCols(kCoefficients * i, kCoefficients) = delta * hermite.transpose();
+    coefficients_.middleCols(2 * kCoefficients * i, kCoefficients) = delta * hermite.transpose();
+    coefficients_.middleCols(2 * kCoefficients * i + kCoefficients, kCoefficients) = mirrored * hermite.transpose();
   }
 }
 
@@ -195,11 +201,14 @@ Eigen::MatrixXd WaypointSpline::pieceDerivatives(int piece, double t, int maxOrd
   if (maxOrder < 0) throw std::invalid_argument("maxOrder: expected a value >= 0, got " + std::to_string(maxOrder));
   if (piece < 0 || piece >= pieces()) throw std::out_of_range("piece: expected 0.." + std::to_string(pieces() - 1));
   const double h = times_[piece + 1] - times_[piece];
-  const double s = (t - times_[piece]) / h;
-  const auto a = coefficients_.middleCols(kCoefficients * piece, kCoefficients);
+  // From t_i in s, or from t_{i+1} in σ = 1 − s (d/ds = −d/dσ), whichever is nearer.
+  const bool fromRight = (t - times_[piece]) / h > 0.5;
+  const double s = fromRight ? (times_[piece + 1] - t) / h : (t - times_[piece]) / h;
+  const auto a = coefficients_.middleCols(2 * kCoefficients * piece + (fromRight ? kCoefficients : 0), kCoefficients);
   Eigen::MatrixXd out = Eigen::MatrixXd::Zero(dof_, maxOrder + 1);
-  double scale = 1;  // h^(−k)
-  for (int k = 0; k <= std::min(maxOrder, kDegree); ++k, scale /= h) {
+  double scale = 1;  // (±h)^(−k)
+  const double step = fromRight ? -h : h;
+  for (int k = 0; k <= std::min(maxOrder, kDegree); ++k, scale /= step) {
     for (Eigen::Index j = 0; j < dof_; ++j) {
       double sum = 0;
       for (int c = kDegree; c >= k; --c) sum = sum * s + a(j, c) * fallingFactorial(c, k);  // Horner in s

@@ -69,7 +69,9 @@ class WaypointSpline {
  private:
   Eigen::Index dof_ = 0;
   std::vector<double> times_;
-  // Piece i occupies columns 10 i … 10 i + 9: coefficients_(joint, 10 i + c) = a_{i,c}.
+  // Piece i occupies columns 20 i … 20 i + 19: coefficients_(joint, 20 i + c) = a_{i,c} with
+  // q = Σ a_{i,c} s^c, and coefficients_(joint, 20 i + 10 + c) = ã_{i,c} with q = Σ ã_{i,c} (1 − s)^c
+  // (the same polynomial expanded at t_{i+1}; each end is evaluated from its own expansion).
   Eigen::MatrixXd coefficients_;
 };
 
