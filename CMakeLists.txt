@@ -50,7 +50,8 @@ target_link_libraries(appell_model PUBLIC appell_engine nlohmann_json::nlohmann_
 add_library(appell_trajectory
   server/trajectory/polynomial.cpp
   server/trajectory/spline.cpp
-  server/trajectory/smoothing_spline.cpp)
+  server/trajectory/smoothing_spline.cpp
+  server/trajectory/validation.cpp)
 target_link_libraries(appell_trajectory PUBLIC appell_engine)
 
 add_library(appell_api

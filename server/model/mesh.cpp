@@ -151,16 +151,18 @@ bool isDirectory(const fs::path& p) {
 // AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION a Z_UP file gets root = unit·[x, z, −y]
 // (rotated into Y-up, −90° about x) and a Y_UP file root = unit·𝟙. With the flag both
 // get root = unit·𝟙: coordinates come back as authored, in metres, whatever <up_axis>
-// says. URDF is Z-up and ROS tools take mesh coordinates as they are in the file, so a
-// Z_UP file (the usual CAD export) lands as authored; a Y_UP file is not turned either.
+// says. URDF is Z-up and its users expect a mesh's coordinates as authored, in the link's
+// frame: a Z_UP file (the usual CAD export) lands as drawn; a Y_UP file is not turned either.
 // assimp 5.2 has no switch to ignore <unit>.
 //
 // STL and JoinIdenticalVertices: assimp's STL reader gives each facet three vertices of
 // its own carrying the facet normal, and JoinIdenticalVertices compares normals too, so
 // on its own it joins nothing (a 12-triangle box stays at 36 vertices). Normals, texture
 // coordinates and colours are therefore removed first (aiProcess_RemoveComponent); then
-// it joins by position (within a few float ulps) inside each mesh, and weld() joins
-// equal positions across the meshes of the scene (an OBJ with several groups).
+// it joins equal positions inside each mesh (measured: positions one float ulp apart stay
+// apart), and weld() joins equal positions across the meshes of the scene (an OBJ with
+// several objects). Nothing is merged by a tolerance: near-coincident vertices of a
+// sloppy file stay apart and its mesh reports closed == false.
 TriangleMesh loadMesh(const std::string& path, const Vector3& scale) {
   if (!isRegularFile(path)) {
     std::error_code ec;

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -74,6 +75,6 @@ std::string resolveMeshUri(const std::string& uri, const std::string& urdfDirect
 std::string exportGlb(const TriangleMesh& mesh);
 
 // Angle between neighbouring triangle normals above which exportGlb() keeps an edge sharp.
-inline constexpr double kCreaseAngle = 40.0 * 3.14159265358979323846 / 180.0;  // rad
+inline constexpr double kCreaseAngle = 40.0 * std::numbers::pi / 180.0;  // rad
 
 }  // namespace appell::model

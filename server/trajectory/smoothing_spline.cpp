@@ -1,5 +1,7 @@
 #include "trajectory/smoothing_spline.hpp"
 
+#include "trajectory/validation.hpp"
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -27,12 +29,6 @@ double fallingFactorial(int c, int k) {
   return f;
 }
 
-std::string formatNumber(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
 
 // Uniform B-splines of degree d, knots τ_j = t_1 + jΔ for all integers j (extended beyond the
 // span [τ_0, τ_K] at the same spacing), B_m supported on [τ_{m−d}, τ_{m+1}], m = 0 … K + d − 1.
@@ -342,19 +338,7 @@ void validate(const Eigen::VectorXd& times, const Eigen::MatrixXd& values, const
   if (std::isnan(options.smoothing) || std::isinf(options.smoothing))
     throw std::invalid_argument("smoothing: expected a finite number (< 0: cross-validation), got " +
                                 formatNumber(options.smoothing));
-  const Eigen::Index needed = std::max(2, order);
-  if (times.size() < needed)
-    throw std::invalid_argument("times: expected at least " + std::to_string(needed) + " samples (penalty order " +
-                                std::to_string(order) + "), got " + std::to_string(times.size()));
-  for (Eigen::Index j = 0; j < times.size(); ++j) {
-    if (!std::isfinite(times(j)))
-      throw std::invalid_argument("times: expected finite values, got t[" + std::to_string(j) +
-                                  "] = " + formatNumber(times(j)));
-    if (j > 0 && !(times(j) > times(j - 1)))
-      throw std::invalid_argument("times: expected strictly increasing values, got t[" + std::to_string(j) +
-                                  "] = " + formatNumber(times(j)) + " <= t[" + std::to_string(j - 1) +
-                                  "] = " + formatNumber(times(j - 1)));
-  }
+  requireIncreasingTimes(times, std::max(2, order), "penalty order " + std::to_string(order));
   if (values.rows() < 1 || values.cols() != times.size())
     throw std::invalid_argument("values: expected n × N with n >= 1 joints and N = " + std::to_string(times.size()) +
                                 " columns (one per time), got " + std::to_string(values.rows()) + " × " +

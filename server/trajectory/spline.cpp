@@ -1,5 +1,7 @@
 #include "trajectory/spline.hpp"
 
+#include "trajectory/validation.hpp"
+
 #include <Eigen/LU>
 #include <Eigen/SparseCore>
 #include <Eigen/SparseLU>
@@ -52,26 +54,7 @@ Eigen::Matrix<double, 1, kCoefficients> derivativeFunctional(int r, bool atOne) 
   return e * hermiteInverse();
 }
 
-std::string formatNumber(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
 
-void validateTimes(const Eigen::VectorXd& times) {
-  if (times.size() < 2)
-    throw std::invalid_argument("times: expected at least 2 values, got " + std::to_string(times.size()));
-  for (Eigen::Index j = 0; j < times.size(); ++j) {
-    if (!std::isfinite(times(j)))
-      throw std::invalid_argument("times: expected finite values, got t[" + std::to_string(j) +
-                                  "] = " + formatNumber(times(j)));
-    if (j > 0 && !(times(j) > times(j - 1)))
-      throw std::invalid_argument("times: expected strictly increasing values, got t[" + std::to_string(j) +
-                                  "] = " + formatNumber(times(j)) + " <= t[" + std::to_string(j - 1) +
-                                  "] = " + formatNumber(times(j - 1)));
-  }
-}
 
 void validateFinite(const Eigen::MatrixXd& m, const std::string& name) {
   for (Eigen::Index j = 0; j < m.cols(); ++j)
@@ -101,7 +84,7 @@ WaypointSpline::WaypointSpline(const Eigen::VectorXd& times, const Eigen::Matrix
 
 WaypointSpline::WaypointSpline(const Eigen::VectorXd& times, const Eigen::MatrixXd& positions,
                                const Eigen::MatrixXd& startDerivatives, const Eigen::MatrixXd& endDerivatives) {
-  validateTimes(times);
+  requireIncreasingTimes(times, 2);
   const int m = static_cast<int>(times.size()) - 1;
   if (positions.rows() < 1 || positions.cols() != m + 1)
     throw std::invalid_argument("positions: expected n × (m+1) with n >= 1 joints and m+1 = " +

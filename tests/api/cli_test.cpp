@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 
 #include "api/energy_request.hpp"
+#include "support/bundled_catalog.hpp"
 #include "support/robots.hpp"
 
 namespace appell {
@@ -49,7 +50,7 @@ json request() {
 TEST(Cli, EnergyFromAFileEqualsTheHandler) {
   const CliRun r = run("energy " + writeFile(request().dump(), "request.json"));
   ASSERT_EQ(r.status, 0) << r.out;
-  EXPECT_EQ(json::parse(r.out), api::energy(request(), model::ModelCatalog(APPELL_SOURCE_DIR "/models")));
+  EXPECT_EQ(json::parse(r.out), api::energy(request(), test::bundledCatalog()));
 }
 
 TEST(Cli, EnergyFromStandardInput) {
@@ -64,7 +65,7 @@ TEST(Cli, ModelGivenAsAUrdfPath) {
   req["model"] = test::writeTempUrdf(test::sixAxisArmUrdf(), "arm");
   const CliRun r = run("energy " + writeFile(req.dump(), "path.json"));
   ASSERT_EQ(r.status, 0) << r.out;
-  EXPECT_EQ(json::parse(r.out)["energy"], api::energy(request(), model::ModelCatalog(APPELL_SOURCE_DIR "/models"))["energy"]);
+  EXPECT_EQ(json::parse(r.out)["energy"], api::energy(request(), test::bundledCatalog())["energy"]);
 }
 
 TEST(Cli, BadInputExitsWithStatusTwoAndAnErrorDocument) {

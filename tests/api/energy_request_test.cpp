@@ -6,6 +6,7 @@
 
 #include "api/energy_request.hpp"
 #include "api/errors.hpp"
+#include "support/bundled_catalog.hpp"
 #include "model/urdf_loader.hpp"
 #include "support/checks.hpp"
 #include "support/robots.hpp"
@@ -15,11 +16,8 @@ namespace {
 
 using nlohmann::json;
 
-const model::ModelCatalog& catalog() {
-  static const model::ModelCatalog instance(APPELL_SOURCE_DIR "/models");
-  return instance;
-}
-json energyOf(const json& request) { return api::energy(request, catalog()); }
+using test::bundledCatalog;
+json energyOf(const json& request) { return api::energy(request, bundledCatalog()); }
 
 const double kIzz = 0.7;
 json pendulumRequest() {

@@ -7,6 +7,7 @@
 
 #include "api/energy_request.hpp"
 #include "api/errors.hpp"
+#include "support/bundled_catalog.hpp"
 #include "support/checks.hpp"
 #include "trajectory/polynomial.hpp"
 
@@ -15,11 +16,8 @@ namespace {
 
 using nlohmann::json;
 
-const model::ModelCatalog& catalog() {
-  static const model::ModelCatalog instance(APPELL_SOURCE_DIR "/models");
-  return instance;
-}
-json run(const json& request) { return api::energy(request, catalog()); }
+using test::bundledCatalog;
+json run(const json& request) { return api::energy(request, bundledCatalog()); }
 
 // The error a request gets: "status code field".
 std::string errorOf(const json& request) {
