@@ -138,9 +138,9 @@ json limitWarnings(const engine::Model& model, const std::vector<double>& time, 
 
 }  // namespace
 
-json energy(const json& rawRequest, const model::ModelCatalog& catalog, const EnergyLimits& limits) {
+json energy(const json& rawRequest, const model::ModelCatalog& catalog, const EnergyLimits& limits, UrdfCache* urdfCache) {
   json request = expandPreset(expectObject(rawRequest, ""));
-  const engine::Model model = resolveModel(request, catalog);
+  const engine::Model model = resolveModel(request, catalog, urdfCache);
   const std::vector<int> orders = readOrders(request, limits);
   const int maxOrder = orders.back();
   json tuning;

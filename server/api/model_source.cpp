@@ -3,18 +3,20 @@
 #include <filesystem>
 
 #include "api/json_fields.hpp"
+#include "api/urdf_cache.hpp"
 #include "model/urdf_loader.hpp"
 
 namespace appell::api {
 namespace {
 
-engine::Model robotOf(const json& request, const model::ModelCatalog& catalog) {
+engine::Model robotOf(const json& request, const model::ModelCatalog& catalog, UrdfCache* urdfCache) {
   const json* modelField = member(request, "", "model");
   const json* urdfField = member(request, "", "urdf");
   if ((modelField == nullptr) == (urdfField == nullptr))
     throw ApiError(400, "missing_field", "/model",
                    "give exactly one of \"model\" (a bundled model id or a .urdf path) and \"urdf\" (URDF text)");
   if (urdfField != nullptr) {
+    if (urdfCache != nullptr) return *urdfCache->model(readString(*urdfField, "/urdf"), "/urdf");
     try {
       return model::loadUrdf(readString(*urdfField, "/urdf"));
     } catch (const model::ModelError& e) {
@@ -73,8 +75,8 @@ void attachPayload(engine::Model& model, const json& payload) {
 
 }  // namespace
 
-engine::Model resolveModel(const json& request, const model::ModelCatalog& catalog) {
-  engine::Model model = robotOf(request, catalog);
+engine::Model resolveModel(const json& request, const model::ModelCatalog& catalog, UrdfCache* urdfCache) {
+  engine::Model model = robotOf(request, catalog, urdfCache);
   if (const json* g = member(request, "", "gravity")) model.gravity = readVector(*g, "/gravity", 3);
   if (const json* payload = member(request, "", "payload")) attachPayload(model, *payload);
   return model;

@@ -9,6 +9,10 @@
 
 namespace appell::api {
 
-engine::Model resolveModel(const nlohmann::json& request, const model::ModelCatalog& catalog);
+class UrdfCache;
+
+// With `urdfCache`, inline URDF text is parsed once per distinct text (POST /api/v1/energy).
+engine::Model resolveModel(const nlohmann::json& request, const model::ModelCatalog& catalog,
+                           UrdfCache* urdfCache = nullptr);
 
 }  // namespace appell::api

@@ -1,0 +1,253 @@
+#include "api/openapi.hpp"
+
+namespace appell::api {
+namespace {
+
+using nlohmann::json;
+
+json ref(const std::string& schema) { return {{"$ref", "#/components/schemas/" + schema}}; }
+
+json jsonContent(const json& schema) { return {{"application/json", {{"schema", schema}}}}; }
+
+// A 4xx/5xx answer: the error document.
+json errorResponse(const std::string& description) {
+  return {{"description", description}, {"content", jsonContent(ref("Error"))}};
+}
+
+json okJson(const std::string& description, const json& schema) {
+  return {{"description", description}, {"content", jsonContent(schema)}};
+}
+
+// Answers every route can give.
+json withCommonErrors(json responses) {
+  responses["405"] = errorResponse("Method not allowed on this path; the Allow header lists the methods");
+  responses["500"] = errorResponse("Internal error (a bug); the body never carries internals");
+  return responses;
+}
+
+json getOperation(const std::string& id, const std::string& summary, json responses, json parameters = json::array()) {
+  json op = {{"operationId", id}, {"summary", summary}, {"responses", withCommonErrors(std::move(responses))}};
+  if (!parameters.empty()) op["parameters"] = std::move(parameters);
+  return op;
+}
+
+json pathParameter(const std::string& name, const std::string& description) {
+  return {{"name", name}, {"in", "path"}, {"required", true}, {"description", description}, {"schema", {{"type", "string"}}}};
+}
+
+json numberArray(const std::string& description) {
+  return {{"type", "array"}, {"items", {{"type", "number"}}}, {"description", description}};
+}
+
+json perSamplePerJoint(const std::string& description) {
+  return {{"type", "array"}, {"items", {{"type", "array"}, {"items", {{"type", "number"}}}}}, {"description", description}};
+}
+
+// {"0": …, "1": …} keyed by order.
+json byOrder(const json& value, const std::string& description) {
+  return {{"type", "object"}, {"additionalProperties", value}, {"description", description}};
+}
+
+json schemas() {
+  json s;
+  s["Error"] = {
+      {"type", "object"},
+      {"required", {"error"}},
+      {"properties",
+       {{"error",
+         {{"type", "object"},
+          {"required", {"code", "message", "field"}},
+          {"properties",
+           {{"code", {{"type", "string"}, {"description", "stable code, e.g. invalid_json, invalid_field, invalid_value, "
+                                                          "unknown_model, unknown_mesh, unknown_preset, invalid_urdf, "
+                                                          "payload_too_large, unsupported_media_type, not_found, "
+                                                          "method_not_allowed, too_many_joints, internal"}}},
+            {"message", {{"type", "string"}, {"description", "what was expected, naming the field"}}},
+            {"field", {{"type", "string"}, {"nullable", true},
+                       {"description", "JSON pointer to the field at fault; null when the request as a whole is"}}}}}}}}}};
+  s["Health"] = {{"type", "object"},
+                 {"required", {"status", "version"}},
+                 {"properties", {{"status", {{"type", "string"}, {"enum", {"ok"}}}}, {"version", {{"type", "string"}}}}}};
+  s["ModelSummary"] = {{"type", "object"},
+                       {"required", {"id", "name", "dof", "source"}},
+                       {"properties",
+                        {{"id", {{"type", "string"}}},
+                         {"name", {{"type", "string"}}},
+                         {"dof", {{"type", "integer"}, {"description", "movable joints"}}},
+                         {"source", {{"type", "string"}, {"description", "where the numbers come from"}}}}}};
+  s["ModelDocument"] = {
+      {"type", "object"},
+      {"required", {"id", "name", "source", "dof", "gravity", "joints", "links"}},
+      {"description", "A bundled robot: joints in the user's order, every URDF link as a frame, mass properties, visuals"},
+      {"properties",
+       {{"id", {{"type", "string"}}},
+        {"name", {{"type", "string"}}},
+        {"source", {{"type", "string"}}},
+        {"dof", {{"type", "integer"}}},
+        {"gravity", numberArray("m/s², base frame")},
+        {"joints", {{"type", "array"}, {"items", {{"type", "object"}}}}},
+        {"links", {{"type", "array"}, {"items", {{"type", "object"}}}}},
+        {"units", {{"type", "object"}}}}}};
+  s["Preset"] = {{"type", "object"},
+                 {"required", {"id", "title", "description", "request"}},
+                 {"properties",
+                  {{"id", {{"type", "string"}}},
+                   {"title", {{"type", "string"}}},
+                   {"description", {{"type", "string"}}},
+                   {"request", ref("EnergyRequest")}}}};
+  s["StateTrajectory"] = {
+      {"type", "object"},
+      {"required", {"type", "q"}},
+      {"description", "One instant; a missing derivative is zero (orders above 3 read q5, q6, q7 too)"},
+      {"properties",
+       {{"type", {{"type", "string"}, {"enum", {"state"}}}},
+        {"q", numberArray("rad or m, one per joint")},
+        {"qd", numberArray("per s")},
+        {"qdd", numberArray("per s²")},
+        {"qddd", numberArray("per s³")},
+        {"qdddd", numberArray("per s⁴")}}}};
+  s["PolynomialTrajectory"] = {
+      {"type", "object"},
+      {"required", {"type", "degree", "duration", "start", "goal"}},
+      {"description", "Rest-to-rest move q = q0 + (q1 − q0) σ(t/T)"},
+      {"properties",
+       {{"type", {{"type", "string"}, {"enum", {"polynomial"}}}},
+        {"degree", {{"type", "integer"}, {"enum", {5, 7, 9}}}},
+        {"duration", {{"type", "number"}, {"exclusiveMinimum", true}, {"minimum", 0}, {"description", "s"}}},
+        {"start", numberArray("rad or m, one per joint")},
+        {"goal", numberArray("rad or m, one per joint")},
+        {"samples", {{"type", "integer"}, {"minimum", 2}, {"default", 101},
+                     {"description", "points uniformly in [0, T]; at most the server's sample limit (100,000 by default)"}}}}}};
+  s["WaypointsTrajectory"] = {
+      {"type", "object"},
+      {"required", {"type", "times", "positions"}},
+      {"description", "A spline through waypoints (at most 10,000)"},
+      {"properties",
+       {{"type", {{"type", "string"}, {"enum", {"waypoints"}}}},
+        {"times", numberArray("s, increasing")},
+        {"positions", perSamplePerJoint("per waypoint, per joint: rad or m")},
+        {"samples", {{"type", "integer"}, {"description", "evaluation points"}}}}}};
+  s["SamplesTrajectory"] = {
+      {"type", "object"},
+      {"required", {"type"}},
+      {"description", "Measured positions fitted by a smoothing spline: times + positions, or csv (time, q_1, …, q_n per line)"},
+      {"properties",
+       {{"type", {{"type", "string"}, {"enum", {"samples"}}}},
+        {"times", numberArray("s")},
+        {"positions", perSamplePerJoint("per sample, per joint: rad or m")},
+        {"csv", {{"type", "string"}}},
+        {"degree", {{"type", "integer"}, {"enum", {5, 7, 9}}}},
+        {"smoothing", {{"type", "number"}, {"minimum", 0}, {"description", "omit to choose by cross-validation"}}},
+        {"samples", {{"type", "integer"}, {"description", "evaluation points"}}}}}};
+  s["Payload"] = {{"type", "object"},
+                  {"required", {"mass"}},
+                  {"properties",
+                   {{"link", {{"type", "string"}, {"description", "default: the last link of the chain"}}},
+                    {"mass", {{"type", "number"}, {"description", "kg, > 0"}}},
+                    {"com", numberArray("m, link frame")},
+                    {"inertia", numberArray("[ixx, iyy, izz, ixy, ixz, iyz], kg·m² about the payload's centre of mass")}}}};
+  s["EnergyRequest"] = {
+      {"type", "object"},
+      {"description",
+       "Exactly one of model (a bundled id; file paths are refused over HTTP) and urdf (URDF text), unless a preset "
+       "supplies it; every other key patches the preset's request (RFC 7386)."},
+      {"properties",
+       {{"preset", {{"type", "string"}, {"description", "a preset id from GET /api/v1/presets"}}},
+        {"model", {{"type", "string"}, {"description", "bundled model id"}}},
+        {"urdf", {{"type", "string"}, {"description", "URDF text (at most 1 MiB by default)"}}},
+        {"gravity", numberArray("[gx, gy, gz] m/s², base frame; default [0, 0, -9.81]")},
+        {"orders", {{"type", "array"}, {"items", {{"type", "integer"}, {"minimum", 0}, {"maximum", 6}}},
+                    {"description", "energy orders p; default [0, 1, 2, 3]"}}},
+        {"payload", ref("Payload")},
+        {"sensor", {{"type", "object"}, {"description", "a virtual sensor on a link (see the README)"}}},
+        {"tune_duration", {{"type", "object"}, {"description", "stretch the duration to meet velocity, force or energy bounds"}}},
+        {"trajectory", {{"type", "object"},
+                        {"required", {"type"}},
+                        {"description", "a trajectory; the types are listed in anyOf"},
+                        {"anyOf", {ref("StateTrajectory"), ref("PolynomialTrajectory"), ref("WaypointsTrajectory"), ref("SamplesTrajectory")}}}}}}};
+  s["EnergyResponse"] = {
+      {"type", "object"},
+      {"required", {"joints", "time", "q", "energy", "energy_gradient", "generalized_force", "units"}},
+      {"properties",
+       {{"joints", {{"type", "array"}, {"items", {{"type", "string"}}}}},
+        {"joint_types", {{"type", "array"}, {"items", {{"type", "string"}, {"enum", {"revolute", "prismatic"}}}}}},
+        {"links", {{"type", "array"}, {"items", {{"type", "string"}}}}},
+        {"time", numberArray("s, one per sample")},
+        {"q", perSamplePerJoint("rad or m")},
+        {"qd", perSamplePerJoint("per s")},
+        {"qdd", perSamplePerJoint("per s²")},
+        {"qddd", perSamplePerJoint("per s³")},
+        {"qdddd", perSamplePerJoint("per s⁴")},
+        {"energy", byOrder(numberArray("per sample"), "E^(p): J, J/s², J/s⁴, …")},
+        {"energy_highest", byOrder(numberArray("per sample"), "the part of E^(p) that contains q^(p+1)")},
+        {"energy_by_link", byOrder(perSamplePerJoint("per sample, per link"), "each link's share of E^(p)")},
+        {"energy_gradient", byOrder(perSamplePerJoint("per sample, per joint"), "∂E^(p)/∂q^(p+1)")},
+        {"generalized_force", byOrder(perSamplePerJoint("per sample, per joint"), "Q, dQ/dt, d²Q/dt², gravity included")},
+        {"summary", {{"type", "object"}}},
+        {"warnings", {{"type", "array"}, {"items", {{"type", "object"}}}, {"description", "joint limits exceeded"}}},
+        {"fit", {{"type", "object"}, {"description", "samples trajectories: residuals and smoothing per joint"}}},
+        {"sensor", {{"type", "object"}}},
+        {"tuning", {{"type", "object"}}},
+        {"units", {{"type", "object"}}}}}};
+  return s;
+}
+
+json paths() {
+  json p;
+  p["/api/v1/health"]["get"] = getOperation("health", "Liveness and version", {{"200", okJson("The server is up", ref("Health"))}});
+  p["/api/v1/models"]["get"] = getOperation(
+      "listModels", "The bundled models",
+      {{"200", okJson("One entry per bundled model", {{"type", "array"}, {"items", ref("ModelSummary")}})}});
+  p["/api/v1/models/{id}"]["get"] = getOperation(
+      "getModel", "A bundled model: joints, links, mass properties",
+      {{"200", okJson("The model document", ref("ModelDocument"))}, {"404", errorResponse("No bundled model with this id")}},
+      {pathParameter("id", "bundled model id")});
+  p["/api/v1/models/{id}/meshes/{name}"]["get"] = getOperation(
+      "getMesh", "A visual's mesh as binary glTF",
+      {{"200",
+        {{"description", "The mesh (GLB, metres, link-visual frame)"},
+         {"headers",
+          {{"ETag", {{"description", "strong validator (quoted hash of the bytes)"}, {"schema", {{"type", "string"}}}}},
+           {"Cache-Control", {{"schema", {{"type", "string"}}}}}}},
+         {"content", {{"model/gltf-binary", {{"schema", {{"type", "string"}, {"format", "binary"}}}}}}}}},
+       {"304", {{"description", "Not modified: If-None-Match matched the ETag"}}},
+       {"404", errorResponse("No such model or mesh")}},
+      {pathParameter("id", "bundled model id"),
+       pathParameter("name", "visual name as listed by the model's visuals (percent-encode a '/')"),
+       {{"name", "If-None-Match"}, {"in", "header"}, {"required", false}, {"schema", {{"type", "string"}}}}});
+  p["/api/v1/energy"]["post"] = {
+      {"operationId", "energy"},
+      {"summary", "Acceleration energies, their gradients and the generalized forces along a trajectory"},
+      {"description",
+       "The request and response of `appell energy`. Content-Type must be application/json (a missing Content-Type "
+       "is read as JSON); curl: -H 'Content-Type: application/json' --data-binary @request.json. Responses are "
+       "gzip- or brotli-compressed when the client accepts it."},
+      {"requestBody", {{"required", true}, {"content", jsonContent(ref("EnergyRequest"))}}},
+      {"responses",
+       withCommonErrors({{"200", okJson("The energies", ref("EnergyResponse"))},
+                         {"400", errorResponse("Malformed JSON, invalid UTF-8, nesting deeper than 64, wrong types, missing fields")},
+                         {"404", errorResponse("Unknown model or preset")},
+                         {"413", errorResponse("Body larger than the limit (2 MiB by default) or inline URDF larger than 1 MiB")},
+                         {"415", errorResponse("Content-Type other than application/json")},
+                         {"422", errorResponse("Well-formed but impossible: values out of range, too many samples or joints, an invalid URDF")}})}};
+  p["/api/v1/presets"]["get"] = getOperation(
+      "listPresets", "Named requests (the seed paper's experiment and its siblings)",
+      {{"200", okJson("The presets", {{"type", "array"}, {"items", ref("Preset")}})}});
+  p["/api/v1/openapi.json"]["get"] = getOperation("openapi", "This document",
+                                                  {{"200", okJson("OpenAPI 3.0.3", {{"type", "object"}})}});
+  return p;
+}
+
+}  // namespace
+
+json openapiDocument(const std::string& version) {
+  return {{"openapi", "3.0.3"},
+          {"info",
+           {{"title", "Appell"},
+            {"version", version},
+            {"description", "Acceleration energies of any order, generalized forces and their derivatives for robot arms."}}},
+          {"paths", paths()},
+          {"components", {{"schemas", schemas()}}}};
+}
+
+}  // namespace appell::api

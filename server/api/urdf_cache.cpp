@@ -1,0 +1,71 @@
+#include "api/urdf_cache.hpp"
+
+#include <functional>
+
+#include "api/errors.hpp"
+#include "model/urdf_loader.hpp"
+
+namespace appell::api {
+
+UrdfCache::UrdfCache(std::size_t capacity) : capacity_(capacity < 1 ? 1 : capacity) {}
+
+UrdfCache::Order::iterator UrdfCache::findLocked(std::size_t hash, const std::string& text) {
+  const auto [first, last] = index_.equal_range(hash);
+  for (auto it = first; it != last; ++it)
+    if (it->second->text == text) return it->second;
+  return order_.end();
+}
+
+std::shared_ptr<const engine::Model> UrdfCache::model(const std::string& urdfText, const std::string& field) {
+  const std::size_t hash = std::hash<std::string>{}(urdfText);
+  {
+    std::lock_guard lock(mutex_);
+    if (const auto it = findLocked(hash, urdfText); it != order_.end()) {
+      order_.splice(order_.begin(), order_, it);
+      ++hits_;
+      return it->model;
+    }
+    ++misses_;
+  }
+  // Parse outside the lock: two threads may parse the same new text once each; one entry is kept.
+  std::shared_ptr<const engine::Model> parsed;
+  try {
+    parsed = std::make_shared<const engine::Model>(model::loadUrdf(urdfText));
+  } catch (const model::ModelError& e) {
+    throw ApiError(422, "invalid_urdf", field, e.what());
+  }
+  std::lock_guard lock(mutex_);
+  if (const auto it = findLocked(hash, urdfText); it != order_.end()) {
+    order_.splice(order_.begin(), order_, it);
+    return it->model;
+  }
+  order_.push_front({urdfText, parsed});
+  index_.emplace(hash, order_.begin());
+  while (order_.size() > capacity_) {
+    const auto victim = std::prev(order_.end());
+    const std::size_t victimHash = std::hash<std::string>{}(victim->text);
+    const auto [first, last] = index_.equal_range(victimHash);
+    for (auto it = first; it != last; ++it)
+      if (it->second == victim) {
+        index_.erase(it);
+        break;
+      }
+    order_.pop_back();
+  }
+  return parsed;
+}
+
+std::size_t UrdfCache::size() const {
+  std::lock_guard lock(mutex_);
+  return order_.size();
+}
+std::size_t UrdfCache::hits() const {
+  std::lock_guard lock(mutex_);
+  return hits_;
+}
+std::size_t UrdfCache::misses() const {
+  std::lock_guard lock(mutex_);
+  return misses_;
+}
+
+}  // namespace appell::api

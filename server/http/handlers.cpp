@@ -1,0 +1,191 @@
+#include "http/handlers.hpp"
+
+#include <algorithm>
+#include <cctype>
+
+#include "api/mesh_document.hpp"
+#include "api/model_document.hpp"
+#include "api/openapi.hpp"
+#include "api/presets.hpp"
+#include "http/json_body.hpp"
+
+#ifndef APPELL_VERSION
+#define APPELL_VERSION "0.0.0"
+#endif
+
+namespace appell::http {
+namespace {
+
+using nlohmann::json;
+
+// Strings from requests may hold anything; never let dump() throw on them.
+std::string dumpJson(const json& value) { return value.dump(-1, ' ', false, json::error_handler_t::replace); }
+
+Reply jsonReply(const json& value, int status = 200) { return {status, "application/json", dumpJson(value), {}}; }
+
+std::string trim(std::string s) {
+  const auto notSpace = [](unsigned char c) { return !std::isspace(c); };
+  s.erase(s.begin(), std::find_if(s.begin(), s.end(), notSpace));
+  s.erase(std::find_if(s.rbegin(), s.rend(), notSpace).base(), s.end());
+  return s;
+}
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+std::string bundledIds(const model::ModelCatalog& catalog) {
+  std::string known;
+  for (const auto& entry : catalog.entries()) known += (known.empty() ? "" : ", ") + entry.id;
+  return known;
+}
+
+[[noreturn]] void tooManyJoints(const std::string& field, int joints, int limit) {
+  throw api::ApiError(422, "too_many_joints", field,
+                      "the robot has " + std::to_string(joints) + " movable joints; this server accepts at most " +
+                          std::to_string(limit));
+}
+
+// What HTTP refuses before api::energy runs: robots named by path, URDFs and models above the limits.
+void checkRobot(const Context& context, const json& request) {
+  const auto model = request.find("model");
+  const auto urdf = request.find("urdf");
+  if (model != request.end() && urdf == request.end() && model->is_string()) {
+    const std::string& id = model->get_ref<const std::string&>();
+    const model::CatalogEntry* entry = context.catalog.find(id);
+    if (entry == nullptr)
+      throw api::ApiError(404, "unknown_model", "/model",
+                          "no bundled model \"" + id + "\" (bundled: " + bundledIds(context.catalog) +
+                              "); over HTTP \"model\" names a bundled model, send any other robot as URDF text in \"urdf\"");
+    if (entry->dof > context.limits.maxJoints) tooManyJoints("/model", entry->dof, context.limits.maxJoints);
+  }
+  if (urdf != request.end() && model == request.end() && urdf->is_string()) {
+    const std::string& text = urdf->get_ref<const std::string&>();
+    if (text.size() > context.limits.maxUrdfBytes)
+      throw api::ApiError(413, "payload_too_large", "/urdf",
+                          "the URDF text has " + std::to_string(text.size()) + " bytes; this server accepts at most " +
+                              std::to_string(context.limits.maxUrdfBytes));
+    const auto parsed = context.urdfCache().model(text, "/urdf");
+    if (parsed->nq > context.limits.maxJoints) tooManyJoints("/urdf", parsed->nq, context.limits.maxJoints);
+  }
+}
+
+}  // namespace
+
+std::string version() { return APPELL_VERSION; }
+
+Reply errorReply(const api::ApiError& error) { return jsonReply(api::errorBody(error), error.status); }
+
+Reply errorReply(int status, const std::string& code, const std::string& message, const std::string& field) {
+  return errorReply(api::ApiError(status, code, field, message));
+}
+
+Reply replyForException(std::exception_ptr exception, std::string* what) {
+  try {
+    std::rethrow_exception(exception);
+  } catch (const api::ApiError& e) {
+    return errorReply(e);
+  } catch (const std::exception& e) {
+    if (what != nullptr) *what = e.what();
+  } catch (...) {
+    if (what != nullptr) *what = "an exception that is not a std::exception";
+  }
+  return errorReply(500, "internal", "internal server error");
+}
+
+Reply bodyTooLarge(std::size_t limit) {
+  return errorReply(413, "payload_too_large", "the request body is larger than " + std::to_string(limit) + " bytes, this server's limit");
+}
+
+Reply health() { return jsonReply({{"status", "ok"}, {"version", version()}}); }
+
+Reply listModels(const Context& context) { return jsonReply(api::modelList(context.catalog)); }
+
+Reply getModel(const Context& context, const std::string& id) {
+  try {
+    return jsonReply(api::modelDocument(context.catalog, id));
+  } catch (const api::ApiError& e) {
+    return errorReply(e);
+  }
+}
+
+Reply getMesh(const Context& context, const std::string& id, const std::string& name, const std::string& ifNoneMatch) {
+  try {
+    const auto& glb = api::meshGlb(context.catalog, id, name);
+    Reply reply;
+    reply.headers = {{"ETag", glb.etag}, {"Cache-Control", "public, max-age=3600"}};
+    if (!ifNoneMatch.empty() && etagMatches(ifNoneMatch, glb.etag)) {
+      reply.status = 304;
+      reply.contentType.clear();
+      return reply;
+    }
+    reply.contentType = "model/gltf-binary";
+    reply.body = glb.bytes;
+    return reply;
+  } catch (const api::ApiError& e) {
+    return errorReply(e);
+  }
+}
+
+Reply postEnergy(const Context& context, const std::string& contentType, const std::string& body) {
+  try {
+    if (!isJsonContentType(contentType))
+      throw api::ApiError(415, "unsupported_media_type", "",
+                          "expected Content-Type: application/json (UTF-8), got \"" + contentType +
+                              "\"; with curl: -H 'Content-Type: application/json' --data-binary @request.json");
+    if (body.size() > context.limits.maxBodyBytes) return bodyTooLarge(context.limits.maxBodyBytes);
+    const json raw = parseJsonBody(body, context.limits.maxJsonDepth);
+    if (!raw.is_object()) throw api::ApiError(400, "invalid_field", "/", std::string("expected an object, got ") + raw.type_name());
+    const json request = api::expandPreset(raw);
+    checkRobot(context, request);
+    return jsonReply(api::energy(request, context.catalog, context.limits.energy, &context.urdfCache()));
+  } catch (const api::ApiError& e) {
+    return errorReply(e);
+  }
+}
+
+Reply listPresets() { return jsonReply(api::presetList()); }
+
+Reply openapi() {
+  static const std::string document = dumpJson(api::openapiDocument(version()));
+  return {200, "application/json", document, {}};
+}
+
+bool isJsonContentType(const std::string& contentType) {
+  const std::string value = lower(contentType);
+  if (trim(value).empty()) return true;
+  std::size_t start = 0;
+  std::vector<std::string> parts;
+  for (std::size_t end; (end = value.find(';', start)) != std::string::npos; start = end + 1)
+    parts.push_back(trim(value.substr(start, end - start)));
+  parts.push_back(trim(value.substr(start)));
+  if (parts[0] != "application/json") return false;
+  for (std::size_t i = 1; i < parts.size(); ++i) {
+    const std::size_t eq = parts[i].find('=');
+    if (eq == std::string::npos || trim(parts[i].substr(0, eq)) != "charset") continue;
+    std::string charset = trim(parts[i].substr(eq + 1));
+    if (charset.size() >= 2 && charset.front() == '"' && charset.back() == '"') charset = charset.substr(1, charset.size() - 2);
+    if (charset != "utf-8" && charset != "utf8") return false;
+  }
+  return true;
+}
+
+bool etagMatches(const std::string& ifNoneMatch, const std::string& etag) {
+  const auto opaque = [](std::string tag) {
+    tag = trim(tag);
+    if (tag.rfind("W/", 0) == 0) tag = tag.substr(2);
+    return tag;
+  };
+  if (trim(ifNoneMatch) == "*") return true;
+  std::size_t start = 0;
+  while (start <= ifNoneMatch.size()) {
+    std::size_t end = ifNoneMatch.find(',', start);
+    if (end == std::string::npos) end = ifNoneMatch.size();
+    if (opaque(ifNoneMatch.substr(start, end - start)) == opaque(etag)) return true;
+    start = end + 1;
+  }
+  return false;
+}
+
+}  // namespace appell::http

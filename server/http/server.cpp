@@ -1,0 +1,377 @@
+#include "http/server.hpp"
+
+#include <httplib.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <mutex>
+#include <regex>
+#include <thread>
+
+namespace appell::http {
+namespace {
+
+using httplib::Request;
+using httplib::Response;
+using Handled = httplib::Server::HandlerResponse;
+
+// httplib 0.11.4 keeps the listening socket protected and listens with a backlog of 5;
+// this subclass only exposes the socket so that bind() can raise the backlog.
+class HttplibServer : public httplib::Server {
+ public:
+  int listeningSocket() const { return svr_sock_; }
+  // A socket bound but never listened on is not closed by httplib.
+  void closeUnusedSocket() {
+    const socket_t sock = svr_sock_.exchange(INVALID_SOCKET);
+    if (sock != INVALID_SOCKET) ::close(sock);
+  }
+};
+
+// The start of the request this worker thread is serving, for the access log's milliseconds
+// (set when the headers have been read: the pre-routing handler; httplib has no earlier hook).
+thread_local std::chrono::steady_clock::time_point tRequestStart;
+thread_local bool tRequestStartSet = false;
+
+void apply(const Reply& reply, Response& res) {
+  res.status = reply.status;
+  for (const auto& [key, value] : reply.headers) res.set_header(key.c_str(), value);
+  if (!reply.body.empty() || !reply.contentType.empty()) {
+    res.set_content(reply.body, reply.contentType.empty() ? "application/octet-stream" : reply.contentType.c_str());
+  } else {
+    res.body.clear();
+  }
+}
+
+// A body httplib has not read stays on the connection; ask the client to close it rather
+// than have the next request parsed from the middle of this one's body.
+void closeIfBodyUnread(const Request& req, Response& res) {
+  const std::string length = req.get_header_value("Content-Length");
+  if ((!length.empty() && length != "0") || req.has_header("Transfer-Encoding")) res.set_header("Connection", "close");
+}
+
+std::string join(const std::vector<std::string>& items, const char* separator) {
+  std::string out;
+  for (const auto& item : items) out += (out.empty() ? "" : separator) + item;
+  return out;
+}
+
+// Paths from requests are percent-decoded and may hold anything: keep the log one line.
+std::string printable(const std::string& text) {
+  std::string out;
+  for (const unsigned char c : text) {
+    if (c >= 0x21 && c < 0x7F && c != '%') {
+      out += static_cast<char>(c);
+    } else {
+      char hex[4];
+      std::snprintf(hex, sizeof hex, "%%%02X", c);
+      out += hex;
+    }
+  }
+  return out;
+}
+
+// httplib 0.11.4 answers with brotli whenever Accept-Encoding mentions "br" (every browser),
+// at brotli's default quality 11: 9 minutes for a 135 MB energy response on this machine, and
+// seconds for a large ES module. Leaving only the other codings makes it use gzip. The
+// Request httplib hands its handlers is its own non-const local, so changing it is defined.
+void dropBrotli(const Request& constRequest) {
+  auto& headers = const_cast<Request&>(constRequest).headers;
+  const auto found = headers.find("Accept-Encoding");
+  if (found == headers.end() || found->second.find("br") == std::string::npos) return;
+  std::string kept;
+  std::size_t start = 0;
+  const std::string& value = found->second;
+  while (start <= value.size()) {
+    std::size_t end = value.find(',', start);
+    if (end == std::string::npos) end = value.size();
+    const std::string token = value.substr(start, end - start);
+    if (token.find("br") == std::string::npos && token.find_first_not_of(" \t") != std::string::npos)
+      kept += (kept.empty() ? "" : ",") + token;
+    start = end + 1;
+  }
+  headers.erase("Accept-Encoding");
+  if (!kept.empty()) headers.emplace("Accept-Encoding", kept);
+}
+
+// The error document for a status httplib chose itself (no route, malformed request, …).
+Reply statusReply(int status, const Request& req, const Limits& limits) {
+  switch (status) {
+    case 400: return errorReply(400, "bad_request", "the HTTP request is malformed");
+    case 404: return errorReply(404, "not_found", "nothing at " + req.path);
+    case 413: return bodyTooLarge(limits.maxBodyBytes);
+    case 414: return errorReply(414, "uri_too_long", "the request line is too long");
+    case 416: return errorReply(416, "range_not_satisfiable", "the Range header cannot be satisfied");
+    case 500: return errorReply(500, "internal", "internal server error");
+    default: return errorReply(status, "http_" + std::to_string(status), "HTTP status " + std::to_string(status));
+  }
+}
+
+}  // namespace
+
+int defaultThreadCount() { return std::max(16, 4 * static_cast<int>(std::thread::hardware_concurrency())); }
+
+struct Server::Impl {
+  Impl(const model::ModelCatalog& catalog, ServerOptions opts) : options(std::move(opts)), context(catalog, options.limits) {}
+
+  ServerOptions options;
+  Context context;
+  HttplibServer server;
+  std::vector<RouteSpec> routes;
+  std::vector<std::regex> patterns;  // one per route
+  bool web = false;
+
+  std::mutex lifecycle;
+  bool stopRequested = false, listenCalled = false;
+  std::atomic<bool> listenReturned{false};
+
+  void logError(const std::string& line) const {
+    if (options.errorLog) options.errorLog(line);
+    else std::cerr << line + "\n" << std::flush;
+  }
+
+  // Methods the API routes matching `path` accept: empty when no route matches.
+  std::vector<std::string> allowedMethods(const std::string& path) const {
+    std::vector<std::string> methods;
+    for (std::size_t i = 0; i < routes.size(); ++i) {
+      if (!std::regex_match(path, patterns[i])) continue;
+      if (std::find(methods.begin(), methods.end(), routes[i].method) == methods.end()) methods.push_back(routes[i].method);
+      if (routes[i].method == "GET" && std::find(methods.begin(), methods.end(), "HEAD") == methods.end()) methods.push_back("HEAD");
+    }
+    if (!methods.empty()) methods.push_back("OPTIONS");
+    return methods;
+  }
+
+  void add(const std::string& method, const std::string& path, const std::string& pattern) {
+    routes.push_back({method, path, pattern});
+    patterns.emplace_back(pattern);
+  }
+
+  void get(const std::string& path, const std::string& pattern, std::function<Reply(const Request&)> handler) {
+    add("GET", path, pattern);
+    server.Get(pattern, [handler = std::move(handler)](const Request& req, Response& res) { apply(handler(req), res); });
+  }
+
+  // A body above the limit is read and dropped up to this many times the limit (see below).
+  static constexpr std::uint64_t kDrainFactor = 16;
+
+  // POST /api/v1/energy reads its own body: the limit then holds for chunked bodies too (httplib
+  // 0.11.4 checks its payload limit against Content-Length only), a wrong media type is refused
+  // before the body is read, and httplib's 8 KiB cap on form-encoded bodies never applies.
+  void postEnergyRoute() {
+    const std::string pattern = "/api/v1/energy";
+    add("POST", pattern, pattern);
+    server.Post(pattern, [this](const Request& req, Response& res, const httplib::ContentReader& reader) {
+      const std::string contentType = req.get_header_value("Content-Type");
+      const std::size_t limit = context.limits.maxBodyBytes;
+      if (!isJsonContentType(contentType)) {
+        apply(postEnergy(context, contentType, ""), res);
+        return closeIfBodyUnread(req, res);
+      }
+      // A body above the limit is still read and dropped up to kDrainFactor × the limit: a
+      // client that sends its whole body before reading (most do) then gets the 413 instead of
+      // a connection reset. Beyond that the server answers at once and lets the client go.
+      const std::uint64_t drainLimit = std::uint64_t(limit) * kDrainFactor;
+      if (req.has_header("Content-Length") && req.get_header_value<std::uint64_t>("Content-Length") > drainLimit) {
+        apply(bodyTooLarge(limit), res);
+        return closeIfBodyUnread(req, res);
+      }
+      std::string body;
+      std::uint64_t received = 0;
+      const bool read = reader([&](const char* data, std::size_t length) {
+        received += length;
+        if (received <= limit) body.append(data, length);
+        return received <= drainLimit;
+      });
+      // (httplib sets 413 itself, after draining, when Content-Length is above its payload limit.)
+      if (received > limit || res.status == 413) {
+        apply(bodyTooLarge(limit), res);
+        return res.set_header("Connection", "close");
+      }
+      if (!read) {
+        apply(errorReply(400, "unreadable_body",
+                         "the request body could not be read (it stalled past the read timeout, or its chunked or "
+                         "compressed encoding is broken)"),
+              res);
+        return res.set_header("Connection", "close");
+      }
+      apply(postEnergy(context, contentType, body), res);
+    });
+  }
+
+  void registerRoutes() {
+    get("/api/v1/health", "/api/v1/health", [](const Request&) { return health(); });
+    get("/api/v1/models", "/api/v1/models", [this](const Request&) { return listModels(context); });
+    get("/api/v1/models/{id}", "/api/v1/models/([^/]+)",
+        [this](const Request& req) { return getModel(context, req.matches[1]); });
+    get("/api/v1/models/{id}/meshes/{name}", "/api/v1/models/([^/]+)/meshes/(.+)", [this](const Request& req) {
+      return getMesh(context, req.matches[1], req.matches[2], req.get_header_value("If-None-Match"));
+    });
+    postEnergyRoute();
+    get("/api/v1/presets", "/api/v1/presets", [](const Request&) { return listPresets(); });
+    get("/api/v1/openapi.json", "/api/v1/openapi\\.json", [](const Request&) { return openapi(); });
+  }
+
+  // Before httplib routes (and before it reads a body): 404 for unknown API paths, 405 with
+  // Allow for a known path with another method, OPTIONS (and the CORS preflight) for all.
+  Handled preRoute(const Request& req, Response& res) {
+    tRequestStart = std::chrono::steady_clock::now();
+    tRequestStartSet = true;
+    dropBrotli(req);
+    const bool api = req.path == "/api" || req.path.rfind("/api/", 0) == 0;
+    const std::vector<std::string> allowed = api ? allowedMethods(req.path) : std::vector<std::string>{"GET", "HEAD", "OPTIONS"};
+    if (allowed.empty()) {
+      apply(errorReply(404, "not_found", "no API route " + req.path + " (see /api/v1/openapi.json)"), res);
+      closeIfBodyUnread(req, res);
+      return Handled::Handled;
+    }
+    if (req.method == "OPTIONS") {
+      res.status = 204;
+      res.set_header("Allow", join(allowed, ", "));
+      if (!options.corsOrigin.empty()) {
+        res.set_header("Access-Control-Allow-Methods", join(allowed, ", "));
+        res.set_header("Access-Control-Allow-Headers", "Content-Type, If-None-Match");
+        res.set_header("Access-Control-Max-Age", "600");
+      }
+      closeIfBodyUnread(req, res);
+      return Handled::Handled;
+    }
+    if (std::find(allowed.begin(), allowed.end(), req.method) == allowed.end()) {
+      apply(errorReply(405, "method_not_allowed", req.method + " is not allowed on " + req.path + "; allowed: " + join(allowed, ", ")), res);
+      res.set_header("Allow", join(allowed, ", "));
+      closeIfBodyUnread(req, res);
+      return Handled::Handled;
+    }
+    return Handled::Unhandled;
+  }
+
+  void configure() {
+    const int threads = std::max(1, options.threads);
+    server.new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
+    // httplib's default sets SO_REUSEPORT, which lets a second server bind a port in use.
+    server.set_socket_options([](socket_t sock) {
+      int yes = 1;
+      setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+    });
+    server.set_tcp_nodelay(true);
+    const auto usec = [](std::chrono::milliseconds t) { return std::pair<time_t, time_t>(t.count() / 1000, (t.count() % 1000) * 1000); };
+    server.set_read_timeout(usec(options.readTimeout).first, usec(options.readTimeout).second);
+    server.set_write_timeout(usec(options.writeTimeout).first, usec(options.writeTimeout).second);
+    server.set_keep_alive_timeout(options.keepAliveSeconds);
+    server.set_keep_alive_max_count(std::max<std::size_t>(1, options.keepAliveMaxRequests));
+    server.set_payload_max_length(options.limits.maxBodyBytes);
+
+    httplib::Headers defaults = {{"X-Content-Type-Options", "nosniff"}, {"Vary", "Accept-Encoding"}};
+    if (!options.corsOrigin.empty()) {
+      defaults.emplace("Access-Control-Allow-Origin", options.corsOrigin);
+      defaults.emplace("Access-Control-Expose-Headers", "ETag");
+      if (options.corsOrigin != "*") defaults.emplace("Vary", "Origin");  // a second Vary line: lists combine
+    }
+    server.set_default_headers(defaults);
+
+    for (const char* ext : {"js", "mjs"}) server.set_file_extension_and_mimetype_mapping(ext, "text/javascript");
+    server.set_file_extension_and_mimetype_mapping("json", "application/json");
+    server.set_file_extension_and_mimetype_mapping("map", "application/json");
+    server.set_file_extension_and_mimetype_mapping("glb", "model/gltf-binary");
+    server.set_file_extension_and_mimetype_mapping("wasm", "application/wasm");
+    std::error_code ec;
+    if (!options.webDirectory.empty() && std::filesystem::is_directory(options.webDirectory, ec))
+      web = server.set_mount_point("/", options.webDirectory, {{"Cache-Control", "no-cache"}});
+
+    server.set_pre_routing_handler([this](const Request& req, Response& res) { return preRoute(req, res); });
+    // "Expect: 100-continue" (curl sends it for large bodies): refuse a wrong media type or a
+    // body above the limit before the client sends it.
+    server.set_expect_100_continue_handler([this](const Request& req, Response& res) {
+      if (req.method != "POST" || req.path != "/api/v1/energy") return 100;
+      const std::string contentType = req.get_header_value("Content-Type");
+      const std::size_t limit = context.limits.maxBodyBytes;
+      if (!isJsonContentType(contentType)) apply(postEnergy(context, contentType, ""), res);
+      else if (req.get_header_value<std::uint64_t>("Content-Length") > limit) apply(bodyTooLarge(limit), res);
+      else return 100;
+      res.set_header("Connection", "close");
+      return res.status;
+    });
+    registerRoutes();
+    // Called for every status >= 400 before it is written: fill in the error document when
+    // httplib set the status itself (no route, malformed request, payload limit).
+    server.set_error_handler(httplib::Server::HandlerWithResponse([this](const Request& req, Response& res) {
+      if (res.body.empty()) apply(statusReply(res.status, req, context.limits), res);
+      return Handled::Handled;
+    }));
+    server.set_exception_handler([this](const Request& req, Response& res, std::exception_ptr exception) {
+      std::string what;
+      const Reply reply = replyForException(exception, &what);
+      if (!what.empty()) logError("appell: internal error on " + req.method + " " + printable(req.path) + ": " + what);
+      apply(reply, res);
+    });
+    server.set_logger([this](const Request& req, const Response& res) {
+      double ms = 0;
+      if (tRequestStartSet)
+        ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - tRequestStart).count();
+      tRequestStartSet = false;
+      if (!options.accessLog) return;
+      char line[160];
+      std::snprintf(line, sizeof line, " %d %zu B %.1f ms", res.status, res.body.size(), ms);
+      options.accessLog("appell: " + (req.remote_addr.empty() ? "-" : req.remote_addr) + " " +
+                        (req.method.empty() ? "-" : req.method) + " " + (req.path.empty() ? "-" : printable(req.path)) + line);
+    });
+  }
+};
+
+Server::Server(const model::ModelCatalog& catalog, ServerOptions options)
+    : impl_(std::make_unique<Impl>(catalog, std::move(options))) {
+  impl_->configure();
+}
+
+Server::~Server() {
+  stop();
+  if (!impl_->listenCalled) impl_->server.closeUnusedSocket();
+}
+
+int Server::bind(const std::string& host, int port) {
+  errno = 0;
+  const int bound = port == 0 ? impl_->server.bind_to_any_port(host) : (impl_->server.bind_to_port(host, port) ? port : -1);
+  if (bound < 0) {
+    const int error = errno;
+    bindError_ = error != 0 ? std::strerror(error) : "the address cannot be bound";
+    return -1;
+  }
+  ::listen(impl_->server.listeningSocket(), SOMAXCONN);  // raise httplib's backlog of 5
+  return bound;
+}
+
+bool Server::listen() {
+  {
+    std::lock_guard lock(impl_->lifecycle);
+    if (impl_->stopRequested) return true;
+    impl_->listenCalled = true;
+  }
+  const bool ok = impl_->server.listen_after_bind();
+  impl_->listenReturned = true;
+  return ok;
+}
+
+void Server::stop() {
+  {
+    std::lock_guard lock(impl_->lifecycle);
+    if (impl_->stopRequested) return;
+    impl_->stopRequested = true;
+    if (!impl_->listenCalled) return;
+  }
+  // httplib's stop() does nothing before the accept loop runs: wait for it.
+  while (!impl_->server.is_running() && !impl_->listenReturned) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  if (!impl_->listenReturned) impl_->server.stop();
+}
+
+bool Server::isRunning() const { return impl_->server.is_running(); }
+bool Server::servesWeb() const { return impl_->web; }
+const std::vector<RouteSpec>& Server::routes() const { return impl_->routes; }
+const Context& Server::context() const { return impl_->context; }
+
+}  // namespace appell::http

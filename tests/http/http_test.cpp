@@ -1,0 +1,1124 @@
+// The HTTP server as clients see it: a real server on a free port of 127.0.0.1 (bound with
+// bind_to_any_port, served on a thread), httplib clients and raw sockets; the handlers and
+// body parsing called directly; and `appell serve` run as a process.
+#include <gtest/gtest.h>
+
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <regex>
+#include <set>
+#include <thread>
+
+#include "api/energy_request.hpp"
+#include "api/model_document.hpp"
+#include "api/openapi.hpp"
+#include "api/presets.hpp"
+#include "http/handlers.hpp"
+#include "http/json_body.hpp"
+#include "http/serve.hpp"
+#include "http/server.hpp"
+#include "support/robots.hpp"
+
+// After Eigen (through the api headers): httplib.h includes <resolv.h>, whose `_res` macro
+// breaks Eigen's headers.
+#include <httplib.h>
+
+extern char** environ;
+
+namespace appell {
+namespace {
+
+using nlohmann::json;
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+const model::ModelCatalog& catalog() {
+  static const model::ModelCatalog instance(APPELL_SOURCE_DIR "/models");
+  return instance;
+}
+
+// A polynomial move of the 6R test arm, inline URDF.
+json armRequest(int samples = 11) {
+  return {{"urdf", test::sixAxisArmUrdf()},
+          {"trajectory", {{"type", "polynomial"}, {"degree", 5}, {"duration", 0.8}, {"start", {0, 0, 0, 0, 0, 0}},
+                          {"goal", {0.5, -0.3, 3.14159, 0.2, 0.1, -0.4}}, {"samples", samples}}}};
+}
+
+// A move of the bundled pendulum.
+json pendulumRequest(int samples = 5) {
+  return {{"model", "pendulum"},
+          {"orders", {0, 1, 2, 3}},
+          {"trajectory", {{"type", "polynomial"}, {"degree", 5}, {"duration", 0.811}, {"start", {0.0}},
+                          {"goal", {3.141592653589793}}, {"samples", samples}}}};
+}
+
+http::ServerOptions testOptions() {
+  http::ServerOptions options;
+  options.threads = 16;
+  options.readTimeout = 1s;
+  options.writeTimeout = 2s;
+  options.keepAliveSeconds = 1;
+  return options;
+}
+
+// Collects the access log.
+struct LogLines {
+  std::mutex mutex;
+  std::vector<std::string> lines;
+  std::function<void(const std::string&)> sink() {
+    return [this](const std::string& line) {
+      std::lock_guard lock(mutex);
+      lines.push_back(line);
+    };
+  }
+  bool contains(const std::string& text) {
+    std::lock_guard lock(mutex);
+    for (const auto& line : lines)
+      if (line.find(text) != std::string::npos) return true;
+    return false;
+  }
+};
+
+// A server on a free port of 127.0.0.1, serving on its own thread until destroyed.
+class LiveServer {
+ public:
+  explicit LiveServer(http::ServerOptions options = testOptions()) : server_(catalog(), std::move(options)) {
+    port_ = server_.bind("127.0.0.1", 0);
+    if (port_ <= 0) throw std::runtime_error("cannot bind: " + server_.bindError());
+    thread_ = std::thread([this] { server_.listen(); });
+    const auto deadline = Clock::now() + 10s;
+    while (!server_.isRunning() && Clock::now() < deadline) std::this_thread::sleep_for(1ms);
+  }
+  ~LiveServer() {
+    server_.stop();
+    thread_.join();
+  }
+  int port() const { return port_; }
+  http::Server& server() { return server_; }
+  std::unique_ptr<httplib::Client> client() const {
+    auto c = std::make_unique<httplib::Client>("127.0.0.1", port_);
+    c->set_connection_timeout(5);
+    c->set_read_timeout(60);
+    c->set_write_timeout(10);
+    return c;
+  }
+
+ private:
+  http::Server server_;
+  int port_ = -1;
+  std::thread thread_;
+};
+
+LiveServer& shared() {
+  static LiveServer instance;
+  return instance;
+}
+
+httplib::Result post(httplib::Client& c, const std::string& path, const std::string& body,
+                     const std::string& contentType = "application/json") {
+  return c.Post(path.c_str(), body, contentType.c_str());
+}
+
+// The error document of a reply, checked for shape; returns its "error" object.
+json errorOf(const std::string& body) {
+  const json doc = json::parse(body);
+  EXPECT_TRUE(doc.contains("error")) << body;
+  const json& e = doc["error"];
+  EXPECT_TRUE(e["code"].is_string()) << body;
+  EXPECT_TRUE(e["message"].is_string()) << body;
+  EXPECT_TRUE(e["field"].is_string() || e["field"].is_null()) << body;
+  return e;
+}
+
+void expectError(const httplib::Result& r, int status, const std::string& code, const std::string& field = "*") {
+  ASSERT_TRUE(r) << httplib::to_string(r.error());
+  EXPECT_EQ(r->status, status) << r->body.substr(0, 400);
+  EXPECT_EQ(r->get_header_value("Content-Type"), "application/json");
+  const json e = errorOf(r->body);
+  EXPECT_EQ(e["code"], code) << r->body.substr(0, 400);
+  if (field != "*") {
+    EXPECT_EQ(e["field"], field.empty() ? json(nullptr) : json(field)) << r->body.substr(0, 400);
+  }
+}
+
+void expectHealthy(LiveServer& server) {
+  auto c = server.client();
+  const auto r = c->Get("/api/v1/health");
+  ASSERT_TRUE(r) << "the server stopped answering";
+  EXPECT_EQ(r->status, 200);
+}
+
+// A visual of a bundled model that has a GLB: {model id, visual name}.
+std::pair<std::string, std::string> someMesh() {
+  for (const auto& entry : catalog().entries())
+    if (const model::VisualSet* set = catalog().visuals(entry.id))
+      for (const auto& visual : set->visuals)
+        if (catalog().meshGlb(entry.id, visual.name) != nullptr) return {entry.id, visual.name};
+  return {};
+}
+
+// --- raw sockets --------------------------------------------------------------------------
+
+int connectTo(int port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<uint16_t>(port));
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+void sendAll(int fd, const std::string& data) {
+  for (std::size_t sent = 0; sent < data.size();) {
+    const ssize_t n = ::send(fd, data.data() + sent, data.size() - sent, MSG_NOSIGNAL);
+    if (n <= 0) return;
+    sent += static_cast<std::size_t>(n);
+  }
+}
+
+// Reads until the peer closes or `limit` passes; `closed` tells which.
+std::string readUntilClosed(int fd, std::chrono::milliseconds limit, bool& closed) {
+  std::string out;
+  closed = false;
+  const auto deadline = Clock::now() + limit;
+  while (Clock::now() < deadline) {
+    pollfd p{fd, POLLIN, 0};
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
+    if (::poll(&p, 1, static_cast<int>(std::max<long long>(1, left))) <= 0) continue;
+    char buffer[65536];
+    const ssize_t n = ::recv(fd, buffer, sizeof buffer, 0);
+    if (n <= 0) {
+      closed = true;
+      break;
+    }
+    out.append(buffer, static_cast<std::size_t>(n));
+  }
+  return out;
+}
+
+// --- body parsing -------------------------------------------------------------------------
+
+TEST(HttpJsonBody, Utf8IsCheckedByteByByte) {
+  EXPECT_EQ(http::invalidUtf8Offset("plain ascii"), std::string_view::npos);
+  EXPECT_EQ(http::invalidUtf8Offset("N·m, π, ∂E, \xF0\x9F\xA4\x96"), std::string_view::npos);
+  EXPECT_EQ(http::invalidUtf8Offset("ab\xFF"), 2u);            // never valid
+  EXPECT_EQ(http::invalidUtf8Offset("\xC0\xAF"), 0u);          // overlong '/'
+  EXPECT_EQ(http::invalidUtf8Offset("x\xED\xA0\x80"), 1u);     // surrogate U+D800
+  EXPECT_EQ(http::invalidUtf8Offset("\xF4\x90\x80\x80"), 0u);  // above U+10FFFF
+  EXPECT_EQ(http::invalidUtf8Offset("\xE2\x82"), 0u);          // truncated
+  EXPECT_EQ(http::invalidUtf8Offset("\xE2\x28\xA1"), 0u);      // bad continuation
+}
+
+TEST(HttpJsonBody, DepthIgnoresBracketsInStringsAndStopsAtTheLimit) {
+  EXPECT_EQ(http::jsonNestingDepth(R"({"a": [1, [2, {"b": []}]]})", 64), 5);
+  EXPECT_EQ(http::jsonNestingDepth(R"({"a": "[[[[{{{{\"[[["})", 64), 1);
+  EXPECT_EQ(http::jsonNestingDepth(std::string(100000, '['), 64), 65);
+  EXPECT_EQ(http::jsonNestingDepth("", 64), 0);
+}
+
+TEST(HttpJsonBody, EveryBadBodyIsA400WithItsCode) {
+  const auto codeOf = [](const std::string& text) {
+    try {
+      http::parseJsonBody(text, 64);
+    } catch (const api::ApiError& e) {
+      EXPECT_EQ(e.status, 400) << text;
+      return e.code;
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(codeOf(R"({"a": [1, 2]})"), "accepted");
+  EXPECT_EQ(codeOf(std::string(64, '[') + std::string(64, ']')), "accepted");
+  EXPECT_EQ(codeOf(std::string(65, '[') + std::string(65, ']')), "too_deep");
+  EXPECT_EQ(codeOf(""), "invalid_json");
+  EXPECT_EQ(codeOf(R"({"urdf": )"), "invalid_json");
+  EXPECT_EQ(codeOf(R"({"x": NaN})"), "invalid_json");
+  EXPECT_EQ(codeOf(R"({"x": -Infinity})"), "invalid_json");
+  EXPECT_EQ(codeOf(R"({"x": 1e400})"), "invalid_json");
+  EXPECT_EQ(codeOf(R"({"x": "\ud800"})"), "invalid_json");
+  EXPECT_EQ(codeOf("{\"x\": \"\xC3\"}"), "invalid_utf8");
+}
+
+// --- handlers, called directly ------------------------------------------------------------
+
+TEST(HttpHandlers, ContentTypesReadAsJson) {
+  EXPECT_TRUE(http::isJsonContentType(""));
+  EXPECT_TRUE(http::isJsonContentType("application/json"));
+  EXPECT_TRUE(http::isJsonContentType("Application/JSON; charset=UTF-8"));
+  EXPECT_TRUE(http::isJsonContentType("application/json;charset=\"utf-8\""));
+  EXPECT_FALSE(http::isJsonContentType("application/json; charset=iso-8859-1"));
+  EXPECT_FALSE(http::isJsonContentType("application/x-www-form-urlencoded"));
+  EXPECT_FALSE(http::isJsonContentType("text/plain"));
+  EXPECT_FALSE(http::isJsonContentType("application/jsonx"));
+}
+
+TEST(HttpHandlers, EtagsMatchLikeIfNoneMatchSays) {
+  EXPECT_TRUE(http::etagMatches("\"abc\"", "\"abc\""));
+  EXPECT_TRUE(http::etagMatches("W/\"abc\"", "\"abc\""));
+  EXPECT_TRUE(http::etagMatches("\"x\", \"abc\"", "\"abc\""));
+  EXPECT_TRUE(http::etagMatches("*", "\"abc\""));
+  EXPECT_FALSE(http::etagMatches("\"abd\"", "\"abc\""));
+  EXPECT_FALSE(http::etagMatches("abc", "\"abc\""));
+}
+
+TEST(HttpHandlers, AnExceptionThatIsNotAnApiErrorIsA500WithoutItsText) {
+  std::string what;
+  const http::Reply reply = http::replyForException(std::make_exception_ptr(std::runtime_error("secret /etc/x at 0x7f")), &what);
+  EXPECT_EQ(reply.status, 500);
+  EXPECT_EQ(what, "secret /etc/x at 0x7f");
+  EXPECT_EQ(reply.body.find("secret"), std::string::npos);
+  EXPECT_EQ(errorOf(reply.body)["code"], "internal");
+  EXPECT_EQ(http::replyForException(std::make_exception_ptr(42)).status, 500);
+  EXPECT_EQ(http::replyForException(std::make_exception_ptr(api::ApiError(422, "invalid_value", "/x", "no"))).status, 422);
+}
+
+TEST(HttpHandlers, EnergyIsTheApiAnswer) {
+  const http::Context context(catalog(), {});
+  const http::Reply reply = http::postEnergy(context, "application/json", armRequest().dump());
+  ASSERT_EQ(reply.status, 200) << reply.body.substr(0, 300);
+  EXPECT_EQ(json::parse(reply.body), api::energy(armRequest(), catalog()));
+  EXPECT_EQ(http::postEnergy(context, "text/plain", armRequest().dump()).status, 415);
+}
+
+TEST(UrdfCache, ParsesEachTextOnceAndKeepsTheMostRecent) {
+  api::UrdfCache cache(2);
+  const std::string a = test::pendulumUrdf(2.0, 0.3, 0.7), b = test::sixAxisArmUrdf(), c = test::treeWithPrismaticUrdf();
+  const auto first = cache.model(a);
+  EXPECT_EQ(cache.model(a), first);  // the same shared model
+  EXPECT_EQ(cache.hits(), 1u);
+  EXPECT_EQ(cache.model(b)->nq, 6);
+  EXPECT_EQ(cache.model(a), first);  // a is now the most recent, b the least
+  EXPECT_EQ(cache.model(c)->nq, 5);  // evicts b
+  EXPECT_EQ(cache.size(), 2u);
+  const std::size_t misses = cache.misses();
+  cache.model(a);
+  EXPECT_EQ(cache.misses(), misses);
+  cache.model(b);
+  EXPECT_EQ(cache.misses(), misses + 1);
+  try {
+    cache.model("<robot name='x'><link name='a'/><link name='b'/></robot>", "/urdf");
+    FAIL() << "a robot with two roots was accepted";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.status, 422);
+    EXPECT_EQ(e.code, "invalid_urdf");
+    EXPECT_EQ(e.field, "/urdf");
+  }
+  EXPECT_EQ(cache.size(), 2u);
+}
+
+TEST(ServeFlags, DefaultsAndEveryFlag) {
+  http::ServeFlags flags;
+  ASSERT_EQ(http::parseServeFlags({}, flags), "");
+  EXPECT_EQ(flags.host, "127.0.0.1");
+  EXPECT_EQ(flags.port, 8080);
+  EXPECT_GE(flags.server.threads, 16);
+  EXPECT_EQ(flags.server.limits.maxBodyBytes, 2u * 1024 * 1024);
+  EXPECT_EQ(flags.server.limits.energy.maxSamples, 100'000);
+  EXPECT_EQ(flags.server.limits.maxJoints, 64);
+  EXPECT_EQ(flags.server.limits.maxJsonDepth, 64);
+  EXPECT_EQ(flags.server.limits.maxUrdfBytes, 1024u * 1024);
+  EXPECT_EQ(flags.server.readTimeout, 5s);
+  EXPECT_EQ(flags.server.keepAliveSeconds, 2);
+
+  http::ServeFlags set;
+  ASSERT_EQ(http::parseServeFlags({"--host", "0.0.0.0", "--port=0", "--models", "/m", "--web", "/w", "--threads", "3",
+                                   "--cors", "*", "--max-body", "1000", "--max-urdf=500", "--max-samples", "50",
+                                   "--max-joints", "7", "--max-depth", "9", "--urdf-cache", "4", "--read-timeout",
+                                   "0.25", "--write-timeout", "3", "--keep-alive", "1", "--quiet"},
+                                  set),
+            "");
+  EXPECT_EQ(set.host, "0.0.0.0");
+  EXPECT_EQ(set.port, 0);
+  EXPECT_EQ(set.modelsDirectory, "/m");
+  EXPECT_EQ(set.webDirectory, "/w");
+  EXPECT_EQ(set.server.threads, 3);
+  EXPECT_EQ(set.server.corsOrigin, "*");
+  EXPECT_EQ(set.server.limits.maxBodyBytes, 1000u);
+  EXPECT_EQ(set.server.limits.maxUrdfBytes, 500u);
+  EXPECT_EQ(set.server.limits.energy.maxSamples, 50);
+  EXPECT_EQ(set.server.limits.maxJoints, 7);
+  EXPECT_EQ(set.server.limits.maxJsonDepth, 9);
+  EXPECT_EQ(set.server.limits.urdfCacheEntries, 4u);
+  EXPECT_EQ(set.server.readTimeout, 250ms);
+  EXPECT_EQ(set.server.writeTimeout, 3s);
+  EXPECT_EQ(set.server.keepAliveSeconds, 1);
+  EXPECT_TRUE(set.quiet);
+
+  for (const std::vector<std::string>& bad :
+       {std::vector<std::string>{"--port", "http"}, {"--port", "70000"}, {"--port"}, {"--threads", "0"},
+        {"--bogus", "1"}, {"stray"}, {"--read-timeout", "-1"}, {"--max-body", "1k"}, {"--quiet=yes"}}) {
+    http::ServeFlags f;
+    EXPECT_NE(http::parseServeFlags(bad, f), "") << bad[0];
+  }
+}
+
+// --- endpoints ----------------------------------------------------------------------------
+
+TEST(HttpEndpoints, Health) {
+  auto c = shared().client();
+  const auto r = c->Get("/api/v1/health");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+  EXPECT_EQ(r->get_header_value("Content-Type"), "application/json");
+  EXPECT_EQ(json::parse(r->body), json({{"status", "ok"}, {"version", http::version()}}));
+  const auto head = c->Head("/api/v1/health");
+  ASSERT_TRUE(head);
+  EXPECT_EQ(head->status, 200);
+  EXPECT_TRUE(head->body.empty());
+}
+
+TEST(HttpEndpoints, ModelsAndOneModel) {
+  auto c = shared().client();
+  const auto list = c->Get("/api/v1/models");
+  ASSERT_TRUE(list);
+  EXPECT_EQ(list->status, 200);
+  EXPECT_EQ(json::parse(list->body), api::modelList(catalog()));
+  for (const auto& entry : catalog().entries()) {
+    const auto one = c->Get(("/api/v1/models/" + entry.id).c_str());
+    ASSERT_TRUE(one);
+    EXPECT_EQ(one->status, 200) << entry.id;
+    EXPECT_EQ(json::parse(one->body), api::modelDocument(catalog(), entry.id));
+  }
+  expectError(c->Get("/api/v1/models/no_such_robot"), 404, "unknown_model");
+}
+
+TEST(HttpEndpoints, MeshesAsGlbWithEtagAnd304) {
+  const auto [id, name] = someMesh();
+  if (id.empty()) GTEST_SKIP() << "no bundled model has a mesh";
+  auto c = shared().client();
+  const std::string path = "/api/v1/models/" + id + "/meshes/" + name;
+  const auto r = c->Get(path.c_str());
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200);
+  EXPECT_EQ(r->get_header_value("Content-Type"), "model/gltf-binary");
+  const model::GlbFile* glb = catalog().meshGlb(id, name);
+  EXPECT_EQ(r->body, glb->bytes);
+  EXPECT_EQ(r->body.substr(0, 4), "glTF");
+  EXPECT_EQ(r->get_header_value("ETag"), glb->etag);
+  EXPECT_NE(r->get_header_value("Cache-Control").find("max-age"), std::string::npos);
+
+  const auto again = c->Get(path.c_str(), {{"If-None-Match", glb->etag}});
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->status, 304);
+  EXPECT_TRUE(again->body.empty());
+  EXPECT_EQ(again->get_header_value("ETag"), glb->etag);
+  const auto stale = c->Get(path.c_str(), {{"If-None-Match", "\"something-else\""}});
+  ASSERT_TRUE(stale);
+  EXPECT_EQ(stale->status, 200);
+
+  expectError(c->Get(("/api/v1/models/" + id + "/meshes/no_such_mesh").c_str()), 404, "unknown_mesh");
+  expectError(c->Get("/api/v1/models/no_such_robot/meshes/x"), 404, "unknown_model");
+}
+
+TEST(HttpEndpoints, Presets) {
+  auto c = shared().client();
+  const auto r = c->Get("/api/v1/presets");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+  EXPECT_EQ(json::parse(r->body), api::presetList());
+}
+
+TEST(HttpEndpoints, EnergyIsExactlyTheApiAnswer) {
+  auto c = shared().client();
+  for (const json& request : {armRequest(), pendulumRequest()}) {
+    const auto r = post(*c, "/api/v1/energy", request.dump());
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 200) << r->body.substr(0, 300);
+    EXPECT_EQ(r->get_header_value("Content-Type"), "application/json");
+    EXPECT_EQ(json::parse(r->body), api::energy(request, catalog()));
+  }
+  // A missing Content-Type is read as JSON (httplib's client always sends one: a raw socket).
+  const std::string body = pendulumRequest().dump();
+  const int fd = connectTo(shared().port());
+  ASSERT_GE(fd, 0);
+  sendAll(fd, "POST /api/v1/energy HTTP/1.1\r\nHost: x\r\nConnection: close\r\nContent-Length: " +
+                  std::to_string(body.size()) + "\r\n\r\n" + body);
+  bool closed = false;
+  const std::string answer = readUntilClosed(fd, 10s, closed);
+  ::close(fd);
+  EXPECT_EQ(answer.rfind("HTTP/1.1 200", 0), 0u) << answer.substr(0, 300);
+  const std::size_t start = answer.find("\r\n\r\n");
+  ASSERT_NE(start, std::string::npos);
+  EXPECT_EQ(json::parse(answer.substr(start + 4)), api::energy(pendulumRequest(), catalog()));
+}
+
+TEST(HttpEndpoints, EnergyOfAPresetWithOverrides) {
+  const json presets = api::presetList();
+  ASSERT_FALSE(presets.empty());
+  const json request = {{"preset", presets[0]["id"]}, {"trajectory", {{"samples", 7}}}};
+  auto c = shared().client();
+  const auto r = post(*c, "/api/v1/energy", request.dump());
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200) << r->body.substr(0, 300);
+  const json response = json::parse(r->body);
+  EXPECT_EQ(response, api::energy(request, catalog()));
+  EXPECT_EQ(response["time"].size(), 7u);
+  expectError(post(*c, "/api/v1/energy", R"({"preset": "no_such_preset"})"), 404, "unknown_preset", "/preset");
+}
+
+TEST(HttpEndpoints, InlineUrdfsAreParsedOnce) {
+  LiveServer server;
+  auto c = server.client();
+  for (int i = 0; i < 3; ++i) {
+    const auto r = post(*c, "/api/v1/energy", armRequest().dump());
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, 200);
+  }
+  const api::UrdfCache& cache = server.server().context().urdfCache();
+  EXPECT_EQ(cache.misses(), 1u);
+  EXPECT_GE(cache.hits(), 2u);
+}
+
+TEST(HttpEndpoints, EnergyEqualsTheCli) {
+  const json request = pendulumRequest(9);
+  const std::string path = ::testing::TempDir() + "http-cli-request-" + std::to_string(::getpid()) + ".json";
+  std::ofstream(path) << request.dump();
+  const std::string command = std::string(APPELL_BINARY) + " energy " + path + " 2>/dev/null";
+  FILE* pipe = popen(command.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string out;
+  std::array<char, 65536> buffer;
+  for (std::size_t n; (n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0;) out.append(buffer.data(), n);
+  ASSERT_EQ(pclose(pipe), 0) << out.substr(0, 300);
+
+  auto c = shared().client();
+  const auto r = post(*c, "/api/v1/energy", request.dump());
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200);
+  EXPECT_EQ(json::parse(r->body), json::parse(out));
+  EXPECT_EQ(json::parse(r->body), api::energy(request, catalog()));
+}
+
+TEST(HttpEndpoints, OpenApiDescribesExactlyTheRegisteredRoutes) {
+  auto c = shared().client();
+  const auto r = c->Get("/api/v1/openapi.json");
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200);
+  const json doc = json::parse(r->body);
+  EXPECT_EQ(doc, api::openapiDocument(http::version()));
+  EXPECT_EQ(doc["openapi"], "3.0.3");
+
+  const auto& routes = shared().server().routes();
+  ASSERT_FALSE(routes.empty());
+  std::set<std::pair<std::string, std::string>> registered, described;
+  for (const auto& route : routes) {
+    std::string method = route.method;
+    std::transform(method.begin(), method.end(), method.begin(), ::tolower);
+    registered.insert({route.path, method});
+  }
+  for (const auto& [path, operations] : doc["paths"].items())
+    for (const auto& [method, operation] : operations.items()) {
+      if (method == "parameters") continue;
+      described.insert({path, method});
+      EXPECT_TRUE(operation.contains("responses")) << path;
+      for (const char* status : {"405", "500"}) EXPECT_TRUE(operation["responses"].contains(status)) << path << " " << status;
+      for (const auto& [status, response] : operation["responses"].items())
+        if (status[0] == '4' || status[0] == '5') {
+          EXPECT_EQ(response["content"]["application/json"]["schema"]["$ref"], "#/components/schemas/Error") << path << " " << status;
+        }
+    }
+  EXPECT_EQ(registered, described);
+
+  // Every reference resolves.
+  std::function<void(const json&)> visit = [&](const json& node) {
+    if (node.is_object()) {
+      if (node.contains("$ref")) {
+        const std::string ref = node["$ref"];
+        ASSERT_EQ(ref.rfind("#/components/schemas/", 0), 0u) << ref;
+        EXPECT_TRUE(doc["components"]["schemas"].contains(ref.substr(21))) << ref;
+      }
+      for (const auto& [key, value] : node.items()) visit(value);
+    } else if (node.is_array()) {
+      for (const auto& value : node) visit(value);
+    }
+  };
+  visit(doc);
+
+  // Every registered route answers (its template filled with real values), not "no route".
+  const auto [meshModel, meshName] = someMesh();
+  for (const auto& route : routes) {
+    std::string path = std::regex_replace(route.path, std::regex("\\{id\\}"), meshModel.empty() ? "pendulum" : meshModel);
+    path = std::regex_replace(path, std::regex("\\{name\\}"), meshName.empty() ? "x" : meshName);
+    const auto answer = route.method == "POST" ? post(*c, path, pendulumRequest().dump()) : c->Get(path.c_str());
+    ASSERT_TRUE(answer) << path;
+    EXPECT_TRUE(answer->status == 200 || (meshName.empty() && answer->status == 404)) << route.method << " " << path << " " << answer->status;
+  }
+}
+
+// --- errors -------------------------------------------------------------------------------
+
+TEST(HttpErrors, UnknownRoutesAre404AndWrongMethods405WithAllow) {
+  auto c = shared().client();
+  expectError(c->Get("/api/v1/nothing"), 404, "not_found", "");
+  expectError(c->Get("/api/v2/health"), 404, "not_found");
+  expectError(c->Get("/no/such/file.js"), 404, "not_found");
+
+  const auto put = c->Put("/api/v1/health", "{}", "application/json");
+  expectError(put, 405, "method_not_allowed");
+  EXPECT_EQ(put->get_header_value("Allow"), "GET, HEAD, OPTIONS");
+  const auto get = c->Get("/api/v1/energy");
+  expectError(get, 405, "method_not_allowed");
+  EXPECT_EQ(get->get_header_value("Allow"), "POST, OPTIONS");
+  expectError(c->Delete("/api/v1/models/pendulum"), 405, "method_not_allowed");
+  expectError(c->Post("/api/v1/models", "{}", "application/json"), 405, "method_not_allowed");
+  expectError(c->Patch("/api/v1/presets", "{}", "application/json"), 405, "method_not_allowed");
+
+  const auto options = c->Options("/api/v1/energy");
+  ASSERT_TRUE(options);
+  EXPECT_EQ(options->status, 204);
+  EXPECT_EQ(options->get_header_value("Allow"), "POST, OPTIONS");
+  EXPECT_FALSE(options->has_header("Access-Control-Allow-Origin"));
+}
+
+TEST(HttpErrors, BodiesAboveTheLimitAre413) {
+  http::ServerOptions options = testOptions();
+  options.limits.maxBodyBytes = 64 * 1024;
+  LiveServer server(options);
+  auto c = server.client();
+  json big = armRequest();
+  big["comment"] = std::string(100 * 1024, 'x');
+  expectError(post(*c, "/api/v1/energy", big.dump()), 413, "payload_too_large");
+  expectHealthy(server);
+
+  // Chunked: no Content-Length, the server counts.
+  const int fd = connectTo(server.port());
+  ASSERT_GE(fd, 0);
+  std::string request = "POST /api/v1/energy HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nTransfer-Encoding: chunked\r\n\r\n";
+  const std::string chunk(8 * 1024, ' ');
+  for (int i = 0; i < 12; ++i) request += "2000\r\n" + chunk + "\r\n";
+  request += "0\r\n\r\n";
+  sendAll(fd, request);
+  bool closed = false;
+  const std::string answer = readUntilClosed(fd, 5s, closed);
+  ::close(fd);
+  EXPECT_EQ(answer.rfind("HTTP/1.1 413", 0), 0u) << answer.substr(0, 200);
+  EXPECT_NE(answer.find("payload_too_large"), std::string::npos);
+  expectHealthy(server);
+
+  // Expect: 100-continue: refused before the body is sent; a good request gets its 100 first.
+  const auto expect = [&](const std::string& headers) {
+    const int e = connectTo(server.port());
+    sendAll(e, "POST /api/v1/energy HTTP/1.1\r\nHost: x\r\nExpect: 100-continue\r\n" + headers + "\r\n");
+    bool closedE = false;
+    std::string first = readUntilClosed(e, 300ms, closedE);
+    return std::pair<int, std::string>(e, first);
+  };
+  auto [bigFd, bigAnswer] = expect("Content-Type: application/json\r\nContent-Length: 10000000\r\n");
+  ::close(bigFd);
+  EXPECT_EQ(bigAnswer.rfind("HTTP/1.1 413", 0), 0u) << bigAnswer.substr(0, 200);
+  EXPECT_NE(bigAnswer.find("payload_too_large"), std::string::npos);
+  auto [textFd, textAnswer] = expect("Content-Type: text/plain\r\nContent-Length: 10\r\n");
+  ::close(textFd);
+  EXPECT_EQ(textAnswer.rfind("HTTP/1.1 415", 0), 0u) << textAnswer.substr(0, 200);
+  const std::string body = pendulumRequest().dump();
+  auto [good, goodAnswer] = expect("Content-Type: application/json\r\nConnection: close\r\nContent-Length: " + std::to_string(body.size()) + "\r\n");
+  EXPECT_EQ(goodAnswer.rfind("HTTP/1.1 100 Continue", 0), 0u) << goodAnswer.substr(0, 200);
+  sendAll(good, body);
+  bool goodClosed = false;
+  const std::string rest = readUntilClosed(good, 10s, goodClosed);
+  ::close(good);
+  EXPECT_EQ(rest.rfind("HTTP/1.1 200", 0), 0u) << rest.substr(0, 200);
+}
+
+TEST(HttpErrors, EveryStatusWithItsBody) {
+  auto c = shared().client();
+  json negative = armRequest();
+  negative["trajectory"]["duration"] = -1;
+  expectError(post(*c, "/api/v1/energy", negative.dump()), 422, "invalid_value", "/trajectory/duration");
+  json text = armRequest();
+  text["trajectory"]["duration"] = "0.8";
+  expectError(post(*c, "/api/v1/energy", text.dump()), 400, "invalid_field", "/trajectory/duration");
+  expectError(post(*c, "/api/v1/energy", R"({"urdf": )"), 400, "invalid_json", "");
+  expectError(post(*c, "/api/v1/energy", "[1, 2]"), 400, "invalid_field", "/");
+  expectError(post(*c, "/api/v1/energy", "{\"model\": \"pend\xFFulum\"}"), 400, "invalid_utf8", "");
+  expectError(post(*c, "/api/v1/energy", armRequest().dump(), "text/plain"), 415, "unsupported_media_type");
+  expectError(post(*c, "/api/v1/energy", armRequest().dump(), "application/x-www-form-urlencoded"), 415, "unsupported_media_type");
+
+  // Robots: a file path is not a bundled id over HTTP; limits on URDF size and joints.
+  json path = pendulumRequest();
+  path["model"] = "models/pendulum/pendulum.urdf";
+  expectError(post(*c, "/api/v1/energy", path.dump()), 404, "unknown_model", "/model");
+  json unknown = pendulumRequest();
+  unknown["model"] = "no_such_robot";
+  expectError(post(*c, "/api/v1/energy", unknown.dump()), 404, "unknown_model", "/model");
+  json huge = armRequest();
+  huge["urdf"] = test::sixAxisArmUrdf() + "<!--" + std::string(1024 * 1024, 'x') + "-->";
+  expectError(post(*c, "/api/v1/energy", huge.dump()), 413, "payload_too_large", "/urdf");
+  json chain = armRequest();
+  chain["urdf"] = test::randomChainUrdf(65, 3);
+  chain["trajectory"] = {{"type", "state"}, {"q", std::vector<double>(65, 0.0)}};
+  expectError(post(*c, "/api/v1/energy", chain.dump()), 422, "too_many_joints", "/urdf");
+  json broken = armRequest();
+  broken["urdf"] = "<robot name='r'><link name='a'/><joint name='j' type='revolute'></robot>";
+  expectError(post(*c, "/api/v1/energy", broken.dump()), 422, "invalid_urdf", "/urdf");
+  json samples = armRequest(100'001);
+  expectError(post(*c, "/api/v1/energy", samples.dump()), 422, "invalid_value", "/trajectory/samples");
+}
+
+TEST(HttpErrors, ASmallerJointLimitHoldsForBundledModelsToo) {
+  http::ServerOptions options = testOptions();
+  options.limits.maxJoints = 2;
+  LiveServer server(options);
+  auto c = server.client();
+  expectError(post(*c, "/api/v1/energy", armRequest().dump()), 422, "too_many_joints", "/urdf");
+  const auto pendulum = post(*c, "/api/v1/energy", pendulumRequest().dump());
+  ASSERT_TRUE(pendulum);
+  EXPECT_EQ(pendulum->status, 200);
+  json fanuc = {{"preset", api::presetList()[0]["id"]}};
+  expectError(post(*c, "/api/v1/energy", fanuc.dump()), 422, "too_many_joints", "/model");
+}
+
+// Each bad input gets its 4xx, and the server keeps serving.
+TEST(HttpErrors, ACorpusOfBadInputs) {
+  LiveServer& server = shared();
+  auto c = server.client();
+  const std::string arm = armRequest().dump();
+  std::string longArray = R"({"model": "pendulum", "trajectory": {"type": "state", "q": [)";
+  for (int i = 0; i < 200'000; ++i) longArray += i ? ",0" : "0";
+  longArray += "]}}";
+  std::string tooLong = R"({"model": "pendulum", "gravity": [)";
+  for (int i = 0; i < 1'100'000; ++i) tooLong += i ? ",0" : "0";
+  tooLong += "]}";
+  json manySamples = pendulumRequest();
+  manySamples["trajectory"]["samples"] = 10'000'000;
+  json stringOrders = pendulumRequest();
+  stringOrders["orders"] = {"0", "1"};
+  json stringGravity = pendulumRequest();
+  stringGravity["gravity"] = "down";
+  json noTrajectory = pendulumRequest();
+  noTrajectory.erase("trajectory");
+  json both = armRequest();
+  both["model"] = "pendulum";
+
+  struct Case {
+    std::string name, body;
+    int status;
+    std::string code;
+    std::string contentType = "application/json";
+  };
+  const std::vector<Case> cases = {
+      {"empty", "", 400, "invalid_json"},
+      {"whitespace", "  \n", 400, "invalid_json"},
+      {"truncated", arm.substr(0, arm.size() / 2), 400, "invalid_json"},
+      {"truncated string", R"({"model": "pend)", 400, "invalid_json"},
+      {"trailing garbage", arm + "}", 400, "invalid_json"},
+      {"10,000 deep arrays", std::string(10'000, '[') + std::string(10'000, ']'), 400, "too_deep"},
+      {"10,000 deep objects", [] {
+         std::string s;
+         for (int i = 0; i < 10'000; ++i) s += "{\"a\":";
+         return s + "1" + std::string(10'000, '}');
+       }(), 400, "too_deep"},
+      {"unclosed deep", std::string(100'000, '['), 400, "too_deep"},
+      {"NaN", R"({"model": "pendulum", "gravity": [NaN, 0, 0]})", 400, "invalid_json"},
+      {"Infinity", R"({"model": "pendulum", "gravity": [Infinity, 0, 0]})", 400, "invalid_json"},
+      {"overflow", R"({"model": "pendulum", "gravity": [1e999, 0, 0]})", 400, "invalid_json"},
+      {"invalid UTF-8", "{\"model\": \"\xC0\xAF\"}", 400, "invalid_utf8"},
+      {"surrogate bytes", "{\"model\": \"\xED\xA0\x80\"}", 400, "invalid_utf8"},
+      {"lone surrogate escape", R"({"model": "\udc00"})", 400, "invalid_json"},
+      {"a number", "42", 400, "invalid_field"},
+      {"a string", "\"energy\"", 400, "invalid_field"},
+      {"null", "null", 400, "invalid_field"},
+      {"strings for numbers", stringOrders.dump(), 400, "invalid_field"},
+      {"string for a vector", stringGravity.dump(), 400, "invalid_field"},
+      {"missing trajectory", noTrajectory.dump(), 400, "missing_field"},
+      {"model and urdf", both.dump(), 400, "missing_field"},
+      {"200,000 joint values", longArray, 422, "invalid_value"},
+      {"10 million samples", manySamples.dump(), 422, "invalid_value"},
+      {"body above 2 MiB", tooLong, 413, "payload_too_large"},
+      {"form encoded", arm, 415, "unsupported_media_type", "application/x-www-form-urlencoded"},
+      {"text", arm, 415, "unsupported_media_type", "text/plain"},
+      {"latin-1 JSON", arm, 415, "unsupported_media_type", "application/json; charset=iso-8859-1"},
+  };
+  for (const Case& k : cases) {
+    SCOPED_TRACE(k.name);
+    expectError(post(*c, "/api/v1/energy", k.body, k.contentType), k.status, k.code);
+    expectHealthy(server);
+  }
+
+  // Malformed HTTP itself, on raw sockets.
+  for (const std::string& raw : {std::string("FOO /api/v1/health HTTP/1.1\r\nHost: x\r\n\r\n"),
+                                 std::string("GET /api/v1/health HTTP/9.9\r\nHost: x\r\n\r\n"),
+                                 std::string("garbage\r\n\r\n"),
+                                 "GET /" + std::string(20'000, 'a') + " HTTP/1.1\r\nHost: x\r\n\r\n"}) {
+    const int fd = connectTo(server.port());
+    ASSERT_GE(fd, 0);
+    sendAll(fd, raw);  // no half-close: httplib 0.11.4 then drops the answer
+    bool closed = false;
+    const std::string answer = readUntilClosed(fd, 5s, closed);
+    ::close(fd);
+    EXPECT_TRUE(answer.rfind("HTTP/1.1 400", 0) == 0 || answer.rfind("HTTP/1.1 414", 0) == 0) << answer.substr(0, 100);
+    EXPECT_NE(answer.find("{\"error\":"), std::string::npos) << answer.substr(0, 300);
+    expectHealthy(server);
+  }
+}
+
+// --- load, timeouts, shutdown -------------------------------------------------------------
+
+TEST(HttpLoad, SixteenClientsTimesAHundredMixedRequests) {
+  LiveServer server;
+  const std::string healthBody = json({{"status", "ok"}, {"version", http::version()}}).dump();
+  const json models = api::modelList(catalog());
+  const json pendulum = api::modelDocument(catalog(), "pendulum");
+  const json presets = api::presetList();
+  const json armEnergy = api::energy(armRequest(5), catalog());
+  const json pendulumEnergy = api::energy(pendulumRequest(), catalog());
+  const auto [meshModel, meshName] = someMesh();
+
+  std::atomic<int> failures{0}, done{0};
+  std::mutex messagesMutex;
+  std::vector<std::string> messages;
+  const auto fail = [&](const std::string& what) {
+    ++failures;
+    std::lock_guard lock(messagesMutex);
+    if (messages.size() < 10) messages.push_back(what);
+  };
+  std::vector<std::thread> clients;
+  for (int t = 0; t < 16; ++t) {
+    clients.emplace_back([&, t] {
+      auto c = server.client();
+      c->set_keep_alive(t % 2 == 0);
+      for (int i = 0; i < 100; ++i) {
+        const int kind = (t + i) % 8;
+        std::optional<httplib::Result> result;
+        int status = 200;
+        std::function<bool(const std::string&)> check;
+        switch (kind) {
+          case 0: result.emplace(c->Get("/api/v1/health")), check = [&](const std::string& b) { return b == healthBody; }; break;
+          case 1: result.emplace(c->Get("/api/v1/models")), check = [&](const std::string& b) { return json::parse(b) == models; }; break;
+          case 2: result.emplace(c->Get("/api/v1/models/pendulum")), check = [&](const std::string& b) { return json::parse(b) == pendulum; }; break;
+          case 3: result.emplace(post(*c, "/api/v1/energy", armRequest(5).dump())), check = [&](const std::string& b) { return json::parse(b) == armEnergy; }; break;
+          case 4: result.emplace(post(*c, "/api/v1/energy", pendulumRequest().dump())), check = [&](const std::string& b) { return json::parse(b) == pendulumEnergy; }; break;
+          case 5: result.emplace(c->Get("/api/v1/presets")), check = [&](const std::string& b) { return json::parse(b) == presets; }; break;
+          case 6:
+            result.emplace(post(*c, "/api/v1/energy", "{\"model\": ")), status = 400;
+            check = [](const std::string& b) { return json::parse(b)["error"]["code"] == "invalid_json"; };
+            break;
+          default:
+            if (meshModel.empty()) {
+              result.emplace(c->Get("/api/v1/nowhere")), status = 404;
+              check = [](const std::string& b) { return json::parse(b)["error"]["code"] == "not_found"; };
+            } else {
+              result.emplace(c->Get(("/api/v1/models/" + meshModel + "/meshes/" + meshName).c_str()));
+              check = [&](const std::string& b) { return b == catalog().meshGlb(meshModel, meshName)->bytes; };
+            }
+        }
+        const httplib::Result& r = *result;
+        if (!r) {
+          fail("client " + std::to_string(t) + " request " + std::to_string(i) + ": " + httplib::to_string(r.error()));
+        } else if (r->status != status || !check(r->body)) {
+          fail("client " + std::to_string(t) + " kind " + std::to_string(kind) + ": status " + std::to_string(r->status));
+        }
+        ++done;
+      }
+    });
+  }
+  for (auto& client : clients) client.join();
+  EXPECT_EQ(done, 1600);
+  EXPECT_EQ(failures, 0) << (messages.empty() ? "" : messages[0]);
+}
+
+TEST(HttpTimeouts, AStalledClientBlocksNoOneAndIsDropped) {
+  http::ServerOptions options = testOptions();
+  options.threads = 4;
+  LiveServer server(options);  // read timeout 1 s, keep-alive 1 s
+  // One stalls inside the body, one inside the headers.
+  const int body = connectTo(server.port()), headers = connectTo(server.port());
+  ASSERT_GE(body, 0);
+  ASSERT_GE(headers, 0);
+  sendAll(body, "POST /api/v1/energy HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: 1000\r\n\r\n{\"mod");
+  sendAll(headers, "GET /api/v1/health HTTP/1.1\r\nHost: x\r\n");
+  const auto start = Clock::now();
+
+  auto c = server.client();
+  for (int i = 0; i < 20; ++i) {
+    const auto t0 = Clock::now();
+    const auto r = c->Get("/api/v1/health");
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, 200);
+    EXPECT_LT(Clock::now() - t0, 500ms) << "request " << i << " waited for the stalled clients";
+  }
+  for (const int fd : {body, headers}) {
+    bool closed = false;
+    const std::string answer = readUntilClosed(fd, 10s, closed);
+    const auto elapsed = Clock::now() - start;
+    ::close(fd);
+    EXPECT_TRUE(closed) << "the stalled client was not dropped";
+    EXPECT_GE(elapsed, 900ms);
+    EXPECT_LT(elapsed, 5s);
+    EXPECT_EQ(answer.rfind("HTTP/1.1 400", 0), 0u) << answer.substr(0, 100);
+  }
+  expectHealthy(server);
+}
+
+TEST(HttpTimeouts, AnIdleKeepAliveConnectionIsClosed) {
+  LiveServer server;  // keep-alive 1 s
+  const int fd = connectTo(server.port());
+  ASSERT_GE(fd, 0);
+  sendAll(fd, "GET /api/v1/health HTTP/1.1\r\nHost: x\r\n\r\n");
+  const auto start = Clock::now();
+  bool closed = false;
+  const std::string answer = readUntilClosed(fd, 10s, closed);
+  const auto elapsed = Clock::now() - start;
+  ::close(fd);
+  EXPECT_EQ(answer.rfind("HTTP/1.1 200", 0), 0u);
+  EXPECT_NE(answer.find("Keep-Alive: timeout=1"), std::string::npos);
+  EXPECT_TRUE(closed);
+  EXPECT_GE(elapsed, 900ms);
+  EXPECT_LT(elapsed, 4s);
+}
+
+TEST(HttpTimeouts, StopFinishesTheRequestsInFlight) {
+  auto server = std::make_unique<LiveServer>();
+  auto c = server->client();
+  std::optional<httplib::Result> slow;
+  const json request = {{"preset", api::presetList()[0]["id"]}, {"trajectory", {{"samples", 20'000}}}};
+  std::thread client([&] { slow.emplace(post(*c, "/api/v1/energy", request.dump())); });
+  std::this_thread::sleep_for(200ms);
+  server.reset();  // stop() and join
+  client.join();
+  ASSERT_TRUE(slow && *slow) << httplib::to_string(slow->error());
+  EXPECT_EQ((*slow)->status, 200);
+  EXPECT_EQ(json::parse((*slow)->body)["time"].size(), 20'000u);
+}
+
+// --- compression, CORS, static files, log -------------------------------------------------
+
+TEST(HttpTransport, GzipWhenAcceptedAndNeverBrotli) {
+  auto c = shared().client();
+  c->set_decompress(false);
+  const auto plain = c->Get("/api/v1/openapi.json", {{"Accept-Encoding", "identity"}});
+  const auto gzip = c->Get("/api/v1/openapi.json", {{"Accept-Encoding", "gzip, deflate, br"}});
+  ASSERT_TRUE(plain);
+  ASSERT_TRUE(gzip);
+  EXPECT_FALSE(plain->has_header("Content-Encoding"));
+  EXPECT_EQ(gzip->get_header_value("Content-Encoding"), "gzip");
+  EXPECT_LT(gzip->body.size(), plain->body.size() / 2);
+  EXPECT_EQ(gzip->body.substr(0, 2), "\x1f\x8b");
+  const auto brOnly = c->Get("/api/v1/openapi.json", {{"Accept-Encoding", "br"}});
+  ASSERT_TRUE(brOnly);
+  EXPECT_FALSE(brOnly->has_header("Content-Encoding"));
+  EXPECT_EQ(brOnly->body, plain->body);
+
+  auto d = shared().client();
+  d->set_decompress(true);
+  const auto decoded = d->Get("/api/v1/openapi.json", {{"Accept-Encoding", "gzip"}});
+  ASSERT_TRUE(decoded);
+  EXPECT_EQ(decoded->body, plain->body);
+}
+
+TEST(HttpTransport, CorsOnlyWhenAsked) {
+  http::ServerOptions options = testOptions();
+  options.corsOrigin = "http://localhost:5173";
+  LiveServer server(options);
+  auto c = server.client();
+  const auto r = c->Get("/api/v1/health", {{"Origin", "http://localhost:5173"}});
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->get_header_value("Access-Control-Allow-Origin"), "http://localhost:5173");
+  const auto preflight = c->Options("/api/v1/energy", {{"Origin", "http://localhost:5173"}, {"Access-Control-Request-Method", "POST"},
+                                                       {"Access-Control-Request-Headers", "content-type"}});
+  ASSERT_TRUE(preflight);
+  EXPECT_EQ(preflight->status, 204);
+  EXPECT_EQ(preflight->get_header_value("Access-Control-Allow-Origin"), "http://localhost:5173");
+  EXPECT_NE(preflight->get_header_value("Access-Control-Allow-Methods").find("POST"), std::string::npos);
+  EXPECT_NE(preflight->get_header_value("Access-Control-Allow-Headers").find("Content-Type"), std::string::npos);
+  const auto error = c->Get("/api/v1/models/nothing");
+  ASSERT_TRUE(error);
+  EXPECT_EQ(error->get_header_value("Access-Control-Allow-Origin"), "http://localhost:5173");
+
+  auto plain = shared().client();
+  const auto none = plain->Get("/api/v1/health", {{"Origin", "http://localhost:5173"}});
+  ASSERT_TRUE(none);
+  EXPECT_FALSE(none->has_header("Access-Control-Allow-Origin"));
+}
+
+TEST(HttpTransport, StaticFilesWithModuleTypesAndNoWayOut) {
+  namespace fs = std::filesystem;
+  const fs::path root = fs::path(::testing::TempDir()) / ("appell-http-" + std::to_string(::getpid()));
+  const fs::path web = root / "web";
+  fs::create_directories(web / "js");
+  std::ofstream(web / "index.html") << "<!doctype html><title>Appell</title>";
+  std::ofstream(web / "app.mjs") << "export const x = 1;";
+  std::ofstream(web / "js" / "lib.js") << "export const y = 2;";
+  std::ofstream(web / "style.css") << "body {}";
+  std::ofstream(root / "secret.txt") << "TOP-SECRET-CONTENT";
+
+  http::ServerOptions options = testOptions();
+  options.webDirectory = web.string();
+  LiveServer server(options);
+  EXPECT_TRUE(server.server().servesWeb());
+  auto c = server.client();
+  const auto check = [&](const std::string& path, const std::string& type, const std::string& body) {
+    const auto r = c->Get(path.c_str());
+    ASSERT_TRUE(r) << path;
+    EXPECT_EQ(r->status, 200) << path;
+    EXPECT_EQ(r->get_header_value("Content-Type"), type) << path;
+    EXPECT_EQ(r->body, body) << path;
+  };
+  check("/", "text/html", "<!doctype html><title>Appell</title>");
+  check("/index.html", "text/html", "<!doctype html><title>Appell</title>");
+  check("/app.mjs", "text/javascript", "export const x = 1;");
+  check("/js/lib.js", "text/javascript", "export const y = 2;");
+  check("/style.css", "text/css", "body {}");
+  for (const char* escape : {"/../secret.txt", "/js/../../secret.txt", "/%2e%2e/secret.txt", "/..%2fsecret.txt", "/js/%2E%2E/%2E%2E/secret.txt"}) {
+    const auto r = c->Get(escape);
+    ASSERT_TRUE(r) << escape;
+    EXPECT_EQ(r->status, 404) << escape;
+    EXPECT_EQ(r->body.find("TOP-SECRET-CONTENT"), std::string::npos) << escape;
+  }
+  expectError(c->Get("/missing.js"), 404, "not_found");
+  expectError(c->Post("/index.html", "x", "text/plain"), 405, "method_not_allowed");
+  // The API still answers next to the files.
+  expectHealthy(server);
+  // No folder: the API only.
+  EXPECT_FALSE(shared().server().servesWeb());
+  fs::remove_all(root);
+}
+
+TEST(HttpTransport, OneAccessLineForEachRequest) {
+  LogLines log;
+  http::ServerOptions options = testOptions();
+  options.accessLog = log.sink();
+  LiveServer server(options);
+  auto c = server.client();
+  ASSERT_TRUE(c->Get("/api/v1/health"));
+  ASSERT_TRUE(c->Get("/api/v1/nowhere"));
+  ASSERT_TRUE(post(*c, "/api/v1/energy", "{"));
+  const auto deadline = Clock::now() + 5s;
+  while (!log.contains("POST /api/v1/energy 400") && Clock::now() < deadline) std::this_thread::sleep_for(5ms);
+  const std::regex line(R"(appell: 127\.0\.0\.1 GET /api/v1/health 200 \d+ B \d+\.\d ms)");
+  bool found = false;
+  {
+    std::lock_guard lock(log.mutex);
+    for (const auto& l : log.lines) found = found || std::regex_match(l, line);
+  }
+  EXPECT_TRUE(found);
+  EXPECT_TRUE(log.contains("GET /api/v1/nowhere 404"));
+  EXPECT_TRUE(log.contains("POST /api/v1/energy 400"));
+}
+
+// --- `appell serve` -----------------------------------------------------------------------
+
+// `appell serve ARGS` as a child process with its standard error on a pipe.
+struct ServeProcess {
+  pid_t pid = -1;
+  int errFd = -1;
+  std::string err;
+
+  explicit ServeProcess(const std::vector<std::string>& args) {
+    int fds[2];
+    if (::pipe(fds) != 0) return;
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_adddup2(&actions, fds[1], 2);
+    posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addclose(&actions, fds[0]);
+    std::vector<std::string> all = {APPELL_BINARY, "serve"};
+    all.insert(all.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& a : all) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    if (posix_spawn(&pid, APPELL_BINARY, &actions, nullptr, argv.data(), environ) != 0) pid = -1;
+    posix_spawn_file_actions_destroy(&actions);
+    ::close(fds[1]);
+    errFd = fds[0];
+  }
+  ~ServeProcess() {
+    if (pid > 0 && ::waitpid(pid, nullptr, WNOHANG) == 0) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, nullptr, 0);
+    }
+    if (errFd >= 0) ::close(errFd);
+  }
+
+  // Appends what standard error holds, waiting at most `ms`; false at its end.
+  bool drain(int ms) {
+    pollfd p{errFd, POLLIN, 0};
+    if (::poll(&p, 1, ms) <= 0) return true;
+    char buffer[4096];
+    const ssize_t n = ::read(errFd, buffer, sizeof buffer);
+    if (n <= 0) return false;
+    err.append(buffer, static_cast<std::size_t>(n));
+    return true;
+  }
+
+  // Reads standard error until `pattern` (with one group) matches or the time is up; the group, or "".
+  std::string waitFor(const std::regex& pattern, std::chrono::seconds limit) {
+    const auto deadline = Clock::now() + limit;
+    std::smatch m;
+    while (!std::regex_search(err, m, pattern) && Clock::now() < deadline)
+      if (!drain(100)) break;
+    return std::regex_search(err, m, pattern) ? m.str(1) : "";
+  }
+
+  // Waits for the exit and returns its status (-1: killed by a signal or still running).
+  int wait(std::chrono::seconds limit) {
+    const auto deadline = Clock::now() + limit;
+    while (Clock::now() < deadline) {
+      drain(0);  // a full pipe would block the child
+      int status = 0;
+      const pid_t done = ::waitpid(pid, &status, WNOHANG);
+      if (done == pid) {
+        pid = -1;
+        char buffer[4096];
+        for (ssize_t n; (n = ::read(errFd, buffer, sizeof buffer)) > 0;) err.append(buffer, static_cast<std::size_t>(n));
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+    return -1;
+  }
+};
+
+TEST(ServeCommand, ServesUntilSigtermAndExitsZero) {
+  ServeProcess process({"--port", "0", "--models", APPELL_SOURCE_DIR "/models", "--web", "/no/such/web/folder"});
+  ASSERT_GT(process.pid, 0);
+  const std::string port = process.waitFor(std::regex(R"(appell: serving http://127\.0\.0\.1:(\d+)/)"), 60s);
+  ASSERT_FALSE(port.empty()) << process.err;
+  EXPECT_NE(process.err.find("serving the API only"), std::string::npos) << process.err;
+  httplib::Client c("127.0.0.1", std::stoi(port));
+  const auto r = c.Get("/api/v1/health");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+  EXPECT_FALSE(process.waitFor(std::regex(R"((GET /api/v1/health 200 \d+ B [\d.]+ ms))"), 5s).empty()) << process.err;
+  ASSERT_EQ(::kill(process.pid, SIGTERM), 0);
+  EXPECT_EQ(process.wait(20s), 0) << process.err;
+  EXPECT_NE(process.err.find("appell: stopped"), std::string::npos) << process.err;
+}
+
+TEST(ServeCommand, BadFlagsAndAPortInUseExitTwo) {
+  for (const std::vector<std::string>& args : {std::vector<std::string>{"--port", "eighty"}, {"--no-such-flag"},
+                                               {"--models", "/no/such/models", "--port", "0"}}) {
+    ServeProcess process(args);
+    EXPECT_EQ(process.wait(30s), 2) << args[0] << "\n" << process.err;
+    EXPECT_NE(process.err.find("appell serve: "), std::string::npos) << process.err;
+  }
+  ServeProcess busy({"--port", std::to_string(shared().port()), "--models", APPELL_SOURCE_DIR "/models", "--web", "/none"});
+  EXPECT_EQ(busy.wait(60s), 2) << busy.err;
+  EXPECT_NE(busy.err.find("cannot listen on 127.0.0.1:" + std::to_string(shared().port())), std::string::npos) << busy.err;
+  expectHealthy(shared());
+}
+
+}  // namespace
+}  // namespace appell
