@@ -1,0 +1,192 @@
+#include "api/render_request.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include "api/duration_tuning.hpp"
+#include "api/json_fields.hpp"
+#include "api/model_source.hpp"
+#include "api/presets.hpp"
+#include "api/trajectory_request.hpp"
+#include "model/visuals.hpp"
+#include "render/png.hpp"
+
+namespace appell::api {
+namespace {
+
+std::string numberText(double x) { return json(x).dump(); }
+
+const engine::Frame* findLink(const engine::Model& model, const std::string& name) {
+  for (const engine::Frame& f : model.frames)
+    if (f.name == name) return &f;
+  return nullptr;
+}
+
+int readSize(const json& request, const std::string& key, int fallback, int maximum) {
+  const json* field = member(request, "", key);
+  if (field == nullptr) return fallback;
+  const std::string ptr = "/" + key;
+  if (!field->is_number_integer()) throw ApiError(400, "invalid_field", ptr, "expected an integer (pixels), got " + std::string(field->type_name()));
+  const auto value = field->get<long long>();
+  if (value < 1 || value > maximum)
+    invalidValue(ptr, "expected an image " + key + " of 1.." + std::to_string(maximum) + " pixels, got " + std::to_string(value));
+  return static_cast<int>(value);
+}
+
+render::CameraOptions readCamera(const json& camera) {
+  const std::string ptr = "/camera";
+  expectObject(camera, ptr);
+  render::CameraOptions out;
+  if (const json* v = member(camera, ptr, "azimuth")) out.azimuth = readNumber(*v, ptr + "/azimuth");
+  if (const json* v = member(camera, ptr, "elevation")) {
+    const double el = readNumber(*v, ptr + "/elevation");
+    if (!(el > -90 && el < 90)) invalidValue(ptr + "/elevation", "expected degrees in (-90, 90), got " + numberText(el));
+    out.elevation = el;
+  }
+  if (const json* v = member(camera, ptr, "distance")) {
+    const double d = readNumber(*v, ptr + "/distance");
+    if (!(d > 0) || d > 1e6) invalidValue(ptr + "/distance", "expected a distance > 0 (m), got " + numberText(d));
+    out.distance = d;
+  }
+  if (const json* v = member(camera, ptr, "target")) out.target = readVector(*v, ptr + "/target", 3);
+  if (const json* v = member(camera, ptr, "fov")) {
+    const double fov = readNumber(*v, ptr + "/fov");
+    if (!(fov >= 1 && fov <= 150)) invalidValue(ptr + "/fov", "expected a vertical field of view of 1..150 degrees, got " + numberText(fov));
+    out.fovy = fov;
+  }
+  return out;
+}
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+render::Scene sceneOf(const RenderRobot& robot, const RenderView& view, const Eigen::VectorXd& q) {
+  try {
+    return render::buildScene(robot.model, robot.visuals, q, view.scene);
+  } catch (const std::invalid_argument& e) {
+    invalidValue("", e.what());  // readRenderView has checked every field: not expected
+  }
+}
+
+render::Image draw(render::Renderer& renderer, const render::Scene& scene, const RenderView& view) {
+  try {
+    return renderer.render(scene, view.width, view.height);
+  } catch (const std::invalid_argument& e) {
+    // Beyond the renderer's own limits: the message names the width or the height.
+    invalidValue(std::string(e.what()).find("height") != std::string::npos ? "/height" : "/width", e.what());
+  }
+}
+
+}  // namespace
+
+RenderRobot resolveRenderRobot(const json& request, const model::ModelCatalog& catalog) {
+  RenderRobot robot{resolveModel(request, catalog), {}, {}};
+  const json* modelField = member(request, "", "model");
+  if (modelField != nullptr) {
+    const std::string& id = modelField->get_ref<const std::string&>();  // resolveModel checked it is a string
+    if (const model::VisualSet* bundled = catalog.visuals(id)) {
+      robot.visuals = render::prepareVisuals(*bundled);
+      robot.visualErrors = bundled->errors;
+      return robot;
+    }
+    // A .urdf file (resolveModel accepted it): meshes resolve beside it, then in the models directory.
+    const model::VisualSet visuals = model::loadVisuals(readText(id), std::filesystem::absolute(id).parent_path().string(),
+                                                        {catalog.directory()});
+    robot.visuals = render::prepareVisuals(visuals);
+    robot.visualErrors = visuals.errors;
+    return robot;
+  }
+  const model::VisualSet visuals = model::loadVisuals(request.at("urdf").get<std::string>(), "", {catalog.directory()});
+  robot.visuals = render::prepareVisuals(visuals);
+  robot.visualErrors = visuals.errors;
+  return robot;
+}
+
+RenderView readRenderView(const json& request, const engine::Model& model, const RenderLimits& limits) {
+  RenderView view;
+  view.width = readSize(request, "width", view.width, limits.maxWidth);
+  view.height = readSize(request, "height", view.height, limits.maxHeight);
+  view.scene.aspect = static_cast<double>(view.width) / view.height;
+  if (const json* camera = member(request, "", "camera")) view.scene.camera = readCamera(*camera);
+  if (const json* axes = member(request, "", "frames_axes")) {
+    if (!axes->is_boolean()) throw ApiError(400, "invalid_field", "/frames_axes", "expected true or false, got " + std::string(axes->type_name()));
+    view.scene.frameAxes = axes->get<bool>();
+  }
+  if (const json* grid = member(request, "", "grid")) {
+    if (!grid->is_boolean()) throw ApiError(400, "invalid_field", "/grid", "expected true or false, got " + std::string(grid->type_name()));
+    view.scene.grid = grid->get<bool>();
+  }
+  if (const json* background = member(request, "", "background")) {
+    const Eigen::VectorXd rgb = readVector(*background, "/background", 3);
+    for (int c = 0; c < 3; ++c)
+      if (!(rgb(c) >= 0 && rgb(c) <= 1))
+        invalidValue("/background/" + std::to_string(c), "expected a colour component in [0, 1], got " + numberText(rgb(c)));
+    view.scene.background = rgb.cast<float>();
+  }
+  if (const json* sensor = member(request, "", "sensor")) {
+    const std::string ptr = "/sensor";
+    expectObject(*sensor, ptr);
+    render::SensorMarker marker;
+    marker.link = readString(required(*sensor, ptr, "link"), ptr + "/link");
+    if (findLink(model, marker.link) == nullptr) invalidValue(ptr + "/link", "no link named \"" + marker.link + "\" in the model");
+    if (const json* point = member(*sensor, ptr, "point")) marker.point = readVector(*point, ptr + "/point", 3);
+    view.scene.sensor = marker;
+  }
+  return view;
+}
+
+render::Image renderImage(const json& rawRequest, const model::ModelCatalog& catalog, render::Renderer& renderer,
+                          const RenderLimits& limits) {
+  return renderImage(rawRequest, resolveRenderRobot(expectObject(rawRequest, ""), catalog), renderer, limits);
+}
+
+render::Image renderImage(const json& rawRequest, const RenderRobot& robot, render::Renderer& renderer,
+                          const RenderLimits& limits) {
+  const json& request = expectObject(rawRequest, "");
+  const Eigen::VectorXd q = readVector(required(request, "", "q"), "/q", robot.model.nq);
+  const RenderView view = readRenderView(request, robot.model, limits);
+  return draw(renderer, sceneOf(robot, view, q), view);
+}
+
+std::string renderPng(const json& request, const model::ModelCatalog& catalog, const RenderLimits& limits) {
+  return render::encodePng(renderImage(request, catalog, sharedRenderer(), limits), render::PngChannels::kRgba,
+                           {limits.maxWidth, limits.maxHeight});
+}
+
+void renderTrajectory(const json& rawRequest, int frames, const model::ModelCatalog& catalog, render::Renderer& renderer,
+                      const std::function<void(int, double, const Eigen::VectorXd&, const render::Image&)>& onFrame,
+                      const RenderLimits& limits) {
+  if (frames < 1 || frames > limits.maxFrames)
+    invalidValue("/frames", "expected 1.." + std::to_string(limits.maxFrames) + " frames, got " + std::to_string(frames));
+  const json request = expandPreset(expectObject(rawRequest, ""));
+  renderTrajectory(request, frames, resolveRenderRobot(request, catalog), renderer, onFrame, limits);
+}
+
+void renderTrajectory(const json& rawRequest, int frames, const RenderRobot& robot, render::Renderer& renderer,
+                      const std::function<void(int, double, const Eigen::VectorXd&, const render::Image&)>& onFrame,
+                      const RenderLimits& limits) {
+  if (frames < 1 || frames > limits.maxFrames)
+    invalidValue("/frames", "expected 1.." + std::to_string(limits.maxFrames) + " frames, got " + std::to_string(frames));
+  json request = expandPreset(expectObject(rawRequest, ""));
+  json tuning;
+  request = tuneDuration(request, robot.model, TrajectoryLimits{}.maxSamples, tuning);
+  const SampledTrajectory trajectory = readTrajectory(request, robot.model.nq, 0, {});
+  const RenderView view = readRenderView(request, robot.model, limits);
+  for (int k = 0; k < frames; ++k) {
+    const double t = frames == 1 ? trajectory.start
+                     : k == frames - 1 ? trajectory.end
+                                       : trajectory.start + (trajectory.end - trajectory.start) * k / (frames - 1);
+    const Eigen::VectorXd q = trajectory.at(t).col(0);
+    onFrame(k, t, q, draw(renderer, sceneOf(robot, view, q), view));
+  }
+}
+
+render::Renderer& sharedRenderer() {
+  static render::Renderer* const renderer = new render::Renderer();  // never destroyed: no GL teardown at exit
+  return *renderer;
+}
+
+}  // namespace appell::api
