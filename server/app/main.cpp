@@ -9,6 +9,9 @@
 #include "api/errors.hpp"
 #include "api/model_document.hpp"
 #include "api/presets.hpp"
+#include "app/render_command.hpp"
+#include "app/report_command.hpp"
+#include "http/serve.hpp"
 #include "model/catalog.hpp"
 
 namespace {
@@ -25,6 +28,9 @@ const char* const kUsage =
     "  models            list the bundled models: id, dof, name, source\n"
     "  model ID          print a bundled model (joints, links, mass properties) as JSON\n"
     "  presets           list the named requests (\"preset\": ID in a request)\n"
+    "  serve [flags]     serve the HTTP API and web/ (appell serve --help for the flags)\n"
+    "  render [flags]    draw a pose or a trajectory's poses as PNG (appell render --help)\n"
+    "  report [flags]    a static HTML report of a trajectory (appell report --help)\n"
     "  --version         print the version\n"
     "  --help            print this text\n"
     "\n"
@@ -79,7 +85,7 @@ int energyCommand(int argc, char** argv) {
   nlohmann::json request;
   try {
     request = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // malformed, or a number out of range (1e400)
     return fail({400, "invalid_json", "", std::string("the request is not valid JSON: ") + e.what()});
   }
   try {
@@ -99,6 +105,9 @@ int main(int argc, char** argv) {
     if (command == "models") return modelsCommand();
     if (command == "model") return modelCommand(argc, argv);
     if (command == "presets") return presetsCommand();
+    if (command == "serve") return appell::http::serveCommand({argv + 2, argv + argc});
+    if (command == "render") return appell::app::renderCommand({argv + 2, argv + argc}, catalog());
+    if (command == "report") return appell::app::reportCommand({argv + 2, argv + argc}, catalog());
     if (command == "--version") {
       std::cout << "appell " << kVersion << '\n';
       return 0;

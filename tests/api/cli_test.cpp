@@ -5,7 +5,9 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <sys/wait.h>
 
@@ -77,6 +79,7 @@ TEST(Cli, BadInputExitsWithStatusTwoAndAnErrorDocument) {
   const Case cases[] = {
       {"energy " + writeFile("{\"urdf\": ", "truncated.json"), "invalid_json"},
       {"energy " + writeFile("", "empty.json"), "invalid_json"},
+      {"energy " + writeFile("{\"model\": \"pendulum\", \"gravity\": [0, 0, 1e400]}", "huge.json"), "invalid_json"},
       {"energy /no/such/file.json", "unreadable_request"},
       {"energy " + writeFile(negative.dump(), "negative.json"), "invalid_value"},
       {"energy a b", "usage"},
@@ -105,6 +108,28 @@ TEST(Cli, ReadmeExampleReproducesTheSeedPeaks) {
   EXPECT_NEAR(response["energy"]["3"][2].get<double>(), inertia * 5863943.5 / std::pow(t, 8), 1.0);
   EXPECT_NEAR(response["energy"]["2"][2].get<double>(), 1.1e5, 0.03 * 1.1e5);
   EXPECT_NEAR(response["energy"]["3"][2].get<double>(), 2.2e7, 0.03 * 2.2e7);
+}
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// The static report of the seed's experiment: snapshots, SVG plots, summary and the warning.
+TEST(Cli, ReportOfTheSeedsExperiment) {
+  const std::string out = ::testing::TempDir() + "report-" + std::to_string(::getpid());
+  const CliRun r = run("report --preset negrean2015 --frames 3 --out " + out);
+  ASSERT_EQ(r.status, 0);
+  const std::string html = readFile(out + "/index.html");
+  EXPECT_NE(html.find("1.099e+05 J/s^4"), std::string::npos);  // E^(2) peak
+  EXPECT_NE(html.find("2.197e+07 J/s^6"), std::string::npos);  // E^(3) peak
+  EXPECT_NE(html.find("joint_3: speed 7.26"), std::string::npos);
+  for (const char* file : {"pose_0.png", "pose_2.png", "energy_3.svg", "generalized_force_2.svg"})
+    EXPECT_GT(readFile(out + "/" + file).size(), 500u) << file;
+  EXPECT_EQ(readFile(out + "/energy_0.svg").rfind("<svg", 0), 0u);
+  EXPECT_EQ(run("report --preset nope --out " + out).status, 2);
+  EXPECT_EQ(run("report --out " + out).status, 2);
+  std::filesystem::remove_all(out);
 }
 
 TEST(Cli, UnknownCommandIsAUsageError) {
