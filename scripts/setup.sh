@@ -12,6 +12,7 @@ packages=(
   libassimp-dev libosmesa6-dev libpng-dev               # meshes and off-screen renders
   libgtest-dev libbenchmark-dev                         # tests and benchmarks
   liborocos-kdl-dev libkdl-parser-dev                   # third-party reference in tests
+  chromium                                              # browser tests of web/ (tests/web)
 )
 missing=()
 for p in "${packages[@]}"; do
@@ -23,6 +24,17 @@ if ((${#missing[@]})); then
   [ "$(id -u)" -eq 0 ] || sudo="sudo"
   $sudo apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# The front end's npm packages (three, uplot; playwright-core and pngjs for its tests), as
+# pinned in web/package-lock.json; again only when the lock file changed.
+if command -v npm >/dev/null; then
+  if [ ! -f web/node_modules/.package-lock.json ] || [ web/package-lock.json -nt web/node_modules/.package-lock.json ]; then
+    echo "setup: npm ci in web/"
+    (cd web && npm ci --no-audit --no-fund --loglevel=error)
+  fi
+else
+  echo "setup: npm not found: web/ and its browser tests need Node.js >= 20 with npm" >&2
 fi
 
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null

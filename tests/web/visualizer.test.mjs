@@ -1,0 +1,252 @@
+// Browser tests of the front end (web/) against the real `appell serve`: the values are read
+// from the page (DOM text, the three.js scene, the uPlot cursors), and compared with direct
+// API calls.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
+import { startServer, startBrowser, openPage, idle, postEnergy } from './harness.mjs';
+
+let server, browser;
+
+before(async () => {
+  server = await startServer();
+  browser = await startBrowser({ width: 1280, height: 800 });
+});
+
+after(async () => {
+  await browser?.close();
+  await server?.stop();
+});
+
+// angles compared modulo 2π (a pose shows an angle only up to full turns)
+const angleDiff = (a, b) => Math.abs(Math.atan2(Math.sin(a - b), Math.cos(a - b)));
+const rel = (a, b) => Math.abs(a - b) / Math.max(Math.abs(b), 1e-300);
+const numberIn = async (page, selector) => Number((await page.locator(selector).textContent()).trim());
+
+// joint j of q at time t, linear between the response's samples (as the page draws it)
+function qAt(body, t, j) {
+  const ts = body.time;
+  let i = ts.findIndex((x) => x > t);
+  if (i <= 0) return body.q[i === 0 ? 0 : ts.length - 1][j];
+  const a = (t - ts[i - 1]) / (ts[i] - ts[i - 1]);
+  return body.q[i - 1][j] + a * (body.q[i][j] - body.q[i - 1][j]);
+}
+
+async function computeAndWait(page) {
+  await page.click('#compute');
+  await page.waitForFunction(() => !window.appell.state.busy);
+  await idle(page);
+}
+
+test('the page loads with no console errors and no failed requests', async () => {
+  const { page, problems } = await openPage(browser.context, server.url);
+  await idle(page);
+  assert.deepEqual(problems, []);
+  const state = await page.evaluate(() => ({
+    error: window.appell.state.error,
+    model: window.appell.state.modelId,
+    charts: document.querySelectorAll('figure.chart canvas').length,
+    meshes: document.querySelector('#viewer canvas') != null,
+  }));
+  assert.equal(state.error, null);
+  assert.equal(state.model, 'fanuc_lrmate200ic5h');
+  assert.ok(state.charts >= 13, `expected the energy, share, force and motion charts, got ${state.charts}`);
+  assert.ok(state.meshes);
+  // every chart's axes name a unit
+  const labels = (await page.locator('figure.chart').evaluateAll((els) => els.map((e) => JSON.parse(e.dataset.axes)))).flat();
+  assert.ok(labels.length >= 26, `axis labels: ${labels.length}`);
+  for (const l of labels) assert.match(l, /\[.+\]/, `axis label without a unit: ${l}`);
+  await page.close();
+});
+
+test("choosing the seed's preset and computing shows the API's E(2) and E(3) peaks", async () => {
+  const { page } = await openPage(browser.context, server.url);
+  await idle(page);
+  // first its degree-9 sibling, then the seed's move: the degree 9 stays as the ghost
+  await page.selectOption('#preset-select', 'negrean2015_degree9');
+  await computeAndWait(page);
+  await page.selectOption('#preset-select', 'negrean2015');
+  assert.equal(await page.inputValue('#traj-degree'), '5');
+  assert.equal(await page.inputValue('#traj-duration'), '0.811');
+  await computeAndWait(page);
+
+  const api5 = (await postEnergy(server, { preset: 'negrean2015' })).body;
+  const api9 = (await postEnergy(server, { preset: 'negrean2015_degree9' })).body;
+  const e2 = await numberIn(page, '#summary [data-peak="2"]');
+  const e3 = await numberIn(page, '#summary [data-peak="3"]');
+  const t2 = await numberIn(page, '#summary [data-peak-time="2"]');
+  // the page shows 4 significant digits
+  assert.ok(rel(e2, api5.summary.energy['2'].peak) < 5e-4, `E2 peak on the page ${e2}, API ${api5.summary.energy['2'].peak}`);
+  assert.ok(rel(e3, api5.summary.energy['3'].peak) < 5e-4, `E3 peak on the page ${e3}, API ${api5.summary.energy['3'].peak}`);
+  assert.ok(rel(t2, api5.summary.energy['2'].peak_time) < 5e-4);
+  assert.ok(rel(e2, 1.099e5) < 1e-3, `E2 ≈ 1.099e5, got ${e2}`);
+  assert.ok(rel(e3, 2.197e7) < 1e-3, `E3 ≈ 2.197e7, got ${e3}`);
+  // the chart captions say the same
+  assert.match(await page.locator('figure[data-chart="energy-2"] .chart-peak').textContent(), /peak 1\.099e5 @ 0\.4055 s/);
+  assert.match(await page.locator('figure[data-chart="energy-3"] .chart-peak').textContent(), /peak 2\.197e7 @ 0\.4055 s/);
+  // compare: the previous (degree 9) peaks beside them
+  const g2 = await numberIn(page, '#summary [data-ghost-peak="2"]');
+  assert.ok(rel(g2, api9.summary.energy['2'].peak) < 5e-4, `ghost E2 peak ${g2}, API ${api9.summary.energy['2'].peak}`);
+  // the warning of the API, shown
+  const warnings = await page.locator('#summary .warning').allTextContents();
+  assert.equal(warnings.length, api5.warnings.length);
+  assert.ok(warnings[0].includes(api5.warnings[0].message));
+  // the hook's summary() reads the same DOM
+  const s = await page.evaluate(() => window.appell.summary());
+  assert.equal(s.energy['2'].peak, e2);
+  await page.close();
+});
+
+test('scrubbing changes the arm’s joint angle in the scene and moves every plot cursor; hovering a plot poses the arm', async () => {
+  const { page } = await openPage(browser.context, server.url);
+  await idle(page);
+  const api = (await postEnergy(server, { preset: 'negrean2015' })).body;
+  const charts = await page.locator('figure.chart').count();
+  const j3 = api.joints.indexOf('joint_3');
+
+  await page.evaluate(() => window.appell.setTime(0.05));
+  const before = await page.evaluate(() => ({ a: window.appell.armJointAngle('joint_3'), c: window.appell.cursorTimes() }));
+
+  const box = await page.locator('#scrub').boundingBox();
+  await page.mouse.click(box.x + box.width * 0.62, box.y + box.height / 2);
+  const shown = await numberIn(page, '#time-now');
+  const after = await page.evaluate(() => ({ a: window.appell.armJointAngle('joint_3'), c: window.appell.cursorTimes() }));
+
+  assert.ok(shown > 0.3 && shown < 0.7, `time after the scrub: ${shown}`);
+  assert.ok(angleDiff(after.a, before.a) > 0.5, `joint_3 in the scene: ${before.a} -> ${after.a}`);
+  assert.ok(angleDiff(after.a, qAt(api, shown, j3)) < 5e-3, `joint_3 in the scene ${after.a}, API q at ${shown} s: ${qAt(api, shown, j3)}`);
+  assert.equal(Object.keys(after.c).length, charts);
+  for (const [id, t] of Object.entries(after.c)) {
+    assert.ok(t != null && Math.abs(t - shown) < 2e-3, `cursor of ${id} at ${t}, the timeline at ${shown}`);
+    assert.ok(Math.abs(t - before.c[id]) > 0.2, `cursor of ${id} did not move`);
+  }
+
+  // hovering the E(2) plot at 25 % of its width moves the timeline, the arm and the cursors
+  const over = await page.locator('figure[data-chart="energy-2"] .u-over').boundingBox();
+  await page.mouse.move(over.x + over.width * 0.25, over.y + over.height / 2);
+  await page.waitForFunction((t0) => Math.abs(Number(document.querySelector('#time-now').textContent) - t0) > 0.05, shown);
+  const hovered = await numberIn(page, '#time-now');
+  const h = await page.evaluate(() => ({ a: window.appell.armJointAngle('joint_3'), c: window.appell.cursorTimes() }));
+  assert.ok(Math.abs(hovered - 0.25 * 0.811) < 0.02, `hovered time ${hovered}`);
+  assert.ok(angleDiff(h.a, qAt(api, hovered, j3)) < 5e-3, `joint_3 in the scene ${h.a}, API q at ${hovered} s: ${qAt(api, hovered, j3)}`);
+  for (const [id, t] of Object.entries(h.c)) assert.ok(Math.abs(t - hovered) < 2e-3, `cursor of ${id} at ${t}, hovered ${hovered}`);
+  await page.close();
+});
+
+test('space toggles play, and playing animates the arm', async () => {
+  const { page } = await openPage(browser.context, server.url);
+  await idle(page);
+  await page.evaluate(() => window.appell.setTime(0));
+  await page.locator('#viewer canvas').click({ position: { x: 5, y: 5 } }); // focus outside form fields
+  await page.keyboard.press('Space');
+  assert.equal(await page.evaluate(() => window.appell.state.playing), true);
+  await page.waitForFunction(() => window.appell.state.time > 0.05, null, { timeout: 20000 });
+  await page.keyboard.press('Space');
+  const paused = await page.evaluate(() => ({ playing: window.appell.state.playing, t: window.appell.state.time, a: window.appell.armJointAngle('joint_3') }));
+  assert.equal(paused.playing, false);
+  assert.ok(paused.a > 1e-3, `joint_3 after playing: ${paused.a}`);
+  await page.waitForTimeout(200);
+  assert.equal(await page.evaluate(() => window.appell.state.time), paused.t);
+  await page.close();
+});
+
+test("a bad value (duration −1) shows the API's message by its field", async () => {
+  const { page } = await openPage(browser.context, server.url);
+  await idle(page);
+  await page.fill('#traj-duration', '-1');
+  await computeAndWait(page);
+  const api = await postEnergy(server, { preset: 'negrean2015', trajectory: { duration: -1 } });
+  assert.equal(api.status, 422);
+  assert.equal(api.body.error.field, '/trajectory/duration');
+  const slot = page.locator('.field[data-field="/trajectory/duration"] > .field-error');
+  assert.equal((await slot.textContent()).trim(), api.body.error.message);
+  assert.ok(await slot.isVisible());
+  assert.match(await page.getAttribute('#traj-duration', 'class'), /invalid/);
+  assert.match(await page.locator('#status').textContent(), /\/trajectory\/duration/);
+  // an element of a waypoint table: the input it names is marked, the message by the table
+  await page.selectOption('#traj-type', 'waypoints');
+  await page.fill('input[data-field="/trajectory/times/1"]', '0');
+  await computeAndWait(page);
+  const wpApi = await postEnergy(server, await page.evaluate(() => window.appell.state.request));
+  assert.equal(wpApi.body.error.field, '/trajectory/times/1');
+  assert.equal((await page.locator('.field[data-field="/trajectory/times"] > .field-error').textContent()).trim(), wpApi.body.error.message);
+  assert.match(await page.getAttribute('input[data-field="/trajectory/times/1"]', 'class'), /invalid/);
+  // the duration's message is gone
+  assert.equal((await slot.textContent()).trim(), '');
+  await page.close();
+});
+
+test('a copied URL fragment restores the same request', async () => {
+  const { page } = await openPage(browser.context, server.url);
+  await idle(page);
+  await page.selectOption('#traj-degree', '7');
+  await page.fill('#traj-duration', '1.2');
+  await page.fill('#payload-mass', '1.5');
+  await page.fill('input[data-field="/trajectory/goal/0"]', '0.75');
+  await computeAndWait(page);
+  const url = page.url();
+  assert.match(url, /#request=[A-Za-z0-9_-]+$/);
+  const sent = await page.evaluate(() => window.appell.state.request);
+  const decoded = JSON.parse(Buffer.from(url.split('#request=')[1], 'base64url').toString('utf8'));
+  assert.deepEqual(decoded, sent);
+  assert.equal(sent.trajectory.degree, 7);
+  assert.equal(sent.trajectory.duration, 1.2);
+  assert.equal(sent.trajectory.goal[0], 0.75);
+  assert.equal(sent.trajectory.goal[2], Math.PI); // the exact value survives the 4-decimal field
+  assert.equal(sent.payload.mass, 1.5);
+  const peak = await numberIn(page, '#summary [data-peak="2"]');
+
+  const second = await openPage(browser.context, url);
+  await idle(second.page);
+  const restored = await second.page.evaluate(() => window.appell.state.request);
+  assert.deepEqual(restored, sent);
+  assert.equal(await second.page.inputValue('#traj-degree'), '7');
+  assert.equal(await second.page.inputValue('#traj-duration'), '1.2');
+  assert.equal(await second.page.inputValue('#payload-mass'), '1.5');
+  assert.equal(await second.page.inputValue('input[data-field="/trajectory/goal/0"]'), '0.75');
+  assert.equal(await numberIn(second.page, '#summary [data-peak="2"]'), peak);
+  assert.deepEqual(second.problems, []);
+  await second.page.close();
+  await page.close();
+});
+
+test('exports: CSV and JSON of the result; PNG only when the server has a renderer', async () => {
+  const { page } = await openPage(browser.context, server.url);
+  await idle(page);
+  const [csv] = await Promise.all([page.waitForEvent('download'), page.click('#export-csv')]);
+  const text = readFileSync(await csv.path(), 'utf8');
+  const lines = text.trim().split('\n');
+  assert.equal(lines.length, 202); // header + 201 samples
+  assert.match(lines[0], /^"time \[s\]","q_joint_1 \[rad\]"/);
+  assert.match(lines[0], /"E2 \[J\/s\^4\]"/);
+  assert.match(lines[0], /"Q_joint_3 \[N·m or N\]"/);
+  const [json] = await Promise.all([page.waitForEvent('download'), page.click('#export-json')]);
+  const doc = JSON.parse(readFileSync(await json.path(), 'utf8'));
+  assert.equal(doc.request.model, 'fanuc_lrmate200ic5h');
+  assert.equal(doc.response.time.length, 201);
+
+  const openapi = await (await fetch(server.url + 'api/v1/openapi.json')).json();
+  const hasRender = !!openapi.paths?.['/api/v1/render']?.post;
+  assert.equal(await page.locator('#export-png').isVisible(), hasRender);
+  if (hasRender) {
+    const [png] = await Promise.all([page.waitForEvent('download'), page.click('#export-png')]);
+    const bytes = readFileSync(await png.path());
+    assert.deepEqual([...bytes.subarray(0, 4)], [0x89, 0x50, 0x4e, 0x47]);
+  }
+  await page.close();
+});
+
+test('a narrow window stacks the panels in one column', async () => {
+  const narrow = await browser.context.newPage();
+  await narrow.setViewportSize({ width: 600, height: 900 });
+  await narrow.goto(server.url);
+  await idle(narrow);
+  const layout = await narrow.evaluate(() => {
+    const r = (s) => document.querySelector(s).getBoundingClientRect();
+    return { view: r('.viewer-panel'), editor: r('#editor'), plots: r('#plots'), scrollWidth: document.documentElement.scrollWidth, innerWidth };
+  });
+  assert.ok(layout.scrollWidth <= layout.innerWidth + 1, `horizontal overflow: ${layout.scrollWidth} > ${layout.innerWidth}`);
+  assert.ok(layout.view.width > 550 && layout.editor.width > 550 && layout.plots.width > 550);
+  assert.ok(layout.view.top < layout.editor.top && layout.editor.top < layout.plots.top);
+  await narrow.close();
+});

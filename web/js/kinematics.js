@@ -1,0 +1,113 @@
+// Forward kinematics in the browser, from the server's model document
+// (GET /api/v1/models/{id}): every joint's axis and origin are given in the base frame at
+// q = 0, so a link's pose is the product of exponentials
+//
+//     T_link(q) = exp(ξ_1 q_1) · … · exp(ξ_k q_k) · T_link(0)
+//
+// over the joints from the base to the link, with T_link(0) the joint's origin (the moving
+// body's frame at q = 0). Links attached by fixed joints carry a placement in the frame of
+// the body that moves them (in the base frame when nothing moves them).
+import * as THREE from 'three';
+
+// URDF's convention: R = Rz(yaw) · Ry(pitch) · Rx(roll).
+export function poseMatrix(pose) {
+  const m = new THREE.Matrix4();
+  if (!pose) return m;
+  const [r, p, y] = pose.rpy ?? [0, 0, 0];
+  m.makeRotationFromEuler(new THREE.Euler(r, p, y, 'ZYX'));
+  const [x, yy, z] = pose.xyz ?? [0, 0, 0];
+  m.setPosition(x, yy, z);
+  return m;
+}
+
+export class Kinematics {
+  constructor(model) {
+    this.model = model;
+    this.joints = model.joints.map((j, index) => {
+      const axis = new THREE.Vector3(...j.axis).normalize();
+      const origin = poseMatrix(j.origin);
+      return {
+        index,
+        name: j.name,
+        type: j.type,
+        link: j.link,
+        parentLink: j.parent_link,
+        axis,
+        point: new THREE.Vector3().setFromMatrixPosition(origin),
+        origin,
+      };
+    });
+    this.jointByName = new Map(this.joints.map((j) => [j.name, j]));
+    this.jointByLink = new Map(this.joints.map((j) => [j.link, j]));
+    // Each joint's chain of joints from the base, itself last.
+    for (const j of this.joints) {
+      const chain = [];
+      let cur = j;
+      const seen = new Set();
+      while (cur && !seen.has(cur)) {
+        seen.add(cur);
+        chain.unshift(cur);
+        cur = cur.parentLink ? this.jointByLink.get(cur.parentLink) : null;
+      }
+      j.chain = chain;
+    }
+    this.links = model.links.map((l) => ({
+      name: l.name,
+      movedBy: l.moved_by ? this.jointByName.get(l.moved_by) : null,
+      placement: poseMatrix(l.placement),
+    }));
+    this.linkByName = new Map(this.links.map((l) => [l.name, l]));
+  }
+
+  // exp(ξ q) of one joint, in the base frame.
+  static jointMotion(joint, q, out = new THREE.Matrix4()) {
+    if (joint.type === 'prismatic') {
+      out.makeTranslation(joint.axis.x * q, joint.axis.y * q, joint.axis.z * q);
+      return out;
+    }
+    // Rotation by q about the line through `point` along `axis`: t = p − R p.
+    out.makeRotationAxis(joint.axis, q);
+    const p = joint.point;
+    const rp = p.clone().applyMatrix4(out);
+    out.setPosition(p.x - rp.x, p.y - rp.y, p.z - rp.z);
+    return out;
+  }
+
+  // Body poses (one per joint, in the base frame) at joint values q.
+  bodyPoses(q) {
+    const motions = this.joints.map((j) => Kinematics.jointMotion(j, q[j.index] ?? 0));
+    return this.joints.map((j) => {
+      const m = new THREE.Matrix4();
+      for (const c of j.chain) m.multiply(motions[c.index]);
+      return m.multiply(j.origin);
+    });
+  }
+
+  // Every link frame's pose in the base frame: Map(link name → Matrix4).
+  linkPoses(q) {
+    const bodies = this.bodyPoses(q);
+    const out = new Map();
+    for (const l of this.links) {
+      const base = l.movedBy ? bodies[l.movedBy.index].clone() : new THREE.Matrix4();
+      out.set(l.name, base.multiply(l.placement));
+    }
+    return out;
+  }
+
+  // The joint value that takes link pose `parent0 → child0` (at q = 0) to `parent → child`:
+  // reads the angle (or travel) back from posed frames, e.g. from the scene.
+  static jointValueFromPoses(joint, parent0, child0, parent, child) {
+    const rel0 = parent0.clone().invert().multiply(child0);
+    const rel = parent.clone().invert().multiply(child);
+    const delta = rel0.clone().invert().multiply(rel); // motion in the child's frame at q = 0
+    // The axis in the child's frame at q = 0.
+    const r0 = new THREE.Matrix4().extractRotation(child0);
+    const axisLocal = joint.axis.clone().applyMatrix4(r0.clone().transpose()).normalize();
+    if (joint.type === 'prismatic') {
+      return new THREE.Vector3().setFromMatrixPosition(delta).dot(axisLocal);
+    }
+    const qn = new THREE.Quaternion().setFromRotationMatrix(delta);
+    const v = new THREE.Vector3(qn.x, qn.y, qn.z);
+    return 2 * Math.atan2(v.dot(axisLocal), qn.w);
+  }
+}

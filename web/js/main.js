@@ -1,0 +1,451 @@
+// Appell's front end: wires the editor, the 3D view, the plots, the summary and the one
+// timeline together. window.appell is a small hook for the browser tests.
+import { api, ApiError } from './api.js';
+import { ArmView } from './scene.js';
+import { Editor } from './editor.js';
+import { Plots } from './plots.js';
+import { renderSummary, readSummary } from './summary.js';
+import { requestFromHash, hashForRequest, download, resultToCsv } from './export.js';
+import { fmt, escapeHtml } from './format.js';
+
+const $ = (id) => document.getElementById(id);
+const SCRUB_STEPS = 10000;
+
+const state = {
+  ready: false,
+  busy: false,
+  models: [],
+  presets: [],
+  modelId: null,
+  model: null,
+  request: null, // the last request sent
+  current: null, // { request, result, label }
+  ghost: null, // the previous one, when comparing
+  error: null,
+  time: 0,
+  playing: false,
+  speed: 0.25,
+  manualPose: null, // joint values from the pose sliders, overriding the timeline
+  renderAvailable: false,
+  lastComputeMs: null,
+};
+
+const view = new ArmView($('viewer'));
+const plots = new Plots($('plots'), { onHoverTime: (t) => setTime(t, { pause: true }) });
+const editor = new Editor({
+  onPose: (q) => {
+    state.manualPose = q;
+    pause();
+    view.pose(q);
+    updateLegend();
+  },
+  onChange: () => {
+    $('preset-select').value = '';
+    syncMarkers();
+  },
+});
+
+// --- describing a request --------------------------------------------------------------------
+
+function describe(request, { short = false } = {}) {
+  const t = request?.trajectory ?? {};
+  let s;
+  if (t.type === 'polynomial') s = short ? `deg ${t.degree} · ${t.duration} s` : `degree ${t.degree} · ${t.duration} s`;
+  else if (t.type === 'waypoints') s = `${t.times?.length ?? 0} waypoints · ${t.times?.[t.times.length - 1]} s`;
+  else s = t.type ?? 'trajectory';
+  if (request?.payload && !short) s += ` · ${fmt(request.payload.mass, 3)} kg`;
+  return s;
+}
+
+function setStatus(text, kind = '') {
+  const el = $('status');
+  el.textContent = text;
+  el.className = `status ${kind}`;
+}
+
+// --- model and presets -----------------------------------------------------------------------
+
+async function loadModel(id) {
+  if (state.modelId === id && state.model) return;
+  $('viewer-loading').hidden = false;
+  $('viewer-loading').textContent = 'loading model…';
+  const model = await api.model(id);
+  state.model = model;
+  state.modelId = id;
+  $('model-select').value = id;
+  editor.setModel(model);
+  await view.setModel(model);
+  $('viewer-loading').hidden = true;
+  state.manualPose = null;
+}
+
+function defaultRequest(model) {
+  const start = [], goal = [];
+  for (const j of model.joints) {
+    const lo = j.limits?.lower ?? -Math.PI, hi = j.limits?.upper ?? Math.PI;
+    const s = Math.min(hi, Math.max(lo, 0));
+    start.push(s);
+    goal.push(Number(Math.min(hi, s + 0.25 * (hi - lo)).toFixed(3)));
+  }
+  return {
+    model: model.id,
+    orders: [0, 1, 2, 3],
+    trajectory: { type: 'polynomial', degree: 5, duration: 1, start, goal, samples: 201 },
+  };
+}
+
+async function applyRequest(request) {
+  const id = request.model ?? state.modelId;
+  if (!state.models.some((m) => m.id === id)) throw new ApiError(0, { error: { code: 'unknown_model', field: '/model', message: `the 3D view shows bundled models only; "${id}" is not one` } });
+  if (id !== state.modelId) {
+    state.ghost = null;
+    await loadModel(id);
+  }
+  editor.setFromRequest(request);
+  syncMarkers();
+}
+
+async function choosePreset(id) {
+  const preset = state.presets.find((p) => p.id === id);
+  if (!preset) return;
+  await applyRequest(preset.request);
+  $('preset-select').value = id;
+  $('preset-select').title = preset.description ?? '';
+}
+
+function syncMarkers() {
+  view.setPayload(editor.payload());
+  view.setSensor(editor.sensor());
+  updateLegend();
+}
+
+// --- compute -----------------------------------------------------------------------------------
+
+async function compute() {
+  if (state.busy) return;
+  const request = editor.toRequest(state.modelId);
+  state.request = request;
+  history.replaceState(null, '', hashForRequest(request));
+  editor.clearErrors();
+  setBusy(true);
+  const t0 = performance.now();
+  try {
+    const result = await api.energy(request);
+    state.lastComputeMs = performance.now() - t0;
+    if ($('compare').checked && state.current && state.current.request.model === request.model) state.ghost = state.current;
+    else if (!$('compare').checked) state.ghost = null;
+    state.current = { request, result, label: describe(request), short: describe(request, { short: true }) };
+    state.error = null;
+    showResult();
+    setStatus(`✓ ${result.time.length} samples`, 'ok');
+    $('status').title = `computed in ${Math.round(state.lastComputeMs)} ms`;
+  } catch (err) {
+    const error = err instanceof ApiError ? { code: err.code, message: err.message, field: err.field } : { code: 'client', message: String(err), field: '' };
+    state.error = error;
+    editor.showError(error);
+    setStatus(error.field ? `error at ${error.field}` : 'error', 'error');
+  } finally {
+    setBusy(false);
+  }
+}
+
+function setBusy(on) {
+  state.busy = on;
+  const b = $('compute');
+  b.disabled = on;
+  b.classList.toggle('busy', on);
+  b.querySelector('.label').textContent = on ? 'Computing…' : 'Compute';
+  document.body.classList.toggle('busy', on);
+  $('plots').setAttribute('aria-busy', String(on));
+  if (on) setStatus('computing…');
+}
+
+function showResult() {
+  const cur = state.current;
+  const result = cur?.result;
+  plots.render(result, state.ghost && { result: state.ghost.result, label: `prev. ${state.ghost.short}` }, cur?.short);
+  renderSummary($('summary'), result, state.ghost, { current: cur?.label, ghost: state.ghost?.label });
+  $('clear-ghost').disabled = !state.ghost;
+  $('export-csv').disabled = !result;
+  $('export-json').disabled = !result;
+  $('export-png').disabled = !result;
+  view.setPath(result?.q);
+  // the first result of a model frames the camera on the whole move
+  if (result && state.framed !== state.modelId) {
+    view.resetView();
+    state.framed = state.modelId;
+  }
+  const t0 = result?.time[0] ?? 0, t1 = result?.time[result.time.length - 1] ?? 0;
+  $('time-end').textContent = t1.toFixed(3);
+  state.manualPose = null;
+  setTime(Math.min(Math.max(state.time, t0), t1));
+}
+
+// --- the timeline ----------------------------------------------------------------------------
+
+function span() {
+  const t = state.current?.result?.time;
+  return t?.length ? [t[0], t[t.length - 1]] : [0, 0];
+}
+
+// q at time t, linear between samples.
+function qAt(t) {
+  const r = state.current?.result;
+  if (!r) return null;
+  const ts = r.time;
+  if (t <= ts[0]) return r.q[0].slice();
+  if (t >= ts[ts.length - 1]) return r.q[ts.length - 1].slice();
+  let lo = 0, hi = ts.length - 1;
+  while (hi - lo > 1) {
+    const mid = (lo + hi) >> 1;
+    if (ts[mid] <= t) lo = mid;
+    else hi = mid;
+  }
+  const a = (t - ts[lo]) / (ts[hi] - ts[lo] || 1);
+  return r.q[lo].map((v, j) => v + a * (r.q[hi][j] - v));
+}
+
+function setTime(t, { pause: doPause = false, fromScrub = false } = {}) {
+  const [t0, t1] = span();
+  t = Math.min(Math.max(t, t0), t1);
+  state.time = t;
+  if (doPause) pause();
+  state.manualPose = null;
+  const q = qAt(t);
+  if (q) {
+    view.pose(q);
+    editor.setPose(q);
+  }
+  if (!fromScrub) $('scrub').value = String(t1 > t0 ? Math.round(((t - t0) / (t1 - t0)) * SCRUB_STEPS) : 0);
+  $('time-now').textContent = t.toFixed(3);
+  plots.setCursorTime(t);
+  updateLegend();
+}
+
+let lastFrame = null;
+function frame(now) {
+  if (!state.playing) return;
+  const [t0, t1] = span();
+  if (lastFrame != null) {
+    let t = state.time + ((now - lastFrame) / 1000) * state.speed;
+    if (t > t1) t = t0 + ((t - t0) % Math.max(t1 - t0, 1e-9));
+    setTime(t);
+  }
+  lastFrame = now;
+  requestAnimationFrame(frame);
+}
+
+function play() {
+  if (!state.current || state.playing) return;
+  const [t0, t1] = span();
+  if (state.time >= t1) setTime(t0);
+  state.playing = true;
+  lastFrame = null;
+  $('play').textContent = '❚❚';
+  $('play').setAttribute('aria-label', 'Pause');
+  requestAnimationFrame(frame);
+}
+
+function pause() {
+  state.playing = false;
+  $('play').textContent = '▶';
+  $('play').setAttribute('aria-label', 'Play');
+}
+
+function togglePlay() {
+  state.playing ? pause() : play();
+}
+
+function updateLegend() {
+  const parts = [`<b>${escapeHtml(state.model?.name ?? '')}</b>`];
+  if (state.current) parts.push(state.manualPose ? 'pose from the joint sliders' : `t = ${state.time.toFixed(3)} s`);
+  const p = editor.payload?.();
+  if (p) parts.push(`<span class="dot payload"></span>payload ${fmt(p.mass, 3)} kg on ${escapeHtml(p.link)}`);
+  const s = editor.sensor?.();
+  if (s) parts.push(`<span class="dot sensor"></span>accelerometer on ${escapeHtml(s.link)}`);
+  if (state.current && view.showPath) parts.push('<span class="dot path"></span>tool path');
+  $('viewer-legend').innerHTML = parts.join('<br>');
+}
+
+// --- exports -----------------------------------------------------------------------------------
+
+function baseName() {
+  const r = state.current?.request;
+  const t = r?.trajectory ?? {};
+  return `appell-${r?.model ?? 'result'}-${t.type === 'polynomial' ? `deg${t.degree}-T${t.duration}` : t.type ?? ''}`;
+}
+
+async function exportPng() {
+  const q = state.manualPose ?? qAt(state.time) ?? new Array(state.model.joints.length).fill(0);
+  const v = view.view();
+  // the server's renderer uses the same orbit camera (base frame, degrees, metres)
+  const body = {
+    model: state.modelId,
+    q,
+    width: 1280,
+    height: 960,
+    camera: { azimuth: v.azimuth, elevation: v.elevation, distance: v.distance, target: v.target, fov: v.fovy },
+    frames_axes: view.showFrames,
+  };
+  const sensor = editor.sensor();
+  if (sensor) body.sensor = { link: sensor.link, point: sensor.point };
+  try {
+    setStatus('rendering…');
+    const blob = await api.render(body);
+    download(`${baseName()}-t${state.time.toFixed(3)}.png`, blob);
+    setStatus('PNG rendered by the server', 'ok');
+  } catch (err) {
+    setStatus(`render failed: ${err.message}`, 'error');
+  }
+}
+
+async function copyLink() {
+  const request = state.request ?? editor.toRequest(state.modelId);
+  history.replaceState(null, '', hashForRequest(request));
+  try {
+    await navigator.clipboard.writeText(location.href);
+    setStatus('link copied', 'ok');
+  } catch {
+    setStatus('the address bar holds the link', 'ok');
+  }
+}
+
+// --- wiring ------------------------------------------------------------------------------------
+
+function wire() {
+  $('compute').addEventListener('click', () => compute());
+  $('model-select').addEventListener('change', async (e) => {
+    try {
+      await loadModel(e.target.value);
+      state.ghost = null;
+      state.current = null;
+      showResult();
+      editor.setFromRequest(defaultRequest(state.model));
+      $('preset-select').value = '';
+      syncMarkers();
+      await compute();
+    } catch (err) {
+      setStatus(`cannot load the model: ${err.message}`, 'error');
+    }
+  });
+  $('preset-select').addEventListener('change', async (e) => {
+    if (e.target.value) await choosePreset(e.target.value);
+  });
+  $('play').addEventListener('click', () => togglePlay());
+  $('scrub').addEventListener('input', (e) => {
+    const [t0, t1] = span();
+    pause();
+    setTime(t0 + (Number(e.target.value) / SCRUB_STEPS) * (t1 - t0), { fromScrub: true });
+  });
+  $('speed').addEventListener('change', (e) => (state.speed = Number(e.target.value)));
+  $('show-frames').addEventListener('change', (e) => view.setShowFrames(e.target.checked));
+  $('show-path').addEventListener('change', (e) => {
+    view.setShowPath(e.target.checked);
+    updateLegend();
+  });
+  $('reset-view').addEventListener('click', () => view.resetView());
+  $('pose-follow').addEventListener('click', () => setTime(state.time));
+  $('pose-zero').addEventListener('click', () => {
+    const q = new Array(state.model.joints.length).fill(0);
+    editor.setPose(q);
+    state.manualPose = q;
+    pause();
+    view.pose(q);
+    updateLegend();
+  });
+  $('compare').addEventListener('change', (e) => {
+    if (!e.target.checked) {
+      state.ghost = null;
+      showResult();
+    }
+  });
+  $('clear-ghost').addEventListener('click', () => {
+    state.ghost = null;
+    showResult();
+  });
+  $('share-order').addEventListener('change', (e) => {
+    plots.shareOrder = e.target.value;
+    plots.renderShare();
+  });
+  $('share-mode').addEventListener('change', (e) => {
+    plots.shareMode = e.target.value;
+    plots.renderShare();
+  });
+  $('export-csv').addEventListener('click', () => download(`${baseName()}.csv`, new Blob([resultToCsv(state.current.result)], { type: 'text/csv' })));
+  $('export-json').addEventListener('click', () =>
+    download(`${baseName()}.json`, new Blob([JSON.stringify({ request: state.current.request, response: state.current.result }, null, 1)], { type: 'application/json' })),
+  );
+  $('export-png').addEventListener('click', () => exportPng());
+  $('copy-link').addEventListener('click', () => copyLink());
+
+  document.addEventListener('keydown', (e) => {
+    if ((e.ctrlKey || e.metaKey) && e.key === 'Enter') {
+      e.preventDefault();
+      compute();
+      return;
+    }
+    if (e.key !== ' ' && e.code !== 'Space') return;
+    const t = e.target;
+    const typing = t instanceof HTMLElement && (t.isContentEditable || t.matches('textarea, select, input:not([type=range]):not([type=button])'));
+    if (typing) return;
+    e.preventDefault();
+    togglePlay();
+  });
+  window.addEventListener('hashchange', async () => {
+    const request = requestFromHash(location.hash);
+    if (request && JSON.stringify(request) !== JSON.stringify(state.request)) {
+      await applyRequest(request);
+      await compute();
+    }
+  });
+}
+
+async function start() {
+  wire();
+  try {
+    const [models, presets, openapi] = await Promise.all([api.models(), api.presets(), api.openapi().catch(() => null)]);
+    state.models = models;
+    state.presets = presets;
+    state.renderAvailable = !!openapi?.paths?.['/api/v1/render']?.post;
+    $('export-png').hidden = !state.renderAvailable;
+    $('model-select').replaceChildren(...models.map((m) => new Option(m.name, m.id)));
+    for (const m of models) $('model-select').querySelector(`option[value="${CSS.escape(m.id)}"]`).title = m.source ?? '';
+    $('preset-select').append(...presets.map((p) => new Option(p.title ?? p.id, p.id)));
+
+    const fromHash = requestFromHash(location.hash);
+    if (fromHash) {
+      await applyRequest(fromHash);
+    } else if (presets.length) {
+      await choosePreset(presets[0].id);
+    } else {
+      await loadModel(models[0].id);
+      editor.setFromRequest(defaultRequest(state.model));
+    }
+    await compute();
+  } catch (err) {
+    setStatus(`cannot start: ${err.message}`, 'error');
+    if (err instanceof ApiError && err.field) editor.showError({ message: err.message, field: err.field });
+  } finally {
+    state.ready = true;
+  }
+}
+
+// The test hook: values read from the page (the scene, the plots, the DOM), not recomputed.
+window.appell = {
+  state,
+  armJointAngle: (name) => view.jointAngle(name),
+  cursorTimes: () => plots.cursorTimes(),
+  summary: () => readSummary($('summary')),
+  timeShown: () => Number($('time-now').textContent),
+  setTime: (t) => setTime(t, { pause: true }),
+  pause,
+  play,
+  setView: (v) => view.setView(v),
+  getView: () => view.view(),
+  renderNow: () => view.renderNow(),
+  idle: async () => {
+    while (!state.ready || state.busy) await new Promise((r) => setTimeout(r, 20));
+  },
+};
+
+start();

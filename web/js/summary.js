@@ -1,0 +1,89 @@
+// The summary panel: energy peaks with their times and integrals (the previous result's
+// peaks beside them), generalized-force peaks per joint, and the limit warnings.
+import { fmt, prettyUnit, orderLabel, ORDER_NAMES, escapeHtml, unitFor } from './format.js';
+
+export function renderSummary(host, result, ghost, labels) {
+  if (!result) {
+    host.innerHTML = '<p class="muted">Compute a trajectory to see its peaks, integrals and warnings.</p>';
+    return;
+  }
+  const s = result.summary ?? {};
+  const g = ghost?.result?.summary;
+  const orders = Object.keys(s.energy ?? {}).sort((a, b) => a - b);
+  // the unit of ∫E dt: the energy's unit times s
+  const intUnit = (p) => {
+    const u = String(result.units?.energy?.[p] ?? '');
+    const m = u.match(/^(.*)\/s\^(\d+)$/);
+    if (!m) return prettyUnit(`${u}·s`);
+    const k = Number(m[2]) - 1;
+    return prettyUnit(k > 1 ? `${m[1]}/s^${k}` : `${m[1]}/s`);
+  };
+  const cell = (v, attrs = '') => `<td class="num" ${attrs} title="${v ?? ''}">${fmt(v)}</td>`;
+  const rows = orders
+    .map((p) => {
+      const e = s.energy[p];
+      const pe = g?.energy?.[p];
+      const unit = prettyUnit(result.units?.energy?.[p]);
+      return `<tr data-order="${p}">
+        <th scope="row"><span class="order-dot o${p}"></span>${orderLabel(p)} <span class="muted">${ORDER_NAMES[p] ?? ''}</span></th>
+        ${cell(e.peak, `data-peak="${p}"`)}
+        <td class="unit">${unit}</td>
+        ${cell(e.peak_time, `data-peak-time="${p}"`)}
+        ${cell(e.integral, `data-integral="${p}"`)}
+        <td class="unit">${intUnit(p)}</td>
+        ${g ? `${cell(pe?.peak, `data-ghost-peak="${p}"`)}${cell(pe?.peak_time, `data-ghost-peak-time="${p}"`)}` : ''}
+      </tr>`;
+    })
+    .join('');
+  const energyTable = `<table class="summary-table energy-summary">
+    <thead><tr><th>energy</th><th class="num">peak</th><th></th><th class="num">at t [s]</th><th class="num" title="time integral (trapezoid rule)">∫ dt</th><th></th>
+    ${g ? `<th class="num ghost-col" title="${escapeHtml(labels?.ghost ?? '')}">prev. peak</th><th class="num ghost-col">at t [s]</th>` : ''}</tr></thead>
+    <tbody>${rows}</tbody></table>`;
+
+  const forces = s.generalized_force ?? {};
+  const ks = Object.keys(forces).sort();
+  const joints = result.joints ?? [];
+  const fNames = { 0: 'max |Q|', 1: 'max |dQ/dt|', 2: 'max |d²Q/dt²|' };
+  const forceTable = ks.length
+    ? `<table class="summary-table force-summary">
+      <thead><tr><th>joint</th>${ks.map((k) => `<th class="num" title="${escapeHtml(prettyUnit(result.units?.generalized_force?.[k]))}">${fNames[k] ?? k}<br><span class="muted">${escapeHtml(prettyUnit(unitFor(result.units?.generalized_force?.[k], result.joint_types)))}</span></th>`).join('')}</tr></thead>
+      <tbody>${joints
+        .map(
+          (name, j) =>
+            `<tr><th scope="row">${escapeHtml(name)}</th>${ks
+              .map((k) => {
+                const f = forces[k]?.[j];
+                return `<td class="num" data-force="${k}/${j}" title="at t = ${f?.peak_time ?? ''} s">${fmt(f?.peak, 3)}</td>`;
+              })
+              .join('')}</tr>`,
+        )
+        .join('')}</tbody></table>`
+    : '';
+
+  const warnings = result.warnings ?? [];
+  const warningList = warnings.length
+    ? `<ul class="warnings">${warnings.map((w) => `<li class="warning" data-kind="${escapeHtml(w.kind ?? '')}"><span class="warn-icon" aria-hidden="true">⚠</span> ${escapeHtml(w.message ?? JSON.stringify(w))}</li>`).join('')}</ul>`
+    : '<p class="ok">✓ within the position and speed limits</p>';
+
+  const extra = [];
+  if (result.tuning) extra.push(`<p class="note">duration tuned: ${escapeHtml(JSON.stringify(result.tuning))}</p>`);
+  if (result.fit) extra.push(`<p class="note">fit residual RMS: ${escapeHtml((result.fit.residual_rms ?? []).map((v) => fmt(v, 3)).join(', '))}</p>`);
+
+  host.innerHTML = `
+    <div class="summary-head"><h2>Summary</h2><span class="muted">${escapeHtml(labels?.current ?? '')}${g ? ` · <span class="ghost-swatch"></span> ${escapeHtml(labels?.ghost ?? '')}` : ''}</span></div>
+    ${energyTable}
+    <div class="warn-box">${warningList}${extra.join('')}</div>
+    ${forceTable}`;
+}
+
+// The summary as the page shows it (parsed from the DOM text): for the tests.
+export function readSummary(host) {
+  const out = { energy: {}, ghost: {}, warnings: [] };
+  for (const td of host.querySelectorAll('[data-peak]')) (out.energy[td.dataset.peak] ??= {}).peak = Number(td.textContent);
+  for (const td of host.querySelectorAll('[data-peak-time]')) (out.energy[td.dataset.peakTime] ??= {}).peak_time = Number(td.textContent);
+  for (const td of host.querySelectorAll('[data-integral]')) (out.energy[td.dataset.integral] ??= {}).integral = Number(td.textContent);
+  for (const td of host.querySelectorAll('[data-ghost-peak]')) (out.ghost[td.dataset.ghostPeak] ??= {}).peak = Number(td.textContent);
+  for (const td of host.querySelectorAll('[data-ghost-peak-time]')) (out.ghost[td.dataset.ghostPeakTime] ??= {}).peak_time = Number(td.textContent);
+  for (const li of host.querySelectorAll('.warning')) out.warnings.push(li.textContent.replace('⚠', '').trim());
+  return out;
+}
