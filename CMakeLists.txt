@@ -54,6 +54,18 @@ add_library(appell_trajectory
   server/trajectory/validation.cpp)
 target_link_libraries(appell_trajectory PUBLIC appell_engine)
 
+# The off-screen renderer: scene (no GL), OSMesa drawing (its own GL entry points: never also
+# link -lGL), PNG through libpng.
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET libpng)
+add_library(appell_render
+  server/render/image.cpp
+  server/render/scene.cpp
+  server/render/offscreen.cpp
+  server/render/png.cpp
+  server/render/contact_sheet.cpp)
+target_link_libraries(appell_render PUBLIC appell_engine appell_model PRIVATE PkgConfig::OSMESA PkgConfig::LIBPNG)
+
 add_library(appell_api
   server/api/errors.cpp
   server/api/json_fields.cpp
@@ -67,12 +79,28 @@ add_library(appell_api
   server/api/duration_tuning.cpp
   server/api/energy_request.cpp)
 target_link_libraries(appell_api PUBLIC appell_engine appell_model appell_trajectory nlohmann_json::nlohmann_json)
+# The OpenAPI document and the inline-URDF cache (api data and support for server/http).
+target_sources(appell_api PRIVATE server/api/openapi.cpp server/api/urdf_cache.cpp)
+# Render requests (PNG of a pose, frames of a trajectory).
+target_sources(appell_api PRIVATE server/api/render_request.cpp)
+target_link_libraries(appell_api PUBLIC appell_render)
 
-add_executable(appell server/app/main.cpp)
+# cpp-httplib is Debian's prebuilt library: its pkg-config defines must be used as they are.
+pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+add_library(appell_http
+  server/http/json_body.cpp
+  server/http/handlers.cpp
+  server/http/server.cpp
+  server/http/serve.cpp)
+target_compile_definitions(appell_http PRIVATE
+  APPELL_WEB_DIR="${PROJECT_SOURCE_DIR}/web" APPELL_VERSION="${PROJECT_VERSION}")
+target_link_libraries(appell_http PUBLIC appell_api PkgConfig::CPP_HTTPLIB)
+
+add_executable(appell server/app/main.cpp server/app/render_command.cpp server/app/report_command.cpp server/app/svg_plot.cpp)
 # Writes the generated bundled models (tests check the committed files are its output).
 add_executable(appell_make_models server/app/make_models.cpp)
 target_link_libraries(appell_make_models PRIVATE appell_model)
-target_link_libraries(appell PRIVATE appell_api)
+target_link_libraries(appell PRIVATE appell_api appell_http)
 
 if(APPELL_BUILD_TESTS)
   enable_testing()

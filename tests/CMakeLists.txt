@@ -47,3 +47,24 @@ appell_test(api_tests
   LIBS appell_api nlohmann_json::nlohmann_json)
 add_dependencies(api_tests appell)
 
+appell_test(http_tests http/http_test.cpp LIBS appell_http)
+add_dependencies(http_tests appell)
+
+appell_test(render_tests render/render_test.cpp LIBS appell_api appell_render)
+add_dependencies(render_tests appell)
+
+# Google Benchmark of the renderer (not a ctest): build/tests/appell_render_bench
+find_package(benchmark REQUIRED)
+add_executable(appell_render_bench bench/render_bench.cpp)
+target_link_libraries(appell_render_bench PRIVATE appell_render benchmark::benchmark)
+target_compile_definitions(appell_render_bench PRIVATE APPELL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Browser tests of web/ (node's test runner; playwright-core from web/node_modules and Debian
+# chromium, both installed by scripts/setup.sh): each file starts `appell serve` on a free port.
+find_program(NODE_EXECUTABLE node)
+if(NODE_EXECUTABLE)
+  add_test(NAME web_tests COMMAND ${NODE_EXECUTABLE} --test ${PROJECT_SOURCE_DIR}/tests/web/)
+  set_tests_properties(web_tests PROPERTIES ENVIRONMENT "APPELL_BINARY=$<TARGET_FILE:appell>" TIMEOUT 900)
+else()
+  message(WARNING "node not found: the browser tests (tests/web) are not registered")
+endif()
