@@ -230,6 +230,31 @@ json paths() {
                          {"413", errorResponse("Body larger than the limit (2 MiB by default) or inline URDF larger than 1 MiB")},
                          {"415", errorResponse("Content-Type other than application/json")},
                          {"422", errorResponse("Well-formed but impossible: values out of range, too many samples or joints, an invalid URDF")}})}};
+  p["/api/v1/render"]["post"] = {
+      {"operationId", "render"},
+      {"summary", "A picture of one pose (OSMesa, off-screen)"},
+      {"description",
+       "JSON: \"model\" (bundled id) or \"urdf\", \"q\" (rad or m, URDF joint order), optional \"width\", \"height\" "
+       "(px, 1..4096, default 800 × 600), \"camera\" {azimuth, elevation (deg), distance (m), target [x, y, z] (m), fov "
+       "(deg)}, \"frames_axes\", \"background\" [r, g, b], \"sensor\" {link, point}, \"grid\"."},
+      {"requestBody",
+       {{"required", true},
+        {"content", jsonContent({{"type", "object"},
+                                 {"required", {"q"}},
+                                 {"properties",
+                                  {{"model", {{"type", "string"}}},
+                                   {"urdf", {{"type", "string"}}},
+                                   {"q", {{"type", "array"}, {"items", {{"type", "number"}}}}},
+                                   {"width", {{"type", "integer"}}},
+                                   {"height", {{"type", "integer"}}},
+                                   {"camera", {{"type", "object"}}}}}})}}},
+      {"responses",
+       withCommonErrors({{"200", {{"description", "The picture"}, {"content", {{"image/png", {{"schema", {{"type", "string"}, {"format", "binary"}}}}}}}}},
+                         {"400", errorResponse("Malformed JSON or wrong types")},
+                         {"404", errorResponse("Unknown model")},
+                         {"413", errorResponse("Body larger than the limit")},
+                         {"415", errorResponse("Content-Type other than application/json")},
+                         {"422", errorResponse("Wrong q size, image size out of range, unknown link")}})}};
   p["/api/v1/presets"]["get"] = getOperation(
       "listPresets", "Named requests (the seed paper's experiment and its siblings)",
       {{"200", okJson("The presets", {{"type", "array"}, {"items", ref("Preset")}})}});

@@ -7,6 +7,7 @@
 #include "api/model_document.hpp"
 #include "api/openapi.hpp"
 #include "api/presets.hpp"
+#include "api/render_request.hpp"
 #include "http/json_body.hpp"
 
 #ifndef APPELL_VERSION
@@ -128,18 +129,39 @@ Reply getMesh(const Context& context, const std::string& id, const std::string& 
   }
 }
 
+namespace {
+
+// A POST body as a request object: JSON media type, size, nesting depth, presets expanded,
+// the robot checked against the server's limits.
+json readPostedRequest(const Context& context, const std::string& contentType, const std::string& body) {
+  if (!isJsonContentType(contentType))
+    throw api::ApiError(415, "unsupported_media_type", "",
+                        "expected Content-Type: application/json (UTF-8), got \"" + contentType +
+                            "\"; with curl: -H 'Content-Type: application/json' --data-binary @request.json");
+  const json raw = parseJsonBody(body, context.limits.maxJsonDepth);
+  if (!raw.is_object()) throw api::ApiError(400, "invalid_field", "/", std::string("expected an object, got ") + raw.type_name());
+  const json request = api::expandPreset(raw);
+  checkRobot(context, request);
+  return request;
+}
+
+}  // namespace
+
 Reply postEnergy(const Context& context, const std::string& contentType, const std::string& body) {
   try {
-    if (!isJsonContentType(contentType))
-      throw api::ApiError(415, "unsupported_media_type", "",
-                          "expected Content-Type: application/json (UTF-8), got \"" + contentType +
-                              "\"; with curl: -H 'Content-Type: application/json' --data-binary @request.json");
     if (body.size() > context.limits.maxBodyBytes) return bodyTooLarge(context.limits.maxBodyBytes);
-    const json raw = parseJsonBody(body, context.limits.maxJsonDepth);
-    if (!raw.is_object()) throw api::ApiError(400, "invalid_field", "/", std::string("expected an object, got ") + raw.type_name());
-    const json request = api::expandPreset(raw);
-    checkRobot(context, request);
+    const json request = readPostedRequest(context, contentType, body);
     return jsonReply(api::energy(request, context.catalog, context.limits.energy, &context.urdfCache()));
+  } catch (const api::ApiError& e) {
+    return errorReply(e);
+  }
+}
+
+Reply postRender(const Context& context, const std::string& contentType, const std::string& body) {
+  try {
+    if (body.size() > context.limits.maxBodyBytes) return bodyTooLarge(context.limits.maxBodyBytes);
+    const json request = readPostedRequest(context, contentType, body);
+    return {200, "image/png", api::renderPng(request, context.catalog), {}};
   } catch (const api::ApiError& e) {
     return errorReply(e);
   }

@@ -65,6 +65,8 @@ Reply getMesh(const Context& context, const std::string& id, const std::string& 
 // the CLI also reads .urdf paths, a server must not), an inline URDF above the limit (413),
 // more joints than the limit (422) — and answers api::energy.
 Reply postEnergy(const Context& context, const std::string& contentType, const std::string& body);
+// POST /api/v1/render: one pose as image/png (api::renderPng).
+Reply postRender(const Context& context, const std::string& contentType, const std::string& body);
 // GET /api/v1/presets: api::presetList.
 Reply listPresets();
 // GET /api/v1/openapi.json: api::openapiDocument.

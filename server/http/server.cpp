@@ -161,17 +161,17 @@ struct Server::Impl {
   // A body above the limit is read and dropped up to this many times the limit (see below).
   static constexpr std::uint64_t kDrainFactor = 16;
 
-  // POST /api/v1/energy reads its own body: the limit then holds for chunked bodies too (httplib
+  // The POST routes (energy, render) read their own body: the limit then holds for chunked bodies too (httplib
   // 0.11.4 checks its payload limit against Content-Length only), a wrong media type is refused
   // before the body is read, and httplib's 8 KiB cap on form-encoded bodies never applies.
-  void postEnergyRoute() {
-    const std::string pattern = "/api/v1/energy";
+  using PostHandler = Reply (*)(const Context&, const std::string&, const std::string&);
+  void postJsonRoute(const std::string& pattern, PostHandler handle) {
     add("POST", pattern, pattern);
-    server.Post(pattern, [this](const Request& req, Response& res, const httplib::ContentReader& reader) {
+    server.Post(pattern, [this, handle](const Request& req, Response& res, const httplib::ContentReader& reader) {
       const std::string contentType = req.get_header_value("Content-Type");
       const std::size_t limit = context.limits.maxBodyBytes;
       if (!isJsonContentType(contentType)) {
-        apply(postEnergy(context, contentType, ""), res);
+        apply(handle(context, contentType, ""), res);
         return closeIfBodyUnread(req, res);
       }
       // A body above the limit is still read and dropped up to kDrainFactor × the limit: a
@@ -201,7 +201,7 @@ struct Server::Impl {
               res);
         return res.set_header("Connection", "close");
       }
-      apply(postEnergy(context, contentType, body), res);
+      apply(handle(context, contentType, body), res);
     });
   }
 
@@ -213,7 +213,8 @@ struct Server::Impl {
     get("/api/v1/models/{id}/meshes/{name}", "/api/v1/models/([^/]+)/meshes/(.+)", [this](const Request& req) {
       return getMesh(context, req.matches[1], req.matches[2], req.get_header_value("If-None-Match"));
     });
-    postEnergyRoute();
+    postJsonRoute("/api/v1/energy", postEnergy);
+    postJsonRoute("/api/v1/render", postRender);
     get("/api/v1/presets", "/api/v1/presets", [](const Request&) { return listPresets(); });
     get("/api/v1/openapi.json", "/api/v1/openapi\\.json", [](const Request&) { return openapi(); });
   }
@@ -288,7 +289,7 @@ struct Server::Impl {
     // "Expect: 100-continue" (curl sends it for large bodies): refuse a wrong media type or a
     // body above the limit before the client sends it.
     server.set_expect_100_continue_handler([this](const Request& req, Response& res) {
-      if (req.method != "POST" || req.path != "/api/v1/energy") return 100;
+      if (req.method != "POST" || (req.path != "/api/v1/energy" && req.path != "/api/v1/render")) return 100;
       const std::string contentType = req.get_header_value("Content-Type");
       const std::size_t limit = context.limits.maxBodyBytes;
       if (!isJsonContentType(contentType)) apply(postEnergy(context, contentType, ""), res);

@@ -561,10 +561,36 @@ TEST(HttpEndpoints, OpenApiDescribesExactlyTheRegisteredRoutes) {
   for (const auto& route : routes) {
     std::string path = std::regex_replace(route.path, std::regex("\\{id\\}"), meshModel.empty() ? "pendulum" : meshModel);
     path = std::regex_replace(path, std::regex("\\{name\\}"), meshName.empty() ? "x" : meshName);
-    const auto answer = route.method == "POST" ? post(*c, path, pendulumRequest().dump()) : c->Get(path.c_str());
+    const json body = path == "/api/v1/render" ? json{{"model", "pendulum"}, {"q", {0.3}}, {"width", 64}, {"height", 48}}
+                                               : pendulumRequest();
+    const auto answer = route.method == "POST" ? post(*c, path, body.dump()) : c->Get(path.c_str());
     ASSERT_TRUE(answer) << path;
     EXPECT_TRUE(answer->status == 200 || (meshName.empty() && answer->status == 404)) << route.method << " " << path << " " << answer->status;
   }
+}
+
+// POST /api/v1/render answers a PNG of the requested size, and names a bad field.
+TEST(HttpEndpoints, RenderAnswersAPngOfThePose) {
+  auto c = shared().client();
+  const auto ok = post(*c, "/api/v1/render", json{{"model", "fanuc_lrmate200ic5h"}, {"q", {0, 0, 1.0, 0, 0}}, {"width", 120}, {"height", 90}}.dump());
+  ASSERT_TRUE(ok);
+  ASSERT_EQ(ok->status, 200);
+  EXPECT_EQ(ok->get_header_value("Content-Type"), "image/png");
+  ASSERT_GT(ok->body.size(), 24u);
+  EXPECT_EQ(ok->body.substr(1, 3), "PNG");
+  const auto be32 = [&](std::size_t at) {
+    return (unsigned(static_cast<unsigned char>(ok->body[at])) << 24) | (unsigned(static_cast<unsigned char>(ok->body[at + 1])) << 16) |
+           (unsigned(static_cast<unsigned char>(ok->body[at + 2])) << 8) | unsigned(static_cast<unsigned char>(ok->body[at + 3]));
+  };
+  EXPECT_EQ(be32(16), 120u);  // IHDR width
+  EXPECT_EQ(be32(20), 90u);   // IHDR height
+  const auto bad = post(*c, "/api/v1/render", json{{"model", "fanuc_lrmate200ic5h"}, {"q", {0, 0}}}.dump());
+  ASSERT_TRUE(bad);
+  EXPECT_EQ(bad->status, 422);
+  EXPECT_EQ(json::parse(bad->body)["error"]["field"], "/q");
+  const auto path = post(*c, "/api/v1/render", json{{"model", "/etc/passwd.urdf"}, {"q", {0}}}.dump());
+  ASSERT_TRUE(path);
+  EXPECT_EQ(path->status, 404);
 }
 
 // --- errors -------------------------------------------------------------------------------
