@@ -44,6 +44,7 @@ appell_test(api_tests
   api/cli_test.cpp
   api/presets_test.cpp
   api/trajectory_request_test.cpp
+  api/bundled_models_test.cpp
   LIBS appell_api nlohmann_json::nlohmann_json)
 add_dependencies(api_tests appell)
 
