@@ -13,12 +13,12 @@
 // build). Moving the timeline by 5 ms around t = 0.3 s (joint 3 by ≈ 0.03 rad, under 2°)
 // already changes ≈ 0.35 % of the pixels, and the test checks that it fails: a wrong pose, a
 // missing link, another camera or other lighting cannot pass.
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync, writeFileSync, mkdirSync, existsSync } from 'node:fs';
 import path from 'node:path';
 import { tmpdir } from 'node:os';
-import { startServer, startBrowser, openPage, idle, REPO, PNG } from './harness.mjs';
+import { liveServerAndBrowser, openPage, idle, REPO, PNG } from './harness.mjs';
 
 const GOLDEN = path.join(REPO, 'tests/web/golden/fanuc-negrean2015-t0.300.png');
 const PAGE_SHOT = path.join(REPO, 'renders/web/visualizer.png');
@@ -26,17 +26,7 @@ const CHANNEL_TOLERANCE = 40;
 const PIXEL_FRACTION = 0.0015;
 const GOLDEN_VIEW = { azimuth: -68, elevation: 14, distance: 2.3, target: [0.07, 0, 0.55] };
 
-let server, browser;
-
-before(async () => {
-  server = await startServer();
-  browser = await startBrowser({ width: 1280, height: 800 });
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.stop();
-});
+const live = liveServerAndBrowser();
 
 // The canvas at a pinned size, camera and time; returns the PNG bytes.
 async function canvasShot(page, t) {
@@ -78,7 +68,7 @@ function compare(a, b) {
 }
 
 test('the 3D canvas matches the golden image', async (t) => {
-  const { page, problems } = await openPage(browser.context, server.url);
+  const { page, problems } = await openPage(live.browser.context, live.server.url);
   await idle(page);
   const shot = await canvasShot(page, 0.3);
   const size = PNG.sync.read(shot);
@@ -108,7 +98,7 @@ test('the 3D canvas matches the golden image', async (t) => {
 });
 
 test('a screenshot of the whole page at 1280×800 after computing the preset', async () => {
-  const { page, problems } = await openPage(browser.context, server.url);
+  const { page, problems } = await openPage(live.browser.context, live.server.url);
   await idle(page);
   // degree 7 first, so that the seed's degree-5 move is shown against its ghost
   await page.selectOption('#preset-select', 'negrean2015_degree7');

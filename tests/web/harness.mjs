@@ -7,6 +7,7 @@ import { tmpdir } from 'node:os';
 import net from 'node:net';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
+import { before, after } from 'node:test';
 
 export const REPO = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
 export const WEB = path.join(REPO, 'web');
@@ -135,4 +136,19 @@ export async function postEnergy(server, request) {
     body: JSON.stringify(request),
   });
   return { status: res.status, body: await res.json() };
+}
+
+// Starts the server and the browser before a test file's tests and stops them after; the
+// returned object's `server` and `browser` are set once the `before` hook has run.
+export function liveServerAndBrowser(viewport = { width: 1280, height: 800 }) {
+  const live = {};
+  before(async () => {
+    live.server = await startServer();
+    live.browser = await startBrowser(viewport);
+  });
+  after(async () => {
+    await live.browser?.close();
+    await live.server?.stop();
+  });
+  return live;
 }

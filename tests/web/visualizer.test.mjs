@@ -1,22 +1,12 @@
 // Browser tests of the front end (web/) against the real `appell serve`: the values are read
 // from the page (DOM text, the three.js scene, the uPlot cursors), and compared with direct
 // API calls.
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
-import { startServer, startBrowser, openPage, idle, postEnergy } from './harness.mjs';
+import { liveServerAndBrowser, openPage, idle, postEnergy } from './harness.mjs';
 
-let server, browser;
-
-before(async () => {
-  server = await startServer();
-  browser = await startBrowser({ width: 1280, height: 800 });
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.stop();
-});
+const live = liveServerAndBrowser();
 
 // angles compared modulo 2π (a pose shows an angle only up to full turns)
 const angleDiff = (a, b) => Math.abs(Math.atan2(Math.sin(a - b), Math.cos(a - b)));
@@ -39,7 +29,7 @@ async function computeAndWait(page) {
 }
 
 test('the page loads with no console errors and no failed requests', async () => {
-  const { page, problems } = await openPage(browser.context, server.url);
+  const { page, problems } = await openPage(live.browser.context, live.server.url);
   await idle(page);
   assert.deepEqual(problems, []);
   const state = await page.evaluate(() => ({
@@ -60,7 +50,7 @@ test('the page loads with no console errors and no failed requests', async () =>
 });
 
 test("choosing the seed's preset and computing shows the API's E(2) and E(3) peaks", async () => {
-  const { page } = await openPage(browser.context, server.url);
+  const { page } = await openPage(live.browser.context, live.server.url);
   await idle(page);
   // first its degree-9 sibling, then the seed's move: the degree 9 stays as the ghost
   await page.selectOption('#preset-select', 'negrean2015_degree9');
@@ -70,8 +60,8 @@ test("choosing the seed's preset and computing shows the API's E(2) and E(3) pea
   assert.equal(await page.inputValue('#traj-duration'), '0.811');
   await computeAndWait(page);
 
-  const api5 = (await postEnergy(server, { preset: 'negrean2015' })).body;
-  const api9 = (await postEnergy(server, { preset: 'negrean2015_degree9' })).body;
+  const api5 = (await postEnergy(live.server, { preset: 'negrean2015' })).body;
+  const api9 = (await postEnergy(live.server, { preset: 'negrean2015_degree9' })).body;
   const e2 = await numberIn(page, '#summary [data-peak="2"]');
   const e3 = await numberIn(page, '#summary [data-peak="3"]');
   const t2 = await numberIn(page, '#summary [data-peak-time="2"]');
@@ -98,9 +88,9 @@ test("choosing the seed's preset and computing shows the API's E(2) and E(3) pea
 });
 
 test('scrubbing changes the arm’s joint angle in the scene and moves every plot cursor; hovering a plot poses the arm', async () => {
-  const { page } = await openPage(browser.context, server.url);
+  const { page } = await openPage(live.browser.context, live.server.url);
   await idle(page);
-  const api = (await postEnergy(server, { preset: 'negrean2015' })).body;
+  const api = (await postEnergy(live.server, { preset: 'negrean2015' })).body;
   const charts = await page.locator('figure.chart').count();
   const j3 = api.joints.indexOf('joint_3');
 
@@ -134,7 +124,7 @@ test('scrubbing changes the arm’s joint angle in the scene and moves every plo
 });
 
 test('space toggles play, and playing animates the arm', async () => {
-  const { page } = await openPage(browser.context, server.url);
+  const { page } = await openPage(live.browser.context, live.server.url);
   await idle(page);
   await page.evaluate(() => window.appell.setTime(0));
   await page.locator('#viewer canvas').click({ position: { x: 5, y: 5 } }); // focus outside form fields
@@ -151,11 +141,11 @@ test('space toggles play, and playing animates the arm', async () => {
 });
 
 test("a bad value (duration −1) shows the API's message by its field", async () => {
-  const { page } = await openPage(browser.context, server.url);
+  const { page } = await openPage(live.browser.context, live.server.url);
   await idle(page);
   await page.fill('#traj-duration', '-1');
   await computeAndWait(page);
-  const api = await postEnergy(server, { preset: 'negrean2015', trajectory: { duration: -1 } });
+  const api = await postEnergy(live.server, { preset: 'negrean2015', trajectory: { duration: -1 } });
   assert.equal(api.status, 422);
   assert.equal(api.body.error.field, '/trajectory/duration');
   const slot = page.locator('.field[data-field="/trajectory/duration"] > .field-error');
@@ -167,7 +157,7 @@ test("a bad value (duration −1) shows the API's message by its field", async (
   await page.selectOption('#traj-type', 'waypoints');
   await page.fill('input[data-field="/trajectory/times/1"]', '0');
   await computeAndWait(page);
-  const wpApi = await postEnergy(server, await page.evaluate(() => window.appell.state.request));
+  const wpApi = await postEnergy(live.server, await page.evaluate(() => window.appell.state.request));
   assert.equal(wpApi.body.error.field, '/trajectory/times/1');
   assert.equal((await page.locator('.field[data-field="/trajectory/times"] > .field-error').textContent()).trim(), wpApi.body.error.message);
   assert.match(await page.getAttribute('input[data-field="/trajectory/times/1"]', 'class'), /invalid/);
@@ -177,7 +167,7 @@ test("a bad value (duration −1) shows the API's message by its field", async (
 });
 
 test('a copied URL fragment restores the same request', async () => {
-  const { page } = await openPage(browser.context, server.url);
+  const { page } = await openPage(live.browser.context, live.server.url);
   await idle(page);
   await page.selectOption('#traj-degree', '7');
   await page.fill('#traj-duration', '1.2');
@@ -196,7 +186,7 @@ test('a copied URL fragment restores the same request', async () => {
   assert.equal(sent.payload.mass, 1.5);
   const peak = await numberIn(page, '#summary [data-peak="2"]');
 
-  const second = await openPage(browser.context, url);
+  const second = await openPage(live.browser.context, url);
   await idle(second.page);
   const restored = await second.page.evaluate(() => window.appell.state.request);
   assert.deepEqual(restored, sent);
@@ -211,7 +201,7 @@ test('a copied URL fragment restores the same request', async () => {
 });
 
 test('exports: CSV and JSON of the result; PNG only when the server has a renderer', async () => {
-  const { page } = await openPage(browser.context, server.url);
+  const { page } = await openPage(live.browser.context, live.server.url);
   await idle(page);
   const [csv] = await Promise.all([page.waitForEvent('download'), page.click('#export-csv')]);
   const text = readFileSync(await csv.path(), 'utf8');
@@ -225,7 +215,7 @@ test('exports: CSV and JSON of the result; PNG only when the server has a render
   assert.equal(doc.request.model, 'fanuc_lrmate200ic5h');
   assert.equal(doc.response.time.length, 201);
 
-  const openapi = await (await fetch(server.url + 'api/v1/openapi.json')).json();
+  const openapi = await (await fetch(live.server.url + 'api/v1/openapi.json')).json();
   const hasRender = !!openapi.paths?.['/api/v1/render']?.post;
   assert.equal(await page.locator('#export-png').isVisible(), hasRender);
   if (hasRender) {
@@ -237,9 +227,9 @@ test('exports: CSV and JSON of the result; PNG only when the server has a render
 });
 
 test('a narrow window stacks the panels in one column', async () => {
-  const narrow = await browser.context.newPage();
+  const narrow = await live.browser.context.newPage();
   await narrow.setViewportSize({ width: 600, height: 900 });
-  await narrow.goto(server.url);
+  await narrow.goto(live.server.url);
   await idle(narrow);
   const layout = await narrow.evaluate(() => {
     const r = (s) => document.querySelector(s).getBoundingClientRect();
