@@ -20,6 +20,26 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(assimp REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# The evaluator's kernel (one file) is built for this machine's widest vectors and holds that
+# many samples side by side; the rest of the build stays generic, so that generated files and
+# renders are the same bit for bit either way. Off: a portable build with 2 lanes (SSE2).
+option(APPELL_NATIVE "Build the evaluator's kernel for this machine's CPU (-march=native)" ON)
+set(APPELL_LANES 2)
+set(APPELL_KERNEL_OPTIONS "")
+if(APPELL_NATIVE)
+  include(CheckCXXSourceCompiles)
+  set(CMAKE_REQUIRED_FLAGS -march=native)
+  check_cxx_source_compiles("#ifndef __AVX512F__\n#error\n#endif\nint main() {}" APPELL_HAS_AVX512)
+  check_cxx_source_compiles("#ifndef __AVX2__\n#error\n#endif\nint main() {}" APPELL_HAS_AVX2)
+  unset(CMAKE_REQUIRED_FLAGS)
+  if(APPELL_HAS_AVX512)
+    set(APPELL_LANES 8)
+  elseif(APPELL_HAS_AVX2)
+    set(APPELL_LANES 4)
+  endif()
+  set(APPELL_KERNEL_OPTIONS -march=native)
+endif()
+message(STATUS "appell: evaluator kernel with ${APPELL_LANES} lanes")
 
 # Every folder of server/ is one library; dependencies point app -> api -> {trajectory, model} -> engine.
 add_library(appell_engine
@@ -31,9 +51,17 @@ add_library(appell_engine
   server/engine/acceleration_energy.cpp
   server/engine/generalized_forces.cpp
   server/engine/trace_form.cpp
-  server/engine/matrix_form.cpp)
+  server/engine/matrix_form.cpp
+  server/engine/evaluator.cpp
+  server/engine/evaluator_kernel.cpp)
 target_include_directories(appell_engine PUBLIC server)
-target_link_libraries(appell_engine PUBLIC Eigen3::Eigen)
+# The kernel: the machine's vectors, FMAs; the auto-vectorizers off (packing 3-vectors into
+# SIMD registers costs more than it gains: the SIMD lanes are explicit).
+set_source_files_properties(server/engine/evaluator_kernel.cpp PROPERTIES COMPILE_OPTIONS
+  "${APPELL_KERNEL_OPTIONS};-ffp-contract=fast;-fno-tree-slp-vectorize;-fno-tree-loop-vectorize")
+target_compile_definitions(appell_engine PUBLIC APPELL_LANES=${APPELL_LANES})
+# libmvec: glibc's vector sin/cos for the SIMD lanes (engine/lanes.hpp)
+target_link_libraries(appell_engine PUBLIC Eigen3::Eigen mvec)
 
 add_library(appell_model
   server/model/urdf_loader.cpp

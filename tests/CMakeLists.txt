@@ -26,7 +26,12 @@ appell_test(engine_tests
   engine/differential_matrix_test.cpp
   engine/routes_test.cpp
   engine/generalized_forces_test.cpp
+  engine/evaluator_test.cpp
   LIBS appell_engine appell_model)
+
+# Counts every heap allocation (operator new replaced, malloc wrapped at link time).
+appell_test(allocation_tests engine/allocation_test.cpp LIBS appell_engine appell_model)
+target_link_options(allocation_tests PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)
 
 appell_test(model_tests
   model/urdf_loader_test.cpp
@@ -54,8 +59,14 @@ add_dependencies(http_tests appell)
 appell_test(render_tests render/render_test.cpp LIBS appell_api appell_render)
 add_dependencies(render_tests appell)
 
-# Google Benchmark of the renderer (not a ctest): build/tests/appell_render_bench
 find_package(benchmark REQUIRED)
+# Google Benchmark of the engine against Orocos KDL (not a ctest): build/tests/appell_bench
+add_executable(appell_bench bench/engine_bench.cpp)
+target_link_libraries(appell_bench PRIVATE appell_test_support appell_model benchmark::benchmark
+  PkgConfig::OROCOS_KDL kdl_parser urdfdom_model console_bridge)
+target_compile_definitions(appell_bench PRIVATE APPELL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Google Benchmark of the renderer (not a ctest): build/tests/appell_render_bench
 add_executable(appell_render_bench bench/render_bench.cpp)
 target_link_libraries(appell_render_bench PRIVATE appell_render benchmark::benchmark)
 target_compile_definitions(appell_render_bench PRIVATE APPELL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

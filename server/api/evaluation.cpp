@@ -4,8 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "api/errors.hpp"
-#include "engine/acceleration_energy.hpp"
-#include "engine/generalized_forces.hpp"
+#include "engine/evaluator.hpp"
 
 namespace appell::api {
 namespace {
@@ -32,27 +31,36 @@ Series evaluateSeries(const engine::Model& model, const SampledTrajectory& traje
   s.gradient = s.byLink;
   s.force.assign(kForceOrder + 1, Eigen::MatrixXd(count, n));
 
-  engine::Data data(model, order);
-  Eigen::MatrixXd qk(n, order + 1);
-  for (int j = 0; j < count; ++j) {
-    const double t = trajectory.time[j];
-    const Eigen::MatrixXd user = trajectory.at(t);
-    for (int i = 0; i < n; ++i) qk.row(i) = user.row(model.userIndex[i]);
-    engine::motionDerivatives(model, data, qk);
-    engine::accelerationEnergies(model, data, qk, maxOrder);
-    engine::generalizedForces(model, data, kForceOrder);
-    requireFinite(data.energy.head(maxOrder + 1), "the energy", t);
-    requireFinite(data.energyGradient.leftCols(maxOrder + 1), "the energy gradient", t);
-    requireFinite(data.generalizedForce.leftCols(kForceOrder + 1), "the generalized force", t);
-    for (int k = 0; k <= order; ++k) s.motion[k].row(j) = user.col(k).transpose();
-    for (int p = 0; p <= maxOrder; ++p) {
-      s.energy[p](j) = data.energy(p);
-      s.highest[p](j) = data.energyHighest(p);
-      s.byLink[p].row(j) = engine::toUserOrder(model, data.bodyEnergy.col(p)).transpose();
-      s.gradient[p].row(j) = engine::toUserOrder(model, data.energyGradient.col(p)).transpose();
+  // kLanes samples per engine call (SIMD lanes), the joints in model order.
+  engine::Evaluator evaluator(model, maxOrder, kForceOrder);
+  std::vector<Eigen::MatrixXd> qk(engine::kLanes, Eigen::MatrixXd(n, order + 1));
+  for (int first = 0; first < count; first += engine::kLanes) {
+    const int lanes = std::min(engine::kLanes, count - first);
+    for (int l = 0; l < lanes; ++l) {
+      const int j = first + l;
+      const Eigen::MatrixXd user = trajectory.at(trajectory.time[j]);
+      for (int k = 0; k <= order; ++k) s.motion[k].row(j) = user.col(k).transpose();
+      for (int i = 0; i < n; ++i) qk[l].row(i) = user.row(model.userIndex[i]);
     }
-    for (int k = 0; k <= kForceOrder; ++k)
-      s.force[k].row(j) = engine::toUserOrder(model, data.generalizedForce.col(k)).transpose();
+    evaluator.evaluateLanes(qk.data(), lanes);
+    for (int l = 0; l < lanes; ++l) {
+      const int j = first + l;
+      const double t = trajectory.time[j];
+      const engine::SampleResult& r = evaluator.result(l);
+      requireFinite(r.energy, "the energy", t);
+      requireFinite(r.energyGradient, "the energy gradient", t);
+      requireFinite(r.generalizedForce, "the generalized force", t);
+      for (int p = 0; p <= maxOrder; ++p) {
+        s.energy[p](j) = r.energy(p);
+        s.highest[p](j) = r.energyHighest(p);
+        for (int i = 0; i < n; ++i) {
+          s.byLink[p](j, model.userIndex[i]) = r.bodyEnergy(i, p);
+          s.gradient[p](j, model.userIndex[i]) = r.energyGradient(i, p);
+        }
+      }
+      for (int k = 0; k <= kForceOrder; ++k)
+        for (int i = 0; i < n; ++i) s.force[k](j, model.userIndex[i]) = r.generalizedForce(i, k);
+    }
   }
   return s;
 }

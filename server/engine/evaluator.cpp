@@ -1,0 +1,131 @@
+#include "engine/evaluator.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <stdexcept>
+
+#include "engine/evaluator_layout.hpp"
+#include "engine/spatial.hpp"
+
+namespace appell::engine {
+namespace {
+
+void toArray(const Matrix3& m, double (&out)[3][3]) {
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) out[r][c] = m(r, c);
+}
+void toArray(const Vector3& v, double (&out)[3]) {
+  for (int r = 0; r < 3; ++r) out[r] = v(r);
+}
+
+// A frame whose z axis is `axis` (unit), the x axis any unit vector orthogonal to it.
+Matrix3 frameWithZAlong(const Vector3& axis) {
+  const Vector3 helper = std::abs(axis.x()) < 0.9 ? Vector3::UnitX() : Vector3::UnitY();
+  const Vector3 x = (helper - helper.dot(axis) * axis).normalized();
+  Matrix3 r;
+  r << x, axis.cross(x), axis;
+  return r;
+}
+
+}  // namespace
+
+Evaluator::Evaluator(const Model& model, int maxEnergyOrder, int forceOrder, bool highestParts)
+    : nq_(model.nq), maxEnergyOrder_(maxEnergyOrder), forceOrder_(forceOrder), highestParts_(highestParts) {
+  if (maxEnergyOrder < 0 || forceOrder < 0) throw std::invalid_argument("Evaluator: orders must be >= 0");
+  derivativeOrder_ = std::max(maxEnergyOrder + 1, forceOrder + 2);
+  if (derivativeOrder_ > kMaxDerivativeOrder) throw std::invalid_argument("Evaluator: orders too high");
+
+  layout_ = std::make_unique<Layout>();
+  toArray(model.gravity, layout_->gravity);
+  std::vector<Eigen::Isometry3d> jointFrame(nq_);  // F_i, base frame, q = 0
+  for (int i = 0; i < nq_; ++i) {
+    Layout::Body body;
+    body.parent = model.parent[i];
+    body.revolute = model.jointType[i] == JointType::kRevolute;
+    const Vector6& xi = model.jointTwist[i];
+    Eigen::Isometry3d& f = jointFrame[i];
+    f = Eigen::Isometry3d::Identity();
+    if (body.revolute) {
+      const Vector3 axis = angular(xi);
+      f.linear() = frameWithZAlong(axis);
+      f.translation() = axis.cross(linear(xi));  // the point of the axis nearest the origin
+    } else {
+      f.linear() = frameWithZAlong(linear(xi));
+      f.translation() = model.pose0[i].translation();
+    }
+    const Eigen::Isometry3d local =
+        body.parent < 0 ? f : Eigen::Isometry3d(jointFrame[body.parent].inverse() * f);
+    toArray(local.linear(), body.jointRotation);
+    toArray(local.translation(), body.jointOffset);
+    const Eigen::Isometry3d bodyInJoint = f.inverse() * model.pose0[i];
+    toArray(bodyInJoint * model.body[i].com, body.com);
+    const Eigen::SelfAdjointEigenSolver<Matrix3> principal(model.secondMoment[i]);
+    Matrix3 axes = principal.eigenvectors();
+    if (axes.determinant() < 0) axes.col(2) = -axes.col(2);  // a rotation: R (u × v) = R u × R v
+    toArray(bodyInJoint.linear() * axes, body.principal);
+    toArray(principal.eigenvalues(), body.sigma);
+    for (int j = 0; j < 3; ++j) body.inertia[j] = principal.eigenvalues().sum() - body.sigma[j];  // I = tr(Σ) 𝟙 − Σ
+    body.mass = model.body[i].mass;
+    layout_->bodies.push_back(body);
+  }
+
+  const int energies = maxEnergyOrder + 1, forces = forceOrder + 1;
+  one_ = std::make_unique<Scratch<double>>(nq_, derivativeOrder_, energies, forces);
+  lanes_ = std::make_unique<Scratch<Lanes>>(nq_, derivativeOrder_, energies, forces);
+  input_.resize(nq_ * (derivativeOrder_ + 1));
+  inputLanes_.resize(nq_ * (derivativeOrder_ + 1));
+  for (SampleResult& r : results_) {
+    r.energy = Eigen::VectorXd::Zero(energies);
+    r.energyHighest = highestParts ? r.energy : Eigen::VectorXd();
+    r.bodyEnergy = Eigen::MatrixXd::Zero(nq_, energies);
+    r.energyGradient = r.bodyEnergy;
+    r.generalizedForce = Eigen::MatrixXd::Zero(nq_, forces);
+  }
+}
+
+Evaluator::~Evaluator() = default;
+
+void Evaluator::evaluate(const Eigen::Ref<const Eigen::MatrixXd>& qk) {
+  if (qk.rows() != nq_ || qk.cols() < derivativeOrder_ + 1)
+    throw std::invalid_argument("Evaluator::evaluate: qk must be nq × (K+1)");
+  if (qk.outerStride() == nq_) {  // contiguous columns: read in place
+    dispatch(qk.data(), nq_);
+  } else {
+    for (int k = 0; k <= derivativeOrder_; ++k)
+      for (int i = 0; i < nq_; ++i) input_[k * nq_ + i] = qk(i, k);
+    dispatch(input_.data(), nq_);
+  }
+  store(*one_, 1);
+}
+
+void Evaluator::evaluateLanes(const Eigen::MatrixXd* qk, int count) {
+  if (count < 1 || count > kLanes) throw std::invalid_argument("Evaluator::evaluateLanes: 1..kLanes samples");
+  for (int l = 0; l < kLanes; ++l) {
+    const Eigen::MatrixXd& sample = qk[std::min(l, count - 1)];  // idle lanes repeat the last sample
+    if (sample.rows() != nq_ || sample.cols() < derivativeOrder_ + 1)
+      throw std::invalid_argument("Evaluator::evaluateLanes: qk must be nq × (K+1)");
+    for (int k = 0; k <= derivativeOrder_; ++k)
+      for (int i = 0; i < nq_; ++i) inputLanes_[k * nq_ + i][l] = sample(i, k);
+  }
+  dispatch(inputLanes_.data(), nq_);
+  store(*lanes_, count);
+}
+
+template <class S>
+void Evaluator::store(const Scratch<S>& s, int count) {
+  const int energies = maxEnergyOrder_ + 1, forces = forceOrder_ + 1;
+  for (int l = 0; l < count; ++l) {
+    SampleResult& r = results_[l];
+    for (int p = 0; p < energies; ++p) {
+      r.energy(p) = lane(s.energy[p], l);
+      if (highestParts_) r.energyHighest(p) = lane(s.highest[p], l);
+      for (int i = 0; i < nq_; ++i) {
+        r.bodyEnergy(i, p) = lane(s.bodyEnergy[i * energies + p], l);
+        r.energyGradient(i, p) = lane(s.gradient[i * energies + p], l);
+      }
+    }
+    for (int k = 0; k < forces; ++k)
+      for (int i = 0; i < nq_; ++i) r.generalizedForce(i, k) = lane(s.force[i * forces + k], l);
+  }
+}
+
+}  // namespace appell::engine

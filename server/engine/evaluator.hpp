@@ -1,0 +1,71 @@
+// The production route: every quantity of one sample — E^(0..P) with their highest parts,
+// per-body shares and ∂E^(p)/∂q^(p+1), and Q, dQ/dt, …, d^FQ/dt^F — in one fused O(n)
+// pass (MATH.md §3, §5, §9), for one sample or kLanes samples side by side in SIMD lanes.
+//
+// It computes what motionDerivatives + accelerationEnergies + generalizedForces compute,
+// by a cheaper route: joint axes are turned to a local z at construction (exp(ξ̂q) becomes
+// a rotation about z), bodies are seen in their principal axes (the second moment is
+// diagonal), and rotation derivatives are kept as body-frame matrices A_k = Rᵀ R^(k).
+// Buffers are sized once: evaluate() does not allocate.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+
+#include "engine/lanes.hpp"
+#include "engine/model.hpp"
+
+namespace appell::engine {
+
+// What one sample yields; matrices are nq × (orders + 1), in model order.
+struct SampleResult {
+  Eigen::VectorXd energy;           // E^(p), p = 0..P (J/s^(2p))
+  Eigen::VectorXd energyHighest;    // the part of E^(p) that contains q^(p+1) (if asked for)
+  Eigen::MatrixXd bodyEnergy;       // body i's share of E^(p)
+  Eigen::MatrixXd energyGradient;   // ∂E^(p)/∂q^(p+1)
+  Eigen::MatrixXd generalizedForce; // column k = d^kQ/dt^k, k = 0..F
+};
+
+class Evaluator {
+ public:
+  // Energies of orders 0..maxEnergyOrder and generalized forces with their derivatives
+  // up to forceOrder; the highest parts of the energies only with highestParts (else
+  // SampleResult::energyHighest is empty). Throws std::invalid_argument for negative orders.
+  Evaluator(const Model& model, int maxEnergyOrder, int forceOrder = 2, bool highestParts = true);
+  ~Evaluator();
+  Evaluator(const Evaluator&) = delete;
+  Evaluator& operator=(const Evaluator&) = delete;
+
+  // K: the highest derivative of q the inputs must carry, max(P + 1, F + 2).
+  int derivativeOrder() const { return derivativeOrder_; }
+
+  // One sample: qk is nq × (K+1) in model order, column k = q^(k). Result in result(0).
+  void evaluate(const Eigen::Ref<const Eigen::MatrixXd>& qk);
+
+  // 1..kLanes samples at once: qk[s] as above; results in result(s), s < count.
+  void evaluateLanes(const Eigen::MatrixXd* qk, int count);
+
+  const SampleResult& result(int sample) const { return results_[sample]; }
+
+ private:
+  struct Layout;
+  template <class S>
+  struct Scratch;
+  template <class S, int kK, int kP, int kF>
+  void run(const S* q, int stride);
+  template <class S>
+  void dispatch(const S* q, int stride);
+  template <class S>
+  void store(const Scratch<S>& scratch, int count);
+
+  int nq_, maxEnergyOrder_, forceOrder_, derivativeOrder_;
+  bool highestParts_;
+  std::unique_ptr<Layout> layout_;
+  std::unique_ptr<Scratch<double>> one_;
+  std::unique_ptr<Scratch<Lanes>> lanes_;
+  std::vector<double> input_;       // q[k][i] of one sample
+  std::vector<Lanes> inputLanes_;   // q[k][i] across lanes
+  SampleResult results_[kLanes];
+};
+
+}  // namespace appell::engine

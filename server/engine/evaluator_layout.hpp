@@ -1,0 +1,68 @@
+// The evaluator's per-body constants and buffers, shared by its set-up (evaluator.cpp) and
+// its fused pass (evaluator_kernel.cpp, the one file built for this machine's SIMD width).
+#pragma once
+
+#include <vector>
+
+#include "engine/evaluator.hpp"
+
+namespace appell::engine {
+
+inline constexpr int kMaxDerivativeOrder = 15;  // the highest K an evaluator takes
+
+template <class S>
+struct Twist {
+  Vec3<S> w, v;  // (ω, v): v is the velocity of the point at the base origin
+};
+
+template <class S>
+inline Twist<S> zeroTwist() {
+  return {zero3<S>(), zero3<S>()};
+}
+// Per body, constants of the fused pass. The joint frame F_i has its z axis on the joint
+// axis; H_i = G_i F_i is that frame now, H_i = H_parent L_i Z(q_i) with L_i = F_parent⁻¹ F_i
+// and Z a rotation about (or translation along) z.
+struct Evaluator::Layout {
+  struct Body {
+    int parent = -1;
+    bool revolute = true;
+    double jointRotation[3][3];  // L_i
+    double jointOffset[3];
+    double com[3];               // centre of mass in the joint frame
+    double principal[3][3];      // principal axes of the body in the joint frame
+    double mass = 0;
+    double sigma[3];             // principal second moments ∫ s_j² dm, kg·m²
+    double inertia[3];           // principal moments of inertia about the centre of mass, kg·m²
+  };
+  std::vector<Body> bodies;
+  double gravity[3];
+};
+
+template <class S>
+struct Evaluator::Scratch {
+  Scratch(int nq, int order, int energies, int forces)
+      : jointRotation(nq),
+        jointOrigin(nq),
+        twist(nq * order),
+        velocity(nq * order),
+        highestTwist(nq * energies),
+        gradientWrench(nq * energies),
+        forceWrench(nq * forces),
+        energy(energies),
+        highest(energies),
+        bodyEnergy(nq * energies),
+        gradient(nq * energies),
+        force(nq * forces) {}
+  // per body
+  std::vector<Mat3<S>> jointRotation;  // H_i
+  std::vector<Vec3<S>> jointOrigin;
+  std::vector<Twist<S>> twist;          // Ŷ_i^(k), k < K, base frame
+  std::vector<Twist<S>> velocity;       // V_i^(k), k < K
+  std::vector<Twist<S>> highestTwist;   // U_i = Σ_{j ∈ anc(i)} Ŷ_j q_j^(p+1), p ≤ P
+  std::vector<Twist<S>> gradientWrench; // (∫ x × x^(p+1) dm, ∫ x^(p+1) dm), subtree sums after the pass
+  std::vector<Twist<S>> forceWrench;    // W^(m), m ≤ F, subtree sums after the pass
+  // results
+  std::vector<S> energy, highest, bodyEnergy, gradient, force;
+};
+
+}  // namespace appell::engine
