@@ -124,7 +124,7 @@ target_compile_definitions(appell_http PRIVATE
   APPELL_WEB_DIR="${PROJECT_SOURCE_DIR}/web" APPELL_VERSION="${PROJECT_VERSION}")
 target_link_libraries(appell_http PUBLIC appell_api PkgConfig::CPP_HTTPLIB)
 
-add_executable(appell server/app/main.cpp server/app/render_command.cpp server/app/report_command.cpp server/app/svg_plot.cpp)
+add_executable(appell server/app/main.cpp server/app/jsonl_command.cpp server/app/render_command.cpp server/app/report_command.cpp server/app/svg_plot.cpp)
 # Writes the generated bundled models (tests check the committed files are its output).
 add_executable(appell_make_models server/app/make_models.cpp)
 target_link_libraries(appell_make_models PRIVATE appell_model)

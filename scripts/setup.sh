@@ -10,7 +10,7 @@ packages=(
   liburdfdom-dev libtinyxml2-dev libconsole-bridge-dev  # URDF models
   nlohmann-json3-dev libcpp-httplib-dev                 # JSON API and HTTP server
   libassimp-dev libosmesa6-dev libpng-dev               # meshes and off-screen renders
-  libgtest-dev libbenchmark-dev                         # tests and benchmarks
+  libgtest-dev libbenchmark-dev wrk                     # tests and benchmarks (wrk: scripts/bench_server.sh)
   liborocos-kdl-dev libkdl-parser-dev                   # third-party reference in tests
   chromium                                              # browser tests of web/ (tests/web)
 )
@@ -22,8 +22,8 @@ if ((${#missing[@]})); then
   echo "setup: installing ${missing[*]}"
   sudo=""
   [ "$(id -u)" -eq 0 ] || sudo="sudo"
-  $sudo apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  $sudo apt-get -o DPkg::Lock::Timeout=600 update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get -o DPkg::Lock::Timeout=600 install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
 # The front end's npm packages (three, uplot; playwright-core and pngjs for its tests), as

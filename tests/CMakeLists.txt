@@ -60,9 +60,10 @@ appell_test(render_tests render/render_test.cpp LIBS appell_api appell_render)
 add_dependencies(render_tests appell)
 
 find_package(benchmark REQUIRED)
-# Google Benchmark of the engine against Orocos KDL (not a ctest): build/tests/appell_bench
-add_executable(appell_bench bench/engine_bench.cpp)
-target_link_libraries(appell_bench PRIVATE appell_test_support appell_model benchmark::benchmark
+# Google Benchmark of the engine against Orocos KDL and of a whole energy request (not a
+# ctest): build/tests/appell_bench
+add_executable(appell_bench bench/engine_bench.cpp bench/request_bench.cpp)
+target_link_libraries(appell_bench PRIVATE appell_test_support appell_api benchmark::benchmark
   PkgConfig::OROCOS_KDL kdl_parser urdfdom_model console_bridge)
 target_compile_definitions(appell_bench PRIVATE APPELL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

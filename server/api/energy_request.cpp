@@ -2,9 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <map>
 #include <set>
+#include <span>
 
 #include "api/json_fields.hpp"
+#include "api/json_text.hpp"
 #include "api/model_source.hpp"
 #include "api/presets.hpp"
 #include "api/duration_tuning.hpp"
@@ -54,15 +58,6 @@ json unitsOf(const std::vector<int>& orders) {
           {"energy_by_link", energy},
           {"energy_gradient", gradient},
           {"generalized_force", {{"0", "N·m or N"}, {"1", "N·m/s or N/s"}, {"2", "N·m/s^2 or N/s^2"}}}};
-}
-
-json vectorJson(const Eigen::VectorXd& v) { return json(std::vector<double>(v.data(), v.data() + v.size())); }
-
-// One array per row (sample) of a samples × joints matrix.
-json rowsJson(const Eigen::MatrixXd& m) {
-  json rows = json::array();
-  for (Eigen::Index r = 0; r < m.rows(); ++r) rows.push_back(vectorJson(m.row(r).transpose()));
-  return rows;
 }
 
 json jointNamesInUserOrder(const engine::Model& model, const std::vector<std::string>& names) {
@@ -136,46 +131,226 @@ json limitWarnings(const engine::Model& model, const std::vector<double>& time, 
   return warnings;
 }
 
+// The highest derivative q^(k) a response up to energy order maxOrder shows.
+int shownDerivativeOrder(int maxOrder) { return std::max(4, maxOrder + 1); }
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string text;
+  for (const std::string& name : names) text += (text.empty() ? "" : ", ") + name;
+  return text;
+}
+
+// request["outputs"]: the series to send, in seriesKeys order; absent: all of them.
+std::vector<std::string> readOutputs(const json& request, int maxOrder) {
+  const std::vector<std::string> valid = seriesKeys(maxOrder);
+  const json* field = member(request, "", "outputs");
+  if (field == nullptr) return valid;
+  if (!field->is_array())
+    throw ApiError(400, "invalid_field", "/outputs",
+                   "expected an array of series names (" + joined(valid) + "), got " + std::string(field->type_name()));
+  std::vector<int> listedAt(valid.size(), -1);  // per valid name: its index in the request, -1 if not listed
+  for (std::size_t i = 0; i < field->size(); ++i) {
+    const std::string ptr = "/outputs/" + std::to_string(i);
+    const std::string& name = readString((*field)[i], ptr);
+    const auto found = std::find(valid.begin(), valid.end(), name);
+    if (found == valid.end()) {
+      std::string hint;
+      for (int k = shownDerivativeOrder(maxOrder) + 1; k <= shownDerivativeOrder(6); ++k)
+        if (name == derivativeKey(k))
+          hint = " (" + name + " needs an energy order >= " + std::to_string(k - 1) + " in \"orders\")";
+      for (const char* always : {"joints", "joint_types", "links", "time", "summary", "warnings", "units"})
+        if (name == always) hint = " (" + name + " is always in the response)";
+      for (const char* asked : {"fit", "sensor", "tuning"})
+        if (name == asked) hint = " (" + name + " is in the response when the request asks for it)";
+      invalidValue(ptr, "expected one of " + joined(valid) + ", got \"" + name + "\"" + hint);
+    }
+    int& at = listedAt[found - valid.begin()];
+    if (at >= 0) invalidValue(ptr, "\"" + name + "\" is listed twice (also at /outputs/" + std::to_string(at) + ")");
+    at = static_cast<int>(i);
+  }
+  std::vector<std::string> outputs;
+  for (std::size_t v = 0; v < valid.size(); ++v)
+    if (listedAt[v] >= 0) outputs.push_back(valid[v]);
+  return outputs;
+}
+
+// request["precision"]: significant digits of the series numbers; absent: the shortest exact text.
+int readPrecision(const json& request) {
+  const json* field = member(request, "", "precision");
+  if (field == nullptr) return kShortestDigits;
+  const int digits = readInteger(*field, "/precision");
+  if (digits < 1 || digits > 17) invalidValue("/precision", "expected 1..17 significant digits, got " + std::to_string(digits));
+  return digits;
+}
+
+// How one series of the response is laid out: a samples × joints matrix (q^(k)), or an object
+// keyed by order ("0", "1", …) of per-sample vectors or samples × joints matrices.
+struct SeriesPart {
+  std::string order;                     // "" for a series that is not keyed by order
+  const Eigen::VectorXd* values = nullptr;  // one number per sample, or
+  const Eigen::MatrixXd* rows = nullptr;    // one array per sample
+};
+
+std::vector<SeriesPart> partsOf(const EnergyEvaluation& e, const std::string& key) {
+  const Series& s = e.series;
+  std::vector<SeriesPart> parts;
+  const auto perOrder = [&](const auto& series, auto member) {
+    for (int p : e.orders) {
+      SeriesPart part{std::to_string(p)};
+      part.*member = &series[p];
+      parts.push_back(part);
+    }
+  };
+  if (key == "energy") perOrder(s.energy, &SeriesPart::values);
+  else if (key == "energy_highest") perOrder(s.highest, &SeriesPart::values);
+  else if (key == "energy_by_link") perOrder(s.byLink, &SeriesPart::rows);
+  else if (key == "energy_gradient") perOrder(s.gradient, &SeriesPart::rows);
+  else if (key == "generalized_force")
+    for (int k = 0; k <= kForceOrder; ++k) parts.push_back({std::to_string(k), nullptr, &s.force[k]});
+  else
+    for (std::size_t k = 0; k < s.motion.size(); ++k)
+      if (derivativeKey(static_cast<int>(k)) == key) parts.push_back({"", nullptr, &s.motion[k]});
+  return parts;
+}
+
+json valuesJson(const Eigen::VectorXd& v, int digits) {
+  json values = json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) values.push_back(roundedJsonNumber(v(i), digits));
+  return values;
+}
+
+json rowsJson(const Eigen::MatrixXd& m, int digits) {
+  json rows = json::array();
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    json row = json::array();
+    for (Eigen::Index c = 0; c < m.cols(); ++c) row.push_back(roundedJsonNumber(m(r, c), digits));
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+json seriesJson(const EnergyEvaluation& e, const std::string& key) {
+  const std::vector<SeriesPart> parts = partsOf(e, key);
+  const auto partJson = [&](const SeriesPart& part) {
+    return part.values != nullptr ? valuesJson(*part.values, e.precision) : rowsJson(*part.rows, e.precision);
+  };
+  if (parts.size() == 1 && parts[0].order.empty()) return partJson(parts[0]);
+  json byOrder = json::object();
+  for (const SeriesPart& part : parts) byOrder[part.order] = partJson(part);
+  return byOrder;
+}
+
+void appendSeriesText(std::string& out, const EnergyEvaluation& e, const std::string& key) {
+  const std::vector<SeriesPart> parts = partsOf(e, key);
+  const auto appendPart = [&](const SeriesPart& part) {
+    if (part.values != nullptr)
+      appendJsonArray(out, std::span<const double>(part.values->data(), part.values->size()), e.precision);
+    else
+      appendJsonRows(out, *part.rows, e.precision);
+  };
+  if (parts.size() == 1 && parts[0].order.empty()) return appendPart(parts[0]);
+  // Keyed by order, in the key order of nlohmann::json's objects (a string sort).
+  std::map<std::string, const SeriesPart*> sorted;
+  for (const SeriesPart& part : parts) sorted.emplace(part.order, &part);
+  out += '{';
+  for (auto it = sorted.begin(); it != sorted.end(); ++it) {
+    if (it != sorted.begin()) out += ',';
+    out += '"' + it->first + "\":";
+    appendPart(*it->second);
+  }
+  out += '}';
+}
+
+// Room the series' text needs at most.
+std::size_t seriesTextBound(const EnergyEvaluation& e) {
+  std::size_t bound = jsonArrayBound(e.time.size(), 1);
+  for (const std::string& key : e.outputs)
+    for (const SeriesPart& part : partsOf(e, key))
+      bound += part.values != nullptr ? jsonArrayBound(static_cast<std::size_t>(part.values->size()), 1)
+                                      : jsonArrayBound(static_cast<std::size_t>(part.rows->size()), part.rows->rows() + 1);
+  return bound;
+}
+
+// Strings from requests (joint and link names) may hold anything; never let dump() throw on them.
+std::string dumpJson(const json& value) { return value.dump(-1, ' ', false, json::error_handler_t::replace); }
+
 }  // namespace
 
-json energy(const json& rawRequest, const model::ModelCatalog& catalog, const EnergyLimits& limits, UrdfCache* urdfCache) {
+std::vector<std::string> seriesKeys(int maxOrder) {
+  std::vector<std::string> keys;
+  for (int k = 0; k <= shownDerivativeOrder(maxOrder); ++k) keys.push_back(derivativeKey(k));
+  for (const char* key : {"energy", "energy_highest", "energy_by_link", "energy_gradient", "generalized_force"})
+    keys.push_back(key);
+  return keys;
+}
+
+EnergyEvaluation evaluateEnergy(const json& rawRequest, const model::ModelCatalog& catalog, const EnergyLimits& limits,
+                                UrdfCache* urdfCache) {
   json request = expandPreset(expectObject(rawRequest, ""));
   const engine::Model model = resolveModel(request, catalog, urdfCache);
-  const std::vector<int> orders = readOrders(request, limits);
-  const int maxOrder = orders.back();
+  EnergyEvaluation e;
+  e.orders = readOrders(request, limits);
+  const int maxOrder = e.orders.back();
+  e.outputs = readOutputs(request, maxOrder);
+  e.precision = readPrecision(request);
   json tuning;
   request = tuneDuration(request, model, limits.maxSamples, tuning);
   const SampledTrajectory trajectory = readTrajectory(request, model.nq, derivativeOrderFor(maxOrder), {limits.maxSamples});
-  const Series s = evaluateSeries(model, trajectory, maxOrder);
+  e.series = evaluateSeries(model, trajectory, maxOrder);
+  e.time = trajectory.time;
 
-  json response = {{"joints", jointNamesInUserOrder(model, model.jointNames)},
-                   {"joint_types", jointTypes(model)},
-                   {"links", jointNamesInUserOrder(model, model.bodyNames)},
-                   {"time", trajectory.time}};
-  const int shownDerivatives = std::max(4, maxOrder + 1);
-  for (int k = 0; k <= shownDerivatives; ++k) response[derivativeKey(k)] = rowsJson(s.motion[k]);
-  json energy = json::object(), highest = json::object(), byLink = json::object(), gradient = json::object();
-  for (int p : orders) {
-    const std::string key = std::to_string(p);
-    energy[key] = vectorJson(s.energy[p]);
-    highest[key] = vectorJson(s.highest[p]);
-    byLink[key] = rowsJson(s.byLink[p]);
-    gradient[key] = rowsJson(s.gradient[p]);
-  }
-  json force = json::object();
-  for (int k = 0; k <= kForceOrder; ++k) force[std::to_string(k)] = rowsJson(s.force[k]);
-  response["energy"] = std::move(energy);
-  response["energy_highest"] = std::move(highest);
-  response["energy_by_link"] = std::move(byLink);
-  response["energy_gradient"] = std::move(gradient);
-  response["generalized_force"] = std::move(force);
-  response["summary"] = summaryOf(model, trajectory.time, orders, s.energy, s.force);
-  response["warnings"] = limitWarnings(model, trajectory.time, s.motion[0], s.motion[1]);
-  if (!trajectory.fit.is_null()) response["fit"] = trajectory.fit;
-  if (const json sensor = sensorResponse(request, model, trajectory); !sensor.is_null()) response["sensor"] = sensor;
-  if (!tuning.is_null()) response["tuning"] = tuning;
-  response["units"] = unitsOf(orders);
+  json& fixed = e.fixed;
+  fixed = {{"joints", jointNamesInUserOrder(model, model.jointNames)},
+           {"joint_types", jointTypes(model)},
+           {"links", jointNamesInUserOrder(model, model.bodyNames)}};
+  fixed["summary"] = summaryOf(model, e.time, e.orders, e.series.energy, e.series.force);
+  fixed["warnings"] = limitWarnings(model, e.time, e.series.motion[0], e.series.motion[1]);
+  if (!trajectory.fit.is_null()) fixed["fit"] = trajectory.fit;
+  if (json sensor = sensorResponse(request, model, trajectory); !sensor.is_null()) fixed["sensor"] = std::move(sensor);
+  if (!tuning.is_null()) fixed["tuning"] = std::move(tuning);
+  fixed["units"] = unitsOf(e.orders);
+  return e;
+}
+
+json energyDocument(const EnergyEvaluation& e) {
+  json response = e.fixed;
+  response["time"] = e.time;
+  for (const std::string& key : e.outputs) response[key] = seriesJson(e, key);
   return response;
+}
+
+std::string energyText(const EnergyEvaluation& e) {
+  // The members in key order, as nlohmann::json (a sorted map) writes them.
+  std::map<std::string, std::function<void(std::string&)>> members;
+  std::size_t fixedSize = 0;
+  for (const auto& [key, value] : e.fixed.items()) {
+    std::string text = dumpJson(value);
+    fixedSize += key.size() + text.size() + 4;
+    members.emplace(key, [text = std::move(text)](std::string& out) { out += text; });
+  }
+  members.emplace("time", [&e](std::string& out) { appendJsonArray(out, std::span<const double>(e.time), kShortestDigits); });
+  for (const std::string& key : e.outputs)
+    members.emplace(key, [&e, &key](std::string& out) { appendSeriesText(out, e, key); });
+
+  std::string out;
+  out.reserve(fixedSize + seriesTextBound(e) + 64 * members.size());
+  out += '{';
+  for (auto it = members.begin(); it != members.end(); ++it) {
+    if (it != members.begin()) out += ',';
+    out += '"' + it->first + "\":";
+    it->second(out);
+  }
+  out += '}';
+  return out;
+}
+
+json energy(const json& request, const model::ModelCatalog& catalog, const EnergyLimits& limits, UrdfCache* urdfCache) {
+  return energyDocument(evaluateEnergy(request, catalog, limits, urdfCache));
+}
+
+std::string energyResponseText(const json& request, const model::ModelCatalog& catalog, const EnergyLimits& limits,
+                               UrdfCache* urdfCache) {
+  return energyText(evaluateEnergy(request, catalog, limits, urdfCache));
 }
 
 }  // namespace appell::api

@@ -161,13 +161,28 @@ json schemas() {
         {"payload", ref("Payload")},
         {"sensor", {{"type", "object"}, {"description", "a virtual sensor on a link (see the README)"}}},
         {"tune_duration", {{"type", "object"}, {"description", "stretch the duration to meet velocity, force or energy bounds"}}},
+        {"outputs", {{"type", "array"},
+                     {"uniqueItems", true},
+                     {"items", {{"type", "string"},
+                                {"enum", {"q", "qd", "qdd", "qddd", "qdddd", "q5", "q6", "q7", "energy", "energy_highest",
+                                          "energy_by_link", "energy_gradient", "generalized_force"}}}},
+                     {"description",
+                      "the series the response carries; default: all. q5, q6, q7 exist when orders reach 4, 5, 6. "
+                      "joints, joint_types, links, time, summary, warnings and units are always sent (the summary and "
+                      "warnings from every series), fit, sensor and tuning when the request asks for them. An unknown or "
+                      "repeated name is a 422 naming /outputs/i"}}},
+        {"precision", {{"type", "integer"}, {"minimum", 1}, {"maximum", 17},
+                       {"description",
+                        "significant digits of the numbers in the series (not of time, summary or warnings); default: the "
+                        "shortest text that reads back to the exact double"}}},
         {"trajectory", {{"type", "object"},
                         {"required", {"type"}},
                         {"description", "a trajectory; the types are listed in anyOf"},
                         {"anyOf", {ref("StateTrajectory"), ref("PolynomialTrajectory"), ref("WaypointsTrajectory"), ref("SamplesTrajectory")}}}}}}};
   s["EnergyResponse"] = {
       {"type", "object"},
-      {"required", {"joints", "time", "q", "energy", "energy_gradient", "generalized_force", "units"}},
+      {"required", {"joints", "joint_types", "links", "time", "summary", "warnings", "units"}},
+      {"description", "The series (q … generalized_force) are those the request's outputs name, all by default"},
       {"properties",
        {{"joints", {{"type", "array"}, {"items", {{"type", "string"}}}}},
         {"joint_types", {{"type", "array"}, {"items", {{"type", "string"}, {"enum", {"revolute", "prismatic"}}}}}},
@@ -178,6 +193,9 @@ json schemas() {
         {"qdd", perSamplePerJoint("per s²")},
         {"qddd", perSamplePerJoint("per s³")},
         {"qdddd", perSamplePerJoint("per s⁴")},
+        {"q5", perSamplePerJoint("per s⁵, for orders 4 and above")},
+        {"q6", perSamplePerJoint("per s⁶, for orders 5 and above")},
+        {"q7", perSamplePerJoint("per s⁷, for order 6")},
         {"energy", byOrder(numberArray("per sample"), "E^(p): J, J/s², J/s⁴, …")},
         {"energy_highest", byOrder(numberArray("per sample"), "the part of E^(p) that contains q^(p+1)")},
         {"energy_by_link", byOrder(perSamplePerJoint("per sample, per link"), "each link's share of E^(p)")},

@@ -9,6 +9,7 @@
 #include "api/errors.hpp"
 #include "api/model_document.hpp"
 #include "api/presets.hpp"
+#include "app/jsonl_command.hpp"
 #include "app/render_command.hpp"
 #include "app/report_command.hpp"
 #include "http/serve.hpp"
@@ -25,6 +26,9 @@ const char* const kUsage =
     "commands:\n"
     "  energy [FILE|-]   read a v1 energy request (JSON) from FILE or standard input and\n"
     "                    write the response (JSON) to standard output\n"
+    "  energy --jsonl [--jobs N] [FILE|-]\n"
+    "                    one request per line in, one response per line out, in order, on\n"
+    "                    every core (appell energy --help)\n"
     "  models            list the bundled models: id, dof, name, source\n"
     "  model ID          print a bundled model (joints, links, mass properties) as JSON\n"
     "  presets           list the named requests (\"preset\": ID in a request)\n"
@@ -72,6 +76,9 @@ int presetsCommand() {
 }
 
 int energyCommand(int argc, char** argv) {
+  // Flags (--jsonl, --jobs, --help) select the batch mode and its usage.
+  for (int i = 2; i < argc; ++i)
+    if (std::string(argv[i]).rfind("--", 0) == 0) return appell::app::jsonlCommand({argv + 2, argv + argc}, catalog);
   if (argc > 3) return fail({400, "usage", "", "energy takes at most one FILE argument"});
   const std::string source = argc == 3 ? argv[2] : "-";
   std::string text;
@@ -89,7 +96,7 @@ int energyCommand(int argc, char** argv) {
     return fail({400, "invalid_json", "", std::string("the request is not valid JSON: ") + e.what()});
   }
   try {
-    std::cout << appell::api::energy(request, catalog()).dump() << '\n';
+    std::cout << appell::api::energyResponseText(request, catalog()) << '\n';
   } catch (const appell::api::ApiError& e) {
     return fail(e);
   }

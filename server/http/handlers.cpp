@@ -151,7 +151,7 @@ Reply postEnergy(const Context& context, const std::string& contentType, const s
   try {
     if (body.size() > context.limits.maxBodyBytes) return bodyTooLarge(context.limits.maxBodyBytes);
     const json request = readPostedRequest(context, contentType, body);
-    return jsonReply(api::energy(request, context.catalog, context.limits.energy, &context.urdfCache()));
+    return {200, "application/json", api::energyResponseText(request, context.catalog, context.limits.energy, &context.urdfCache()), {}};
   } catch (const api::ApiError& e) {
     return errorReply(e);
   }

@@ -63,7 +63,7 @@ Reply getMesh(const Context& context, const std::string& id, const std::string& 
 // whole body. Checks the media type (415), the body (413, 400: see parseJsonBody), expands a
 // preset, then refuses what only HTTP must refuse — a "model" that is not a bundled id (404;
 // the CLI also reads .urdf paths, a server must not), an inline URDF above the limit (413),
-// more joints than the limit (422) — and answers api::energy.
+// more joints than the limit (422) — and answers api::energyResponseText.
 Reply postEnergy(const Context& context, const std::string& contentType, const std::string& body);
 // POST /api/v1/render: one pose as image/png (api::renderPng).
 Reply postRender(const Context& context, const std::string& contentType, const std::string& body);

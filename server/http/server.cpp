@@ -39,11 +39,16 @@ class HttplibServer : public httplib::Server {
 thread_local std::chrono::steady_clock::time_point tRequestStart;
 thread_local bool tRequestStartSet = false;
 
-void apply(const Reply& reply, Response& res) {
+// The body is moved, not copied: an energy response can be tens of megabytes.
+void apply(Reply reply, Response& res) {
   res.status = reply.status;
   for (const auto& [key, value] : reply.headers) res.set_header(key.c_str(), value);
   if (!reply.body.empty() || !reply.contentType.empty()) {
-    res.set_content(reply.body, reply.contentType.empty() ? "application/octet-stream" : reply.contentType.c_str());
+    // What Response::set_content does, without its copy.
+    res.body = std::move(reply.body);
+    const auto types = res.headers.equal_range("Content-Type");
+    res.headers.erase(types.first, types.second);
+    res.set_header("Content-Type", reply.contentType.empty() ? "application/octet-stream" : reply.contentType);
   } else {
     res.body.clear();
   }

@@ -9,7 +9,9 @@
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
+#include <string>
 #include <sys/wait.h>
+#include <vector>
 
 #include "api/energy_request.hpp"
 #include "support/bundled_catalog.hpp"
@@ -130,6 +132,140 @@ TEST(Cli, ReportOfTheSeedsExperiment) {
   EXPECT_EQ(run("report --preset nope --out " + out).status, 2);
   EXPECT_EQ(run("report --out " + out).status, 2);
   std::filesystem::remove_all(out);
+}
+
+// `appell energy --jsonl`: one request per line in, one response per line out.
+
+std::vector<std::string> linesOf(const std::string& text) {
+  std::vector<std::string> lines;
+  std::size_t start = 0;
+  for (std::size_t end; (end = text.find('\n', start)) != std::string::npos; start = end + 1)
+    lines.push_back(text.substr(start, end - start));
+  EXPECT_EQ(start, text.size()) << "the output does not end with a newline";
+  return lines;
+}
+
+// 40 requests of four robots, from one instant to 152 samples in no particular order, so
+// that several workers finish them out of order.
+std::vector<json> sweepRequests() {
+  std::vector<json> requests;
+  for (int i = 0; i < 40; ++i) {
+    const int samples = 2 + (40 - i) * 37 % 151;
+    const double duration = 0.4 + 0.05 * i;
+    switch (i % 4) {
+      case 0:
+        requests.push_back({{"preset", "negrean2015"}, {"trajectory", {{"duration", duration}, {"samples", samples}}}});
+        break;
+      case 1: {
+        json r = request();
+        r["trajectory"]["duration"] = duration;
+        r["trajectory"]["samples"] = samples;
+        requests.push_back(r);
+        break;
+      }
+      case 2:
+        requests.push_back({{"model", "planar_2r"},
+                            {"trajectory", {{"type", "state"}, {"q", {0.1 * i, -0.5}}, {"qd", {1, 0.5}}}}});
+        break;
+      default:
+        requests.push_back({{"model", "scara"},
+                            {"orders", {0, 2, 4}},
+                            {"trajectory",
+                             {{"type", "polynomial"}, {"degree", 7}, {"duration", duration},
+                              {"start", {0, 0, 0, 0}}, {"goal", {1, -1, 0.1, 2}}, {"samples", samples}}}});
+    }
+  }
+  return requests;
+}
+
+std::string jsonLines(const std::vector<json>& requests) {
+  std::string text;
+  for (const json& r : requests) text += r.dump() + "\n";
+  return text;
+}
+
+TEST(Cli, JsonlAnswersEveryLineInOrderAsTheSingleRequestModeDoes) {
+  const std::vector<json> requests = sweepRequests();
+  const CliRun r = run("energy --jsonl --jobs 2 " + writeFile(jsonLines(requests), "sweep.jsonl"));
+  ASSERT_EQ(r.status, 0) << r.out.substr(0, 2000);
+  const std::vector<std::string> lines = linesOf(r.out);
+  ASSERT_EQ(lines.size(), requests.size());
+  for (std::size_t i = 0; i < requests.size(); ++i)
+    EXPECT_TRUE(lines[i] == api::energyResponseText(requests[i], test::bundledCatalog())) << "line " << i + 1 << " differs";
+  // The single-request binary itself, byte for byte, for one request of each kind.
+  for (std::size_t i = 0; i < 4; ++i) {
+    const CliRun single = run("energy " + writeFile(requests[i].dump(), "single.json"));
+    ASSERT_EQ(single.status, 0);
+    EXPECT_TRUE(lines[i] + "\n" == single.out) << "line " << i + 1 << " differs";
+  }
+}
+
+TEST(Cli, JsonlGivesTheSameOutputForAnyNumberOfWorkersAndFromStandardInput) {
+  const std::string path = writeFile(jsonLines(sweepRequests()), "jobs.jsonl");
+  const CliRun one = run("energy --jsonl --jobs 1 " + path);
+  ASSERT_EQ(one.status, 0);
+  EXPECT_EQ(linesOf(one.out).size(), 40u);
+  // Compared as booleans: a failure would print megabytes.
+  EXPECT_TRUE(run("energy --jsonl --jobs 2 " + path).out == one.out);
+  EXPECT_TRUE(run("energy --jobs=7 --jsonl " + path).out == one.out);
+  EXPECT_TRUE(run("energy --jsonl < " + path).out == one.out);
+  EXPECT_TRUE(run("energy --jsonl - < " + path).out == one.out);
+}
+
+TEST(Cli, JsonlBadLinesGetTheirErrorOnTheirLineAndTheBatchGoesOn) {
+  json negative = request();
+  negative["trajectory"]["duration"] = -1;
+  const json good = {{"model", "planar_2r"}, {"trajectory", {{"type", "state"}, {"q", {0.3, -0.5}}, {"qd", {1, 0.5}}}}};
+  const std::vector<std::string> input = {good.dump(), "{\"urdf\": ", negative.dump(), "", "[1, 2]",
+                                          R"({"model": "nope", "trajectory": {"type": "state", "q": [0]}})", good.dump()};
+  std::string text;
+  for (const std::string& line : input) text += line + "\n";
+  text.pop_back();  // a last line without its newline is still a line
+  const CliRun r = run("energy --jsonl --jobs 2 " + writeFile(text, "bad.jsonl"));
+  EXPECT_EQ(r.status, 2);
+  const std::vector<std::string> lines = linesOf(r.out);
+  ASSERT_EQ(lines.size(), input.size()) << r.out;
+  const std::string goodResponse = api::energyResponseText(good, test::bundledCatalog());
+  EXPECT_TRUE(lines[0] == goodResponse);
+  EXPECT_TRUE(lines[6] == goodResponse);
+  // Each bad line's error document is what `appell energy` prints for a file holding that line.
+  for (const std::size_t i : {1u, 2u, 4u, 5u}) {
+    const CliRun single = run("energy " + writeFile(input[i], "bad-line.json"));
+    EXPECT_EQ(single.status, 2);
+    EXPECT_EQ(lines[i] + "\n", single.out) << "line " << i + 1;
+  }
+  EXPECT_EQ(json::parse(lines[1])["error"]["code"], "invalid_json");
+  EXPECT_EQ(json::parse(lines[2])["error"]["field"], "/trajectory/duration");
+  EXPECT_EQ(json::parse(lines[3])["error"]["code"], "blank_line");  // keeps output line k = input line k
+  EXPECT_EQ(json::parse(lines[5])["error"]["code"], "unknown_model");
+}
+
+TEST(Cli, JsonlOfNothingIsNothing) {
+  const CliRun r = run("energy --jsonl " + writeFile("", "empty.jsonl"));
+  EXPECT_EQ(r.status, 0);
+  EXPECT_EQ(r.out, "");
+}
+
+TEST(Cli, JsonlBadFlagsAreUsageErrorsNamingThem) {
+  const std::string path = writeFile(jsonLines({request()}), "flags.jsonl");
+  for (const std::string& arguments : {"energy --jsonl --jobs 0 " + path, "energy --jsonl --jobs x " + path,
+                                       "energy --jsonl --jobs=-3 " + path, "energy --jsonl --jobs 99999999999 " + path,
+                                       "energy --jsonl " + path + " --jobs", "energy --jobs 2 " + path}) {
+    const CliRun r = run(arguments);
+    EXPECT_EQ(r.status, 2) << arguments;
+    const json body = json::parse(r.out, nullptr, false);
+    ASSERT_FALSE(body.is_discarded()) << r.out;
+    EXPECT_EQ(body["error"]["code"], "usage") << arguments;
+    EXPECT_NE(body["error"]["message"].get<std::string>().find("--jobs"), std::string::npos) << r.out;
+  }
+  const CliRun unknown = run("energy --jsonl --fast " + path);
+  EXPECT_EQ(unknown.status, 2);
+  EXPECT_NE(unknown.out.find("--fast"), std::string::npos);
+  EXPECT_EQ(run("energy --jsonl " + path + " " + path).status, 2);
+  const CliRun missing = run("energy --jsonl /no/such/file.jsonl");
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_EQ(json::parse(missing.out)["error"]["code"], "unreadable_request");
+  EXPECT_EQ(run("energy --help").status, 0);
 }
 
 TEST(Cli, UnknownCommandIsAUsageError) {

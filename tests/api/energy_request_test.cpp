@@ -2,10 +2,15 @@
 // bad request's error (code, status, field).
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <map>
+#include <set>
 
 #include "api/energy_request.hpp"
 #include "api/errors.hpp"
+#include "api/json_text.hpp"
 #include "support/bundled_catalog.hpp"
 #include "model/urdf_loader.hpp"
 #include "support/checks.hpp"
@@ -176,7 +181,20 @@ INSTANTIATE_TEST_SUITE_P(
         BadRequest{"PayloadNegativeMass", [](json& r) { r["payload"] = {{"mass", -1}}; }, 422, "invalid_value", "/payload/mass"},
         BadRequest{"PayloadImpossibleInertia", [](json& r) { r["payload"] = {{"mass", 1}, {"inertia", {1, 0.1, 0.1, 0, 0, 0}}}; }, 422, "invalid_value", "/payload/inertia"},
         BadRequest{"UnknownBundledModel", [](json& r) { r.erase("urdf"); r["model"] = "no_such_robot"; }, 404, "unknown_model", "/model"},
-        BadRequest{"Overflow", [](json& r) { r["trajectory"]["qd"] = {1e200}; }, 422, "non_finite_result", ""}),
+        BadRequest{"Overflow", [](json& r) { r["trajectory"]["qd"] = {1e200}; }, 422, "non_finite_result", ""},
+        BadRequest{"OutputsNotAnArray", [](json& r) { r["outputs"] = "energy"; }, 400, "invalid_field", "/outputs"},
+        BadRequest{"OutputsAnObject", [](json& r) { r["outputs"] = {{"energy", true}}; }, 400, "invalid_field", "/outputs"},
+        BadRequest{"OutputNotAString", [](json& r) { r["outputs"] = {"energy", 3}; }, 400, "invalid_field", "/outputs/1"},
+        BadRequest{"OutputUnknown", [](json& r) { r["outputs"] = {"energy", "torque"}; }, 422, "invalid_value", "/outputs/1"},
+        BadRequest{"OutputListedTwice", [](json& r) { r["outputs"] = {"energy", "q", "energy"}; }, 422, "invalid_value", "/outputs/2"},
+        BadRequest{"OutputAboveTheOrders", [](json& r) { r["outputs"] = {"q5"}; }, 422, "invalid_value", "/outputs/0"},
+        BadRequest{"OutputAlwaysPresent", [](json& r) { r["outputs"] = {"time"}; }, 422, "invalid_value", "/outputs/0"},
+        BadRequest{"PrecisionZero", [](json& r) { r["precision"] = 0; }, 422, "invalid_value", "/precision"},
+        BadRequest{"PrecisionEighteen", [](json& r) { r["precision"] = 18; }, 422, "invalid_value", "/precision"},
+        BadRequest{"PrecisionNegative", [](json& r) { r["precision"] = -3; }, 422, "invalid_value", "/precision"},
+        BadRequest{"PrecisionHuge", [](json& r) { r["precision"] = 1'000'000'000'000LL; }, 422, "invalid_value", "/precision"},
+        BadRequest{"PrecisionFraction", [](json& r) { r["precision"] = 2.5; }, 400, "invalid_field", "/precision"},
+        BadRequest{"PrecisionText", [](json& r) { r["precision"] = "3"; }, 400, "invalid_field", "/precision"}),
     [](const auto& info) { return std::string(info.param.name); });
 
 TEST(EnergyRequest, RequestMustBeAnObject) {
@@ -187,6 +205,261 @@ TEST(EnergyRequest, RequestMustBeAnObject) {
     EXPECT_EQ(e.status, 400);
     EXPECT_EQ(e.field, "/");
   }
+}
+
+// --- outputs, precision, and the response as text ----------------------------------------
+
+json textOf(const json& request) { return json::parse(api::energyResponseText(request, bundledCatalog())); }
+
+// The path of the first place where `a` and `b` differ, "" if none: the same types, keys and
+// array lengths, doubles equal bit for bit (so 0.0 and -0.0 differ). An integer may be signed
+// in one and unsigned in the other (a tree holds an int, its text reads back unsigned).
+std::string firstDifference(const json& a, const json& b, const std::string& path = "") {
+  const bool bothIntegers = a.is_number_integer() && b.is_number_integer();
+  if (a.type() != b.type() && !bothIntegers) return path + " (" + a.type_name() + " vs " + b.type_name() + ")";
+  if (a.is_number_float()) {
+    const double x = a.get<double>(), y = b.get<double>();
+    return std::bit_cast<std::uint64_t>(x) == std::bit_cast<std::uint64_t>(y) ? "" : path + " (" + a.dump() + " vs " + b.dump() + ")";
+  }
+  if (a.is_object()) {
+    if (a.size() != b.size()) return path + " (" + std::to_string(a.size()) + " vs " + std::to_string(b.size()) + " keys)";
+    for (const auto& [key, value] : a.items()) {
+      if (!b.contains(key)) return path + "/" + key + " (missing)";
+      if (std::string d = firstDifference(value, b[key], path + "/" + key); !d.empty()) return d;
+    }
+    return "";
+  }
+  if (a.is_array()) {
+    if (a.size() != b.size()) return path + " (" + std::to_string(a.size()) + " vs " + std::to_string(b.size()) + " items)";
+    for (std::size_t i = 0; i < a.size(); ++i)
+      if (std::string d = firstDifference(a[i], b[i], path + "/" + std::to_string(i)); !d.empty()) return d;
+    return "";
+  }
+  return a == b ? "" : path + " (" + a.dump() + " vs " + b.dump() + ")";
+}
+
+json fanucRequest(int samples) { return {{"preset", "negrean2015"}, {"trajectory", {{"samples", samples}}}}; }
+
+// A samples trajectory (a fit), a sensor and orders up to 5 (q5, q6): every optional key.
+json measuredArmRequest() {
+  json times = json::array(), positions = json::array();
+  for (int i = 0; i < 40; ++i) {
+    const double t = 0.025 * i;
+    times.push_back(t);
+    positions.push_back({std::sin(t), 0.5 * t * t, -0.3 * t, std::cos(2 * t), 0.1 * t, 0.2});
+  }
+  return {{"urdf", test::sixAxisArmUrdf()},
+          {"orders", {0, 2, 5}},
+          {"trajectory", {{"type", "samples"}, {"times", times}, {"positions", positions}, {"samples", 17}}},
+          {"sensor", {{"link", "link_6"}, {"point", {0, 0, 0.05}}, {"axis", {0, 0, 1}}}}};
+}
+
+std::set<std::string> keysOf(const json& object) {
+  std::set<std::string> keys;
+  for (const auto& [key, value] : object.items()) keys.insert(key);
+  return keys;
+}
+
+const std::set<std::string> kAlwaysPresent = {"joints", "joint_types", "links", "time", "summary", "warnings", "units"};
+
+TEST(EnergyResponseText, ParsesToTheDocumentBitForBit) {
+  json tuned = fanucRequest(31);
+  tuned["tune_duration"] = {{"velocity", true}};
+  json zeroVelocity = pendulumRequest();
+  zeroVelocity["trajectory"]["qd"] = {-0.0};
+  for (const json& request : {pendulumRequest(), zeroVelocity, fanucRequest(201), tuned, measuredArmRequest()}) {
+    const std::string text = api::energyResponseText(request, bundledCatalog());
+    const json document = energyOf(request);
+    EXPECT_EQ(firstDifference(json::parse(text), document), "") << request.dump().substr(0, 200);
+    // The same text as dumping the document, up to how a double is spelled.
+    EXPECT_EQ(json::parse(text).dump(), document.dump());
+  }
+  const json measured = energyOf(measuredArmRequest());
+  for (const char* key : {"fit", "sensor", "q5", "q6"}) EXPECT_TRUE(measured.contains(key)) << key;
+  EXPECT_FALSE(measured.contains("q7"));
+  EXPECT_TRUE(energyOf(tuned).contains("tuning"));
+}
+
+TEST(EnergyResponseText, WithoutOutputsEverySeriesIsSent) {
+  const json r = textOf(fanucRequest(5));
+  std::set<std::string> expected = kAlwaysPresent;
+  for (const std::string& key : api::seriesKeys(3)) expected.insert(key);
+  EXPECT_EQ(keysOf(r), expected);
+  EXPECT_EQ(api::seriesKeys(3), (std::vector<std::string>{"q", "qd", "qdd", "qddd", "qdddd", "energy", "energy_highest",
+                                                         "energy_by_link", "energy_gradient", "generalized_force"}));
+  EXPECT_EQ(api::seriesKeys(5).at(6), "q6");
+}
+
+TEST(EnergyResponseText, OutputsChooseTheSeriesAndTheSummaryStaysWhole) {
+  const json full = textOf(fanucRequest(41));
+  json request = fanucRequest(41);
+  request["outputs"] = {"generalized_force", "qd", "energy"};
+  const json some = textOf(request);
+  std::set<std::string> expected = kAlwaysPresent;
+  expected.insert({"generalized_force", "qd", "energy"});
+  EXPECT_EQ(keysOf(some), expected);
+  EXPECT_EQ(firstDifference(some, energyOf(request)), "");
+  for (const char* key : {"generalized_force", "qd", "energy", "time", "summary", "warnings", "units", "joints"})
+    EXPECT_EQ(firstDifference(some[key], full[key]), "") << key;
+  // The speed warning of the seed's move comes from qd; it stays when qd is not sent.
+  request["outputs"] = {"energy_by_link"};
+  const json byLink = textOf(request);
+  EXPECT_EQ(keysOf(byLink), [] { auto k = kAlwaysPresent; k.insert("energy_by_link"); return k; }());
+  ASSERT_EQ(byLink["warnings"].size(), 1u);
+  EXPECT_EQ(byLink["warnings"][0]["kind"], "velocity_limit");
+  EXPECT_EQ(byLink["summary"], full["summary"]);
+  EXPECT_EQ(byLink["energy_by_link"]["3"][20], full["energy_by_link"]["3"][20]);
+  // None: only the keys that are always present.
+  request["outputs"] = json::array();
+  EXPECT_EQ(keysOf(textOf(request)), kAlwaysPresent);
+  // A preset's request is patched like any other key; higher orders open q5 and above.
+  request["orders"] = {4};
+  request["outputs"] = {"q5", "energy_gradient"};
+  const json high = textOf(request);
+  EXPECT_TRUE(high.contains("q5"));
+  EXPECT_EQ(keysOf(high["energy_gradient"]), std::set<std::string>{"4"});
+}
+
+TEST(EnergyResponseText, AnUnknownOutputNamesTheValidOnes) {
+  json request = fanucRequest(3);
+  request["outputs"] = {"q", "torques"};
+  try {
+    textOf(request);
+    FAIL() << "accepted";
+  } catch (const api::ApiError& e) {
+    const std::string message = e.what();
+    EXPECT_EQ(e.field, "/outputs/1");
+    for (const std::string& key : api::seriesKeys(3)) EXPECT_NE(message.find(key), std::string::npos) << key << ": " << message;
+    EXPECT_NE(message.find("\"torques\""), std::string::npos) << message;
+  }
+  request["outputs"] = {"energy", "time"};
+  try {
+    textOf(request);
+    FAIL() << "accepted";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.field, "/outputs/1");
+    EXPECT_NE(std::string(e.what()).find("time is always in the response"), std::string::npos) << e.what();
+  }
+}
+
+// Each number of the series under each top-level key, as the text spells it.
+class SeriesNumbers : public nlohmann::json_sax<json> {
+ public:
+  std::map<std::string, std::vector<std::string>> spelled;  // top-level key -> numbers, in order
+  int integers = 0;                                         // numbers written without '.' or exponent
+
+  bool null() override { return true; }
+  bool boolean(bool) override { return true; }
+  bool number_integer(number_integer_t) override { return count(); }
+  bool number_unsigned(number_unsigned_t) override { return count(); }
+  bool number_float(number_float_t, const string_t& text) override {
+    if (depth_ >= 2) spelled[key_].push_back(text);
+    return true;
+  }
+  bool string(string_t&) override { return true; }
+  bool binary(binary_t&) override { return true; }
+  bool start_object(std::size_t) override { return ++depth_, true; }
+  bool key(string_t& key) override {
+    if (depth_ == 1) key_ = key;
+    return true;
+  }
+  bool end_object() override { return --depth_, true; }
+  bool start_array(std::size_t) override { return ++depth_, true; }
+  bool end_array() override { return --depth_, true; }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override { return false; }
+
+ private:
+  bool count() {
+    if (depth_ >= 2 && key_ != "summary" && key_ != "warnings" && key_ != "fit" && key_ != "tuning") ++integers;
+    return true;
+  }
+  int depth_ = 0;
+  std::string key_;
+};
+
+SeriesNumbers numbersOf(const std::string& text) {
+  SeriesNumbers numbers;
+  EXPECT_TRUE(json::sax_parse(text, &numbers));
+  return numbers;
+}
+
+// Significant digits of a JSON number as spelled: its mantissa without sign, point, leading and trailing zeros.
+int significantDigits(const std::string& number) {
+  std::string digits;
+  for (char c : number.substr(0, number.find_first_of("eE")))
+    if (std::isdigit(static_cast<unsigned char>(c))) digits += c;
+  const std::size_t first = digits.find_first_not_of('0');
+  if (first == std::string::npos) return 1;
+  return static_cast<int>(digits.find_last_not_of('0') - first + 1);
+}
+
+TEST(EnergyResponseText, PrecisionRoundsTheSeriesAndNothingElse) {
+  const std::string fullText = api::energyResponseText(fanucRequest(101), bundledCatalog());
+  json request = fanucRequest(101);
+  request["precision"] = 3;
+  const std::string roundedText = api::energyResponseText(request, bundledCatalog());
+  EXPECT_LT(roundedText.size(), fullText.size() * 3 / 4);
+  const SeriesNumbers full = numbersOf(fullText), rounded = numbersOf(roundedText);
+  EXPECT_EQ(full.integers, 0);
+  EXPECT_EQ(rounded.integers, 0);
+  int longer = 0, changed = 0;
+  for (const std::string& key : api::seriesKeys(3)) {
+    const auto& a = full.spelled.at(key);
+    const auto& b = rounded.spelled.at(key);
+    ASSERT_EQ(a.size(), b.size()) << key;
+    ASSERT_GT(a.size(), 100u) << key;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const double exact = std::stod(a[i]), near = std::stod(b[i]);
+      EXPECT_LE(significantDigits(b[i]), 3) << key << " " << b[i];
+      EXPECT_LE(std::abs(near - exact), 5e-3 * std::abs(exact)) << key << " " << a[i] << " -> " << b[i];
+      longer += significantDigits(a[i]) > 3;
+      changed += near != exact;
+    }
+  }
+  EXPECT_GT(longer, 1000);  // the check above had something to round
+  EXPECT_GT(changed, 1000);
+  // time, summary and warnings keep every digit.
+  const json f = json::parse(fullText), r = json::parse(roundedText);
+  for (const char* key : {"time", "summary", "warnings"}) EXPECT_EQ(firstDifference(r[key], f[key]), "") << key;
+  // The document holds the same rounded numbers.
+  EXPECT_EQ(firstDifference(r, energyOf(request)), "");
+  EXPECT_NEAR(r["energy"]["2"][50].get<double>(), 1.1e5, 0.03 * 1.1e5);
+}
+
+TEST(EnergyResponseText, SeventeenDigitsReadBackExactlyAndOneDigitIsOne) {
+  const json full = textOf(fanucRequest(21));
+  json request = fanucRequest(21);
+  request["precision"] = 17;
+  EXPECT_EQ(firstDifference(textOf(request), full), "");
+  request["precision"] = 1;
+  const std::string oneDigit = api::energyResponseText(request, bundledCatalog());
+  for (const auto& [key, numbers] : numbersOf(oneDigit).spelled) {
+    if (key == "time" || key == "summary" || key == "warnings") continue;
+    for (const std::string& number : numbers) EXPECT_EQ(significantDigits(number), 1) << key << " " << number;
+  }
+  // E^(2) at mid-move: 1.099e5 J/s⁴ -> 1e5.
+  EXPECT_EQ(json::parse(oneDigit)["energy"]["2"][10].get<double>(), 1e5);
+}
+
+TEST(JsonText, NumbersReadAsDoublesWithTheDigitsAsked) {
+  const auto spelled = [](double value, int digits) {
+    std::string out;
+    api::appendJsonNumber(out, value, digits);
+    return out;
+  };
+  EXPECT_EQ(spelled(2.0, api::kShortestDigits), "2.0");
+  EXPECT_EQ(spelled(-0.0, api::kShortestDigits), "-0.0");
+  EXPECT_EQ(spelled(0.1, api::kShortestDigits), "0.1");
+  EXPECT_EQ(spelled(1e300, api::kShortestDigits), "1e+300");
+  EXPECT_EQ(spelled(NAN, api::kShortestDigits), "null");
+  EXPECT_EQ(spelled(109876.54321, 3), "1.1e+05");
+  EXPECT_EQ(spelled(123.456, 3), "123.0");
+  EXPECT_EQ(spelled(-0.000123456, 2), "-0.00012");
+  EXPECT_EQ(spelled(100.0, 3), "100.0");
+  EXPECT_EQ(api::roundedJsonNumber(109876.54321, 3), 1.1e5);
+  EXPECT_EQ(api::roundedJsonNumber(0.1 + 0.2, api::kShortestDigits), 0.1 + 0.2);
+  for (double x : {0.1 + 0.2, std::nextafter(1.0, 2.0), 6.02214076e23, -4.9e-324, 1.7976931348623157e308})
+    EXPECT_EQ(json::parse(spelled(x, api::kShortestDigits)).get<double>(), x) << x;
 }
 
 }  // namespace

@@ -478,6 +478,52 @@ TEST(HttpEndpoints, EnergyOfAPresetWithOverrides) {
   expectError(post(*c, "/api/v1/energy", R"({"preset": "no_such_preset"})"), 404, "unknown_preset", "/preset");
 }
 
+// "outputs" chooses the series, "precision" their significant digits; the rest stays whole.
+TEST(HttpEndpoints, EnergyOutputsAndPrecision) {
+  auto c = shared().client();
+  const json full = api::energy({{"preset", "negrean2015"}, {"trajectory", {{"samples", 51}}}}, catalog());
+  const json request = {{"preset", "negrean2015"}, {"trajectory", {{"samples", 51}}}, {"outputs", {"energy", "generalized_force"}},
+                        {"precision", 4}};
+  const auto r = post(*c, "/api/v1/energy", request.dump());
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200) << r->body.substr(0, 300);
+  const json response = json::parse(r->body);
+  EXPECT_EQ(response, api::energy(request, catalog()));
+  std::set<std::string> keys;
+  for (const auto& [key, value] : response.items()) keys.insert(key);
+  EXPECT_EQ(keys, (std::set<std::string>{"energy", "generalized_force", "joints", "joint_types", "links", "summary", "time",
+                                         "units", "warnings"}));
+  // E^(2) at mid-move, 1.0988…e5 J/s⁴, to 4 digits; Q of joint 3 at a quarter of the move.
+  const auto fourDigits = [](double x) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.4g", x);
+    return std::stod(text);
+  };
+  const double peak = full["energy"]["2"][25].get<double>();
+  EXPECT_NEAR(peak, 1.1e5, 0.03 * 1.1e5);
+  EXPECT_NE(response["energy"]["2"][25].get<double>(), peak);
+  EXPECT_EQ(response["energy"]["2"][25].get<double>(), fourDigits(peak));
+  EXPECT_EQ(response["generalized_force"]["0"][12][2].get<double>(), fourDigits(full["generalized_force"]["0"][12][2].get<double>()));
+  EXPECT_EQ(response["time"], full["time"]);
+  EXPECT_EQ(response["summary"], full["summary"]);
+  EXPECT_EQ(response["warnings"], full["warnings"]);
+}
+
+// The seed's move at 10,001 samples with every series: the text the server writes parses to
+// the document, number for number.
+TEST(HttpEndpoints, TheSeedAtTenThousandAndOneSamples) {
+  auto c = shared().client();
+  const json request = {{"preset", "negrean2015"}, {"trajectory", {{"samples", 10'001}}}};
+  const auto r = post(*c, "/api/v1/energy", request.dump());
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200) << r->body.substr(0, 300);
+  const json response = json::parse(r->body);
+  ASSERT_EQ(response["time"].size(), 10'001u);
+  ASSERT_EQ(response["energy_by_link"]["3"].size(), 10'001u);
+  EXPECT_EQ(response, api::energy(request, catalog()));
+  EXPECT_NEAR(response["energy"]["3"][5000].get<double>(), 2.2e7, 0.03 * 2.2e7);
+}
+
 TEST(HttpEndpoints, InlineUrdfsAreParsedOnce) {
   LiveServer server;
   auto c = server.client();
@@ -567,6 +613,23 @@ TEST(HttpEndpoints, OpenApiDescribesExactlyTheRegisteredRoutes) {
     ASSERT_TRUE(answer) << path;
     EXPECT_TRUE(answer->status == 200 || (meshName.empty() && answer->status == 404)) << route.method << " " << path << " " << answer->status;
   }
+}
+
+// The request's outputs and precision as the API reads them; the response's required keys
+// present even when no series is asked for.
+TEST(HttpEndpoints, OpenApiDescribesOutputsAndPrecision) {
+  const json schemas = api::openapiDocument(http::version())["components"]["schemas"];
+  const json& properties = schemas["EnergyRequest"]["properties"];
+  EXPECT_EQ(properties["outputs"]["items"]["enum"], json(api::seriesKeys(6)));
+  EXPECT_EQ(properties["precision"]["minimum"], 1);
+  EXPECT_EQ(properties["precision"]["maximum"], 17);
+  json request = pendulumRequest();
+  request["outputs"] = json::array();
+  const json bare = api::energy(request, catalog());
+  for (const json& key : schemas["EnergyResponse"]["required"]) EXPECT_TRUE(bare.contains(key.get<std::string>())) << key;
+  EXPECT_EQ(bare.size(), schemas["EnergyResponse"]["required"].size()) << bare.dump().substr(0, 300);
+  for (const json& key : properties["outputs"]["items"]["enum"])
+    EXPECT_TRUE(schemas["EnergyResponse"]["properties"].contains(key.get<std::string>())) << key;
 }
 
 // POST /api/v1/render answers a PNG of the requested size, and names a bad field.
@@ -701,6 +764,28 @@ TEST(HttpErrors, EveryStatusWithItsBody) {
   expectError(post(*c, "/api/v1/energy", broken.dump()), 422, "invalid_urdf", "/urdf");
   json samples = armRequest(100'001);
   expectError(post(*c, "/api/v1/energy", samples.dump()), 422, "invalid_value", "/trajectory/samples");
+}
+
+TEST(HttpErrors, BadOutputsAndPrecisionNameTheField) {
+  auto c = shared().client();
+  const auto with = [](const char* key, const json& value) {
+    json request = pendulumRequest();
+    request[key] = value;
+    return request.dump();
+  };
+  expectError(post(*c, "/api/v1/energy", with("outputs", "energy")), 400, "invalid_field", "/outputs");
+  expectError(post(*c, "/api/v1/energy", with("outputs", {"energy", nullptr})), 400, "invalid_field", "/outputs/1");
+  expectError(post(*c, "/api/v1/energy", with("outputs", {"q", "torque"})), 422, "invalid_value", "/outputs/1");
+  expectError(post(*c, "/api/v1/energy", with("outputs", {"qd", "energy", "qd"})), 422, "invalid_value", "/outputs/2");
+  expectError(post(*c, "/api/v1/energy", with("precision", 0)), 422, "invalid_value", "/precision");
+  expectError(post(*c, "/api/v1/energy", with("precision", 18)), 422, "invalid_value", "/precision");
+  expectError(post(*c, "/api/v1/energy", with("precision", 6.5)), 400, "invalid_field", "/precision");
+  expectError(post(*c, "/api/v1/energy", with("precision", "6")), 400, "invalid_field", "/precision");
+  const auto unknown = post(*c, "/api/v1/energy", with("outputs", {"torque"}));
+  ASSERT_TRUE(unknown);
+  const std::string message = errorOf(unknown->body)["message"];
+  for (const char* name : {"qdddd", "energy_highest", "energy_gradient", "generalized_force"})
+    EXPECT_NE(message.find(name), std::string::npos) << message;
 }
 
 TEST(HttpErrors, ASmallerJointLimitHoldsForBundledModelsToo) {

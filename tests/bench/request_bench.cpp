@@ -1,0 +1,85 @@
+// Google Benchmark of one v1 energy request: the seed's experiment at 10,001 samples with
+// every series. engine: the evaluation alone (evaluateSeries); encoding: the response text
+// of an evaluated request (energyText); total: request to text (energyResponseText), as
+// `appell energy` and POST /api/v1/energy answer it. The tree route (a nlohmann::json
+// document, then dump) is kept for comparison.
+#include <benchmark/benchmark.h>
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "api/energy_request.hpp"
+#include "api/evaluation.hpp"
+#include "api/model_source.hpp"
+#include "api/presets.hpp"
+#include "api/trajectory_request.hpp"
+#include "support/bundled_catalog.hpp"
+
+namespace appell {
+namespace {
+
+using nlohmann::json;
+
+json seedRequest(int precision = 0) {
+  json request = {{"preset", "negrean2015"}, {"trajectory", {{"samples", 10'001}}}};
+  if (precision > 0) request["precision"] = precision;
+  return request;
+}
+
+void engine(benchmark::State& state) {
+  const json request = api::expandPreset(seedRequest());
+  const engine::Model model = api::resolveModel(request, test::bundledCatalog());
+  const int maxOrder = 3;
+  const api::SampledTrajectory trajectory = api::readTrajectory(request, model.nq, api::derivativeOrderFor(maxOrder), {});
+  for (auto _ : state) benchmark::DoNotOptimize(api::evaluateSeries(model, trajectory, maxOrder));
+  state.counters["samples"] = static_cast<double>(trajectory.time.size());
+}
+
+void encoding(benchmark::State& state, int precision) {
+  const api::EnergyEvaluation evaluation = api::evaluateEnergy(seedRequest(precision), test::bundledCatalog());
+  std::size_t bytes = 0;
+  for (auto _ : state) {
+    const std::string text = api::energyText(evaluation);
+    bytes = text.size();
+    benchmark::DoNotOptimize(text.data());
+  }
+  state.counters["MB"] = static_cast<double>(bytes) / 1e6;
+}
+
+void total(benchmark::State& state, int precision) {
+  const json request = seedRequest(precision);
+  std::size_t bytes = 0;
+  for (auto _ : state) {
+    const std::string text = api::energyResponseText(request, test::bundledCatalog());
+    bytes = text.size();
+    benchmark::DoNotOptimize(text.data());
+  }
+  state.counters["MB"] = static_cast<double>(bytes) / 1e6;
+}
+
+// The same response through a nlohmann::json tree and its dump().
+void treeEncoding(benchmark::State& state) {
+  const api::EnergyEvaluation evaluation = api::evaluateEnergy(seedRequest(), test::bundledCatalog());
+  for (auto _ : state) {
+    const std::string text = api::energyDocument(evaluation).dump(-1, ' ', false, json::error_handler_t::replace);
+    benchmark::DoNotOptimize(text.data());
+  }
+}
+
+const bool kRegistered = [] {
+  const auto add = [](const char* name, auto function) {
+    benchmark::RegisterBenchmark(name, function)->Unit(benchmark::kMillisecond)->UseRealTime();
+  };
+  add("BM_SeedRequest10001/engine", engine);
+  add("BM_SeedRequest10001/encoding", [](benchmark::State& s) { encoding(s, 0); });
+  add("BM_SeedRequest10001/total", [](benchmark::State& s) { total(s, 0); });
+  add("BM_SeedRequest10001/encoding/precision:6", [](benchmark::State& s) { encoding(s, 6); });
+  add("BM_SeedRequest10001/total/precision:6", [](benchmark::State& s) { total(s, 6); });
+  add("BM_SeedRequest10001/tree_encoding", treeEncoding);
+  return true;
+}();
+
+}  // namespace
+}  // namespace appell
+
+
