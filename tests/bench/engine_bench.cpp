@@ -75,20 +75,10 @@ const Robot& robot(const std::string& name) {
   return robots.at(name);
 }
 
-void BM_FullEvaluation(benchmark::State& state, const std::string& name) {
+// One sample per call; with highestParts also the parts of E^(p) that contain q^(p+1).
+void BM_FullEvaluation(benchmark::State& state, const std::string& name, bool highestParts) {
   const Robot& r = robot(name);
-  engine::Evaluator evaluator(r.model, kEnergyOrder, kForceOrder, /*highestParts=*/false);
-  int s = 0;
-  for (auto _ : state) {
-    evaluator.evaluate(r.states[s++ % kStates]);
-    benchmark::DoNotOptimize(evaluator.result(0).generalizedForce.data());
-  }
-}
-
-// The same with the highest parts of E^(0..3) (the energy_highest series of a response).
-void BM_FullEvaluationWithHighest(benchmark::State& state, const std::string& name) {
-  const Robot& r = robot(name);
-  engine::Evaluator evaluator(r.model, kEnergyOrder, kForceOrder, /*highestParts=*/true);
+  engine::Evaluator evaluator(r.model, kEnergyOrder, kForceOrder, highestParts);
   int s = 0;
   for (auto _ : state) {
     evaluator.evaluate(r.states[s++ % kStates]);
@@ -183,9 +173,8 @@ const char* const kRobots[] = {"fanuc_lrmate200ic5h", "chain7", "chain15", "chai
 void registerBenchmarks() {
   for (const std::string name : kRobots) {
     benchmark::RegisterBenchmark(("BM_KdlRne/" + name).c_str(), BM_KdlRne, name);
-    benchmark::RegisterBenchmark(("BM_FullEvaluation/" + name).c_str(), BM_FullEvaluation, name);
-    benchmark::RegisterBenchmark(("BM_FullEvaluationWithHighest/" + name).c_str(), BM_FullEvaluationWithHighest,
-                                 name);
+    benchmark::RegisterBenchmark(("BM_FullEvaluation/" + name).c_str(), BM_FullEvaluation, name, false);
+    benchmark::RegisterBenchmark(("BM_FullEvaluationWithHighest/" + name).c_str(), BM_FullEvaluation, name, true);
     benchmark::RegisterBenchmark(("BM_FullEvaluationBatch/" + name).c_str(), BM_FullEvaluationBatch, name);
     benchmark::RegisterBenchmark(("BM_WorldRecursion/" + name).c_str(), BM_WorldRecursion, name);
     if (name == "fanuc_lrmate200ic5h" || name == "chain7") {
