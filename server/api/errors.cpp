@@ -7,4 +7,8 @@ nlohmann::json errorBody(const ApiError& error) {
   return {{"error", {{"code", error.code}, {"message", error.what()}, {"field", field}}}};
 }
 
+std::string errorText(const ApiError& error) {
+  return errorBody(error).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
 }  // namespace appell::api

@@ -28,32 +28,28 @@ struct Answer {
   int status = kBatchOk;
 };
 
-// Error documents may quote request text; never let dump() throw on it.
-std::string errorLine(const api::ApiError& error) {
-  return api::errorBody(error).dump(-1, ' ', false, json::error_handler_t::replace);
-}
 
 bool isBlank(const std::string& line) { return line.find_first_not_of(" \t\r\n\f\v") == std::string::npos; }
 
 // The same answers as `appell energy FILE` for a file holding this line.
 Answer answerLine(const std::string& line, const model::ModelCatalog& catalog, api::UrdfCache& urdfCache) {
   if (isBlank(line))
-    return {errorLine({400, "blank_line", "", "the line is blank; --jsonl expects one request (a JSON object) per line"}),
+    return {api::errorText({400, "blank_line", "", "the line is blank; --jsonl expects one request (a JSON object) per line"}),
             kBatchBadInput};
   json request;
   try {
     request = json::parse(line);
   } catch (const json::exception& e) {  // malformed, or a number out of range (1e400)
-    return {errorLine({400, "invalid_json", "", std::string("the request is not valid JSON: ") + e.what()}), kBatchBadInput};
+    return {api::errorText({400, "invalid_json", "", std::string("the request is not valid JSON: ") + e.what()}), kBatchBadInput};
   }
   try {
     return {responseLine(request, catalog, urdfCache), kBatchOk};
   } catch (const api::ApiError& e) {
-    return {errorLine(e), kBatchBadInput};
+    return {api::errorText(e), kBatchBadInput};
   } catch (const std::exception& e) {
-    return {errorLine({500, "internal", "", std::string("internal error: ") + e.what()}), kBatchInternalError};
+    return {api::errorText({500, "internal", "", std::string("internal error: ") + e.what()}), kBatchInternalError};
   } catch (...) {
-    return {errorLine({500, "internal", "", "internal error"}), kBatchInternalError};
+    return {api::errorText({500, "internal", "", "internal error"}), kBatchInternalError};
   }
 }
 
@@ -152,7 +148,7 @@ class LinePipeline {
 };
 
 int fail(const api::ApiError& error) {
-  std::cout << errorLine(error) << '\n';
+  std::cout << api::errorText(error) << '\n';
   return kBatchBadInput;
 }
 

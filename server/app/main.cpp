@@ -44,7 +44,7 @@ const char* const kUsage =
 
 // Prints the error document; the CLI's exit status for bad input.
 int fail(const appell::api::ApiError& error) {
-  std::cout << appell::api::errorBody(error).dump() << '\n';
+  std::cout << appell::api::errorText(error) << '\n';
   return kBadInput;
 }
 
@@ -127,7 +127,7 @@ int main(int argc, char** argv) {
               << kUsage;
     return kBadInput;
   } catch (const std::exception& e) {
-    std::cout << appell::api::errorBody({500, "internal", "", std::string("internal error: ") + e.what()}).dump() << '\n';
+    std::cout << appell::api::errorText({500, "internal", "", std::string("internal error: ") + e.what()}) << '\n';
     return 1;
   }
 }

@@ -101,6 +101,18 @@ TEST(Cli, BadInputExitsWithStatusTwoAndAnErrorDocument) {
 
 // The README's run command: the seed's move on the bundled pendulum (I = 0.701 kg·m²) peaks
 // at the values the paper reports, 1.1e5 J/s⁴ and 2.2e7 J/s⁶ (MATH.md §10: I·44591.39/T⁶, I·5863943.5/T⁸).
+// Bytes that are not UTF-8 are bad input (status 2, an error document that is valid JSON),
+// also when the message quotes them.
+TEST(Cli, InvalidUtf8IsBadInputNotAnInternalError) {
+  for (const std::string& text : {std::string("{\"model\": \"\xff\xfe\"}"),
+                                  std::string("{\"model\": \"abc\xff")}) {
+    const CliRun r = run("energy " + writeFile(text, "utf8.json"));
+    EXPECT_EQ(r.status, 2) << r.out;
+    const json error = json::parse(r.out)["error"];
+    EXPECT_NE(error["code"].get<std::string>(), "internal");
+  }
+}
+
 TEST(Cli, ReadmeExampleReproducesTheSeedPeaks) {
   const CliRun r = run("energy tests/api/requests/pendulum-rest-to-rest.json");
   ASSERT_EQ(r.status, 0) << r.out;
