@@ -1117,7 +1117,10 @@ TEST(HttpTransport, OneAccessLineForEachRequest) {
   ASSERT_TRUE(c->Get("/api/v1/nowhere"));
   ASSERT_TRUE(post(*c, "/api/v1/energy", "{"));
   const auto deadline = Clock::now() + 5s;
-  while (!log.contains("POST /api/v1/energy 400") && Clock::now() < deadline) std::this_thread::sleep_for(5ms);
+  // Each line is written after its response is sent, possibly by another worker thread: wait for all.
+  while (!(log.contains("GET /api/v1/nowhere 404") && log.contains("POST /api/v1/energy 400")) &&
+         Clock::now() < deadline)
+    std::this_thread::sleep_for(5ms);
   const std::regex line(R"(appell: 127\.0\.0\.1 GET /api/v1/health 200 \d+ B \d+\.\d ms)");
   bool found = false;
   {
