@@ -32,6 +32,23 @@ inline void sinCos(const Lanes& q, Lanes& s, Lanes& c) {
   c.v = APPELL_LANES_COS(q.v);
 }
 
+// sin q_i and cos q_i of every joint: one lane-wide call per joint for kLanes samples, and for
+// one sample one lane-wide call per kLanes joints (instead of a scalar call per joint).
+void jointSinCos(const Lanes* q, int n, Lanes* s, Lanes* c) {
+  for (int i = 0; i < n; ++i) sinCos(q[i], s[i], c[i]);
+}
+void jointSinCos(const double* q, int n, double* s, double* c) {
+  for (int first = 0; first < n; first += kLanes) {
+    Lanes x{}, sl, cl;
+    for (int l = 0; l < kLanes && first + l < n; ++l) x[l] = q[first + l];
+    sinCos(x, sl, cl);
+    for (int l = 0; l < kLanes && first + l < n; ++l) {
+      s[first + l] = sl[l];
+      c[first + l] = cl[l];
+    }
+  }
+}
+
 constexpr int kMaxBinomial = kMaxDerivativeOrder + 1;
 
 // C(n, k) as constants, so that the unrolled sums fold the ones and twos.
@@ -101,6 +118,7 @@ void Evaluator::run(const S* q, int stride) {
   S energy[kMaxBinomial], highest[kMaxBinomial];
   for (int p = 0; p < energies; ++p) energy[p] = highest[p] = S{} + 0.0;
 
+  jointSinCos(q, n, s.sinQ.data(), s.cosQ.data());  // q_i^(0) = q[i]
   for (int i = 0; i < n; ++i) {
     const Layout::Body& b = layout_->bodies[i];
     const S* qi = q + i;  // qi[k · stride] = q_i^(k)
@@ -123,8 +141,7 @@ void Evaluator::run(const S* q, int stride) {
     constexpr int kCap = kK > 0 ? kK + 1 : kMaxBinomial;
     Twist<S> y[kCap], v[kCap];
     if (b.revolute) {
-      S sn, cs;
-      sinCos(qi[0], sn, cs);
+      const S sn = s.sinQ[i], cs = s.cosQ[i];
       const Vec3<S> x = rot.col[0];
       rot.col[0] = cs * x + sn * rot.col[1];
       rot.col[1] = cs * rot.col[1] - sn * x;

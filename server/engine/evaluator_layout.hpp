@@ -41,7 +41,9 @@ struct Evaluator::Layout {
 template <class S>
 struct Evaluator::Scratch {
   Scratch(int nq, int order, int energies, int forces)
-      : jointRotation(nq),
+      : sinQ(nq),
+        cosQ(nq),
+        jointRotation(nq),
         jointOrigin(nq),
         twist(nq * order),
         velocity(nq * order),
@@ -54,6 +56,7 @@ struct Evaluator::Scratch {
         gradient(nq * energies),
         force(nq * forces) {}
   // per body
+  std::vector<S> sinQ, cosQ;            // sin q_i, cos q_i
   std::vector<Mat3<S>> jointRotation;  // H_i
   std::vector<Vec3<S>> jointOrigin;
   std::vector<Twist<S>> twist;          // Ŷ_i^(k), k < K, base frame

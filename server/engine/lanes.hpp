@@ -2,8 +2,6 @@
 // samples side by side in one SIMD register): the fused evaluation is written once for both.
 #pragma once
 
-#include <cmath>
-
 namespace appell::engine {
 
 // Samples side by side: as many doubles as the vector registers the evaluator's kernel is
@@ -33,10 +31,6 @@ inline Lanes& operator-=(Lanes& a, const Lanes& b) { return a = a - b; }
 inline double lane(double x, int) { return x; }
 inline double lane(const Lanes& x, int l) { return x[l]; }
 
-inline void sinCos(double q, double& s, double& c) {
-  s = std::sin(q);
-  c = std::cos(q);
-}
 template <class S>
 struct Vec3 {
   S x, y, z;
