@@ -131,9 +131,6 @@ json limitWarnings(const engine::Model& model, const std::vector<double>& time, 
   return warnings;
 }
 
-// The highest derivative q^(k) a response up to energy order maxOrder shows.
-int shownDerivativeOrder(int maxOrder) { return std::max(4, maxOrder + 1); }
-
 std::string joined(const std::vector<std::string>& names) {
   std::string text;
   for (const std::string& name : names) text += (text.empty() ? "" : ", ") + name;
@@ -155,7 +152,7 @@ std::vector<std::string> readOutputs(const json& request, int maxOrder) {
     const auto found = std::find(valid.begin(), valid.end(), name);
     if (found == valid.end()) {
       std::string hint;
-      for (int k = shownDerivativeOrder(maxOrder) + 1; k <= shownDerivativeOrder(6); ++k)
+      for (int k = derivativeOrderFor(maxOrder) + 1; k <= derivativeOrderFor(6); ++k)
         if (name == derivativeKey(k))
           hint = " (" + name + " needs an energy order >= " + std::to_string(k - 1) + " in \"orders\")";
       for (const char* always : {"joints", "joint_types", "links", "time", "summary", "warnings", "units"})
@@ -271,14 +268,11 @@ std::size_t seriesTextBound(const EnergyEvaluation& e) {
   return bound;
 }
 
-// Strings from requests (joint and link names) may hold anything; never let dump() throw on them.
-std::string dumpJson(const json& value) { return value.dump(-1, ' ', false, json::error_handler_t::replace); }
-
 }  // namespace
 
 std::vector<std::string> seriesKeys(int maxOrder) {
   std::vector<std::string> keys;
-  for (int k = 0; k <= shownDerivativeOrder(maxOrder); ++k) keys.push_back(derivativeKey(k));
+  for (int k = 0; k <= derivativeOrderFor(maxOrder); ++k) keys.push_back(derivativeKey(k));
   for (const char* key : {"energy", "energy_highest", "energy_by_link", "energy_gradient", "generalized_force"})
     keys.push_back(key);
   return keys;
@@ -324,7 +318,7 @@ std::string energyText(const EnergyEvaluation& e) {
   std::map<std::string, std::function<void(std::string&)>> members;
   std::size_t fixedSize = 0;
   for (const auto& [key, value] : e.fixed.items()) {
-    std::string text = dumpJson(value);
+    std::string text = jsonText(value);
     fixedSize += key.size() + text.size() + 4;
     members.emplace(key, [text = std::move(text)](std::string& out) { out += text; });
   }

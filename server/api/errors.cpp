@@ -7,8 +7,10 @@ nlohmann::json errorBody(const ApiError& error) {
   return {{"error", {{"code", error.code}, {"message", error.what()}, {"field", field}}}};
 }
 
-std::string errorText(const ApiError& error) {
-  return errorBody(error).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+std::string jsonText(const nlohmann::json& value) {
+  return value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
+
+std::string errorText(const ApiError& error) { return jsonText(errorBody(error)); }
 
 }  // namespace appell::api

@@ -21,8 +21,11 @@ class ApiError : public std::runtime_error {
 // {"error": {"code", "message", "field"}}; field is null when the request as a whole is at fault.
 nlohmann::json errorBody(const ApiError& error);
 
-// errorBody as compact text; bytes of the request that are not UTF-8 become U+FFFD (an
-// error message may quote the request, and dump() would throw on them).
+// A document as compact text; bytes that are not UTF-8 (names and messages may quote the
+// request) become U+FFFD, where dump() would throw.
+std::string jsonText(const nlohmann::json& value);
+
+// errorBody as jsonText.
 std::string errorText(const ApiError& error);
 
 }  // namespace appell::api

@@ -19,10 +19,8 @@ namespace {
 
 using nlohmann::json;
 
-// Strings from requests may hold anything; never let dump() throw on them.
-std::string dumpJson(const json& value) { return value.dump(-1, ' ', false, json::error_handler_t::replace); }
 
-Reply jsonReply(const json& value, int status = 200) { return {status, "application/json", dumpJson(value), {}}; }
+Reply jsonReply(const json& value, int status = 200) { return {status, "application/json", api::jsonText(value), {}}; }
 
 std::string trim(std::string s) {
   const auto notSpace = [](unsigned char c) { return !std::isspace(c); };
@@ -170,7 +168,7 @@ Reply postRender(const Context& context, const std::string& contentType, const s
 Reply listPresets() { return jsonReply(api::presetList()); }
 
 Reply openapi() {
-  static const std::string document = dumpJson(api::openapiDocument(version()));
+  static const std::string document = api::jsonText(api::openapiDocument(version()));
   return {200, "application/json", document, {}};
 }
 
