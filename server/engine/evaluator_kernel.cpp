@@ -3,6 +3,7 @@
 #include <type_traits>
 
 #include "engine/evaluator_layout.hpp"
+#include "engine/packed.hpp"
 
 // glibc's vector math library (libmvec, ≤ 4 ulp): sin and cos of every lane at once.
 extern "C" {
@@ -76,27 +77,7 @@ inline Twist<S> bracket(const Twist<S>& a, const Twist<S>& b) {
 // twist · wrench (ω·n + v·f)
 template <class S>
 inline S pairing(const Twist<S>& x, const Twist<S>& w) {
-  return dot(x.w, w.w) + dot(x.v, w.v);
-}
-
-// Σ_j σ_j (e_j × b_j): the body moment ∫ s × (A s) dm for a diagonal second moment,
-// b_j the columns of A.
-template <class S>
-inline Vec3<S> momentWithIdentity(const double (&sigma)[3], const Mat3<S>& a) {
-  return {sigma[1] * a.col[1].z - sigma[2] * a.col[2].y, sigma[2] * a.col[2].x - sigma[0] * a.col[0].z,
-          sigma[0] * a.col[0].y - sigma[1] * a.col[1].x};
-}
-// Σ_j σ_j (a_j × b_j) = ∫ (A s) × (B s) dm.
-template <class S>
-inline Vec3<S> momentOfColumns(const double (&sigma)[3], const Mat3<S>& a, const Mat3<S>& b) {
-  return sigma[0] * cross(a.col[0], b.col[0]) + sigma[1] * cross(a.col[1], b.col[1]) +
-         sigma[2] * cross(a.col[2], b.col[2]);
-}
-// ½ ∫ |c' + A s|² dm = ½ (m |c'|² + Σ_j σ_j |a_j|²)
-template <class S>
-inline S kineticOf(double mass, const double (&sigma)[3], const Vec3<S>& comRate, const Mat3<S>& a) {
-  return 0.5 * (mass * dot(comRate, comRate) + sigma[0] * dot(a.col[0], a.col[0]) +
-                sigma[1] * dot(a.col[1], a.col[1]) + sigma[2] * dot(a.col[2], a.col[2]));
+  return dotSum(x.w, w.w, x.v, w.v);
 }
 
 }  // namespace
@@ -128,8 +109,7 @@ void Evaluator::run(const S* q, int stride) {
     Mat3<S> rot;
     Vec3<S> origin;
     if (parent < 0) {
-      for (int c = 0; c < 3; ++c)
-        rot.col[c] = {S{} + b.jointRotation[0][c], S{} + b.jointRotation[1][c], S{} + b.jointRotation[2][c]};
+      rot = constantMatrix<S>(b.jointRotation);
       origin = broadcast<S>(b.jointOffset);
     } else {
       const Mat3<S>& hp = s.jointRotation[parent];
@@ -180,10 +160,7 @@ void Evaluator::run(const S* q, int stride) {
     for (int k = 0; k < order; ++k) wb[k] = transposeTimes(r, v[k].w);
     for (int k = 0; k < order; ++k) {
       Mat3<S>& next = a[k + 1];
-      const Vec3<S>& w = wb[k];
-      next.col[0] = {S{} + 0.0, w.z, -1.0 * w.y};
-      next.col[1] = {-1.0 * w.z, S{} + 0.0, w.x};
-      next.col[2] = {w.y, -1.0 * w.x, S{} + 0.0};
+      next = skew(wb[k]);
       for (int l = 0; l < k; ++l) {
         // (w_l×) A_1 = (w_l×)(w_0×) = w_0 w_lᵀ − (w_l·w_0) 𝟙
         const Mat3<S> term = k - l == 1 ? skewTimesSkew(wb[l], wb[0]) : crossColumns(wb[l], a[k - l]);
@@ -213,9 +190,7 @@ void Evaluator::run(const S* q, int stride) {
       u[p] = up ? up[p] : zeroTwist<S>();
       addScaled(u[p], qi[(p + 1) * stride], y[0]);
       const Vec3<S> comShift = u[p].v + cross(u[p].w, c[0]);
-      const Vec3<S> ub = transposeTimes(r, u[p].w);
-      const S selfEnergy = 0.5 * (m * dot(comShift, comShift) + b.inertia[0] * ub.x * ub.x +
-                                  b.inertia[1] * ub.y * ub.y + b.inertia[2] * ub.z * ub.z);
+      const S selfEnergy = 0.5 * (m * dot(comShift, comShift) + weightedSquares(b.inertia, transposeTimes(r, u[p].w)));
       highest[p] -= selfEnergy;
     }
 
