@@ -105,7 +105,8 @@ add_library(appell_api
   server/api/evaluation.cpp
   server/api/sensor.cpp
   server/api/duration_tuning.cpp
-  server/api/energy_request.cpp)
+  server/api/energy_request.cpp
+  server/api/request_memory.cpp)
 target_link_libraries(appell_api PUBLIC appell_engine appell_model appell_trajectory nlohmann_json::nlohmann_json)
 # The OpenAPI document and the inline-URDF cache (api data and support for server/http).
 target_sources(appell_api PRIVATE server/api/openapi.cpp server/api/urdf_cache.cpp)

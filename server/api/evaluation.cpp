@@ -15,6 +15,19 @@ void requireFinite(const Eigen::MatrixXd& m, const std::string& what, double t) 
                    what + " is not finite at t = " + nlohmann::json(t).dump() + " s; the motion is too large for double precision");
 }
 
+// `number` uninitialised matrices (columns == 0: vectors) of `rows` rows, each its own
+// allocation: a copy of one prototype would write every page before the results do.
+template <class Matrix>
+std::vector<Matrix> uninitialised(int number, int rows, int columns = 0) {
+  std::vector<Matrix> out;
+  out.reserve(number);
+  for (int i = 0; i < number; ++i) {
+    if constexpr (Matrix::ColsAtCompileTime == 1) out.emplace_back(rows);
+    else out.emplace_back(rows, columns);
+  }
+  return out;
+}
+
 }  // namespace
 
 int derivativeOrderFor(int maxOrder) { return std::max(maxOrder + 1, kForceOrder + 2); }
@@ -24,12 +37,12 @@ Series evaluateSeries(const engine::Model& model, const SampledTrajectory& traje
   const int count = static_cast<int>(trajectory.time.size());
   const int order = derivativeOrderFor(maxOrder);  // K
   Series s;
-  s.motion.assign(order + 1, Eigen::MatrixXd(count, n));
-  s.energy.assign(maxOrder + 1, Eigen::VectorXd(count));
-  s.highest = s.energy;
-  s.byLink.assign(maxOrder + 1, Eigen::MatrixXd(count, n));
-  s.gradient = s.byLink;
-  s.force.assign(kForceOrder + 1, Eigen::MatrixXd(count, n));
+  s.motion = uninitialised<Eigen::MatrixXd>(order + 1, count, n);
+  s.energy = uninitialised<Eigen::VectorXd>(maxOrder + 1, count);
+  s.highest = uninitialised<Eigen::VectorXd>(maxOrder + 1, count);
+  s.byLink = uninitialised<Eigen::MatrixXd>(maxOrder + 1, count, n);
+  s.gradient = uninitialised<Eigen::MatrixXd>(maxOrder + 1, count, n);
+  s.force = uninitialised<Eigen::MatrixXd>(kForceOrder + 1, count, n);
 
   // kLanes samples per engine call (SIMD lanes), the joints in model order.
   engine::Evaluator evaluator(model, maxOrder, kForceOrder);

@@ -9,6 +9,7 @@
 #include "api/errors.hpp"
 #include "api/model_document.hpp"
 #include "api/presets.hpp"
+#include "api/request_memory.hpp"
 #include "app/jsonl_command.hpp"
 #include "app/render_command.hpp"
 #include "app/report_command.hpp"
@@ -106,6 +107,7 @@ int energyCommand(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  appell::api::retainFreedMemory();
   const std::string command = argc > 1 ? argv[1] : "";
   try {
     if (command == "energy") return energyCommand(argc, argv);

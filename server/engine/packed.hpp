@@ -5,6 +5,10 @@
 
 #include "engine/lanes.hpp"
 
+// Built without AVX (APPELL_NATIVE=OFF), GCC notes that returning these 4-double vectors has
+// another calling convention; every caller is in the kernel's own file, built the same way.
+#pragma GCC diagnostic ignored "-Wpsabi"
+
 namespace appell::engine {
 
 using Packed = Vec3<double>;

@@ -12,6 +12,7 @@
 #include "api/evaluation.hpp"
 #include "api/model_source.hpp"
 #include "api/presets.hpp"
+#include "api/request_memory.hpp"
 #include "api/trajectory_request.hpp"
 #include "support/bundled_catalog.hpp"
 
@@ -67,6 +68,7 @@ void treeEncoding(benchmark::State& state) {
 }
 
 const bool kRegistered = [] {
+  api::retainFreedMemory();  // as `appell` does at start-up
   const auto add = [](const char* name, auto function) {
     benchmark::RegisterBenchmark(name, function)->Unit(benchmark::kMillisecond)->UseRealTime();
   };

@@ -1,0 +1,13 @@
+// How the process's allocator treats the large, short-lived blocks of requests.
+#pragma once
+
+namespace appell::api {
+
+// An energy response of 10,001 samples builds tens of megabytes of series and text. glibc hands
+// blocks that large back to the kernel when they are freed, so the next request faults every
+// page in again, which costs more than computing it (3.6x on the seed's request on a VM). This
+// makes blocks up to 32 MiB come from the heap and keeps up to 128 MiB freed per heap.
+// Called once at the start of a process that answers requests.
+void retainFreedMemory();
+
+}  // namespace appell::api
