@@ -238,8 +238,9 @@ json paths() {
       {"summary", "Acceleration energies, their gradients and the generalized forces along a trajectory"},
       {"description",
        "The request and response of `appell energy`. Content-Type must be application/json (a missing Content-Type "
-       "is read as JSON); curl: -H 'Content-Type: application/json' --data-binary @request.json. Responses are "
-       "gzip- or brotli-compressed when the client accepts it."},
+       "is read as JSON); curl: -H 'Content-Type: application/json' --data-binary @request.json. Responses up to "
+       "1 MiB are gzip-compressed when the client accepts gzip; larger ones are sent as they are, since compressing "
+       "them takes longer than sending them on most links (\"precision\" and \"outputs\" make them smaller)."},
       {"requestBody", {{"required", true}, {"content", jsonContent(ref("EnergyRequest"))}}},
       {"responses",
        withCommonErrors({{"200", okJson("The energies", ref("EnergyResponse"))},

@@ -105,6 +105,15 @@ void dropBrotli(const Request& constRequest) {
   if (!kept.empty()) headers.emplace("Accept-Encoding", kept);
 }
 
+// httplib gzips at zlib's default level, about 17 MB/s on series text: 0.8 s for the seed's
+// 13 MB energy response, which takes 40 ms to compute. Bodies above 1 MiB go uncompressed:
+// over any link faster than about 100 Mbit/s they arrive sooner so ("precision" and
+// "outputs" make a response smaller). Like dropBrotli, this edits httplib's own Request.
+constexpr std::size_t kLargestCompressedBody = std::size_t{1} << 20;
+void sendUncompressedIfLarge(const Request& req, const Response& res) {
+  if (res.body.size() > kLargestCompressedBody) const_cast<Request&>(req).headers.erase("Accept-Encoding");
+}
+
 // The error document for a status httplib chose itself (no route, malformed request, …).
 Reply statusReply(int status, const Request& req, const Limits& limits) {
   switch (status) {
@@ -160,7 +169,10 @@ struct Server::Impl {
 
   void get(const std::string& path, const std::string& pattern, std::function<Reply(const Request&)> handler) {
     add("GET", path, pattern);
-    server.Get(pattern, [handler = std::move(handler)](const Request& req, Response& res) { apply(handler(req), res); });
+    server.Get(pattern, [handler = std::move(handler)](const Request& req, Response& res) {
+      apply(handler(req), res);
+      sendUncompressedIfLarge(req, res);
+    });
   }
 
   // A body above the limit is read and dropped up to this many times the limit (see below).
@@ -207,6 +219,7 @@ struct Server::Impl {
         return res.set_header("Connection", "close");
       }
       apply(handle(context, contentType, body), res);
+      sendUncompressedIfLarge(req, res);
     });
   }
 

@@ -1039,6 +1039,23 @@ TEST(HttpTransport, GzipWhenAcceptedAndNeverBrotli) {
   EXPECT_EQ(decoded->body, plain->body);
 }
 
+// zlib's default level would spend 20 times the evaluation on a large series response.
+TEST(HttpTransport, BodiesAboveOneMebibyteAreSentUncompressed) {
+  auto c = shared().client();
+  c->set_decompress(false);
+  const auto energy = [&](int samples) {
+    const json request = {{"preset", "negrean2015"}, {"trajectory", {{"samples", samples}}}};
+    return c->Post("/api/v1/energy", {{"Accept-Encoding", "gzip"}}, request.dump(), "application/json");
+  };
+  const auto small = energy(101), large = energy(2001);
+  ASSERT_TRUE(small);
+  ASSERT_TRUE(large);
+  EXPECT_EQ(small->get_header_value("Content-Encoding"), "gzip");
+  EXPECT_FALSE(large->has_header("Content-Encoding"));
+  EXPECT_GT(large->body.size(), std::size_t{1} << 20);
+  EXPECT_EQ(json::parse(large->body)["time"].size(), 2001u);
+}
+
 TEST(HttpTransport, CorsOnlyWhenAsked) {
   http::ServerOptions options = testOptions();
   options.corsOrigin = "http://localhost:5173";
