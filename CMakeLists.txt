@@ -55,8 +55,9 @@ add_library(appell_engine
   server/engine/evaluator.cpp
   server/engine/evaluator_kernel.cpp)
 target_include_directories(appell_engine PUBLIC server)
-# The kernel: the machine's vectors, FMAs; the auto-vectorizers off (packing 3-vectors into
-# SIMD registers costs more than it gains: the SIMD lanes are explicit).
+# The kernel: the machine's vectors, FMAs; the auto-vectorizers off, since the packing is
+# explicit (one sample's 3-vectors: packed.hpp; samples side by side: lanes.hpp) and GCC's own
+# packing of scalar 3-vectors stalled on store forwarding.
 set_source_files_properties(server/engine/evaluator_kernel.cpp PROPERTIES COMPILE_OPTIONS
   "${APPELL_KERNEL_OPTIONS};-ffp-contract=fast;-fno-tree-slp-vectorize;-fno-tree-loop-vectorize")
 target_compile_definitions(appell_engine PUBLIC APPELL_LANES=${APPELL_LANES})
