@@ -186,7 +186,10 @@ SampledTrajectory readSamples(const json& t, const std::string& ptr, int nq, int
 
 std::string derivativeKey(int k) {
   static const char* const kKeys[] = {"q", "qd", "qdd", "qddd", "qdddd"};
-  return k < 5 ? kKeys[k] : "q" + std::to_string(k);
+  if (k < 5) return kKeys[k];
+  std::string key = std::to_string(k);  // not "q" + …: GCC 12 warns falsely there (-Wrestrict, PR 105329)
+  key.insert(key.begin(), 'q');
+  return key;
 }
 
 SampledTrajectory readTrajectory(const json& request, int nq, int order, const TrajectoryLimits& limits) {
