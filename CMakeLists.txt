@@ -83,8 +83,9 @@ add_library(appell_trajectory
   server/trajectory/validation.cpp)
 target_link_libraries(appell_trajectory PUBLIC appell_engine)
 
-# The off-screen renderer: scene (no GL), OSMesa drawing (its own GL entry points: never also
-# link -lGL), PNG through libpng.
+# The off-screen renderer: scene (no GL), OSMesa drawing, PNG through libpng. libOSMesa is
+# opened at the first render (dlopen, its own GL entry points: never also link -lGL), not
+# linked: loading it and LLVM costs a process ~60 ms. Its headers come from osmesa.pc.
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET libpng)
 add_library(appell_render
@@ -93,7 +94,8 @@ add_library(appell_render
   server/render/offscreen.cpp
   server/render/png.cpp
   server/render/contact_sheet.cpp)
-target_link_libraries(appell_render PUBLIC appell_engine appell_model PRIVATE PkgConfig::OSMESA PkgConfig::LIBPNG)
+target_include_directories(appell_render PRIVATE ${OSMESA_INCLUDE_DIRS})
+target_link_libraries(appell_render PUBLIC appell_engine appell_model PRIVATE ${CMAKE_DL_LIBS} PkgConfig::LIBPNG)
 
 add_library(appell_api
   server/api/errors.cpp

@@ -5,6 +5,8 @@
 #include <GL/gl.h>
 #include <GL/glext.h>
 
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <cstdlib>
 #include <cstring>
@@ -14,6 +16,42 @@
 
 namespace appell::render {
 namespace {
+
+// libOSMesa is opened when the first Renderer is made, not linked: it brings in LLVM (for
+// llvmpipe), whose loading cost every appell process about 60 ms, three times what
+// `appell energy` needs for a small request, though most processes never render. Each entry
+// point used in this file is a pointer of the same name here, which hides the prototype of
+// <GL/gl.h> (an entry point missing from this list fails to link).
+#define APPELL_OSMESA_FUNCTIONS(X) \
+  X(OSMesaCreateContextAttribs) X(OSMesaDestroyContext) X(OSMesaMakeCurrent) X(glAttachShader) \
+  X(glBindBuffer) X(glBindFramebuffer) X(glBindRenderbuffer) X(glBindVertexArray) \
+  X(glBlitFramebuffer) X(glBufferData) X(glCheckFramebufferStatus) X(glClear) X(glClearColor) \
+  X(glClearDepth) X(glCompileShader) X(glCreateProgram) X(glCreateShader) X(glDeleteBuffers) \
+  X(glDeleteFramebuffers) X(glDeleteProgram) X(glDeleteRenderbuffers) X(glDeleteShader) \
+  X(glDeleteVertexArrays) X(glDepthFunc) X(glDepthMask) X(glDisable) X(glDrawArrays) X(glEnable) \
+  X(glEnableVertexAttribArray) X(glFramebufferRenderbuffer) X(glGenBuffers) X(glGenFramebuffers) \
+  X(glGenRenderbuffers) X(glGenVertexArrays) X(glGetError) X(glGetIntegerv) \
+  X(glGetProgramInfoLog) X(glGetProgramiv) X(glGetRenderbufferParameteriv) X(glGetShaderInfoLog) \
+  X(glGetShaderiv) X(glGetString) X(glGetUniformLocation) X(glLinkProgram) X(glPixelStorei) \
+  X(glReadPixels) X(glRenderbufferStorage) X(glRenderbufferStorageMultisample) X(glShaderSource) \
+  X(glUniform1f) X(glUniform1i) X(glUniform3fv) X(glUniform4f) X(glUniformMatrix3fv) \
+  X(glUniformMatrix4fv) X(glUseProgram) X(glVertexAttribPointer) X(glViewport)
+#define APPELL_DECLARE_POINTER(name) decltype(&::name) name = nullptr;
+APPELL_OSMESA_FUNCTIONS(APPELL_DECLARE_POINTER)
+#undef APPELL_DECLARE_POINTER
+
+constexpr const char* kOsMesaLibrary = "libOSMesa.so.8";  // Debian: libosmesa6
+
+void loadOsMesa() {
+  void* library = dlopen(kOsMesaLibrary, RTLD_NOW | RTLD_LOCAL);  // kept open for the process
+  if (library == nullptr)
+    throw RenderError(std::string("off-screen rendering needs ") + kOsMesaLibrary + " (Debian package libosmesa6): " + dlerror());
+#define APPELL_LOAD_POINTER(name)                                       \
+  name = reinterpret_cast<decltype(name)>(dlsym(library, #name));       \
+  if (name == nullptr) throw RenderError(std::string(kOsMesaLibrary) + " has no " #name);
+  APPELL_OSMESA_FUNCTIONS(APPELL_LOAD_POINTER)
+#undef APPELL_LOAD_POINTER
+}
 
 // Lit meshes (mode 0), unlit lines (1), footprints flattened onto z = uFootprintHeight (2),
 // leaving out what lies below the floor uFloor.
@@ -347,9 +385,13 @@ struct Renderer::Impl {
 
 Renderer::Renderer(const ImageLimits& limits) : impl_(std::make_unique<Impl>()) {
   impl_->limits = limits;
-  // Pin the rasteriser before Mesa creates its screen (the first context of the process).
-  static std::once_flag pinDriver;
-  std::call_once(pinDriver, [] { setenv("GALLIUM_DRIVER", "llvmpipe", 1); });
+  // Once per process (again after a failure): pin the rasteriser before Mesa creates its
+  // screen (the first context of the process), and open libOSMesa.
+  static std::once_flag loaded;
+  std::call_once(loaded, [] {
+    setenv("GALLIUM_DRIVER", "llvmpipe", 1);
+    loadOsMesa();
+  });
   const int attributes[] = {OSMESA_FORMAT,  OSMESA_RGBA, OSMESA_DEPTH_BITS, 0, OSMESA_STENCIL_BITS, 0, OSMESA_ACCUM_BITS, 0,
                             OSMESA_PROFILE, OSMESA_CORE_PROFILE, OSMESA_CONTEXT_MAJOR_VERSION, 3,
                             OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
