@@ -59,10 +59,10 @@ add_dependencies(http_tests appell)
 appell_test(render_tests render/render_test.cpp LIBS appell_api appell_render)
 add_dependencies(render_tests appell)
 
-# appell opens libOSMesa only when it renders (server/render/offscreen.cpp): linking it
-# again would cost every process ~60 ms of start-up.
+# appell opens libOSMesa only when it renders (server/render/offscreen.cpp): linking it, or a
+# library that needs it, would cost every process ~60 ms of start-up (ldd: direct and indirect).
 add_test(NAME AppellDoesNotLinkOsMesa
-  COMMAND sh -c "readelf -d \"$1\" | grep -q NEEDED && ! readelf -d \"$1\" | grep -i 'NEEDED.*\\(osmesa\\|llvm\\)'" sh $<TARGET_FILE:appell>)
+  COMMAND sh -c "ldd \"$1\" | grep -q libc.so && ! ldd \"$1\" | grep -i 'osmesa\\|llvm'" sh $<TARGET_FILE:appell>)
 
 find_package(benchmark REQUIRED)
 # Google Benchmark of the engine against Orocos KDL and of a whole energy request (not a

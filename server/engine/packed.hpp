@@ -7,10 +7,14 @@
 
 // Built without AVX (APPELL_NATIVE=OFF), GCC notes that returning these 4-double vectors has
 // another calling convention; every caller is in the kernel's own file, built the same way.
+// (Not popped: GCC reports it where the kernel's templates are instantiated, at its end.)
 #pragma GCC diagnostic ignored "-Wpsabi"
 
 namespace appell::engine {
 
+// Lane 3 is 0 while the values are finite; an infinite component can make it NaN (∞·0), which
+// the shuffles of skew and momentWithIdentity may carry into a component: the result is
+// non-finite either way (a request rejects it), only ∞ may read as NaN.
 using Packed = Vec3<double>;
 using PackedRegister = Packed::Register;
 

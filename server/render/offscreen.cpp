@@ -46,9 +46,12 @@ void loadOsMesa() {
   void* library = dlopen(kOsMesaLibrary, RTLD_NOW | RTLD_LOCAL);  // kept open for the process
   if (library == nullptr)
     throw RenderError(std::string("off-screen rendering needs ") + kOsMesaLibrary + " (Debian package libosmesa6): " + dlerror());
-#define APPELL_LOAD_POINTER(name)                                       \
-  name = reinterpret_cast<decltype(name)>(dlsym(library, #name));       \
-  if (name == nullptr) throw RenderError(std::string(kOsMesaLibrary) + " has no " #name);
+#define APPELL_LOAD_POINTER(name)                                         \
+  name = reinterpret_cast<decltype(name)>(dlsym(library, #name));         \
+  if (name == nullptr) {                                                  \
+    dlclose(library);                                                     \
+    throw RenderError(std::string(kOsMesaLibrary) + " has no " #name);   \
+  }
   APPELL_OSMESA_FUNCTIONS(APPELL_LOAD_POINTER)
 #undef APPELL_LOAD_POINTER
 }

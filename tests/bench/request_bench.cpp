@@ -68,7 +68,7 @@ void treeEncoding(benchmark::State& state) {
 }
 
 const bool kRegistered = [] {
-  api::retainFreedMemory();  // as `appell` does at start-up
+  api::retainFreedMemory();  // as `appell` does at start-up (the engine benchmarks do not allocate)
   const auto add = [](const char* name, auto function) {
     benchmark::RegisterBenchmark(name, function)->Unit(benchmark::kMillisecond)->UseRealTime();
   };
