@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <map>
 #include <set>
@@ -118,14 +119,22 @@ json limitWarnings(const engine::Model& model, const std::vector<double>& time, 
       const double bound = std::string(c.kind) == "velocity_limit" ? limit.velocity
                            : c.value(at) > limit.upper             ? limit.upper
                                                                    : limit.lower;
+      // The message is for people: 4 significant digits and units ("value" and "limit" are exact).
+      const bool speed = std::string(c.kind) == "velocity_limit";
+      const std::string unit = std::string(model.jointType[i] == engine::JointType::kRevolute ? "rad" : "m") + (speed ? "/s" : "");
+      const auto shown = [](double x) {
+        char text[32];
+        std::snprintf(text, sizeof text, "%.4g", x);
+        return std::string(text);
+      };
       warnings.push_back({{"kind", c.kind},
                           {"joint", model.jointNames[i]},
                           {"time", time[at]},
                           {"value", c.value(at)},
                           {"limit", bound},
-                          {"message", model.jointNames[i] + ": " + (std::string(c.kind) == "velocity_limit" ? "speed " : "position ") +
-                                          json(c.value(at)).dump() + " exceeds its limit " + json(bound).dump() + " at t = " +
-                                          json(time[at]).dump() + " s"}});
+                          {"message", model.jointNames[i] + ": " + (speed ? "speed " : "position ") + shown(c.value(at)) + " " +
+                                          unit + " exceeds its limit " + shown(bound) + " " + unit + " at t = " +
+                                          shown(time[at]) + " s"}});
     }
   }
   return warnings;

@@ -307,6 +307,7 @@ TEST(EnergyResponseText, OutputsChooseTheSeriesAndTheSummaryStaysWhole) {
   EXPECT_EQ(keysOf(byLink), [] { auto k = kAlwaysPresent; k.insert("energy_by_link"); return k; }());
   ASSERT_EQ(byLink["warnings"].size(), 1u);
   EXPECT_EQ(byLink["warnings"][0]["kind"], "velocity_limit");
+  EXPECT_EQ(byLink["warnings"][0]["message"], "joint_3: speed 7.263 rad/s exceeds its limit 6.981 rad/s at t = 0.4055 s");
   EXPECT_EQ(byLink["summary"], full["summary"]);
   EXPECT_EQ(byLink["energy_by_link"]["3"][20], full["energy_by_link"]["3"][20]);
   // None: only the keys that are always present.
