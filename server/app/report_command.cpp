@@ -1,5 +1,7 @@
 #include "app/report_command.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -135,13 +137,20 @@ int reportCommand(const std::vector<std::string>& args, const model::ModelCatalo
          << "</td><td>" << number(s["peak_time"].get<double>()) << "</td><td>" << number(s["integral"].get<double>()) << " "
          << units[p].get<std::string>() << "·s</td></tr>\n";
   html << "</table>\n<table style=\"margin-top:12px\"><tr><th>joint</th><th>peak |Q|</th><th>peak |dQ/dt|</th><th>peak |d²Q/dt²|</th></tr>\n";
+  // A peak below 1e-9 of its column's largest is rounding (as in the visualizer): ≈ 0.
+  const json& forcePeaks = response["summary"]["generalized_force"];
   for (std::size_t j = 0; j < joints.size(); ++j) {
     html << "<tr><td>" << escapeXml(joints[j].get<std::string>()) << "</td>";
-    for (const char* k : {"0", "1", "2"})
-      html << "<td>" << number(response["summary"]["generalized_force"][k][j]["peak"].get<double>()) << "</td>";
+    for (const char* k : {"0", "1", "2"}) {
+      double largest = 0;
+      for (const json& f : forcePeaks[k]) largest = std::max(largest, std::abs(f["peak"].get<double>()));
+      const double peak = forcePeaks[k][j]["peak"].get<double>();
+      html << "<td>" << (peak != 0 && std::abs(peak) <= 1e-9 * largest ? "≈ 0" : number(peak)) << "</td>";
+    }
     html << "</tr>\n";
   }
-  html << "</table><p>N·m for revolute joints, N for prismatic; per s and s² for the rates.</p>\n<h2>Limit warnings</h2>\n";
+  html << "</table><p>N·m for revolute joints, N for prismatic; per s and s² for the rates; ≈ 0: below 10⁻⁹ of the "
+          "column's largest, rounding.</p>\n<h2>Limit warnings</h2>\n";
   if (response["warnings"].empty()) html << "<p>None: every joint stays within its position and speed limits.</p>\n";
   for (const json& w : response["warnings"]) html << "<p class=\"warn\">" << escapeXml(w["message"].get<std::string>()) << "</p>\n";
 

@@ -137,7 +137,10 @@ TEST(Cli, ReportOfTheSeedsExperiment) {
   const std::string html = readFile(out + "/index.html");
   EXPECT_NE(html.find("1.099e+05 J/s^4"), std::string::npos);  // E^(2) peak
   EXPECT_NE(html.find("2.197e+07 J/s^6"), std::string::npos);  // E^(3) peak
-  EXPECT_NE(html.find("joint_3: speed 7.26"), std::string::npos);
+  EXPECT_NE(html.find("joint_3: speed 7.263 rad/s exceeds its limit 6.981 rad/s"), std::string::npos);
+  // joint 1 (a vertical axis) carries rounding only; joint 3 its gravity torque
+  EXPECT_NE(html.find("<tr><td>joint_1</td><td>≈ 0</td><td>≈ 0</td><td>≈ 0</td></tr>"), std::string::npos);
+  EXPECT_NE(html.find("<tr><td>joint_3</td><td>36.97</td>"), std::string::npos);
   for (const char* file : {"pose_0.png", "pose_2.png", "energy_3.svg", "generalized_force_2.svg"})
     EXPECT_GT(readFile(out + "/" + file).size(), 500u) << file;
   EXPECT_EQ(readFile(out + "/energy_0.svg").rfind("<svg", 0), 0u);

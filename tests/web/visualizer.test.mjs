@@ -81,6 +81,11 @@ test("choosing the seed's preset and computing shows the API's E(2) and E(3) pea
   const warnings = await page.locator('#summary .warning').allTextContents();
   assert.equal(warnings.length, api5.warnings.length);
   assert.ok(warnings[0].includes(api5.warnings[0].message));
+  // force peaks: joint 3's as the API gives it; joint 1's (a vertical axis, rounding only) as ≈ 0
+  const j1 = api5.joints.indexOf('joint_1'), j3 = api5.joints.indexOf('joint_3');
+  assert.ok(Math.abs(api5.summary.generalized_force['0'][j1].peak) < 1e-6, 'joint 1 carries no torque in this move');
+  assert.equal(await page.locator(`#summary [data-force="0/${j1}"]`).textContent(), '≈ 0');
+  assert.ok(rel(await numberIn(page, `#summary [data-force="0/${j3}"]`), api5.summary.generalized_force['0'][j3].peak) < 5e-3);
   // the hook's summary() reads the same DOM
   const s = await page.evaluate(() => window.appell.summary());
   assert.equal(s.energy['2'].peak, e2);

@@ -44,18 +44,22 @@ export function renderSummary(host, result, ghost, labels) {
   const ks = Object.keys(forces).sort();
   const joints = result.joints ?? [];
   const fNames = { 0: 'max |Q|', 1: 'max |dQ/dt|', 2: 'max |d²Q/dt²|' };
+  // A peak below 1e-9 of its column's largest is rounding (e.g. a vertical axis under gravity
+  // alone): shown as ≈ 0, its value in the tooltip.
+  const columnMax = Object.fromEntries(ks.map((k) => [k, Math.max(0, ...(forces[k] ?? []).map((f) => Math.abs(f?.peak ?? 0)))]));
+  const forceCell = (k, j) => {
+    const f = forces[k]?.[j];
+    const rounding = f?.peak != null && Math.abs(f.peak) <= 1e-9 * columnMax[k] && f.peak !== 0;
+    const title = `${rounding ? `${f.peak} (rounding) ` : ''}at t = ${f?.peak_time ?? ''} s`;
+    return `<td class="num" data-force="${k}/${j}" title="${escapeHtml(title)}">${rounding ? '≈ 0' : fmt(f?.peak, 3)}</td>`;
+  };
   const forceTable = ks.length
     ? `<table class="summary-table force-summary">
       <thead><tr><th>joint</th>${ks.map((k) => `<th class="num" title="${escapeHtml(prettyUnit(result.units?.generalized_force?.[k]))}">${fNames[k] ?? k}<br><span class="muted">${escapeHtml(prettyUnit(unitFor(result.units?.generalized_force?.[k], result.joint_types)))}</span></th>`).join('')}</tr></thead>
       <tbody>${joints
         .map(
           (name, j) =>
-            `<tr><th scope="row">${escapeHtml(name)}</th>${ks
-              .map((k) => {
-                const f = forces[k]?.[j];
-                return `<td class="num" data-force="${k}/${j}" title="at t = ${f?.peak_time ?? ''} s">${fmt(f?.peak, 3)}</td>`;
-              })
-              .join('')}</tr>`,
+            `<tr><th scope="row">${escapeHtml(name)}</th>${ks.map((k) => forceCell(k, j)).join('')}</tr>`,
         )
         .join('')}</tbody></table>`
     : '';
