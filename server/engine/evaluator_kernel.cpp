@@ -210,7 +210,7 @@ void Evaluator::run(const S* q, int stride) {
       if (k == 0) w[k].v = w[k].v - m * g;
     }
     for (int l = 0; l < order; ++l) {
-      s.twist[i * order + l] = y[l];
+      if (l < forces) s.twist[i * order + l] = y[l];  // the backward pass reads Ŷ^(l) for l ≤ F
       s.velocity[i * order + l] = v[l];
     }
     for (int p = 0; p < energies; ++p) {
