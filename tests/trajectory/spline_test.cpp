@@ -509,6 +509,21 @@ TEST(SmoothingSpline, RejectsBadInputWithFieldNamedMessages) {
   options.weights(5) = 0;
   EXPECT_EQ(invalidArgument([&] { SmoothingSpline(t, y, options); }), "weights: expected finite values > 0, got w[5] = 0");
 
+  // Cross-validation needs more than 1.4 (d + 1) samples: 11.2 for the default septic.
+  const auto samplesOf = [](int n) {
+    const Eigen::VectorXd times = Eigen::VectorXd::LinSpaced(n, 0, 1);
+    return std::pair<Eigen::VectorXd, Eigen::MatrixXd>(times, times.array().square().matrix().transpose());
+  };
+  const auto [t11, y11] = samplesOf(11);
+  EXPECT_EQ(invalidArgument([&] { SmoothingSpline(t11, y11); }),
+            "11 samples are too few for cross-validation to choose the smoothing of a degree-7 fit (it needs more than "
+            "1.4 (degree + 1) = 11.2); give more samples, a lower degree or a smoothing");
+  const auto [t12, y12] = samplesOf(12);
+  EXPECT_NEAR(SmoothingSpline(t12, y12).derivatives(0.5, 2)(0, 2), 2.0, 1e-6);  // q = t² comes back
+  options = SmoothingOptions();
+  options.smoothing = 2;
+  EXPECT_NEAR(SmoothingSpline(t11, y11, options).derivatives(0.5, 2)(0, 2), 2.0, 1e-6);
+
   const SmoothingSpline fit(t, y);
   EXPECT_THROW(fit.derivatives(1.01, 1), std::out_of_range);
   EXPECT_THROW(fit.derivatives(1.0, -1), std::invalid_argument);
