@@ -99,11 +99,23 @@ SampledTrajectory readPolynomial(const json& t, const std::string& ptr, int nq, 
           0.0, duration, nullptr};
 }
 
+// A trajectory's own message under the request's field, without its own "times: " prefix.
+[[noreturn]] void invalidTimes(const std::string& field, const std::invalid_argument& e) {
+  std::string message = e.what();
+  if (message.rfind("times: ", 0) == 0) message.erase(0, 7);
+  invalidValue(field, message);
+}
+
 SampledTrajectory readWaypoints(const json& t, const std::string& ptr, int nq, int order, const TrajectoryLimits& limits) {
   const Eigen::VectorXd times = readTimes(required(t, ptr, "times"), ptr + "/times", 2, limits.maxWaypoints);
   const Eigen::MatrixXd positions = readPositions(required(t, ptr, "positions"), ptr + "/positions", nq, times.size());
-  auto spline = std::make_shared<trajectory::WaypointSpline>(times, positions, readEndDerivatives(t, ptr, "start", nq, 4),
-                                                             readEndDerivatives(t, ptr, "goal", nq, 4));
+  const Eigen::MatrixXd start = readEndDerivatives(t, ptr, "start", nq, 4), goal = readEndDerivatives(t, ptr, "goal", nq, 4);
+  std::shared_ptr<trajectory::WaypointSpline> spline;
+  try {
+    spline = std::make_shared<trajectory::WaypointSpline>(times, positions, start, goal);
+  } catch (const std::invalid_argument& e) {
+    invalidTimes(ptr + "/times", e);
+  }
   return {readEvaluationTimes(t, ptr, times(0), times(times.size() - 1), limits),
           [spline, order](double time) { return spline->derivatives(time, order); }, times(0), times(times.size() - 1), nullptr};
 }
@@ -170,7 +182,7 @@ SampledTrajectory readSamples(const json& t, const std::string& ptr, int nq, int
   try {
     spline = std::make_shared<trajectory::SmoothingSpline>(times, values, options);
   } catch (const std::invalid_argument& e) {
-    invalidValue(timesField, e.what());
+    invalidTimes(timesField, e);
   }
   const Eigen::VectorXd rms = spline->residualRms(), smoothing = spline->smoothing();
   json fit = {{"residual_rms", std::vector<double>(rms.data(), rms.data() + rms.size())},

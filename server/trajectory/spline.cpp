@@ -152,7 +152,11 @@ WaypointSpline::WaypointSpline(const Eigen::VectorXd& times, const Eigen::Matrix
     system.makeCompressed();
     Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
     lu.compute(system);
-    if (lu.info() != Eigen::Success) throw std::invalid_argument("times: the spline system is singular");
+    if (lu.info() != Eigen::Success) {
+      throw std::invalid_argument("times: the spline system is singular in double precision (the shortest interval is " +
+                                  formatNumber(*std::min_element(h.begin(), h.end())) + " s of " +
+                                  formatNumber(times(m) - times(0)) + " s)");
+    }
     Eigen::MatrixXd x = lu.solve(rhs);
     x += lu.solve(rhs - system * x);  // one step of iterative refinement
     for (int j = 1; j < m; ++j)

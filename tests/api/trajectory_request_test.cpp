@@ -92,6 +92,9 @@ TEST(Trajectories, BadTrajectoriesNameTheirField) {
             "422 invalid_value /trajectory/times/2");
   EXPECT_EQ(errorOf(planar({{"type", "waypoints"}, {"times", {0.0, 1.0}}, {"positions", {{0, 0}}}})),
             "422 invalid_value /trajectory/positions");
+  // an interval too short for the spline's system in double precision (was an internal error)
+  EXPECT_EQ(errorOf(planar({{"type", "waypoints"}, {"times", {0.0, 1e-320, 1.3}}, {"positions", {{0, 0}, {0.5, 1}, {1, 0}}}})),
+            "422 invalid_value /trajectory/times");
   EXPECT_EQ(errorOf(planar({{"type", "samples"}, {"csv", "t,a,b\n0,1,2\n0.1,1\n"}})), "422 invalid_value /trajectory/csv");
   EXPECT_EQ(errorOf(planar({{"type", "samples"}, {"times", {0.0, 0.1}}, {"positions", {{0, "x"}, {1, 1}}}})),
             "400 invalid_field /trajectory/positions/0/1");
