@@ -67,8 +67,8 @@ const Robot& robot(const std::string& name) {
                         readFile(APPELL_SOURCE_DIR "/models/fanuc_lrmate200ic5h/fanuc_lrmate200ic5h.urdf"),
                         "base_link", "flange"));
     for (int n : {7, 15, 30, 60}) {
-      const std::string chain = "chain" + std::to_string(n);
-      m.emplace(chain, makeRobot(chain, test::randomChainUrdf(n, 3), "base", "l" + std::to_string(n)));
+      const std::string chain = test::numbered("chain", n);
+      m.emplace(chain, makeRobot(chain, test::randomChainUrdf(n, 3), "base", test::numbered("l", n)));
     }
     return m;
   }();

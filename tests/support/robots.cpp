@@ -240,6 +240,11 @@ std::string treeWithPrismaticUrdf() {
   return os.str();
 }
 
+std::string numbered(std::string prefix, int k) {
+  prefix += std::to_string(k);
+  return prefix;
+}
+
 std::string randomChainUrdf(int n, unsigned seed) {
   if (n < 1) throw std::invalid_argument("randomChainUrdf: n must be >= 1");
   Random rnd(seed);
@@ -248,13 +253,13 @@ std::string randomChainUrdf(int n, unsigned seed) {
   bareLink(os, "base");
   std::string parent = "base";
   for (int k = 1; k <= n; ++k) {
-    const std::string child = "l" + std::to_string(k);
+    const std::string child = numbered("l", k);
     const bool prismatic = (k == 3);
     const Vec3 xyz = rnd.box(0.3);
     const Vec3 rpy = rnd.rpy();
     const Vec3 axis = rnd.tiltedAxis();
     const Limit limit = prismatic ? Limit{-0.5, 0.5, 100, 1.0} : kRevoluteLimit;
-    joint(os, "j" + std::to_string(k), prismatic ? "prismatic" : "revolute", parent, child, xyz,
+    joint(os, numbered("j", k), prismatic ? "prismatic" : "revolute", parent, child, xyz,
           rpy, axis, limit);
 
     const double mass = rnd.uniform(0.5, 5.0);

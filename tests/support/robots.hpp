@@ -27,6 +27,9 @@ std::string sixAxisArmUrdf();
 // right_elbow.
 std::string treeWithPrismaticUrdf();
 
+// prefix followed by k, e.g. "l7" ("l" + std::to_string(k) makes GCC 12 warn falsely, PR 105329).
+std::string numbered(std::string prefix, int k);
+
 // A random serial chain of n joints (revolute, one prismatic when n >= 3) with tilted axes,
 // joint origins with non-zero rpy and rotated inertials with products of inertia.
 // Root "base", joints j1..jn (j3 prismatic), links l1..ln (tip "l<n>"). Deterministic
