@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <functional>
 #include <map>
 #include <set>
@@ -16,6 +15,7 @@
 #include "api/evaluation.hpp"
 #include "api/sensor.hpp"
 #include "api/trajectory_request.hpp"
+#include "trajectory/validation.hpp"
 
 namespace appell::api {
 namespace {
@@ -122,11 +122,7 @@ json limitWarnings(const engine::Model& model, const std::vector<double>& time, 
       // The message is for people: 4 significant digits and units ("value" and "limit" are exact).
       const bool speed = std::string(c.kind) == "velocity_limit";
       const std::string unit = std::string(model.jointType[i] == engine::JointType::kRevolute ? "rad" : "m") + (speed ? "/s" : "");
-      const auto shown = [](double x) {
-        char text[32];
-        std::snprintf(text, sizeof text, "%.4g", x);
-        return std::string(text);
-      };
+      const auto shown = [](double x) { return trajectory::formatNumber(x, 4); };
       warnings.push_back({{"kind", c.kind},
                           {"joint", model.jointNames[i]},
                           {"time", time[at]},

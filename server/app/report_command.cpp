@@ -14,6 +14,7 @@
 #include "api/render_request.hpp"
 #include "app/svg_plot.hpp"
 #include "render/png.hpp"
+#include "trajectory/validation.hpp"
 
 namespace appell::app {
 
@@ -34,12 +35,7 @@ std::vector<double> column(const json& rows, std::size_t j) {
   return out;
 }
 
-std::string number(double v) {
-  std::ostringstream s;
-  s.precision(4);
-  s << v;
-  return s.str();
-}
+std::string number(double v) { return trajectory::formatNumber(v, 4); }
 
 struct Options {
   json request;

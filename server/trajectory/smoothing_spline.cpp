@@ -5,7 +5,6 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -435,13 +434,10 @@ SmoothingSpline::SmoothingSpline(const Eigen::VectorXd& times, const Eigen::Matr
       // GCV's denominator 1 − γ tr H / N stays positive only with more than γ (d + 1) samples
       // (tr H ≥ d + 1: the polynomials of degree ≤ d are not penalised).
       const double needed = kGcvGamma * (d + 1);
-      if (samples <= needed) {
-        char bound[32];
-        std::snprintf(bound, sizeof bound, "%.3g", needed);
+      if (samples <= needed)
         throw std::invalid_argument(std::to_string(times.size()) + " samples are too few for cross-validation to choose the "
                                     "smoothing of a degree-" + std::to_string(d) + " fit (it needs more than 1.4 (degree + 1) = " +
-                                    bound + "); give more samples, a lower degree or a smoothing");
-      }
+                                    formatNumber(needed, 3) + "); give more samples, a lower degree or a smoothing");
       throw std::invalid_argument("cross-validation found no smoothing that determines the fit (knot intervals "
                                   "without samples); give a smoothing");
     }

@@ -6,9 +6,9 @@
 
 namespace appell::trajectory {
 
-std::string formatNumber(double v) {
+std::string formatNumber(double v, int significantDigits) {
   std::ostringstream os;
-  os.precision(17);
+  os.precision(significantDigits);
   os << v;
   return os.str();
 }

@@ -6,8 +6,9 @@
 
 namespace appell::trajectory {
 
-// A number with every digit (17 significant), for error messages.
-std::string formatNumber(double v);
+// A number for messages: every digit by default (17 significant, reads back exactly), or
+// rounded to `significantDigits` for people ("7.263").
+std::string formatNumber(double v, int significantDigits = 17);
 
 // Throws std::invalid_argument unless `times` holds at least `minimum` finite, strictly
 // increasing values ("times: expected …, got t[j] = …").
