@@ -99,45 +99,42 @@ void BM_FullEvaluationBatch(benchmark::State& state, const std::string& name) {
   state.SetItemsProcessed(state.iterations() * engine::kLanes);
 }
 
-// The world-frame recursion on Data (motionDerivatives, accelerationEnergies, generalizedForces).
-void BM_WorldRecursion(benchmark::State& state, const std::string& name) {
+// One reference route per iteration: motionDerivatives into Data, then `route(model, data, qk)`.
+template <class Route>
+void timeOnData(benchmark::State& state, const std::string& name, Route route) {
   const Robot& r = robot(name);
   engine::Data data(r.model, kDerivatives);
   int s = 0;
   for (auto _ : state) {
     const Eigen::MatrixXd& qk = r.states[s++ % kStates];
     engine::motionDerivatives(r.model, data, qk);
-    engine::accelerationEnergies(r.model, data, qk, kEnergyOrder);
-    engine::generalizedForces(r.model, data, kForceOrder);
-    benchmark::DoNotOptimize(data.generalizedForce.data());
+    route(r.model, data, qk);
   }
+}
+
+// The world-frame recursion on Data (motionDerivatives, accelerationEnergies, generalizedForces).
+void BM_WorldRecursion(benchmark::State& state, const std::string& name) {
+  timeOnData(state, name, [](const engine::Model& model, engine::Data& data, const Eigen::MatrixXd& qk) {
+    engine::accelerationEnergies(model, data, qk, kEnergyOrder);
+    engine::generalizedForces(model, data, kForceOrder);
+    benchmark::DoNotOptimize(data.generalizedForce.data());
+  });
 }
 
 // The paper's tensor form (MATH.md §6): M, V, D, H, K, N and the energies from them.
 void BM_MatrixForm(benchmark::State& state, const std::string& name) {
-  const Robot& r = robot(name);
-  engine::Data data(r.model, kDerivatives);
-  int s = 0;
-  for (auto _ : state) {
-    const Eigen::MatrixXd& qk = r.states[s++ % kStates];
-    engine::motionDerivatives(r.model, data, qk);
-    benchmark::DoNotOptimize(
-        engine::matrixFormEnergies(engine::matrixFormTensors(r.model, data, qk.col(0)), qk).energy);
-  }
+  timeOnData(state, name, [](const engine::Model& model, engine::Data& data, const Eigen::MatrixXd& qk) {
+    benchmark::DoNotOptimize(engine::matrixFormEnergies(engine::matrixFormTensors(model, data, qk.col(0)), qk).energy);
+  });
 }
 
 // Faà di Bruno sums over differential matrices, traces with the pseudo-inertias (MATH.md §3).
 void BM_TraceForm(benchmark::State& state, const std::string& name) {
-  const Robot& r = robot(name);
-  engine::Data data(r.model, kDerivatives);
-  int s = 0;
-  for (auto _ : state) {
-    const Eigen::MatrixXd& qk = r.states[s++ % kStates];
-    engine::motionDerivatives(r.model, data, qk);
+  timeOnData(state, name, [](const engine::Model& model, engine::Data& data, const Eigen::MatrixXd& qk) {
     for (int p = 0; p <= kEnergyOrder; ++p)
-      benchmark::DoNotOptimize(engine::traceFormEnergy(r.model, data, qk, p).energy);
-    benchmark::DoNotOptimize(engine::traceFormGeneralizedForce(r.model, data, qk).data());
-  }
+      benchmark::DoNotOptimize(engine::traceFormEnergy(model, data, qk, p).energy);
+    benchmark::DoNotOptimize(engine::traceFormGeneralizedForce(model, data, qk).data());
+  });
 }
 
 void BM_KdlRne(benchmark::State& state, const std::string& name) {
