@@ -82,7 +82,7 @@ render::Image draw(render::Renderer& renderer, const render::Scene& scene, const
 
 }  // namespace
 
-RenderRobot resolveRenderRobot(const json& request, const model::ModelCatalog& catalog) {
+RenderRobot resolveRenderRobot(const json& request, const model::ModelCatalog& catalog, model::MeshAccess meshAccess) {
   RenderRobot robot{resolveModel(request, catalog), {}, {}};
   const json* modelField = member(request, "", "model");
   if (modelField != nullptr) {
@@ -99,7 +99,12 @@ RenderRobot resolveRenderRobot(const json& request, const model::ModelCatalog& c
     robot.visualErrors = visuals.errors;
     return robot;
   }
-  const model::VisualSet visuals = model::loadVisuals(request.at("urdf").get<std::string>(), "", {catalog.directory()});
+  model::VisualSet visuals;
+  try {
+    visuals = model::loadVisuals(request.at("urdf").get<std::string>(), "", {catalog.directory()}, meshAccess);
+  } catch (const model::MeshAccessError& e) {
+    throw ApiError(422, "mesh_not_allowed", "/urdf", e.what());
+  }
   robot.visuals = render::prepareVisuals(visuals);
   robot.visualErrors = visuals.errors;
   return robot;
@@ -152,7 +157,8 @@ render::Image renderImage(const json& rawRequest, const RenderRobot& robot, rend
 }
 
 std::string renderPng(const json& request, const model::ModelCatalog& catalog, const RenderLimits& limits) {
-  return render::encodePng(renderImage(request, catalog, sharedRenderer(), limits), render::PngChannels::kRgba,
+  const RenderRobot robot = resolveRenderRobot(expectObject(request, ""), catalog, model::MeshAccess::kInsideSearchPath);
+  return render::encodePng(renderImage(request, robot, sharedRenderer(), limits), render::PngChannels::kRgba,
                            {limits.maxWidth, limits.maxHeight});
 }
 

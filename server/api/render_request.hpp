@@ -4,7 +4,8 @@
 // Request (every key but the robot and q optional):
 //   "model"        bundled model id, or a .urdf path (the CLI; an HTTP handler must refuse
 //                  paths, as POST /api/v1/energy does) — exactly one of model, urdf
-//   "urdf"         URDF text; its package:// meshes resolve in the models directory
+//   "urdf"         URDF text; its package:// meshes resolve in the models directory (a server
+//                  opens no other file: see resolveRenderRobot)
 //   "q"            joint values, rad or m, URDF joint order (one pose; not for trajectories)
 //   "width", "height"  image size, px, integers 1..4096 (default 800 × 600)
 //   "camera"       {"azimuth" deg, "elevation" deg in (−90, 90), "distance" m > 0,
@@ -44,7 +45,11 @@ struct RenderRobot {
   std::vector<render::PreparedVisual> visuals;
   std::vector<std::string> visualErrors;  // meshes that could not be read (the robot is drawn without them)
 };
-RenderRobot resolveRenderRobot(const nlohmann::json& request, const model::ModelCatalog& catalog);
+// Inline URDF meshes resolve in the models directory under `meshAccess`: a server passes
+// MeshAccess::kInsideSearchPath, and a mesh it may not open is a 422 "mesh_not_allowed"
+// naming /urdf, the link and the URI.
+RenderRobot resolveRenderRobot(const nlohmann::json& request, const model::ModelCatalog& catalog,
+                               model::MeshAccess meshAccess = model::MeshAccess::kAnyFile);
 
 // How to draw: image size and scene options (camera, axes, background, sensor, grid).
 struct RenderView {
@@ -54,6 +59,7 @@ struct RenderView {
 RenderView readRenderView(const nlohmann::json& request, const engine::Model& model, const RenderLimits& limits = {});
 
 // One pose as PNG bytes (RGBA): the whole of an HTTP handler's work. Uses sharedRenderer().
+// Serves requests: inline URDF meshes only inside the models directory (see resolveRenderRobot).
 std::string renderPng(const nlohmann::json& request, const model::ModelCatalog& catalog, const RenderLimits& limits = {});
 // One pose as an image, drawn by `renderer`.
 render::Image renderImage(const nlohmann::json& request, const model::ModelCatalog& catalog, render::Renderer& renderer,

@@ -144,6 +144,41 @@ bool isDirectory(const fs::path& p) {
   return fs::is_directory(p, ec);
 }
 
+// True when `inner` is `outer` or lies below it; both absolute and normalised.
+bool isInside(const fs::path& inner, const fs::path& outer) {
+  auto i = inner.begin();
+  for (auto o = outer.begin(); o != outer.end(); ++o, ++i) {
+    if (o->empty()) continue;  // the empty last element of a path ending in '/'
+    if (i == inner.end() || *i != *o) return false;
+  }
+  return true;
+}
+
+// resolveMeshUri under MeshAccess::kInsideSearchPath. Where a URI points is judged from its
+// text before any file is looked at, so the answer tells nothing about files elsewhere.
+std::string resolveInsideSearchPath(const std::string& uri, const std::string& package, const fs::path& relative,
+                                    const std::vector<std::string>& searchPath) {
+  const auto refuse = [&](const std::string& why) {
+    throw MeshAccessError("mesh URI " + uri + ": " + why +
+                          "; a request may name only package://<package>/<path> meshes of the packages this server serves");
+  };
+  if (package == "." || package == ".." || relative.is_absolute()) refuse("the path leaves its package");
+  const fs::path inPackage = (fs::path(package) / relative).lexically_normal();
+  if (inPackage.empty() || *inPackage.begin() != package) refuse("the path leaves its package");
+  for (const auto& dir : searchPath) {
+    std::error_code ec;
+    const fs::path root = fs::canonical(dir, ec);
+    if (ec) continue;
+    const fs::path candidate = root / inPackage;
+    if (!fs::exists(candidate, ec)) continue;
+    const fs::path real = fs::canonical(candidate, ec);
+    if (ec) continue;
+    if (!isInside(real, root)) refuse("a symbolic link leads outside the served packages");
+    if (isRegularFile(real)) return real.string();
+  }
+  throw MeshError("mesh URI " + uri + ": no such file in the packages this server serves");
+}
+
 }  // namespace
 
 // Collada and the up axis (measured with assimp 5.2.5): assimp folds <unit meter> and the
@@ -286,7 +321,7 @@ TriangleMesh sphereMesh(double radius, int rings, int segments) {
 }
 
 std::string resolveMeshUri(const std::string& uri, const std::string& urdfDirectory,
-                           const std::vector<std::string>& searchPath) {
+                           const std::vector<std::string>& searchPath, MeshAccess access) {
   if (uri.empty()) throw MeshError("mesh URI is empty");
   const bool haveDirectory = !urdfDirectory.empty();
   std::vector<fs::path> candidates;
@@ -294,13 +329,19 @@ std::string resolveMeshUri(const std::string& uri, const std::string& urdfDirect
 
   const std::string kPackage = "package://";
   const std::string kFile = "file://";
-  if (uri.rfind(kPackage, 0) == 0) {
+  const bool isPackageUri = uri.rfind(kPackage, 0) == 0;
+  if (access == MeshAccess::kInsideSearchPath && !isPackageUri)
+    throw MeshAccessError("mesh URI " + uri +
+                          ": a request may name only package://<package>/<path> meshes of the packages this server "
+                          "serves; file:// URIs and paths are not read");
+  if (isPackageUri) {
     const std::string rest = uri.substr(kPackage.size());
     const auto slash = rest.find('/');
     if (slash == std::string::npos || slash == 0 || slash + 1 == rest.size())
       throw MeshError("mesh URI " + uri + ": expected package://<package>/<path>");
     const std::string package = rest.substr(0, slash);
     const fs::path relative = rest.substr(slash + 1);
+    if (access == MeshAccess::kInsideSearchPath) return resolveInsideSearchPath(uri, package, relative, searchPath);
     for (const auto& dir : searchPath) candidates.push_back(fs::path(dir) / package / relative);
     if (haveDirectory) {
       std::error_code ec;

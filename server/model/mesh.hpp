@@ -26,6 +26,19 @@ class MeshError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A mesh URI that leads outside the folders a confined resolution may open (see MeshAccess).
+class MeshAccessError : public MeshError {
+ public:
+  using MeshError::MeshError;
+};
+
+// Which files a URDF's mesh URIs may open.
+enum class MeshAccess {
+  kAnyFile,           // what the command line reads: any path the process can open
+  kInsideSearchPath,  // what a request to a server may name: only package:// URIs, and only files that
+                      // lie inside a search-path folder once `..` and symbolic links are resolved
+};
+
 // Reads STL (ASCII or binary), OBJ, Collada (.dae) or glTF 2 (.gltf/.glb) with assimp,
 // chosen by the file's extension (any case; other extensions are refused).
 // Every mesh of the scene is flattened into one, with its node transforms applied
@@ -62,8 +75,12 @@ TriangleMesh sphereMesh(double radius, int rings = 24, int segments = 48);
 // An empty urdfDirectory (URDF given as text) skips every place relative to it. Returns
 // the first candidate that is a regular file, lexically normalised. Throws MeshError
 // listing the places tried when none exists, or for an empty URI or an unknown scheme.
+// With MeshAccess::kInsideSearchPath only the searchPath candidates of a package:// URI are
+// tried, and only those whose real path (symlinks resolved) lies inside the search-path
+// folder's real path; anything else throws MeshAccessError before any file is looked at, and
+// a missing file's message names no server path.
 std::string resolveMeshUri(const std::string& uri, const std::string& urdfDirectory,
-                           const std::vector<std::string>& searchPath);
+                           const std::vector<std::string>& searchPath, MeshAccess access = MeshAccess::kAnyFile);
 
 // The mesh as a binary glTF 2.0 (GLB) file, in its own frame (no axis conversion: the
 // viewer puts the Z-up robot under its own root), float positions in m, uint32 indices,

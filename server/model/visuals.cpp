@@ -18,7 +18,7 @@ Eigen::Isometry3d toIsometry(const urdf::Pose& pose) {
 
 // The tessellated geometry and a description of where it came from.
 std::pair<TriangleMesh, std::string> geometryMesh(const urdf::Geometry& geometry, const std::string& urdfDirectory,
-                                                  const std::vector<std::string>& searchPath) {
+                                                  const std::vector<std::string>& searchPath, MeshAccess access) {
   switch (geometry.type) {
     case urdf::Geometry::BOX: {
       const auto& box = static_cast<const urdf::Box&>(geometry);
@@ -32,7 +32,7 @@ std::pair<TriangleMesh, std::string> geometryMesh(const urdf::Geometry& geometry
       return {sphereMesh(static_cast<const urdf::Sphere&>(geometry).radius), "sphere"};
     case urdf::Geometry::MESH: {
       const auto& m = static_cast<const urdf::Mesh&>(geometry);
-      const std::string path = resolveMeshUri(m.filename, urdfDirectory, searchPath);
+      const std::string path = resolveMeshUri(m.filename, urdfDirectory, searchPath, access);
       return {loadMesh(path, {m.scale.x, m.scale.y, m.scale.z}), path};
     }
   }
@@ -42,7 +42,7 @@ std::pair<TriangleMesh, std::string> geometryMesh(const urdf::Geometry& geometry
 }  // namespace
 
 VisualSet loadVisuals(const std::string& urdfText, const std::string& urdfDirectory,
-                      const std::vector<std::string>& searchPath) {
+                      const std::vector<std::string>& searchPath, MeshAccess access) {
   VisualSet out;
   const urdf::ModelInterfaceSharedPtr robot = urdf::parseURDF(urdfText);
   if (robot == nullptr) {
@@ -67,8 +67,10 @@ VisualSet loadVisuals(const std::string& urdfText, const std::string& urdfDirect
           visual.rgba << named->color.r, named->color.g, named->color.b, named->color.a;
       }
       try {
-        std::tie(visual.mesh, visual.source) = geometryMesh(*v->geometry, urdfDirectory, searchPath);
+        std::tie(visual.mesh, visual.source) = geometryMesh(*v->geometry, urdfDirectory, searchPath, access);
         out.visuals.push_back(std::move(visual));
+      } catch (const MeshAccessError& e) {
+        throw MeshAccessError("link '" + linkName + "': " + e.what());
       } catch (const std::exception& e) {
         out.errors.push_back("link '" + linkName + "': " + e.what());
       }

@@ -27,7 +27,8 @@ struct VisualSet {
 // Reads every <visual> of a URDF already accepted by loadUrdf. Mesh URIs resolve against
 // urdfDirectory ("" for URDF given as text) and searchPath (see resolveMeshUri). A mesh that
 // cannot be read is left out and reported in `errors`; the robot still loads for dynamics.
+// A URI that `access` does not allow throws MeshAccessError (naming the link and the URI).
 VisualSet loadVisuals(const std::string& urdfText, const std::string& urdfDirectory,
-                      const std::vector<std::string>& searchPath = {});
+                      const std::vector<std::string>& searchPath = {}, MeshAccess access = MeshAccess::kAnyFile);
 
 }  // namespace appell::model

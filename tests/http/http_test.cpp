@@ -656,6 +656,46 @@ TEST(HttpEndpoints, RenderAnswersAPngOfThePose) {
   EXPECT_EQ(path->status, 404);
 }
 
+// A one-joint robot whose link is drawn with the mesh `uri`.
+std::string urdfWithMesh(const std::string& uri) {
+  return R"(<robot name="probe"><link name="base"/>
+<link name="arm"><inertial><mass value="1"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial>
+<visual><geometry><mesh filename=")" + uri + R"("/></geometry></visual></link>
+<joint name="j" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
+<limit lower="-3" upper="3" effort="1" velocity="1"/></joint></robot>)";
+}
+
+// An inline URDF may not make the server open a file of its choosing: every way to name a
+// mesh outside the bundled models is a 422 naming the mesh, whether the file exists or not.
+TEST(HttpEndpoints, RenderOpensNoMeshOutsideTheModels) {
+  // A real mesh outside the models directory, which the server process can read.
+  const std::filesystem::path outside = std::filesystem::temp_directory_path() /
+                                        ("appell_http_outside_" + std::to_string(::getpid()) + ".stl");
+  std::filesystem::copy_file(APPELL_SOURCE_DIR "/models/fanuc_lrmate200ic5h/meshes/link_1.stl", outside,
+                             std::filesystem::copy_options::overwrite_existing);
+  std::string escaped = "file://" + outside.string();
+  escaped.replace(escaped.find("appell_http"), 1, "%61");
+  std::string traversal = "package://fanuc_lrmate200ic5h";
+  const std::filesystem::path models = std::filesystem::path(APPELL_SOURCE_DIR "/models").lexically_normal();
+  for (auto part = models.begin(); part != models.end(); ++part) traversal += "/..";  // up to the root
+  traversal += outside.string();
+  auto c = shared().client();
+  for (const std::string& uri : {"file://" + outside.string(), "file://localhost" + outside.string(), escaped,
+                                 outside.string(), traversal, std::string("file:///etc/passwd.stl")}) {
+    const auto r = post(*c, "/api/v1/render", json{{"urdf", urdfWithMesh(uri)}, {"q", {0}}, {"width", 64}, {"height", 48}}.dump());
+    expectError(r, 422, "mesh_not_allowed", "/urdf");
+    ASSERT_TRUE(r);
+    EXPECT_NE(json::parse(r->body)["error"]["message"].get<std::string>().find("link 'arm'"), std::string::npos) << uri;
+  }
+  // A bundled package's mesh is drawn.
+  const auto ok = post(*c, "/api/v1/render",
+                       json{{"urdf", urdfWithMesh("package://fanuc_lrmate200ic5h/meshes/link_1.stl")}, {"q", {0}},
+                            {"width", 64}, {"height", 48}}.dump());
+  ASSERT_TRUE(ok);
+  EXPECT_EQ(ok->status, 200) << ok->body.substr(0, 300);
+  std::filesystem::remove(outside);
+}
+
 // --- errors -------------------------------------------------------------------------------
 
 TEST(HttpErrors, UnknownRoutesAre404AndWrongMethods405WithAllow) {

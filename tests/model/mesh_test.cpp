@@ -661,6 +661,61 @@ TEST_F(MeshFiles, UnresolvableUrisListThePlacesTried) {
   EXPECT_NE(meshUriErrorOf("local.stl", "", {}).find("no URDF directory"), std::string::npos);
 }
 
+// What a request to a server may name: package:// inside the search path, nothing else.
+std::string accessErrorOf(const std::string& uri, const std::vector<std::string>& searchPath) {
+  try {
+    const std::string found = resolveMeshUri(uri, "", searchPath, MeshAccess::kInsideSearchPath);
+    ADD_FAILURE() << uri << " resolved to " << found;
+  } catch (const MeshAccessError& e) {
+    return e.what();
+  } catch (const MeshError& e) {
+    ADD_FAILURE() << uri << ": not an access error: " << e.what();
+  }
+  return {};
+}
+
+TEST_F(MeshFiles, ConfinedUrisOpenOnlyFilesInsideTheSearchPath) {
+  // served/robot/meshes/part.stl, a file outside the served folder, a link in the package to
+  // it, and the served folder reached through a link of its own.
+  const std::string served = (dir_ / "served").string();
+  const std::string part = write("served/robot/meshes/part.stl", "x");
+  const std::string secret = write("secret/part.stl", "x");
+  fs::create_symlink(secret, dir_ / "served/robot/meshes/escape.stl");
+  fs::create_symlink(dir_ / "secret", dir_ / "served/robot/elsewhere");
+  fs::create_symlink(dir_ / "served", dir_ / "served_link");
+  const std::vector<std::string> searchPath = {served};
+
+  EXPECT_EQ(resolveMeshUri("package://robot/meshes/part.stl", "", searchPath, MeshAccess::kInsideSearchPath), part);
+  EXPECT_EQ(resolveMeshUri("package://robot/meshes/./part.stl", "", {(dir_ / "served_link").string()},
+                           MeshAccess::kInsideSearchPath),
+            part);
+
+  // Schemes and paths that name files directly, each of them an existing file.
+  std::string escaped = "file://" + secret;
+  escaped.replace(escaped.rfind('/'), 1, "%2F");
+  for (const std::string& uri : {"file://" + secret, "file://localhost" + secret, escaped, secret,
+                                 std::string("../secret/part.stl"), std::string("secret/part.stl")})
+    EXPECT_NE(accessErrorOf(uri, searchPath).find("only package://"), std::string::npos) << uri;
+  // `..` out of the package, and links that lead out of the served folder.
+  for (const std::string& uri : {std::string("package://robot/../../secret/part.stl"), std::string("package://robot/meshes/../../../secret/part.stl"),
+                                 std::string("package://../secret/part.stl"), "package://robot/" + secret})
+    EXPECT_NE(accessErrorOf(uri, searchPath).find("leaves its package"), std::string::npos) << uri;
+  for (const char* uri : {"package://robot/meshes/escape.stl", "package://robot/elsewhere/part.stl"})
+    EXPECT_NE(accessErrorOf(uri, searchPath).find("symbolic link"), std::string::npos) << uri;
+
+  // A missing file is an ordinary mesh error that names no folder of the server.
+  try {
+    resolveMeshUri("package://robot/meshes/missing.stl", "", searchPath, MeshAccess::kInsideSearchPath);
+    ADD_FAILURE() << "a missing mesh resolved";
+  } catch (const MeshAccessError& e) {
+    ADD_FAILURE() << e.what();
+  } catch (const MeshError& e) {
+    EXPECT_EQ(std::string(e.what()).find(dir_.string()), std::string::npos) << e.what();
+  }
+  // The command line still reads what it is given.
+  EXPECT_EQ(resolveMeshUri("file://" + secret, "", searchPath), secret);
+}
+
 // ---------------------------------------------------------------------------------------
 // GLB export
 
