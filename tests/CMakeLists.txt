@@ -50,6 +50,7 @@ appell_test(api_tests
   api/presets_test.cpp
   api/trajectory_request_test.cpp
   api/bundled_models_test.cpp
+  api/pinned_responses_test.cpp
   LIBS appell_api nlohmann_json::nlohmann_json)
 add_dependencies(api_tests appell)
 
