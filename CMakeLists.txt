@@ -98,6 +98,7 @@ target_include_directories(appell_render PRIVATE ${OSMESA_INCLUDE_DIRS})
 target_link_libraries(appell_render PUBLIC appell_engine appell_model PRIVATE ${CMAKE_DL_LIBS} PkgConfig::LIBPNG)
 
 add_library(appell_api
+  server/api/csv_table.cpp
   server/api/errors.cpp
   server/api/json_fields.cpp
   server/api/model_source.cpp

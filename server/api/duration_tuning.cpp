@@ -5,15 +5,10 @@
 
 #include "api/evaluation.hpp"
 #include "api/json_fields.hpp"
+#include "engine/evaluator.hpp"
 
 namespace appell::api {
 namespace {
-
-struct Limits {
-  bool velocity = false;
-  std::vector<std::optional<double>> force, forceRate;  // per user joint
-  std::vector<std::pair<int, double>> energy;           // (order, maximum)
-};
 
 std::vector<std::optional<double>> readPerJoint(const json& field, const std::string& ptr, int nq) {
   if (!field.is_array() || static_cast<int>(field.size()) != nq)
@@ -28,10 +23,12 @@ std::vector<std::optional<double>> readPerJoint(const json& field, const std::st
   return out;
 }
 
-Limits readLimits(const json& field, int nq) {
+}  // namespace
+
+DurationLimits readDurationLimits(const json& field, int nq) {
   const std::string ptr = "/tune_duration";
-  expectObject(field, ptr);
-  Limits l;
+  expectKeys(field, ptr, {"velocity", "generalized_force", "generalized_force_rate", "energy"});
+  DurationLimits l;
   if (const json* v = member(field, ptr, "velocity")) {
     if (!v->is_boolean()) throw ApiError(400, "invalid_field", ptr + "/velocity", "expected true or false");
     l.velocity = v->get<bool>();
@@ -54,17 +51,17 @@ Limits readLimits(const json& field, int nq) {
   return l;
 }
 
+namespace {
+
 struct Worst {
   double ratio = 0;  // value / limit; feasible when <= 1
   json binding;
 };
 
 // The largest value/limit ratio over the move at one duration.
-Worst worstRatio(const json& request, const engine::Model& model, const Limits& limits, int samplesLimit) {
-  int maxOrder = 0;
-  for (const auto& [p, bound] : limits.energy) maxOrder = std::max(maxOrder, p);
-  const SampledTrajectory trajectory = readTrajectory(request, model.nq, derivativeOrderFor(maxOrder), {samplesLimit});
-  const Series s = evaluateSeries(model, trajectory, maxOrder);
+Worst worstRatio(const SampledTrajectory& trajectory, const engine::Model& model, const DurationLimits& limits,
+                 engine::Evaluator& evaluator, int maxOrder) {
+  const Series s = evaluateSeries(model, trajectory, evaluator, maxOrder);
   Worst worst;
   auto consider = [&](double value, double bound, json binding) {
     if (value / bound > worst.ratio) {
@@ -89,26 +86,22 @@ Worst worstRatio(const json& request, const engine::Model& model, const Limits& 
   return worst;
 }
 
-json withDuration(json request, double duration) {
-  request["trajectory"]["duration"] = duration;
-  return request;
-}
-
 }  // namespace
 
-json tuneDuration(const json& request, const engine::Model& model, int samplesLimit, json& tuning) {
-  const json* field = member(request, "", "tune_duration");
-  if (field == nullptr) return request;
-  const Limits limits = readLimits(*field, model.nq);
-  const json& t = required(request, "", "trajectory");
-  if (!t.is_object() || t.value("type", "") != "polynomial")
-    invalidValue("/tune_duration", "duration tuning needs a \"polynomial\" trajectory");
-  double duration = t.contains("duration") ? readNumber(t["duration"], "/trajectory/duration") : 1.0;
-  if (!(duration > 0)) duration = 1.0;
-  auto ratio = [&](double d) { return worstRatio(withDuration(request, d), model, limits, samplesLimit).ratio; };
+SampledTrajectory tuneDuration(const SampledTrajectory& trajectory, const DurationLimits& limits, const engine::Model& model,
+                               json& tuning) {
+  if (!trajectory.polynomial) invalidValue("/tune_duration", "duration tuning needs a \"polynomial\" trajectory");
+  if (!trajectory.sampling.at.empty())
+    invalidValue("/tune_duration", "duration tuning samples the move evenly: give \"samples\", not \"at\"");
+  int maxOrder = 0;
+  for (const auto& [p, bound] : limits.energy) maxOrder = std::max(maxOrder, p);
+  engine::Evaluator evaluator(model, maxOrder, kForceOrder);  // one for every trial duration
+  const auto worstAt = [&](double d) { return worstRatio(withDuration(trajectory, d), model, limits, evaluator, maxOrder); };
+  const auto ratio = [&](double d) { return worstAt(d).ratio; };
 
   // Bracket the shortest feasible duration (feasibility is taken to be monotone: slower
   // moves need less), then bisect in log-duration to 1e-10 relative.
+  const double duration = trajectory.motion->endTime();
   double fast = duration, slow = duration;
   if (ratio(duration) <= 1) {
     for (int i = 0; i < 60 && ratio(fast) <= 1; ++i) fast /= 2;
@@ -122,11 +115,8 @@ json tuneDuration(const json& request, const engine::Model& model, int samplesLi
     const double mid = std::sqrt(fast * slow);
     (ratio(mid) <= 1 ? slow : fast) = mid;
   }
-  const Worst at = worstRatio(withDuration(request, slow), model, limits, samplesLimit);
-  tuning = {{"duration", slow}, {"binding", at.binding}};
-  json tuned = withDuration(request, slow);
-  tuned.erase("tune_duration");
-  return tuned;
+  tuning = {{"duration", slow}, {"binding", worstAt(slow).binding}};
+  return withDuration(trajectory, slow);
 }
 
 }  // namespace appell::api

@@ -2,17 +2,30 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <utility>
+#include <vector>
 
+#include "api/trajectory_request.hpp"
 #include "engine/model.hpp"
 
 namespace appell::api {
 
-// request["tune_duration"] = {"velocity": true (the model's speed limits), "generalized_force":
-// [per joint, null = none], "generalized_force_rate": [...], "energy": {"p": max E^(p)}}.
-// Only for "polynomial" trajectories. Returns the request with trajectory.duration set to the
-// shortest feasible duration, and fills `tuning` with {"duration", "binding": {kind, joint?,
-// order?, value, limit}}. Without "tune_duration" the request is returned unchanged.
-nlohmann::json tuneDuration(const nlohmann::json& request, const engine::Model& model, int samplesLimit,
-                            nlohmann::json& tuning);
+struct DurationLimits {
+  bool velocity = false;                                 // the model's speed limits
+  std::vector<std::optional<double>> force, forceRate;  // per user joint (N·m or N, per s); empty: none
+  std::vector<std::pair<int, double>> energy;            // (order p, maximum of E^(p))
+};
+
+// request["tune_duration"] = {"velocity": true, "generalized_force": [per joint, null = none],
+// "generalized_force_rate": [...], "energy": {"p": max E^(p)}}. Throws ApiError naming the field.
+DurationLimits readDurationLimits(const nlohmann::json& field, int nq);
+
+// The polynomial `trajectory` at the shortest duration that keeps within `limits`, sampled by
+// its own rule (which must be "samples", not "at"); `tuning` receives {"duration", "binding":
+// {kind, joint?, order?, value, limit}}. Throws ApiError (field /tune_duration) when the
+// trajectory is not a polynomial or no duration fits.
+SampledTrajectory tuneDuration(const SampledTrajectory& trajectory, const DurationLimits& limits,
+                               const engine::Model& model, nlohmann::json& tuning);
 
 }  // namespace appell::api

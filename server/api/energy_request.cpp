@@ -11,10 +11,6 @@
 #include "api/json_text.hpp"
 #include "api/model_source.hpp"
 #include "api/presets.hpp"
-#include "api/duration_tuning.hpp"
-#include "api/evaluation.hpp"
-#include "api/sensor.hpp"
-#include "api/trajectory_request.hpp"
 #include "trajectory/validation.hpp"
 
 namespace appell::api {
@@ -283,19 +279,50 @@ std::vector<std::string> seriesKeys(int maxOrder) {
   return keys;
 }
 
-EnergyEvaluation evaluateEnergy(const json& rawRequest, const model::ModelCatalog& catalog, const EnergyLimits& limits,
+const std::vector<std::string_view>& energyRequestKeys() {
+  static const std::vector<std::string_view> keys = {"preset", "model",   "urdf",          "gravity", "payload",  "orders",
+                                                     "trajectory", "sensor", "tune_duration", "outputs", "precision"};
+  return keys;
+}
+
+EnergyRequest readEnergyRequest(const json& request, std::shared_ptr<const engine::Model> model, const EnergyLimits& limits) {
+  EnergyRequest r;
+  r.model = std::move(model);
+  const int nq = r.model->nq;
+  r.orders = readOrders(request, limits);
+  r.outputs = readOutputs(request, r.orders.back());
+  r.precision = readPrecision(request);
+  const TrajectoryLimits trajectoryLimits{limits.maxSamples};
+  r.trajectory = readTrajectory(request, nq, trajectoryLimits);
+  if (const json* sensor = member(request, "", "sensor")) r.sensor = readSensor(*sensor, *r.model, trajectoryLimits);
+  if (const json* tuning = member(request, "", "tune_duration")) r.tuneDuration = readDurationLimits(*tuning, nq);
+  return r;
+}
+
+EnergyRequest readEnergyRequest(const json& request, const model::ModelCatalog& catalog, const EnergyLimits& limits,
                                 UrdfCache* urdfCache) {
-  json request = expandPreset(expectObject(rawRequest, ""));
-  const engine::Model model = resolveModel(request, catalog, urdfCache);
+  if (expectObject(request, "").contains("preset"))  // expanded once: a request without one is read as it is
+    return readEnergyRequest(expandPreset(request), catalog, limits, urdfCache);
+  expectKeys(request, "", energyRequestKeys());
+  return readEnergyRequest(request, resolveModel(request, catalog, urdfCache), limits);
+}
+
+SampledTrajectory trajectoryToEvaluate(const EnergyRequest& request, json& tuning) {
+  if (!request.tuneDuration) return request.trajectory;
+  return tuneDuration(request.trajectory, *request.tuneDuration, *request.model, tuning);
+}
+
+EnergyEvaluation evaluateEnergy(const EnergyRequest& request) {
+  const engine::Model& model = *request.model;
   EnergyEvaluation e;
-  e.orders = readOrders(request, limits);
+  e.orders = request.orders;
+  e.outputs = request.outputs;
+  e.precision = request.precision;
   const int maxOrder = e.orders.back();
-  e.outputs = readOutputs(request, maxOrder);
-  e.precision = readPrecision(request);
   json tuning;
-  request = tuneDuration(request, model, limits.maxSamples, tuning);
-  const SampledTrajectory trajectory = readTrajectory(request, model.nq, derivativeOrderFor(maxOrder), {limits.maxSamples});
-  e.series = evaluateSeries(model, trajectory, maxOrder);
+  const SampledTrajectory trajectory = trajectoryToEvaluate(request, tuning);
+  engine::Evaluator evaluator(model, maxOrder, kForceOrder);
+  e.series = evaluateSeries(model, trajectory, evaluator, maxOrder);
   e.time = trajectory.time;
 
   json& fixed = e.fixed;
@@ -305,7 +332,7 @@ EnergyEvaluation evaluateEnergy(const json& rawRequest, const model::ModelCatalo
   fixed["summary"] = summaryOf(model, e.time, e.orders, e.series.energy, e.series.force);
   fixed["warnings"] = limitWarnings(model, e.time, e.series.motion[0], e.series.motion[1]);
   if (!trajectory.fit.is_null()) fixed["fit"] = trajectory.fit;
-  if (json sensor = sensorResponse(request, model, trajectory); !sensor.is_null()) fixed["sensor"] = std::move(sensor);
+  if (request.sensor) fixed["sensor"] = sensorResponse(*request.sensor, model, trajectory);
   if (!tuning.is_null()) fixed["tuning"] = std::move(tuning);
   fixed["units"] = unitsOf(e.orders);
   return e;
@@ -344,12 +371,12 @@ std::string energyText(const EnergyEvaluation& e) {
 }
 
 json energy(const json& request, const model::ModelCatalog& catalog, const EnergyLimits& limits, UrdfCache* urdfCache) {
-  return energyDocument(evaluateEnergy(request, catalog, limits, urdfCache));
+  return energyDocument(evaluateEnergy(readEnergyRequest(request, catalog, limits, urdfCache)));
 }
 
 std::string energyResponseText(const json& request, const model::ModelCatalog& catalog, const EnergyLimits& limits,
                                UrdfCache* urdfCache) {
-  return energyText(evaluateEnergy(request, catalog, limits, urdfCache));
+  return energyText(evaluateEnergy(readEnergyRequest(request, catalog, limits, urdfCache)));
 }
 
 }  // namespace appell::api

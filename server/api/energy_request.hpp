@@ -2,11 +2,17 @@
 // `appell energy` and POST /api/v1/energy.
 #pragma once
 
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "api/duration_tuning.hpp"
 #include "api/evaluation.hpp"
+#include "api/sensor.hpp"
+#include "api/trajectory_request.hpp"
 #include "model/catalog.hpp"
 
 namespace appell::api {
@@ -17,6 +23,34 @@ struct EnergyLimits {
   int maxSamples = 100'000;  // trajectory.samples
   int maxOrder = 6;          // highest energy order p a request may ask for
 };
+
+// The top-level keys of an energy request.
+const std::vector<std::string_view>& energyRequestKeys();
+
+// A request read and checked once (preset expanded, every field typed): what evaluation,
+// duration tuning and rendering work on.
+struct EnergyRequest {
+  std::shared_ptr<const engine::Model> model;  // gravity and payload applied; shared, immutable
+  std::vector<int> orders;                     // energy orders p, increasing
+  std::vector<std::string> outputs;            // the series keys the response carries, in seriesKeys order
+  int precision = 0;                           // significant digits of the series numbers; 0: shortest exact text
+  SampledTrajectory trajectory;
+  std::optional<SensorSpec> sensor;
+  std::optional<DurationLimits> tuneDuration;
+};
+
+// Reads a request whose preset is expanded, for `model` (resolved from it). Throws ApiError
+// naming the field; keys other than energyRequestKeys() are for the caller to check.
+EnergyRequest readEnergyRequest(const nlohmann::json& request, std::shared_ptr<const engine::Model> model,
+                                const EnergyLimits& limits = {});
+// Expands the preset, checks the keys, resolves the model and reads the rest. With
+// `urdfCache`, inline URDF text is parsed once per distinct text (the HTTP server's cache).
+EnergyRequest readEnergyRequest(const nlohmann::json& request, const model::ModelCatalog& catalog,
+                                const EnergyLimits& limits = {}, UrdfCache* urdfCache = nullptr);
+
+// The request's trajectory, at the tuned duration when it asks for tuning (then `tuning`
+// receives the response's "tuning" object).
+SampledTrajectory trajectoryToEvaluate(const EnergyRequest& request, nlohmann::json& tuning);
 
 // A request read and evaluated: everything its response holds, before encoding.
 struct EnergyEvaluation {
@@ -34,10 +68,8 @@ struct EnergyEvaluation {
 // energy_highest, energy_by_link, energy_gradient, generalized_force.
 std::vector<std::string> seriesKeys(int maxOrder);
 
-// Reads and evaluates a request. Throws ApiError for bad input; the results are finite.
-// With `urdfCache`, inline URDF text is parsed once per distinct text (the HTTP server's cache).
-EnergyEvaluation evaluateEnergy(const nlohmann::json& request, const model::ModelCatalog& catalog,
-                                const EnergyLimits& limits = {}, UrdfCache* urdfCache = nullptr);
+// Evaluates a request. Throws ApiError for bad input; the results are finite.
+EnergyEvaluation evaluateEnergy(const EnergyRequest& request);
 
 // The response as a JSON tree; with a precision, its series numbers are the rounded ones the text holds.
 nlohmann::json energyDocument(const EnergyEvaluation& evaluation);
@@ -45,10 +77,11 @@ nlohmann::json energyDocument(const EnergyEvaluation& evaluation);
 // Invalid UTF-8 in names from the request is replaced (U+FFFD), never thrown.
 std::string energyText(const EnergyEvaluation& evaluation);
 
-// evaluateEnergy then energyDocument.
+// readEnergyRequest, evaluateEnergy, then energyDocument.
 nlohmann::json energy(const nlohmann::json& request, const model::ModelCatalog& catalog,
                       const EnergyLimits& limits = {}, UrdfCache* urdfCache = nullptr);
-// evaluateEnergy then energyText: the response text `appell energy` and POST /api/v1/energy send.
+// readEnergyRequest, evaluateEnergy, then energyText: the response text `appell energy` and
+// POST /api/v1/energy send.
 std::string energyResponseText(const nlohmann::json& request, const model::ModelCatalog& catalog,
                                const EnergyLimits& limits = {}, UrdfCache* urdfCache = nullptr);
 

@@ -1,10 +1,10 @@
 #include "api/evaluation.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <nlohmann/json.hpp>
 
 #include "api/errors.hpp"
-#include "engine/evaluator.hpp"
 
 namespace appell::api {
 namespace {
@@ -32,7 +32,8 @@ std::vector<Matrix> uninitialised(int number, int rows, int columns = 0) {
 
 int derivativeOrderFor(int maxOrder) { return std::max(maxOrder + 1, kForceOrder + 2); }
 
-Series evaluateSeries(const engine::Model& model, const SampledTrajectory& trajectory, int maxOrder) {
+Series evaluateSeries(const engine::Model& model, const SampledTrajectory& trajectory, engine::Evaluator& evaluator,
+                      int maxOrder) {
   const int n = model.nq;
   const int count = static_cast<int>(trajectory.time.size());
   const int order = derivativeOrderFor(maxOrder);  // K
@@ -45,13 +46,14 @@ Series evaluateSeries(const engine::Model& model, const SampledTrajectory& traje
   s.force = uninitialised<Eigen::MatrixXd>(kForceOrder + 1, count, n);
 
   // kLanes samples per engine call (SIMD lanes), the joints in model order.
-  engine::Evaluator evaluator(model, maxOrder, kForceOrder);
+  assert(evaluator.derivativeOrder() == order);
   std::vector<Eigen::MatrixXd> qk(engine::kLanes, Eigen::MatrixXd(n, order + 1));
+  Eigen::MatrixXd user(n, order + 1);  // one sample in user joint order
   for (int first = 0; first < count; first += engine::kLanes) {
     const int lanes = std::min(engine::kLanes, count - first);
     for (int l = 0; l < lanes; ++l) {
       const int j = first + l;
-      const Eigen::MatrixXd user = trajectory.at(trajectory.time[j]);
+      trajectory.motion->derivativesInto(trajectory.time[j], order, user);
       for (int k = 0; k <= order; ++k) s.motion[k].row(j) = user.col(k).transpose();
       for (int i = 0; i < n; ++i) qk[l].row(i) = user.row(model.userIndex[i]);
     }

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "api/trajectory_request.hpp"
+#include "engine/evaluator.hpp"
 #include "engine/model.hpp"
 
 namespace appell::api {
@@ -24,7 +25,10 @@ struct Series {
 // The highest time derivative of the motion a request up to energy order maxOrder needs.
 int derivativeOrderFor(int maxOrder);
 
-// Throws ApiError 422 (non_finite_result) if a result is not finite.
-Series evaluateSeries(const engine::Model& model, const SampledTrajectory& trajectory, int maxOrder);
+// Every series of `trajectory` at its evaluation times, by `evaluator` (built for `model` with
+// energy orders up to maxOrder and forces up to kForceOrder; reused across calls). Throws
+// ApiError 422 (non_finite_result) if a result is not finite.
+Series evaluateSeries(const engine::Model& model, const SampledTrajectory& trajectory, engine::Evaluator& evaluator,
+                      int maxOrder);
 
 }  // namespace appell::api

@@ -1,6 +1,8 @@
 #include "api/json_fields.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace appell::api {
 namespace {
@@ -9,7 +11,42 @@ namespace {
   throw ApiError(400, "invalid_field", pointer, "expected " + expected + ", got " + std::string(got.type_name()));
 }
 
+// Levenshtein distance: insertions, deletions and substitutions of one character.
+std::size_t editDistance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
 }  // namespace
+
+const json& expectKeys(const json& value, const std::string& pointer, const std::vector<std::string_view>& known) {
+  expectObject(value, pointer);
+  for (const auto& [key, item] : value.items()) {
+    if (std::find(known.begin(), known.end(), key) != known.end()) continue;
+    std::string_view nearest;
+    std::size_t best = std::max<std::size_t>(2, key.size() / 3) + 1;  // a suggestion within a third of the key
+    for (std::string_view k : known)
+      if (const std::size_t d = editDistance(key, k); d < best) best = d, nearest = k;
+    std::string list;
+    for (std::string_view k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+    std::string escaped;  // RFC 6901: '~' as ~0, '/' as ~1
+    for (char c : key) escaped += c == '~' ? "~0" : c == '/' ? "~1" : std::string(1, c);
+    throw ApiError(400, "unknown_field", pointer + "/" + escaped,
+                   "unknown key \"" + key + "\"" +
+                       (nearest.empty() ? "" : "; did you mean \"" + std::string(nearest) + "\"?") + " (expected: " + list + ")");
+  }
+  return value;
+}
 
 void invalidValue(const std::string& pointer, const std::string& message) {
   throw ApiError(422, "invalid_value", pointer, message);

@@ -4,6 +4,8 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "api/errors.hpp"
 
@@ -17,6 +19,10 @@ const json* member(const json& parent, const std::string& pointer, const std::st
 const json& required(const json& parent, const std::string& pointer, const std::string& key);
 
 const json& expectObject(const json& value, const std::string& pointer);
+// An object whose keys are all in `known`: any other key is a 400 "unknown_field" naming it,
+// with the nearest known key as a suggestion when one is close (a typo must not fall back to
+// a default). Returns the object.
+const json& expectKeys(const json& value, const std::string& pointer, const std::vector<std::string_view>& known);
 double readNumber(const json& value, const std::string& pointer);  // finite
 int readInteger(const json& value, const std::string& pointer);
 const std::string& readString(const json& value, const std::string& pointer);

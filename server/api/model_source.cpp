@@ -9,26 +9,26 @@
 namespace appell::api {
 namespace {
 
-engine::Model robotOf(const json& request, const model::ModelCatalog& catalog, UrdfCache* urdfCache) {
+std::shared_ptr<const engine::Model> robotOf(const json& request, const model::ModelCatalog& catalog, UrdfCache* urdfCache) {
   const json* modelField = member(request, "", "model");
   const json* urdfField = member(request, "", "urdf");
   if ((modelField == nullptr) == (urdfField == nullptr))
     throw ApiError(400, "missing_field", "/model",
                    "give exactly one of \"model\" (a bundled model id or a .urdf path) and \"urdf\" (URDF text)");
   if (urdfField != nullptr) {
-    if (urdfCache != nullptr) return *urdfCache->model(readString(*urdfField, "/urdf"), "/urdf");
+    if (urdfCache != nullptr) return urdfCache->model(readString(*urdfField, "/urdf"), "/urdf");
     try {
-      return model::loadUrdf(readString(*urdfField, "/urdf"));
+      return std::make_shared<const engine::Model>(model::loadUrdf(readString(*urdfField, "/urdf")));
     } catch (const model::ModelError& e) {
       throw ApiError(422, "invalid_urdf", "/urdf", e.what());
     }
   }
   const std::string& id = readString(*modelField, "/model");
-  if (const auto bundled = catalog.model(id)) return *bundled;
+  if (auto bundled = catalog.model(id)) return bundled;
   std::error_code ec;
   if (id.ends_with(".urdf") && std::filesystem::is_regular_file(id, ec)) {
     try {
-      return model::loadUrdfFile(id);
+      return std::make_shared<const engine::Model>(model::loadUrdfFile(id));
     } catch (const model::ModelError& e) {
       throw ApiError(422, "invalid_urdf", "/model", e.what());
     }
@@ -43,7 +43,7 @@ engine::Model robotOf(const json& request, const model::ModelCatalog& catalog, U
 // kg·m² about the payload's centre of mass, link axes)}; the default link is the last one of the chain.
 void attachPayload(engine::Model& model, const json& payload) {
   const std::string ptr = "/payload";
-  expectObject(payload, ptr);
+  expectKeys(payload, ptr, {"link", "mass", "com", "inertia"});
   const engine::Frame* frame = nullptr;
   if (const json* link = member(payload, ptr, "link")) {
     const std::string& name = readString(*link, ptr + "/link");
@@ -75,10 +75,15 @@ void attachPayload(engine::Model& model, const json& payload) {
 
 }  // namespace
 
-engine::Model resolveModel(const json& request, const model::ModelCatalog& catalog, UrdfCache* urdfCache) {
-  engine::Model model = robotOf(request, catalog, urdfCache);
-  if (const json* g = member(request, "", "gravity")) model.gravity = readVector(*g, "/gravity", 3);
-  if (const json* payload = member(request, "", "payload")) attachPayload(model, *payload);
+std::shared_ptr<const engine::Model> resolveModel(const json& request, const model::ModelCatalog& catalog,
+                                                  UrdfCache* urdfCache) {
+  std::shared_ptr<const engine::Model> shared = robotOf(request, catalog, urdfCache);
+  const json* gravity = member(request, "", "gravity");
+  const json* payload = member(request, "", "payload");
+  if (gravity == nullptr && payload == nullptr) return shared;
+  auto model = std::make_shared<engine::Model>(*shared);
+  if (gravity != nullptr) model->gravity = readVector(*gravity, "/gravity", 3);
+  if (payload != nullptr) attachPayload(*model, *payload);
   return model;
 }
 

@@ -4,11 +4,10 @@
 #include <fstream>
 #include <iterator>
 
-#include "api/duration_tuning.hpp"
+#include "api/energy_request.hpp"
 #include "api/json_fields.hpp"
 #include "api/model_source.hpp"
 #include "api/presets.hpp"
-#include "api/trajectory_request.hpp"
 #include "model/visuals.hpp"
 #include "render/png.hpp"
 
@@ -36,7 +35,7 @@ int readSize(const json& request, const std::string& key, int fallback, int maxi
 
 render::CameraOptions readCamera(const json& camera) {
   const std::string ptr = "/camera";
-  expectObject(camera, ptr);
+  expectKeys(camera, ptr, {"azimuth", "elevation", "distance", "target", "fov"});
   render::CameraOptions out;
   if (const json* v = member(camera, ptr, "azimuth")) out.azimuth = readNumber(*v, ptr + "/azimuth");
   if (const json* v = member(camera, ptr, "elevation")) {
@@ -65,7 +64,7 @@ std::string readText(const std::string& path) {
 
 render::Scene sceneOf(const RenderRobot& robot, const RenderView& view, const Eigen::VectorXd& q) {
   try {
-    return render::buildScene(robot.model, robot.visuals, q, view.scene);
+    return render::buildScene(*robot.model, robot.visuals, q, view.scene);
   } catch (const std::invalid_argument& e) {
     invalidValue("", e.what());  // readRenderView has checked every field: not expected
   }
@@ -111,6 +110,12 @@ RenderRobot resolveRenderRobot(const json& request, const model::ModelCatalog& c
 }
 
 RenderView readRenderView(const json& request, const engine::Model& model, const RenderLimits& limits) {
+  static const std::vector<std::string_view> keys = [] {
+    std::vector<std::string_view> k = energyRequestKeys();
+    for (std::string_view view : {"q", "width", "height", "camera", "frames_axes", "background", "grid"}) k.push_back(view);
+    return k;
+  }();
+  expectKeys(request, "", keys);
   RenderView view;
   view.width = readSize(request, "width", view.width, limits.maxWidth);
   view.height = readSize(request, "height", view.height, limits.maxHeight);
@@ -133,7 +138,7 @@ RenderView readRenderView(const json& request, const engine::Model& model, const
   }
   if (const json* sensor = member(request, "", "sensor")) {
     const std::string ptr = "/sensor";
-    expectObject(*sensor, ptr);
+    expectKeys(*sensor, ptr, {"link", "point", "axis", "gravity", "measured"});  // an energy request's sensor draws too
     render::SensorMarker marker;
     marker.link = readString(required(*sensor, ptr, "link"), ptr + "/link");
     if (findLink(model, marker.link) == nullptr) invalidValue(ptr + "/link", "no link named \"" + marker.link + "\" in the model");
@@ -151,8 +156,8 @@ render::Image renderImage(const json& rawRequest, const model::ModelCatalog& cat
 render::Image renderImage(const json& rawRequest, const RenderRobot& robot, render::Renderer& renderer,
                           const RenderLimits& limits) {
   const json& request = expectObject(rawRequest, "");
-  const Eigen::VectorXd q = readVector(required(request, "", "q"), "/q", robot.model.nq);
-  const RenderView view = readRenderView(request, robot.model, limits);
+  const RenderView view = readRenderView(request, *robot.model, limits);
+  const Eigen::VectorXd q = readVector(required(request, "", "q"), "/q", robot.model->nq);
   return draw(renderer, sceneOf(robot, view, q), view);
 }
 
@@ -176,16 +181,15 @@ void renderTrajectory(const json& rawRequest, int frames, const RenderRobot& rob
                       const RenderLimits& limits) {
   if (frames < 1 || frames > limits.maxFrames)
     invalidValue("/frames", "expected 1.." + std::to_string(limits.maxFrames) + " frames, got " + std::to_string(frames));
-  json request = expandPreset(expectObject(rawRequest, ""));
+  const json request = expandPreset(expectObject(rawRequest, ""));
+  const RenderView view = readRenderView(request, *robot.model, limits);
   json tuning;
-  request = tuneDuration(request, robot.model, TrajectoryLimits{}.maxSamples, tuning);
-  const SampledTrajectory trajectory = readTrajectory(request, robot.model.nq, 0, {});
-  const RenderView view = readRenderView(request, robot.model, limits);
+  const SampledTrajectory trajectory = trajectoryToEvaluate(readEnergyRequest(request, robot.model), tuning);
+  const double start = trajectory.motion->startTime(), end = trajectory.motion->endTime();
+  Eigen::VectorXd q(robot.model->nq);
   for (int k = 0; k < frames; ++k) {
-    const double t = frames == 1 ? trajectory.start
-                     : k == frames - 1 ? trajectory.end
-                                       : trajectory.start + (trajectory.end - trajectory.start) * k / (frames - 1);
-    const Eigen::VectorXd q = trajectory.at(t).col(0);
+    const double t = frames == 1 ? start : k == frames - 1 ? end : start + (end - start) * k / (frames - 1);
+    trajectory.motion->derivativesInto(t, 0, q);
     onFrame(k, t, q, draw(renderer, sceneOf(robot, view, q), view));
   }
 }

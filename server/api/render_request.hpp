@@ -21,6 +21,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -41,7 +42,7 @@ struct RenderLimits {
 
 // The robot of a request with its visuals prepared for drawing.
 struct RenderRobot {
-  engine::Model model;
+  std::shared_ptr<const engine::Model> model;
   std::vector<render::PreparedVisual> visuals;
   std::vector<std::string> visualErrors;  // meshes that could not be read (the robot is drawn without them)
 };
@@ -51,7 +52,8 @@ struct RenderRobot {
 RenderRobot resolveRenderRobot(const nlohmann::json& request, const model::ModelCatalog& catalog,
                                model::MeshAccess meshAccess = model::MeshAccess::kAnyFile);
 
-// How to draw: image size and scene options (camera, axes, background, sensor, grid).
+// How to draw: image size and scene options (camera, axes, background, sensor, grid). A render
+// request takes the keys of an energy request (a preset's, say: its move) and these.
 struct RenderView {
   int width = 800, height = 600;  // px
   render::SceneOptions scene;

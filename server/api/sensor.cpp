@@ -1,7 +1,8 @@
 #include "api/sensor.hpp"
 
 #include <cmath>
-#include <sstream>
+
+#include "api/csv_table.hpp"
 
 #include "api/json_fields.hpp"
 #include "engine/motion_derivatives.hpp"
@@ -9,42 +10,12 @@
 namespace appell::api {
 namespace {
 
-struct Sensor {
-  int body = -1;
-  Eigen::Vector3d point;  // body frame
-  Eigen::Vector3d axis;   // body frame, unit
-  bool gravity = true;
-};
-
-Sensor readSensor(const json& field, const engine::Model& model) {
-  const std::string ptr = "/sensor";
-  expectObject(field, ptr);
-  const std::string& link = readString(required(field, ptr, "link"), ptr + "/link");
-  const engine::Frame* frame = nullptr;
-  for (const engine::Frame& f : model.frames)
-    if (f.name == link) frame = &f;
-  if (frame == nullptr) invalidValue(ptr + "/link", "no link named \"" + link + "\" in the model");
-  if (frame->body < 0) invalidValue(ptr + "/link", "link \"" + link + "\" is fixed to the base: it reads gravity only");
-  Sensor s;
-  s.body = frame->body;
-  const Eigen::Vector3d point = readVector(required(field, ptr, "point"), ptr + "/point", 3);
-  const Eigen::Vector3d axis = readVector(required(field, ptr, "axis"), ptr + "/axis", 3);
-  if (axis.norm() < 1e-12) invalidValue(ptr + "/axis", "expected a non-zero measuring axis");
-  s.point = frame->placement * point;
-  s.axis = frame->placement.linear() * axis.normalized();
-  if (const json* g = member(field, ptr, "gravity")) {
-    if (!g->is_boolean()) throw ApiError(400, "invalid_field", ptr + "/gravity", "expected true or false");
-    s.gravity = g->get<bool>();
-  }
-  return s;
-}
-
 // The reading at time t: (ẍ − g) · R a, with x = c + R (p − c_body) the sensor's point.
-double readingAt(const engine::Model& model, engine::Data& data, const Sensor& s, const SampledTrajectory& trajectory,
-                 double t) {
-  const Eigen::MatrixXd user = trajectory.at(t);
-  Eigen::MatrixXd qk(model.nq, 3);
-  for (int i = 0; i < model.nq; ++i) qk.row(i) = user.row(model.userIndex[i]).head(3);
+// `user` and `qk` are buffers: nq × 3, the motion in user and in model joint order.
+double readingAt(const engine::Model& model, engine::Data& data, const SensorSpec& s, const SampledTrajectory& trajectory,
+                 double t, Eigen::MatrixXd& user, Eigen::MatrixXd& qk) {
+  trajectory.motion->derivativesInto(t, 2, user);
+  for (int i = 0; i < model.nq; ++i) qk.row(i) = user.row(model.userIndex[i]);
   engine::motionDerivatives(model, data, qk);
   const Eigen::Matrix3d& r = data.rotationDerivative[s.body][0];
   const Eigen::Vector3d offset = s.point - model.body[s.body].com;
@@ -53,33 +24,24 @@ double readingAt(const engine::Model& model, engine::Data& data, const Sensor& s
   return accel.dot(r * s.axis);
 }
 
-void readMeasured(const json& m, const std::string& ptr, Eigen::VectorXd& times, Eigen::VectorXd& values) {
-  expectObject(m, ptr);
+// "measured": {"times", "values"} or {"csv"}: N × 2 (time, value).
+Eigen::MatrixXd readMeasured(const json& m, const std::string& ptr, const TrajectoryLimits& limits) {
+  expectKeys(m, ptr, {"times", "values", "csv"});
+  Eigen::MatrixXd series;
   if (const json* csv = member(m, ptr, "csv")) {
-    std::vector<double> t, v;
-    std::istringstream lines(readString(*csv, ptr + "/csv"));
-    std::string line;
-    for (int number = 1; std::getline(lines, line); ++number) {
-      if (line.find_first_not_of(" \t\r") == std::string::npos || line[line.find_first_not_of(" \t")] == '#') continue;
-      double a, b;
-      char comma;
-      std::istringstream fields(line);
-      if (!(fields >> a >> comma >> b) || comma != ',') {
-        if (t.empty()) continue;  // a header line
-        invalidValue(ptr + "/csv", "line " + std::to_string(number) + ": expected \"time,value\"");
-      }
-      t.push_back(a);
-      v.push_back(b);
-    }
-    times = Eigen::Map<Eigen::VectorXd>(t.data(), static_cast<Eigen::Index>(t.size()));
-    values = Eigen::Map<Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+    if (member(m, ptr, "times") != nullptr || member(m, ptr, "values") != nullptr)
+      invalidValue(ptr + "/csv", "give either \"csv\" or \"times\" with \"values\", not both");
+    series = readCsvTable(readString(*csv, ptr + "/csv"), ptr + "/csv", 2, "time, value", limits.maxSamples).rows;
   } else {
-    times = readVector(required(m, ptr, "times"), ptr + "/times");
-    values = readVector(required(m, ptr, "values"), ptr + "/values", static_cast<int>(times.size()));
+    const Eigen::VectorXd times = readVector(required(m, ptr, "times"), ptr + "/times");
+    if (times.size() > limits.maxSamples)
+      invalidValue(ptr + "/times", "more than " + std::to_string(limits.maxSamples) + " samples");
+    series.resize(times.size(), 2);
+    series.col(0) = times;
+    series.col(1) = readVector(required(m, ptr, "values"), ptr + "/values", static_cast<int>(times.size()));
   }
-  if (times.size() < 3) invalidValue(ptr, "expected at least 3 measured samples");
-  for (Eigen::Index i = 0; i < times.size(); ++i)
-    if (!std::isfinite(times(i)) || !std::isfinite(values(i))) invalidValue(ptr, "sample " + std::to_string(i) + " is not finite");
+  if (series.rows() < 3) invalidValue(ptr, "expected at least 3 measured samples");
+  return series;
 }
 
 double rms(const Eigen::VectorXd& x) { return std::sqrt(x.squaredNorm() / static_cast<double>(x.size())); }
@@ -92,33 +54,54 @@ double correlation(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
 
 }  // namespace
 
-json sensorResponse(const json& request, const engine::Model& model, const SampledTrajectory& trajectory) {
-  const json* field = member(request, "", "sensor");
-  if (field == nullptr) return nullptr;
-  const Sensor s = readSensor(*field, model);
+SensorSpec readSensor(const json& field, const engine::Model& model, const TrajectoryLimits& limits) {
+  const std::string ptr = "/sensor";
+  expectKeys(field, ptr, {"link", "point", "axis", "gravity", "measured"});
+  SensorSpec s;
+  s.link = readString(required(field, ptr, "link"), ptr + "/link");
+  const engine::Frame* frame = nullptr;
+  for (const engine::Frame& f : model.frames)
+    if (f.name == s.link) frame = &f;
+  if (frame == nullptr) invalidValue(ptr + "/link", "no link named \"" + s.link + "\" in the model");
+  if (frame->body < 0) invalidValue(ptr + "/link", "link \"" + s.link + "\" is fixed to the base: it reads gravity only");
+  s.body = frame->body;
+  const Eigen::Vector3d point = readVector(required(field, ptr, "point"), ptr + "/point", 3);
+  const Eigen::Vector3d axis = readVector(required(field, ptr, "axis"), ptr + "/axis", 3);
+  if (axis.norm() < 1e-12) invalidValue(ptr + "/axis", "expected a non-zero measuring axis");
+  s.point = frame->placement * point;
+  s.axis = frame->placement.linear() * axis.normalized();
+  if (const json* g = member(field, ptr, "gravity")) {
+    if (!g->is_boolean()) throw ApiError(400, "invalid_field", ptr + "/gravity", "expected true or false");
+    s.gravity = g->get<bool>();
+  }
+  if (const json* m = member(field, ptr, "measured")) s.measured = readMeasured(*m, ptr + "/measured", limits);
+  return s;
+}
+
+json sensorResponse(const SensorSpec& s, const engine::Model& model, const SampledTrajectory& trajectory) {
   engine::Data data(model, 2);
+  Eigen::MatrixXd user(model.nq, 3), qk(model.nq, 3);
   std::vector<double> reading;
   reading.reserve(trajectory.time.size());
-  for (double t : trajectory.time) reading.push_back(readingAt(model, data, s, trajectory, t));
-  json out = {{"link", (*field)["link"]}, {"gravity", s.gravity}, {"reading", reading}, {"unit", "m/s^2"}};
+  for (double t : trajectory.time) reading.push_back(readingAt(model, data, s, trajectory, t, user, qk));
+  json out = {{"link", s.link}, {"gravity", s.gravity}, {"reading", reading}, {"unit", "m/s^2"}};
+  if (!s.measured) return out;
 
-  const json* measuredField = member(*field, "/sensor", "measured");
-  if (measuredField == nullptr) return out;
   const std::string ptr = "/sensor/measured";
-  Eigen::VectorXd times, values;
-  readMeasured(*measuredField, ptr, times, values);
-  const double slack = 1e-9 * std::max(1.0, trajectory.end - trajectory.start);
+  const Eigen::VectorXd times = s.measured->col(0), values = s.measured->col(1);
+  const double start = trajectory.motion->startTime(), end = trajectory.motion->endTime();
+  const double slack = 1e-9 * std::max(1.0, end - start);
   for (Eigen::Index i = 0; i < times.size(); ++i)
-    if (times(i) < trajectory.start - slack || times(i) > trajectory.end + slack)
-      invalidValue(ptr, "measured time " + json(times(i)).dump() + " s is outside the trajectory [" + json(trajectory.start).dump() +
-                            ", " + json(trajectory.end).dump() + "] s");
+    if (times(i) < start - slack || times(i) > end + slack)
+      invalidValue(ptr, "measured time " + json(times(i)).dump() + " s is outside the trajectory [" + json(start).dump() +
+                            ", " + json(end).dump() + "] s");
   auto modelAt = [&](double shift) {  // the model delayed by `shift`, at the measured times inside the trajectory
     Eigen::VectorXd m(times.size()), y(times.size());
     Eigen::Index used = 0;
     for (Eigen::Index i = 0; i < times.size(); ++i) {
       const double t = times(i) - shift;
-      if (t < trajectory.start || t > trajectory.end) continue;
-      m(used) = readingAt(model, data, s, trajectory, t);
+      if (t < start || t > end) continue;
+      m(used) = readingAt(model, data, s, trajectory, t, user, qk);
       y(used++) = values(i);
     }
     return std::pair<Eigen::VectorXd, Eigen::VectorXd>{m.head(used), y.head(used)};

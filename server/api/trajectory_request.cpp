@@ -1,9 +1,8 @@
 #include "api/trajectory_request.hpp"
 
 #include <cmath>
-#include <memory>
-#include <sstream>
 
+#include "api/csv_table.hpp"
 #include "api/json_fields.hpp"
 #include "trajectory/polynomial.hpp"
 #include "trajectory/smoothing_spline.hpp"
@@ -12,11 +11,14 @@
 namespace appell::api {
 namespace {
 
+constexpr int kMaxStateOrder = 7;  // q7: what energy order 6 reads
+constexpr int kMaxEndOrder = 4;    // start_qdddd, goal_qdddd
+
 // Boundary derivatives 1..orders of one end ("start" or "goal"): keys start_qd, start_qdd, …;
 // missing = 0. Column k − 1 holds q^(k).
 Eigen::MatrixXd readEndDerivatives(const json& t, const std::string& ptr, const std::string& end, int nq, int orders) {
   Eigen::MatrixXd d = Eigen::MatrixXd::Zero(nq, orders);
-  for (int k = 1; k <= 4; ++k) {
+  for (int k = 1; k <= kMaxEndOrder; ++k) {
     const std::string key = end + "_" + derivativeKey(k);
     const json* v = member(t, ptr, key);
     if (v == nullptr) continue;
@@ -27,34 +29,49 @@ Eigen::MatrixXd readEndDerivatives(const json& t, const std::string& ptr, const 
   return d;
 }
 
-// Evaluation times: "at" (explicit, within [start, end]) or "samples" uniform points (default 101).
-std::vector<double> readEvaluationTimes(const json& t, const std::string& ptr, double start, double end,
-                                        const TrajectoryLimits& limits) {
+// "at" (explicit times) or "samples" (a count of evenly spaced times, default 101).
+Sampling readSampling(const json& t, const std::string& ptr, const TrajectoryLimits& limits) {
+  Sampling sampling;
   if (const json* at = member(t, ptr, "at")) {
     if (member(t, ptr, "samples") != nullptr) invalidValue(ptr + "/at", "give either \"at\" or \"samples\", not both");
     const Eigen::VectorXd times = readVector(*at, ptr + "/at");
     if (times.size() < 1 || times.size() > limits.maxSamples)
       invalidValue(ptr + "/at", "expected 1.." + std::to_string(limits.maxSamples) + " times");
-    const double slack = 1e-9 * (end - start);
-    for (Eigen::Index i = 0; i < times.size(); ++i)
-      if (times(i) < start - slack || times(i) > end + slack)
-        invalidValue(ptr + "/at/" + std::to_string(i), "time " + json(times(i)).dump() + " s is outside the trajectory [" +
-                                                         json(start).dump() + ", " + json(end).dump() + "] s");
-    return {times.data(), times.data() + times.size()};
+    sampling.at.assign(times.data(), times.data() + times.size());
+    return sampling;
   }
-  int count = 101;
-  if (const json* s = member(t, ptr, "samples")) count = readInteger(*s, ptr + "/samples");
-  if (count < 2 || count > limits.maxSamples)
-    invalidValue(ptr + "/samples", "expected 2.." + std::to_string(limits.maxSamples) + ", got " + std::to_string(count));
-  std::vector<double> time(count);
-  for (int s = 0; s < count; ++s) time[s] = start + (end - start) * s / (count - 1);
+  if (const json* s = member(t, ptr, "samples")) sampling.count = readInteger(*s, ptr + "/samples");
+  if (sampling.count < 2 || sampling.count > limits.maxSamples)
+    invalidValue(ptr + "/samples", "expected 2.." + std::to_string(limits.maxSamples) + ", got " + std::to_string(sampling.count));
+  return sampling;
+}
+
+// The evaluation times of `sampling` over [start, end]; explicit times must lie within it.
+std::vector<double> timesOver(const Sampling& sampling, double start, double end) {
+  if (!sampling.at.empty()) {
+    const double slack = 1e-9 * (end - start);
+    for (std::size_t i = 0; i < sampling.at.size(); ++i)
+      if (sampling.at[i] < start - slack || sampling.at[i] > end + slack)
+        invalidValue("/trajectory/at/" + std::to_string(i), "time " + json(sampling.at[i]).dump() +
+                                                                " s is outside the trajectory [" + json(start).dump() + ", " +
+                                                                json(end).dump() + "] s");
+    return sampling.at;
+  }
+  std::vector<double> time(sampling.count);
+  for (int s = 0; s < sampling.count; ++s) time[s] = start + (end - start) * s / (sampling.count - 1);
   time.back() = end;
   return time;
 }
 
-// Strictly increasing finite times.
-Eigen::VectorXd readTimes(const json& value, const std::string& ptr, int minimum, int maximum) {
-  const Eigen::VectorXd times = readVector(value, ptr);
+// The motion sampled by the request's rule.
+SampledTrajectory sampled(std::string type, std::shared_ptr<const trajectory::Trajectory> motion, Sampling sampling) {
+  SampledTrajectory out{std::move(type), std::move(motion), {}, std::move(sampling), std::nullopt, nullptr};
+  out.time = timesOver(out.sampling, out.motion->startTime(), out.motion->endTime());
+  return out;
+}
+
+// Strictly increasing times, `minimum`..`maximum` of them.
+Eigen::VectorXd readTimes(const Eigen::VectorXd& times, const std::string& ptr, int minimum, int maximum) {
   if (times.size() < minimum || times.size() > maximum)
     invalidValue(ptr, "expected " + std::to_string(minimum) + ".." + std::to_string(maximum) + " times, got " +
                           std::to_string(times.size()));
@@ -75,28 +92,35 @@ Eigen::MatrixXd readPositions(const json& value, const std::string& ptr, int nq,
   return m;
 }
 
-SampledTrajectory readState(const json& t, const std::string& ptr, int nq, int order) {
-  Eigen::MatrixXd qk = Eigen::MatrixXd::Zero(nq, order + 1);
+SampledTrajectory readState(const json& t, const std::string& ptr, int nq) {
+  expectKeys(t, ptr, {"type", "q", "qd", "qdd", "qddd", "qdddd", "q5", "q6", "q7"});
+  Eigen::MatrixXd qk = Eigen::MatrixXd::Zero(nq, kMaxStateOrder + 1);
   qk.col(0) = readVector(required(t, ptr, "q"), ptr + "/q", nq);
-  for (int k = 1; k <= order; ++k)
+  for (int k = 1; k <= kMaxStateOrder; ++k)
     if (const json* v = member(t, ptr, derivativeKey(k))) qk.col(k) = readVector(*v, ptr + "/" + derivativeKey(k), nq);
-  return {{0.0}, [qk](double) { return qk; }, 0.0, 0.0, nullptr};
+  return {"state", std::make_shared<trajectory::InstantState>(std::move(qk)), {0.0}, {}, std::nullopt, nullptr};
 }
 
-SampledTrajectory readPolynomial(const json& t, const std::string& ptr, int nq, int order, const TrajectoryLimits& limits) {
-  const int degree = readInteger(required(t, ptr, "degree"), ptr + "/degree");
-  if (degree != 5 && degree != 7 && degree != 9) invalidValue(ptr + "/degree", "expected 5, 7 or 9, got " + std::to_string(degree));
-  const double duration = readNumber(required(t, ptr, "duration"), ptr + "/duration");
+// `tuned`: duration tuning will choose the duration, so it may be left out (the search starts at 1 s).
+SampledTrajectory readPolynomial(const json& t, const std::string& ptr, int nq, const TrajectoryLimits& limits, bool tuned) {
+  expectKeys(t, ptr, {"type", "degree", "duration", "start", "goal", "start_qd", "start_qdd", "start_qddd", "start_qdddd",
+                      "goal_qd", "goal_qdd", "goal_qddd", "goal_qdddd", "samples", "at"});
+  PolynomialSpec spec;
+  spec.degree = readInteger(required(t, ptr, "degree"), ptr + "/degree");
+  if (spec.degree != 5 && spec.degree != 7 && spec.degree != 9)
+    invalidValue(ptr + "/degree", "expected 5, 7 or 9, got " + std::to_string(spec.degree));
+  const json* durationField = tuned ? member(t, ptr, "duration") : &required(t, ptr, "duration");
+  const double duration = durationField != nullptr ? readNumber(*durationField, ptr + "/duration") : 1.0;
   if (!(duration > 0)) invalidValue(ptr + "/duration", "expected a number > 0 (s), got " + json(duration).dump());
-  const int r = (degree + 1) / 2;  // conditions per end: q and derivatives 1..r−1
-  Eigen::MatrixXd start(nq, r), goal(nq, r);
-  start.col(0) = readVector(required(t, ptr, "start"), ptr + "/start", nq);
-  goal.col(0) = readVector(required(t, ptr, "goal"), ptr + "/goal", nq);
-  start.rightCols(r - 1) = readEndDerivatives(t, ptr, "start", nq, r - 1);
-  goal.rightCols(r - 1) = readEndDerivatives(t, ptr, "goal", nq, r - 1);
-  auto move = std::make_shared<trajectory::PolynomialMove>(degree, duration, start, goal);
-  return {readEvaluationTimes(t, ptr, 0, duration, limits), [move, order](double time) { return move->derivatives(time, order); },
-          0.0, duration, nullptr};
+  const int r = (spec.degree + 1) / 2;  // conditions per end: q and derivatives 1..r−1
+  spec.start.resize(nq, r);
+  spec.goal.resize(nq, r);
+  spec.start.col(0) = readVector(required(t, ptr, "start"), ptr + "/start", nq);
+  spec.goal.col(0) = readVector(required(t, ptr, "goal"), ptr + "/goal", nq);
+  spec.start.rightCols(r - 1) = readEndDerivatives(t, ptr, "start", nq, r - 1);
+  spec.goal.rightCols(r - 1) = readEndDerivatives(t, ptr, "goal", nq, r - 1);
+  SampledTrajectory out{"polynomial", nullptr, {}, readSampling(t, ptr, limits), std::move(spec), nullptr};
+  return withDuration(out, duration);
 }
 
 // A trajectory's own message under the request's field, without its own "times: " prefix.
@@ -106,66 +130,37 @@ SampledTrajectory readPolynomial(const json& t, const std::string& ptr, int nq, 
   invalidValue(field, message);
 }
 
-SampledTrajectory readWaypoints(const json& t, const std::string& ptr, int nq, int order, const TrajectoryLimits& limits) {
-  const Eigen::VectorXd times = readTimes(required(t, ptr, "times"), ptr + "/times", 2, limits.maxWaypoints);
+SampledTrajectory readWaypoints(const json& t, const std::string& ptr, int nq, const TrajectoryLimits& limits) {
+  expectKeys(t, ptr, {"type", "times", "positions", "start_qd", "start_qdd", "start_qddd", "start_qdddd", "goal_qd",
+                      "goal_qdd", "goal_qddd", "goal_qdddd", "samples", "at"});
+  const Eigen::VectorXd times =
+      readTimes(readVector(required(t, ptr, "times"), ptr + "/times"), ptr + "/times", 2, limits.maxWaypoints);
   const Eigen::MatrixXd positions = readPositions(required(t, ptr, "positions"), ptr + "/positions", nq, times.size());
-  const Eigen::MatrixXd start = readEndDerivatives(t, ptr, "start", nq, 4), goal = readEndDerivatives(t, ptr, "goal", nq, 4);
-  std::shared_ptr<trajectory::WaypointSpline> spline;
+  const Eigen::MatrixXd start = readEndDerivatives(t, ptr, "start", nq, kMaxEndOrder);
+  const Eigen::MatrixXd goal = readEndDerivatives(t, ptr, "goal", nq, kMaxEndOrder);
+  const Sampling sampling = readSampling(t, ptr, limits);
   try {
-    spline = std::make_shared<trajectory::WaypointSpline>(times, positions, start, goal);
+    return sampled("waypoints", std::make_shared<trajectory::WaypointSpline>(times, positions, start, goal), sampling);
   } catch (const std::invalid_argument& e) {
     invalidTimes(ptr + "/times", e);
   }
-  return {readEvaluationTimes(t, ptr, times(0), times(times.size() - 1), limits),
-          [spline, order](double time) { return spline->derivatives(time, order); }, times(0), times(times.size() - 1), nullptr};
 }
 
-// CSV text: one line per sample, "time, q_1, …, q_n"; blank lines, lines starting with '#'
-// and a first line that is not numeric (a header) are skipped.
-void readCsv(const std::string& text, const std::string& ptr, int nq, Eigen::VectorXd& times, Eigen::MatrixXd& values,
-             int maxSamples) {
-  std::vector<double> t;
-  std::vector<Eigen::VectorXd> rows;
-  std::istringstream lines(text);
-  std::string line;
-  for (int number = 1; std::getline(lines, line); ++number) {
-    if (line.find_first_not_of(" \t\r") == std::string::npos || line[line.find_first_not_of(" \t")] == '#') continue;
-    std::vector<double> cells;
-    std::istringstream fields(line);
-    std::string cell;
-    bool numeric = true;
-    while (std::getline(fields, cell, ',')) {
-      char* end = nullptr;
-      const double x = std::strtod(cell.c_str(), &end);
-      if (end == cell.c_str() || cell.find_first_not_of(" \t\r", end - cell.c_str()) != std::string::npos) numeric = false;
-      cells.push_back(x);
-    }
-    if (!numeric && rows.empty() && t.empty()) continue;  // header
-    if (!numeric) invalidValue(ptr, "line " + std::to_string(number) + ": not a list of numbers");
-    if (static_cast<int>(cells.size()) != nq + 1)
-      invalidValue(ptr, "line " + std::to_string(number) + ": expected " + std::to_string(nq + 1) + " numbers (time, then one per joint), got " +
-                            std::to_string(cells.size()));
-    for (double x : cells)
-      if (!std::isfinite(x)) invalidValue(ptr, "line " + std::to_string(number) + ": not finite");
-    if (static_cast<int>(t.size()) >= maxSamples) invalidValue(ptr, "more than " + std::to_string(maxSamples) + " samples");
-    t.push_back(cells[0]);
-    rows.push_back(Eigen::Map<const Eigen::VectorXd>(cells.data() + 1, nq));
-  }
-  times = Eigen::Map<const Eigen::VectorXd>(t.data(), static_cast<Eigen::Index>(t.size()));
-  values.resize(nq, static_cast<Eigen::Index>(rows.size()));
-  for (std::size_t i = 0; i < rows.size(); ++i) values.col(static_cast<Eigen::Index>(i)) = rows[i];
-}
-
-SampledTrajectory readSamples(const json& t, const std::string& ptr, int nq, int order, const TrajectoryLimits& limits) {
+SampledTrajectory readSamples(const json& t, const std::string& ptr, int nq, const TrajectoryLimits& limits) {
+  expectKeys(t, ptr, {"type", "times", "positions", "csv", "degree", "smoothing", "samples", "at"});
   Eigen::VectorXd times;
   Eigen::MatrixXd values;
   std::string timesField = ptr + "/times";
   if (const json* csv = member(t, ptr, "csv")) {
-    readCsv(readString(*csv, ptr + "/csv"), ptr + "/csv", nq, times, values, limits.maxSamples);
+    if (member(t, ptr, "times") != nullptr || member(t, ptr, "positions") != nullptr)
+      invalidValue(ptr + "/csv", "give either \"csv\" or \"times\" with \"positions\", not both");
     timesField = ptr + "/csv";
-    times = readTimes(json(std::vector<double>(times.data(), times.data() + times.size())), timesField, 2, limits.maxSamples);
+    const CsvTable table = readCsvTable(readString(*csv, timesField), timesField, nq + 1, "time, then one per joint",
+                                        limits.maxSamples);
+    times = readTimes(table.rows.col(0), timesField, 2, limits.maxSamples);
+    values = table.rows.rightCols(nq).transpose();
   } else {
-    times = readTimes(required(t, ptr, "times"), timesField, 2, limits.maxSamples);
+    times = readTimes(readVector(required(t, ptr, "times"), timesField), timesField, 2, limits.maxSamples);
     values = readPositions(required(t, ptr, "positions"), ptr + "/positions", nq, times.size());
   }
   trajectory::SmoothingOptions options;
@@ -185,13 +180,12 @@ SampledTrajectory readSamples(const json& t, const std::string& ptr, int nq, int
     invalidTimes(timesField, e);
   }
   const Eigen::VectorXd rms = spline->residualRms(), smoothing = spline->smoothing();
-  json fit = {{"residual_rms", std::vector<double>(rms.data(), rms.data() + rms.size())},
-              {"smoothing", std::vector<double>(smoothing.data(), smoothing.data() + smoothing.size())},
-              {"degree", spline->degree()},
-              {"samples", times.size()}};
-  return {readEvaluationTimes(t, ptr, spline->startTime(), spline->endTime(), limits),
-          [spline, order](double time) { return spline->derivatives(time, order); }, spline->startTime(), spline->endTime(),
-          std::move(fit)};
+  SampledTrajectory out = sampled("samples", spline, readSampling(t, ptr, limits));
+  out.fit = {{"residual_rms", std::vector<double>(rms.data(), rms.data() + rms.size())},
+             {"smoothing", std::vector<double>(smoothing.data(), smoothing.data() + smoothing.size())},
+             {"degree", spline->degree()},
+             {"samples", times.size()}};
+  return out;
 }
 
 }  // namespace
@@ -204,15 +198,24 @@ std::string derivativeKey(int k) {
   return key;
 }
 
-SampledTrajectory readTrajectory(const json& request, int nq, int order, const TrajectoryLimits& limits) {
+SampledTrajectory readTrajectory(const json& request, int nq, const TrajectoryLimits& limits) {
   const std::string ptr = "/trajectory";
   const json& t = expectObject(required(request, "", "trajectory"), ptr);
   const std::string& type = readString(required(t, ptr, "type"), ptr + "/type");
-  if (type == "state") return readState(t, ptr, nq, order);
-  if (type == "polynomial") return readPolynomial(t, ptr, nq, order, limits);
-  if (type == "waypoints") return readWaypoints(t, ptr, nq, order, limits);
-  if (type == "samples") return readSamples(t, ptr, nq, order, limits);
+  if (type == "state") return readState(t, ptr, nq);
+  if (type == "polynomial") return readPolynomial(t, ptr, nq, limits, request.contains("tune_duration"));
+  if (type == "waypoints") return readWaypoints(t, ptr, nq, limits);
+  if (type == "samples") return readSamples(t, ptr, nq, limits);
   invalidValue(ptr + "/type", "expected \"state\", \"polynomial\", \"waypoints\" or \"samples\", got \"" + type + "\"");
+}
+
+SampledTrajectory withDuration(const SampledTrajectory& trajectory, double duration) {
+  const PolynomialSpec& spec = trajectory.polynomial.value();
+  SampledTrajectory out = sampled(
+      "polynomial", std::make_shared<trajectory::PolynomialMove>(spec.degree, duration, spec.start, spec.goal),
+      trajectory.sampling);
+  out.polynomial = spec;
+  return out;
 }
 
 }  // namespace appell::api

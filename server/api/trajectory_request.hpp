@@ -1,11 +1,15 @@
-// The `trajectory` of a v1 request: state, polynomial, waypoints or samples, read into a
-// function of time with its evaluation times.
+// The `trajectory` of a v1 request — state, polynomial, waypoints or samples — read once into
+// a typed motion (trajectory::Trajectory) with its evaluation times.
 #pragma once
 
 #include <Eigen/Core>
-#include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
 #include <vector>
+
+#include "trajectory/trajectory.hpp"
 
 namespace appell::api {
 
@@ -14,18 +18,38 @@ struct TrajectoryLimits {
   int maxWaypoints = 10'000;
 };
 
+// Where a trajectory is evaluated: the explicit times `at`, or `count` evenly spaced times
+// over the whole trajectory (its ends included).
+struct Sampling {
+  std::vector<double> at;  // s; empty: evenly spaced
+  int count = 101;
+};
+
+// What a polynomial move is made of besides its duration: what duration tuning varies.
+struct PolynomialSpec {
+  int degree = 5;
+  Eigen::MatrixXd start, goal;  // user joint order, n × (degree + 1)/2: column k = q^(k) at that end
+};
+
 struct SampledTrajectory {
-  std::vector<double> time;                        // evaluation times, s
-  std::function<Eigen::MatrixXd(double)> at;       // user joint order: n × (K+1), column k = q^(k)(t)
-  double start = 0, end = 0;                       // where `at` is defined, s
-  nlohmann::json fit;                              // samples only: residual RMS and smoothing per joint
+  std::string type;                                       // "state", "polynomial", "waypoints", "samples"
+  std::shared_ptr<const trajectory::Trajectory> motion;  // user joint order
+  std::vector<double> time;                               // evaluation times, s
+  Sampling sampling;                                      // how `time` was chosen
+  std::optional<PolynomialSpec> polynomial;               // "polynomial" only
+  nlohmann::json fit;                                     // "samples" only: residual RMS and smoothing per joint
 };
 
 // JSON keys of q^(k): q, qd, qdd, qddd, qdddd, then q5, q6, …
 std::string derivativeKey(int k);
 
-// Reads request["trajectory"] for a robot of nq joints, derivatives up to `order` (K).
-// Throws ApiError naming the field.
-SampledTrajectory readTrajectory(const nlohmann::json& request, int nq, int order, const TrajectoryLimits& limits);
+// Reads request["trajectory"] for a robot of nq joints. Throws ApiError naming the field
+// (unknown keys included). With request["tune_duration"] a polynomial's duration may be
+// left out: tuning chooses it.
+SampledTrajectory readTrajectory(const nlohmann::json& request, int nq, const TrajectoryLimits& limits);
+
+// The polynomial move of `trajectory` at another duration (s, > 0), sampled by the same rule:
+// what duration tuning evaluates. Explicit times must lie within the new duration.
+SampledTrajectory withDuration(const SampledTrajectory& trajectory, double duration);
 
 }  // namespace appell::api

@@ -187,7 +187,7 @@ int sequenceCommand(const Flags& flags, const model::ModelCatalog& catalog) {
   request = api::expandPreset(request);
   const api::RenderRobot robot = api::resolveRenderRobot(request, catalog);  // fails early on a bad robot
   for (const std::string& error : robot.visualErrors) std::cerr << "appell render: warning: " << error << '\n';
-  const api::RenderView view = api::readRenderView(request, robot.model, limits);  // and on a bad view, before any file is made
+  const api::RenderView view = api::readRenderView(request, *robot.model, limits);  // and on a bad view, before any file is made
 
   const std::filesystem::path dir = v.at("--out");
   std::error_code ec;

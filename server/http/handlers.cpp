@@ -136,9 +136,9 @@ json readPostedRequest(const Context& context, const std::string& contentType, c
     throw api::ApiError(415, "unsupported_media_type", "",
                         "expected Content-Type: application/json (UTF-8), got \"" + contentType +
                             "\"; with curl: -H 'Content-Type: application/json' --data-binary @request.json");
-  const json raw = parseJsonBody(body, context.limits.maxJsonDepth);
-  if (!raw.is_object()) throw api::ApiError(400, "invalid_field", "/", std::string("expected an object, got ") + raw.type_name());
-  const json request = api::expandPreset(raw);
+  json request = parseJsonBody(body, context.limits.maxJsonDepth);
+  if (!request.is_object()) throw api::ApiError(400, "invalid_field", "/", std::string("expected an object, got ") + request.type_name());
+  if (request.contains("preset")) request = api::expandPreset(request);  // once: the api reads the result as it is
   checkRobot(context, request);
   return request;
 }

@@ -58,9 +58,9 @@ PolynomialMove PolynomialMove::restToRest(int degree, double duration, const Eig
   return PolynomialMove(degree, duration, a, b);
 }
 
-Eigen::MatrixXd PolynomialMove::derivatives(double t, int maxOrder) const {
+void PolynomialMove::derivativesInto(double t, int maxOrder, Eigen::Ref<Eigen::MatrixXd> out) const {
   const double s = t / duration_;
-  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(dof(), maxOrder + 1);
+  out.setZero();
   for (int k = 0; k <= std::min(maxOrder, degree()); ++k) {
     const double timeScale = std::pow(duration_, -k);  // d/dt = (1/T) d/ds
     for (int c = degree(); c >= k; --c) {               // Horner in s
@@ -68,7 +68,6 @@ Eigen::MatrixXd PolynomialMove::derivatives(double t, int maxOrder) const {
     }
     out.col(k) *= timeScale;
   }
-  return out;
 }
 
 }  // namespace appell::trajectory

@@ -3,9 +3,11 @@
 
 #include <Eigen/Core>
 
+#include "trajectory/trajectory.hpp"
+
 namespace appell::trajectory {
 
-class PolynomialMove {
+class PolynomialMove final : public Trajectory {
  public:
   // degree 5, 7 or 9; duration T > 0 (s). start/goal are n × r with r = (degree + 1) / 2:
   // column k holds the k-th time derivative at that end (positions, velocities, …), so a
@@ -16,12 +18,15 @@ class PolynomialMove {
   static PolynomialMove restToRest(int degree, double duration, const Eigen::VectorXd& start,
                                    const Eigen::VectorXd& goal);
 
-  int dof() const { return static_cast<int>(coefficients_.rows()); }
+  int dof() const override { return static_cast<int>(coefficients_.rows()); }
   int degree() const { return static_cast<int>(coefficients_.cols()) - 1; }
   double duration() const { return duration_; }
+  double startTime() const override { return 0; }
+  double endTime() const override { return duration_; }
 
-  // Column k of the result = q^(k)(t), k = 0..maxOrder, for t in [0, T] (exact; zero above the degree).
-  Eigen::MatrixXd derivatives(double t, int maxOrder) const;
+  // q^(k)(t), k = 0..maxOrder, for t in [0, T] (exact; zero above the degree; the polynomial
+  // is evaluated outside [0, T] too).
+  void derivativesInto(double t, int maxOrder, Eigen::Ref<Eigen::MatrixXd> out) const override;
 
  private:
   double duration_;

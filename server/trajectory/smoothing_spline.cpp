@@ -457,14 +457,14 @@ SmoothingSpline::SmoothingSpline(const Eigen::VectorXd& times, const Eigen::Matr
   }
 }
 
-Eigen::MatrixXd SmoothingSpline::derivatives(double t, int maxOrder) const {
+void SmoothingSpline::derivativesInto(double t, int maxOrder, Eigen::Ref<Eigen::MatrixXd> out) const {
   if (maxOrder < 0) throw std::invalid_argument("maxOrder: expected a value >= 0, got " + std::to_string(maxOrder));
   const double slack = 1e-9 * (endTime_ - startTime_);
   if (!(t >= startTime_ - slack && t <= endTime_ + slack))
     throw std::out_of_range("t: expected a time in [" + formatNumber(startTime_) + ", " + formatNumber(endTime_) +
                             "], got " + formatNumber(t));
   t = std::clamp(t, startTime_, endTime_);
-  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(dof(), maxOrder + 1);
+  out.setZero();
   for (int j = 0; j < dof(); ++j) {
     const JointFit& fit = fits_[j];
     const double x = (t - startTime_) / fit.spacing;
@@ -477,7 +477,6 @@ Eigen::MatrixXd SmoothingSpline::derivatives(double t, int maxOrder) const {
       out(j, k) = sum * scale;
     }
   }
-  return out;
 }
 
 Eigen::VectorXd SmoothingSpline::residualRms() const {

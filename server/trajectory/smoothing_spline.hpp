@@ -59,6 +59,8 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "trajectory/trajectory.hpp"
+
 namespace appell::trajectory {
 
 struct SmoothingOptions {
@@ -68,7 +70,7 @@ struct SmoothingOptions {
   Eigen::VectorXd weights; // empty: all 1; else N positive finite weights w_i (e.g. 1/σ_i²)
 };
 
-class SmoothingSpline {
+class SmoothingSpline final : public Trajectory {
  public:
   // times: t_1 < … < t_N (s), finite, N ≥ max(2, r) (r the penalty order: 8 by default).
   // Samples at non-uniform times are fine; intervals without samples are bridged by the penalty.
@@ -77,15 +79,15 @@ class SmoothingSpline {
   SmoothingSpline(const Eigen::VectorXd& times, const Eigen::MatrixXd& values,
                   const SmoothingOptions& options = SmoothingOptions());
 
-  int dof() const { return static_cast<int>(fits_.size()); }
+  int dof() const override { return static_cast<int>(fits_.size()); }
   int degree() const { return degree_; }
   int penaltyOrder() const { return penaltyOrder_; }
-  double startTime() const { return startTime_; }
-  double endTime() const { return endTime_; }
+  double startTime() const override { return startTime_; }
+  double endTime() const override { return endTime_; }
 
   // Column k = q^(k)(t), k = 0 … maxOrder (zero above the degree). t in [t_1, t_N]; a t
   // outside by at most 1e-9 (t_N − t_1) is clamped, farther or non-finite throws std::out_of_range.
-  Eigen::MatrixXd derivatives(double t, int maxOrder) const;
+  void derivativesInto(double t, int maxOrder, Eigen::Ref<Eigen::MatrixXd> out) const override;
 
   // Per joint: sqrt( (1/N) Σ_i (y_i − q(t_i))² ) (unweighted).
   Eigen::VectorXd residualRms() const;

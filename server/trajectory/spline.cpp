@@ -187,12 +187,18 @@ WaypointSpline::WaypointSpline(const Eigen::VectorXd& times, const Eigen::Matrix
 Eigen::MatrixXd WaypointSpline::pieceDerivatives(int piece, double t, int maxOrder) const {
   if (maxOrder < 0) throw std::invalid_argument("maxOrder: expected a value >= 0, got " + std::to_string(maxOrder));
   if (piece < 0 || piece >= pieces()) throw std::out_of_range("piece: expected 0.." + std::to_string(pieces() - 1));
+  Eigen::MatrixXd out(dof_, maxOrder + 1);
+  pieceDerivativesInto(piece, t, maxOrder, out);
+  return out;
+}
+
+void WaypointSpline::pieceDerivativesInto(int piece, double t, int maxOrder, Eigen::Ref<Eigen::MatrixXd> out) const {
   const double h = times_[piece + 1] - times_[piece];
   // From t_i in s, or from t_{i+1} in σ = 1 − s (d/ds = −d/dσ), whichever is nearer.
   const bool fromRight = (t - times_[piece]) / h > 0.5;
   const double s = fromRight ? (times_[piece + 1] - t) / h : (t - times_[piece]) / h;
   const auto a = coefficients_.middleCols(2 * kCoefficients * piece + (fromRight ? kCoefficients : 0), kCoefficients);
-  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(dof_, maxOrder + 1);
+  out.setZero();
   double scale = 1;  // (±h)^(−k)
   const double step = fromRight ? -h : h;
   for (int k = 0; k <= std::min(maxOrder, kDegree); ++k, scale /= step) {
@@ -202,10 +208,9 @@ Eigen::MatrixXd WaypointSpline::pieceDerivatives(int piece, double t, int maxOrd
       out(j, k) = sum * scale;
     }
   }
-  return out;
 }
 
-Eigen::MatrixXd WaypointSpline::derivatives(double t, int maxOrder) const {
+void WaypointSpline::derivativesInto(double t, int maxOrder, Eigen::Ref<Eigen::MatrixXd> out) const {
   const double t0 = times_.front(), tm = times_.back();
   const double slack = 1e-9 * (tm - t0);
   if (!(t >= t0 - slack && t <= tm + slack))
@@ -215,7 +220,7 @@ Eigen::MatrixXd WaypointSpline::derivatives(double t, int maxOrder) const {
   // Piece i holds [t_i, t_{i+1}); the last piece also holds t_m.
   const auto it = std::upper_bound(times_.begin(), times_.end(), t);
   const int piece = std::min(static_cast<int>(it - times_.begin()) - 1, pieces() - 1);
-  return pieceDerivatives(piece, t, maxOrder);
+  pieceDerivativesInto(piece, t, maxOrder, out);
 }
 
 }  // namespace appell::trajectory

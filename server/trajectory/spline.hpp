@@ -33,9 +33,11 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "trajectory/trajectory.hpp"
+
 namespace appell::trajectory {
 
-class WaypointSpline {
+class WaypointSpline final : public Trajectory {
  public:
   // times: t_0 < … < t_m (s), m ≥ 1, all finite. positions: n × (m + 1), column j = q(t_j).
   // Rest to rest: derivatives 1 … 4 are zero at both ends.
@@ -49,10 +51,10 @@ class WaypointSpline {
   WaypointSpline(const Eigen::VectorXd& times, const Eigen::MatrixXd& positions,
                  const Eigen::MatrixXd& startDerivatives, const Eigen::MatrixXd& endDerivatives);
 
-  int dof() const { return static_cast<int>(dof_); }
+  int dof() const override { return static_cast<int>(dof_); }
   int pieces() const { return static_cast<int>(times_.size()) - 1; }
-  double startTime() const { return times_.front(); }
-  double endTime() const { return times_.back(); }
+  double startTime() const override { return times_.front(); }
+  double endTime() const override { return times_.back(); }
   const std::vector<double>& times() const { return times_; }
 
   // Column k of the result = q^(k)(t), k = 0 … maxOrder (maxOrder ≥ 0; zero above 9), exact
@@ -60,7 +62,7 @@ class WaypointSpline {
   // to its right is used (the left and right limits agree up to order 8). t must lie in
   // [t_0, t_m]; a t outside by at most 1e-9 (t_m − t_0) (rounding of a sampling grid) is
   // clamped to the end; farther outside, or non-finite, throws std::out_of_range.
-  Eigen::MatrixXd derivatives(double t, int maxOrder) const;
+  void derivativesInto(double t, int maxOrder, Eigen::Ref<Eigen::MatrixXd> out) const override;
 
   // As derivatives(), but evaluated on piece `piece` (0 … m − 1) even outside it: used to
   // take one-sided limits at a knot (piece i − 1 at t_i gives the left limit).
@@ -73,6 +75,8 @@ class WaypointSpline {
   // q = Σ a_{i,c} s^c, and coefficients_(joint, 20 i + 10 + c) = ã_{i,c} with q = Σ ã_{i,c} (1 − s)^c
   // (the same polynomial expanded at t_{i+1}; each end is evaluated from its own expansion).
   Eigen::MatrixXd coefficients_;
+
+  void pieceDerivativesInto(int piece, double t, int maxOrder, Eigen::Ref<Eigen::MatrixXd> out) const;
 };
 
 }  // namespace appell::trajectory

@@ -194,8 +194,52 @@ INSTANTIATE_TEST_SUITE_P(
         BadRequest{"PrecisionNegative", [](json& r) { r["precision"] = -3; }, 422, "invalid_value", "/precision"},
         BadRequest{"PrecisionHuge", [](json& r) { r["precision"] = 1'000'000'000'000LL; }, 422, "invalid_value", "/precision"},
         BadRequest{"PrecisionFraction", [](json& r) { r["precision"] = 2.5; }, 400, "invalid_field", "/precision"},
-        BadRequest{"PrecisionText", [](json& r) { r["precision"] = "3"; }, 400, "invalid_field", "/precision"}),
+        BadRequest{"PrecisionText", [](json& r) { r["precision"] = "3"; }, 400, "invalid_field", "/precision"},
+        BadRequest{"UnknownKey", [](json& r) { r["ouputs"] = {"energy"}; }, 400, "unknown_field", "/ouputs"},
+        BadRequest{"UnknownTrajectoryKey", [](json& r) { r["trajectory"]["columns"] = {{"time", "t"}}; }, 400, "unknown_field", "/trajectory/columns"},
+        BadRequest{"StateWithSamples", [](json& r) { r["trajectory"]["samples"] = 5; }, 400, "unknown_field", "/trajectory/samples"},
+        BadRequest{"DegreeFiveWithJerk", [](json& r) { r["trajectory"] = polynomial(); r["trajectory"]["goal_qddd"] = {1.0}; }, 422, "invalid_value", "/trajectory/goal_qddd"},
+        BadRequest{"UnknownPayloadKey", [](json& r) { r["payload"] = {{"mass", 1}, {"centre", {0, 0, 0}}}; }, 400, "unknown_field", "/payload/centre"},
+        BadRequest{"UnknownSensorKey", [](json& r) { r["sensor"] = {{"link", "arm"}, {"point", {0, 0, 0}}, {"axis", {0, 0, 1}}, {"axes", 1}}; }, 400, "unknown_field", "/sensor/axes"},
+        BadRequest{"UnknownMeasuredKey", [](json& r) { r["sensor"] = {{"link", "arm"}, {"point", {0, 0, 0}}, {"axis", {0, 0, 1}}, {"measured", {{"csv", "0,1\n1,2\n2,3\n"}, {"unit", "g"}}}}; }, 400, "unknown_field", "/sensor/measured/unit"},
+        BadRequest{"MeasuredCsvOfThreeColumns", [](json& r) { r["sensor"] = {{"link", "arm"}, {"point", {0, 0, 0}}, {"axis", {0, 0, 1}}, {"measured", {{"csv", "0,1\n1,2,5\n2,3\n"}}}}; }, 422, "invalid_value", "/sensor/measured/csv"},
+        BadRequest{"UnknownTuningKey", [](json& r) { r["trajectory"] = polynomial(); r["tune_duration"] = {{"velocity", true}, {"speed", 2}}; }, 400, "unknown_field", "/tune_duration/speed"},
+        BadRequest{"TuningAtExplicitTimes", [](json& r) { r["trajectory"] = polynomial(); r["trajectory"]["at"] = {0.5}; r["tune_duration"] = {{"velocity", true}}; }, 422, "invalid_value", "/tune_duration"},
+        BadRequest{"TuningATypeThatIsNotText", [](json& r) { r["trajectory"]["type"] = 3; r["tune_duration"] = {{"velocity", true}}; }, 400, "invalid_field", "/trajectory/type"},
+        BadRequest{"TuningAState", [](json& r) { r["tune_duration"] = {{"velocity", true}}; }, 422, "invalid_value", "/tune_duration"}),
     [](const auto& info) { return std::string(info.param.name); });
+
+// A typo never falls back to a default: the key is named, with the one it resembles.
+TEST(EnergyRequest, UnknownKeysSuggestTheNearestKnownOne) {
+  const auto messageOf = [](const json& request) {
+    try {
+      energyOf(request);
+    } catch (const api::ApiError& e) {
+      EXPECT_EQ(e.code, "unknown_field") << e.what();
+      return std::string(e.what());
+    }
+    ADD_FAILURE() << request.dump();
+    return std::string();
+  };
+  json request = pendulumRequest();
+  request["ouputs"] = {"energy"};
+  EXPECT_NE(messageOf(request).find("did you mean \"outputs\"?"), std::string::npos);
+  request = pendulumRequest();
+  request["optimise"] = true;
+  const std::string far = messageOf(request);
+  EXPECT_EQ(far.find("did you mean"), std::string::npos) << far;
+  EXPECT_NE(far.find("expected: preset, model,"), std::string::npos) << far;
+  request = pendulumRequest();
+  request["trajectory"]["qdd "] = {1.0};
+  EXPECT_NE(messageOf(request).find("did you mean \"qdd\"?"), std::string::npos);
+  request = pendulumRequest();
+  request["a/b~c"] = 1;  // the pointer escapes '/' and '~' (RFC 6901)
+  try {
+    energyOf(request);
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.field, "/a~1b~0c");
+  }
+}
 
 TEST(EnergyRequest, RequestMustBeAnObject) {
   try {

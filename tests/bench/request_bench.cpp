@@ -1,5 +1,5 @@
 // Google Benchmark of one v1 energy request: the seed's experiment at 10,001 samples with
-// every series. engine: the evaluation alone (evaluateSeries); encoding: the response text
+// every series (and one request with duration tuning). engine: the evaluation alone (evaluateSeries); encoding: the response text
 // of an evaluated request (energyText); total: request to text (energyResponseText), as
 // `appell energy` and POST /api/v1/energy answer it. The tree route (a nlohmann::json
 // document, then dump) is kept for comparison.
@@ -10,8 +10,6 @@
 
 #include "api/energy_request.hpp"
 #include "api/evaluation.hpp"
-#include "api/model_source.hpp"
-#include "api/presets.hpp"
 #include "api/request_memory.hpp"
 #include "api/trajectory_request.hpp"
 #include "support/bundled_catalog.hpp"
@@ -28,16 +26,20 @@ json seedRequest(int precision = 0) {
 }
 
 void engine(benchmark::State& state) {
-  const json request = api::expandPreset(seedRequest());
-  const engine::Model model = api::resolveModel(request, test::bundledCatalog());
-  const int maxOrder = 3;
-  const api::SampledTrajectory trajectory = api::readTrajectory(request, model.nq, api::derivativeOrderFor(maxOrder), {});
-  for (auto _ : state) benchmark::DoNotOptimize(api::evaluateSeries(model, trajectory, maxOrder));
-  state.counters["samples"] = static_cast<double>(trajectory.time.size());
+  const api::EnergyRequest request = api::readEnergyRequest(seedRequest(), test::bundledCatalog());
+  const int maxOrder = request.orders.back();
+  engine::Evaluator evaluator(*request.model, maxOrder, api::kForceOrder);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(api::evaluateSeries(*request.model, request.trajectory, evaluator, maxOrder));
+  state.counters["samples"] = static_cast<double>(request.trajectory.time.size());
+}
+
+api::EnergyEvaluation seedEvaluation(int precision = 0) {
+  return api::evaluateEnergy(api::readEnergyRequest(seedRequest(precision), test::bundledCatalog()));
 }
 
 void encoding(benchmark::State& state, int precision) {
-  const api::EnergyEvaluation evaluation = api::evaluateEnergy(seedRequest(precision), test::bundledCatalog());
+  const api::EnergyEvaluation evaluation = seedEvaluation(precision);
   std::size_t bytes = 0;
   for (auto _ : state) {
     const std::string text = api::energyText(evaluation);
@@ -58,9 +60,16 @@ void total(benchmark::State& state, int precision) {
   state.counters["MB"] = static_cast<double>(bytes) / 1e6;
 }
 
+// The seed's preset at the shortest duration joint 3's speed limit allows, request to text:
+// about 40 trial durations of 201 samples each, then the response.
+void tuneDuration(benchmark::State& state) {
+  const json request = {{"preset", "negrean2015"}, {"tune_duration", {{"velocity", true}}}};
+  for (auto _ : state) benchmark::DoNotOptimize(api::energyResponseText(request, test::bundledCatalog()));
+}
+
 // The same response through a nlohmann::json tree and its dump().
 void treeEncoding(benchmark::State& state) {
-  const api::EnergyEvaluation evaluation = api::evaluateEnergy(seedRequest(), test::bundledCatalog());
+  const api::EnergyEvaluation evaluation = seedEvaluation();
   for (auto _ : state) {
     const std::string text = api::energyDocument(evaluation).dump(-1, ' ', false, json::error_handler_t::replace);
     benchmark::DoNotOptimize(text.data());
@@ -78,6 +87,7 @@ const bool kRegistered = [] {
   add("BM_SeedRequest10001/encoding/precision:6", [](benchmark::State& s) { encoding(s, 6); });
   add("BM_SeedRequest10001/total/precision:6", [](benchmark::State& s) { total(s, 6); });
   add("BM_SeedRequest10001/tree_encoding", treeEncoding);
+  add("BM_TuneDuration/negrean2015", tuneDuration);
   return true;
 }();
 

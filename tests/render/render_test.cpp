@@ -572,6 +572,9 @@ TEST(RenderRequest, BadInputNamesTheField) {
   check(with({{"background", {2, 0, 0}}}), 422, "/background/0", "[0, 1]");
   check(with({{"frames_axes", "yes"}}), 400, "/frames_axes", "true or false");
   check(with({{"sensor", {{"link", "wrist"}}}}), 422, "/sensor/link", "no link named");
+  check(with({{"widht", 100}}), 400, "/widht", "did you mean \"width\"?");
+  check(with({{"camera", {{"azimut", 30}}}}), 400, "/camera/azimut", "did you mean \"azimuth\"?");
+  check(with({{"sensor", {{"link", "link_5"}, {"pont", {0, 0, 0}}}}}), 400, "/sensor/pont", "did you mean \"point\"?");
 }
 
 // ---------------------------------------------------------------------------------------------
