@@ -34,11 +34,11 @@ Evaluator::Evaluator(const Model& model, int maxEnergyOrder, int forceOrder, boo
   derivativeOrder_ = std::max(maxEnergyOrder + 1, forceOrder + 2);
   if (derivativeOrder_ > kMaxDerivativeOrder) throw std::invalid_argument("Evaluator: orders too high");
 
-  layout_ = std::make_unique<Layout>();
+  layout_ = std::make_unique<EvaluatorLayout>();
   toArray(model.gravity, layout_->gravity);
   std::vector<Eigen::Isometry3d> jointFrame(nq_);  // F_i, base frame, q = 0
   for (int i = 0; i < nq_; ++i) {
-    Layout::Body body;
+    EvaluatorLayout::Body body;
     body.parent = model.parent[i];
     body.revolute = model.jointType[i] == JointType::kRevolute;
     const Vector6& xi = model.jointTwist[i];
@@ -69,8 +69,8 @@ Evaluator::Evaluator(const Model& model, int maxEnergyOrder, int forceOrder, boo
   }
 
   const int energies = maxEnergyOrder + 1, forces = forceOrder + 1;
-  one_ = std::make_unique<Scratch<double>>(nq_, derivativeOrder_, energies, forces);
-  lanes_ = std::make_unique<Scratch<Lanes>>(nq_, derivativeOrder_, energies, forces);
+  one_ = std::make_unique<EvaluatorScratch<double>>(nq_, derivativeOrder_, energies, forces);
+  lanes_ = std::make_unique<EvaluatorScratch<Lanes>>(nq_, derivativeOrder_, energies, forces);
   input_.resize(nq_ * (derivativeOrder_ + 1));
   inputLanes_.resize(nq_ * (derivativeOrder_ + 1));
   for (SampleResult& r : results_) {
@@ -111,7 +111,7 @@ void Evaluator::evaluateLanes(const Eigen::MatrixXd* qk, int count) {
 }
 
 template <class S>
-void Evaluator::store(const Scratch<S>& s, int count) {
+void Evaluator::store(const EvaluatorScratch<S>& s, int count) {
   const int energies = maxEnergyOrder_ + 1, forces = forceOrder_ + 1;
   for (int l = 0; l < count; ++l) {
     SampleResult& r = results_[l];

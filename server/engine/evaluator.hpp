@@ -17,6 +17,10 @@
 
 namespace appell::engine {
 
+struct EvaluatorLayout;  // evaluator_layout.hpp
+template <class S>
+struct EvaluatorScratch;
+
 // What one sample yields; matrices are nq × (orders + 1), in model order.
 struct SampleResult {
   Eigen::VectorXd energy;           // E^(p), p = 0..P (J/s^(2p))
@@ -48,21 +52,18 @@ class Evaluator {
   const SampleResult& result(int sample) const { return results_[sample]; }
 
  private:
-  struct Layout;
-  template <class S>
-  struct Scratch;
   template <class S, int kK, int kP, int kF>
   void run(const S* q, int stride);
   template <class S>
   void dispatch(const S* q, int stride);
   template <class S>
-  void store(const Scratch<S>& scratch, int count);
+  void store(const EvaluatorScratch<S>& scratch, int count);
 
   int nq_, maxEnergyOrder_, forceOrder_, derivativeOrder_;
   bool highestParts_;
-  std::unique_ptr<Layout> layout_;
-  std::unique_ptr<Scratch<double>> one_;
-  std::unique_ptr<Scratch<Lanes>> lanes_;
+  std::unique_ptr<EvaluatorLayout> layout_;
+  std::unique_ptr<EvaluatorScratch<double>> one_;
+  std::unique_ptr<EvaluatorScratch<Lanes>> lanes_;
   std::vector<double> input_;       // q[k][i] of one sample
   std::vector<Lanes> inputLanes_;   // q[k][i] across lanes
   SampleResult results_[kLanes];

@@ -1,5 +1,6 @@
-// The fused pass of the evaluator (MATH.md §3, §5, §9), written once for one sample (double)
-// and for kLanes samples (Lanes). This file alone is compiled for the machine's vector width.
+// The fused pass of the evaluator (MATH.md §11, with §1–§3, §5 and §9), written once for one
+// sample (double) and for kLanes samples (Lanes), as named stages in the order they run.
+// This file alone is compiled for the machine's vector width.
 #include <type_traits>
 
 #include "engine/evaluator_layout.hpp"
@@ -80,166 +81,237 @@ inline S pairing(const Twist<S>& x, const Twist<S>& w) {
   return dotSum(x.w, w.w, x.v, w.v);
 }
 
+#define APPELL_STAGE [[gnu::always_inline]] inline
+
+// The orders of one pass: K derivatives of q are read, E^(0..P) and Q^(0..F) written.
+struct Orders {
+  int derivatives;  // K
+  int energies;     // P + 1
+  int forces;       // F + 1
+};
+
+using Body = EvaluatorLayout::Body;
+
+// The stages of one body's forward pass take and fill arrays that are locals of the pass
+// (no aliasing with the scratch), in MATH.md's symbols:
+//   H, p     the joint frame H_i now: its rotation and origin (a point of the joint axis), base frame
+//   Y[l]     Ŷ_i^(l): the joint's twist (ω, v) in the base frame and its time derivatives (§2)
+//   V[l]     V_i^(l): the body's twist and its time derivatives (§3)
+//   c[k]     c_i^(k): the centre of mass and its time derivatives (§3)
+//   R        R_i: the body's principal axes now
+//   Omega[l] Ω^(l) = R_iᵀ ω^(l): the angular velocity's derivatives in the body frame (§11)
+//   Z[k]     Z_k = R_iᵀ R_i^(k), k ≥ 1 (§11; Z_0 = 𝟙 is not stored)
+//   U[p]     U_i = Σ_{j ∈ anc(i)} Ŷ_j q_j^(p+1) (§9)
+//   G[p]     the wrench of the field x^(p+1): (∫ x × x^(p+1) dm, ∫ x^(p+1) dm)
+// q[k · stride] = q_i^(k) of the body's joint.
+
+// The wrench of the field x^(j): (m c × c^(j) + R Σ_l σ_l e_l × z_l, m c^(j)), z_l the columns
+// of Z_j; mc = m c.
+template <class S>
+APPELL_STAGE Twist<S> fieldWrench(const Body& b, const Vec3<S>& mc, const Vec3<S>* c, const Mat3<S>& R, const Mat3<S>* Z,
+                                  int j) {
+  return {cross(mc, c[j]) + R * momentWithIdentity(b.sigma, Z[j]), b.mass * c[j]};
+}
+
+// H_i = H_parent L_i J(q_i), and Ŷ_i = (k, p × k) for a revolute joint, (0, k) for a prismatic
+// one, k the axis (MATH.md §1; §11: joint axes turned to a local z at load time).
+template <class S>
+APPELL_STAGE void jointFrame(const Body& b, const EvaluatorScratch<S>& s, const S* q, const S& sinQ, const S& cosQ,
+                             Mat3<S>& H, Vec3<S>& p, Twist<S>& Y0) {
+  if (b.parent < 0) {
+    H = constantMatrix<S>(b.jointRotation);
+    p = broadcast<S>(b.jointOffset);
+  } else {
+    const Mat3<S>& hp = s.jointRotation[b.parent];
+    H = timesConstant(hp, b.jointRotation);
+    p = hp * broadcast<S>(b.jointOffset) + s.jointOrigin[b.parent];
+  }
+  if (b.revolute) {
+    const Vec3<S> e1 = H.col[0];
+    H.col[0] = cosQ * e1 + sinQ * H.col[1];
+    H.col[1] = cosQ * H.col[1] - sinQ * e1;
+    Y0 = {H.col[2], cross(p, H.col[2])};
+  } else {
+    p += q[0] * H.col[2];
+    Y0 = {zero3<S>(), H.col[2]};
+  }
+}
+
+// Ŷ_i^(l) = Σ_a C(l−1, a) [V_parent^(a), Ŷ_i^(l−1−a)];  V_i^(l) = V_parent^(l) + Σ_a C(l, a) q_i^(l+1−a) Ŷ_i^(a)
+// (MATH.md §2, §3), l < K; Vp = V_parent (null at the base).
+template <class S>
+APPELL_STAGE void twistDerivatives(const Twist<S>* Vp, const S* q, int stride, const Orders& o, Twist<S>* Y, Twist<S>* V) {
+  const auto& bin = kBinomial.c;
+  for (int l = 0; l < o.derivatives; ++l) {
+    if (l > 0) {
+      Y[l] = zeroTwist<S>();
+      if (Vp)
+        for (int a = 0; a < l; ++a) addScaled(Y[l], bin[l - 1][a], bracket(Vp[a], Y[l - 1 - a]));
+    }
+    V[l] = Vp ? Vp[l] : zeroTwist<S>();
+    for (int a = 0; a <= l; ++a) addScaled(V[l], bin[l][a] * q[(l + 1 - a) * stride], Y[a]);
+  }
+}
+
+// c^(k+1) = v^(k) + Σ_l C(k,l) ω^(l) × c^(k−l), k < K  (MATH.md §3)
+template <class S>
+APPELL_STAGE void centreOfMassDerivatives(const Body& b, const Mat3<S>& H, const Vec3<S>& p, const Twist<S>* V,
+                                          const Orders& o, Vec3<S>* c) {
+  const auto& bin = kBinomial.c;
+  c[0] = H * broadcast<S>(b.com) + p;
+  for (int k = 0; k < o.derivatives; ++k) {
+    c[k + 1] = V[k].v;
+    for (int l = 0; l <= k; ++l) c[k + 1] += bin[k][l] * cross(V[l].w, c[k - l]);
+  }
+}
+
+// Z_{k+1} = Ż_k + (Ω×) Z_k (MATH.md §11), unrolled by Leibniz: with Ω^(l) = R_iᵀ ω^(l),
+// Z_{k+1} = (Ω^(k)×) + Σ_{l<k} C(k,l) (Ω^(l)×) Z_{k−l}  (R^(k+1) = Σ_l C(k,l) (ω^(l)×) R^(k−l) seen from the body).
+template <class S>
+APPELL_STAGE void rotationDerivatives(const Body& b, const Mat3<S>& H, const Twist<S>* V, const Orders& o, Mat3<S>& R,
+                                      Vec3<S>* Omega, Mat3<S>* Z) {
+  const auto& bin = kBinomial.c;
+  R = timesConstant(H, b.principal);
+  for (int k = 0; k < o.derivatives; ++k) Omega[k] = transposeTimes(R, V[k].w);
+  for (int k = 0; k < o.derivatives; ++k) {
+    Mat3<S>& next = Z[k + 1];
+    next = skew(Omega[k]);
+    for (int l = 0; l < k; ++l) {
+      // (Ω_l×) Z_1 = (Ω_l×)(Ω_0×) = Ω_0 Ω_lᵀ − (Ω_l·Ω_0) 𝟙
+      const Mat3<S> term = k - l == 1 ? skewTimesSkew(Omega[l], Omega[0]) : crossColumns(Omega[l], Z[k - l]);
+      for (int j = 0; j < 3; ++j) next.col[j] += bin[k][l] * term.col[j];
+    }
+  }
+}
+
+// E^(p)_i = ½ m |c^(p+1)|² + ½ Σ_k d_k |Z_{p+1} e_k|² (MATH.md §11; d_k: the principal second
+// moments σ_k), added to `energy`, and G_p, which ∂E^(p)/∂q^(p+1) pairs with (§9); p ≤ P.
+template <class S>
+APPELL_STAGE void energies(const Body& b, const Vec3<S>* c, const Mat3<S>& R, const Mat3<S>* Z, const Orders& o,
+                           S* bodyEnergy, S* energy, Twist<S>* G) {
+  const Vec3<S> mc = b.mass * c[0];
+  for (int p = 0; p < o.energies; ++p) {
+    const S e = kineticOf(b.mass, b.sigma, c[p + 1], Z[p + 1]);
+    bodyEnergy[p] = e;
+    energy[p] += e;
+    G[p] = fieldWrench(b, mc, c, R, Z, p + 1);
+  }
+}
+
+// Highest parts (MATH.md §5, §9): q^(p+1) enters x^(p+1) only through the field δ(x) = u + ω_u × x
+// of U_i, so body i's highest part is E − ½∫|x^(p+1) − δ|² = ∫ x^(p+1)·δ dm − ½∫|δ|² dm
+// = U_i·G_p − ½ U_iᵀ M_i U_i. The second term is taken here; summed over the bodies the first
+// is q^(p+1)·∂E^(p)/∂q^(p+1), added in the backward pass. Up = U_parent (null at the base).
+template <class S>
+APPELL_STAGE void highestParts(const Body& b, const Twist<S>* Up, const S* q, int stride, const Twist<S>& Y0,
+                               const Vec3<S>& c0, const Mat3<S>& R, const Orders& o, Twist<S>* U, S* highest) {
+  for (int p = 0; p < o.energies; ++p) {
+    U[p] = Up ? Up[p] : zeroTwist<S>();
+    addScaled(U[p], q[(p + 1) * stride], Y0);
+    const Vec3<S> comShift = U[p].v + cross(U[p].w, c0);
+    highest[p] -= 0.5 * (b.mass * dot(comShift, comShift) + weightedSquares(b.inertia, transposeTimes(R, U[p].w)));
+  }
+}
+
+// The body's force wrenches W^(k) = (Σ_a C(k,a) ∫ x^(a) × x^(k+2−a) dm − m c^(k) × g,
+// m c^(k+2) − m g δ_k0), k ≤ F (MATH.md §9; §11 forces); the a = 0 term is the wrench of
+// x^(k+2), already at hand as G_{k+1} when k+1 ≤ P.
+template <class S>
+APPELL_STAGE void forceWrenches(const Body& b, const Vec3<S>* c, const Mat3<S>& R, const Mat3<S>* Z, const Twist<S>* G,
+                                const Vec3<S>& g, const Orders& o, Twist<S>* W) {
+  const auto& bin = kBinomial.c;
+  const double m = b.mass;
+  const Vec3<S> mc = m * c[0];
+  for (int k = 0; k < o.forces; ++k) {
+    W[k] = k + 1 < o.energies ? G[k + 1] : fieldWrench(b, mc, c, R, Z, k + 2);
+    Vec3<S> bodyMoment = zero3<S>();
+    Vec3<S> moment = -m * cross(c[k], g);
+    for (int l = 1; l <= k; ++l) {
+      if (2 * l == k + 2) continue;  // x^(l) × x^(l) = 0
+      bodyMoment += bin[k][l] * momentOfColumns(b.sigma, Z[l], Z[k + 2 - l]);
+      moment += (bin[k][l] * m) * cross(c[l], c[k + 2 - l]);
+    }
+    W[k].w += moment + R * bodyMoment;
+    if (k == 0) W[k].v = W[k].v - m * g;
+  }
+}
+
+// From the leaves: the wrenches of subtrees, paired with the joints' twists (MATH.md §9):
+// ∂E^(p)/∂q_j^(p+1) = Ŷ_j · Σ_subtree G_p and d^lQ_j/dt^l = Σ_a C(l,a) Ŷ_j^(a) · Σ_subtree W^(l−a).
+template <class S>
+APPELL_STAGE void backwardPass(EvaluatorScratch<S>& s, const EvaluatorLayout& layout, const S* q, int stride, int n,
+                               const Orders& o, bool withHighest, S* highest) {
+  const auto& bin = kBinomial.c;
+  for (int j = n - 1; j >= 0; --j) {
+    const Twist<S>* Y = &s.twist[j * o.derivatives];
+    Twist<S>* G = &s.gradientWrench[j * o.energies];
+    Twist<S>* W = &s.forceWrench[j * o.forces];
+    for (int p = 0; p < o.energies; ++p) {
+      const S gradient = pairing(Y[0], G[p]);
+      s.gradient[j * o.energies + p] = gradient;
+      if (withHighest) highest[p] += q[(p + 1) * stride + j] * gradient;
+    }
+    for (int l = 0; l < o.forces; ++l) {
+      S qf = S{} + 0.0;
+      for (int a = 0; a <= l; ++a) qf += bin[l][a] * pairing(Y[a], W[l - a]);
+      s.force[j * o.forces + l] = qf;
+    }
+    const int parent = layout.bodies[j].parent;
+    if (parent < 0) continue;
+    for (int p = 0; p < o.energies; ++p) addScaled(s.gradientWrench[parent * o.energies + p], 1.0, G[p]);
+    for (int l = 0; l < o.forces; ++l) addScaled(s.forceWrench[parent * o.forces + l], 1.0, W[l]);
+  }
+}
+
 }  // namespace
 
-// The fused pass over q[k·stride + i] = q_i^(k). kK, kP, kF > 0 fix the orders at compile
-// time (the loops unroll); 0 takes them from the evaluator.
+// The fused pass over q[k·stride + i] = q_i^(k) (MATH.md §11): from the base, each body's
+// stages in turn; then the backward pass. kK, kP, kF > 0 fix the orders at compile time (the
+// loops unroll); 0 takes them from the evaluator.
 template <class S, int kK, int kP, int kF>
 void Evaluator::run(const S* q, int stride) {
-  Scratch<S>& s = [this]() -> Scratch<S>& {
+  EvaluatorScratch<S>& s = [this]() -> EvaluatorScratch<S>& {
     if constexpr (std::is_same_v<S, double>) return *one_;
     else return *lanes_;
   }();
   const int n = nq_;
-  const int order = kK > 0 ? kK : derivativeOrder_;
-  const int energies = kK > 0 ? kP + 1 : maxEnergyOrder_ + 1;
-  const int forces = kK > 0 ? kF + 1 : forceOrder_ + 1;
-  const auto& bin = kBinomial.c;
+  const Orders o = kK > 0 ? Orders{kK, kP + 1, kF + 1} : Orders{derivativeOrder_, maxEnergyOrder_ + 1, forceOrder_ + 1};
   const Vec3<S> g = broadcast<S>(layout_->gravity);
   S energy[kMaxBinomial], highest[kMaxBinomial];
-  for (int p = 0; p < energies; ++p) energy[p] = highest[p] = S{} + 0.0;
+  for (int p = 0; p < o.energies; ++p) energy[p] = highest[p] = S{} + 0.0;
 
   jointSinCos(q, n, s.sinQ.data(), s.cosQ.data());  // q_i^(0) = q[i]
+  constexpr int kCap = kK > 0 ? kK + 1 : kMaxBinomial;
   for (int i = 0; i < n; ++i) {
-    const Layout::Body& b = layout_->bodies[i];
+    const Body& b = layout_->bodies[i];
     const S* qi = q + i;  // qi[k · stride] = q_i^(k)
-    const int parent = b.parent;
-
-    // Joint frame now: H_i = H_parent L_i Z(q_i) (MATH.md §1).
-    Mat3<S> rot;
-    Vec3<S> origin;
-    if (parent < 0) {
-      rot = constantMatrix<S>(b.jointRotation);
-      origin = broadcast<S>(b.jointOffset);
-    } else {
-      const Mat3<S>& hp = s.jointRotation[parent];
-      rot = timesConstant(hp, b.jointRotation);
-      origin = hp * broadcast<S>(b.jointOffset) + s.jointOrigin[parent];
+    Mat3<S> H, R;
+    Vec3<S> p, c[kCap], Omega[kCap];
+    Twist<S> Y[kCap], V[kCap], U[kCap], G[kCap];
+    Mat3<S> Z[kCap];
+    jointFrame(b, s, qi, s.sinQ[i], s.cosQ[i], H, p, Y[0]);
+    s.jointRotation[i] = H;  // what the children read
+    s.jointOrigin[i] = p;
+    twistDerivatives(b.parent >= 0 ? &s.velocity[b.parent * o.derivatives] : nullptr, qi, stride, o, Y, V);
+    centreOfMassDerivatives(b, H, p, V, o, c);
+    rotationDerivatives(b, H, V, o, R, Omega, Z);
+    energies(b, c, R, Z, o, &s.bodyEnergy[i * o.energies], energy, G);
+    if (highestParts_)
+      highestParts(b, b.parent >= 0 ? &s.highestTwist[b.parent * o.energies] : nullptr, qi, stride, Y[0], c[0], R, o, U,
+                   highest);
+    forceWrenches(b, c, R, Z, G, g, o, &s.forceWrench[i * o.forces]);
+    // What the children (V, U) and the backward pass (Ŷ^(l) for l ≤ F, G) read.
+    for (int l = 0; l < o.derivatives; ++l) {
+      if (l < o.forces) s.twist[i * o.derivatives + l] = Y[l];
+      s.velocity[i * o.derivatives + l] = V[l];
     }
-    // Per-body values live in local arrays (no aliasing with the stores below); what children
-    // and the backward pass read is copied to the scratch at the end.
-    constexpr int kCap = kK > 0 ? kK + 1 : kMaxBinomial;
-    Twist<S> y[kCap], v[kCap];
-    if (b.revolute) {
-      const S sn = s.sinQ[i], cs = s.cosQ[i];
-      const Vec3<S> x = rot.col[0];
-      rot.col[0] = cs * x + sn * rot.col[1];
-      rot.col[1] = cs * rot.col[1] - sn * x;
-      y[0] = {rot.col[2], cross(origin, rot.col[2])};  // Ŷ_i = (k, p × k)
-    } else {
-      origin += qi[0] * rot.col[2];
-      y[0] = {zero3<S>(), rot.col[2]};  // Ŷ_i = (0, k)
-    }
-    s.jointRotation[i] = rot;
-    s.jointOrigin[i] = origin;
-
-    // Ŷ_i^(l) = Σ_a C(l−1, a) [V_parent^(a), Ŷ_i^(l−1−a)];  V_i^(l) = V_parent^(l) + Σ_a C(l, a) q_i^(l+1−a) Ŷ_i^(a)
-    const Twist<S>* vp = parent >= 0 ? &s.velocity[parent * order] : nullptr;
-    for (int l = 0; l < order; ++l) {
-      if (l > 0) {
-        y[l] = zeroTwist<S>();
-        if (vp)
-          for (int a = 0; a < l; ++a) addScaled(y[l], bin[l - 1][a], bracket(vp[a], y[l - 1 - a]));
-      }
-      v[l] = vp ? vp[l] : zeroTwist<S>();
-      for (int a = 0; a <= l; ++a) addScaled(v[l], bin[l][a] * qi[(l + 1 - a) * stride], y[a]);
-    }
-
-    // c^(k+1) = v^(k) + Σ_l C(k,l) ω^(l) × c^(k−l)   (MATH.md §3)
-    Vec3<S> c[kCap];
-    c[0] = rot * broadcast<S>(b.com) + origin;
-    for (int k = 0; k < order; ++k) {
-      c[k + 1] = v[k].v;
-      for (int l = 0; l <= k; ++l) c[k + 1] += bin[k][l] * cross(v[l].w, c[k - l]);
-    }
-    // Principal axes R; A_{k+1} = (ω_b^(k)×) + Σ_{l<k} C(k,l) (ω_b^(l)×) A_{k−l} with ω_b^(l) = Rᵀ ω^(l)
-    // (R^(k+1) = Σ_l C(k,l) (ω^(l)×) R^(k−l) seen from the body).
-    const Mat3<S> r = timesConstant(rot, b.principal);
-    Vec3<S> wb[kCap];
-    Mat3<S> a[kCap];
-    for (int k = 0; k < order; ++k) wb[k] = transposeTimes(r, v[k].w);
-    for (int k = 0; k < order; ++k) {
-      Mat3<S>& next = a[k + 1];
-      next = skew(wb[k]);
-      for (int l = 0; l < k; ++l) {
-        // (w_l×) A_1 = (w_l×)(w_0×) = w_0 w_lᵀ − (w_l·w_0) 𝟙
-        const Mat3<S> term = k - l == 1 ? skewTimesSkew(wb[l], wb[0]) : crossColumns(wb[l], a[k - l]);
-        for (int j = 0; j < 3; ++j) next.col[j] += bin[k][l] * term.col[j];
-      }
-    }
-
-    // The wrench of the field x^(j): (∫ x × x^(j) dm, ∫ x^(j) dm) = (m c × c^(j) + R Σ_l σ_l e_l × a_l, m c^(j)).
-    const double m = b.mass;
-    const Vec3<S> mc = m * c[0];
-    auto fieldWrench = [&](int j) -> Twist<S> {
-      return {cross(mc, c[j]) + r * momentWithIdentity(b.sigma, a[j]), m * c[j]};
-    };
-
-    // Energies and their highest parts (MATH.md §5, §9): q^(p+1) enters x^(p+1) only through
-    // the field δ(x) = u + ω_u × x of U_i = Σ_{j ∈ anc(i)} Ŷ_j q_j^(p+1), so body i's highest
-    // part is E − ½∫|x^(p+1) − δ|² = ∫ x^(p+1)·δ dm − ½∫|δ|² dm = U_i·(wrench of x^(p+1)) − ½ U_iᵀ M_i U_i.
-    // Summed over the bodies the first terms are q^(p+1)·∂E^(p)/∂q^(p+1), added in the backward pass.
-    const Twist<S>* up = parent >= 0 ? &s.highestTwist[parent * energies] : nullptr;
-    Twist<S> u[kCap], grad[kCap];
-    for (int p = 0; p < energies; ++p) {
-      const S e = kineticOf(m, b.sigma, c[p + 1], a[p + 1]);
-      s.bodyEnergy[i * energies + p] = e;
-      energy[p] += e;
-      grad[p] = fieldWrench(p + 1);
-      if (!highestParts_) continue;
-      u[p] = up ? up[p] : zeroTwist<S>();
-      addScaled(u[p], qi[(p + 1) * stride], y[0]);
-      const Vec3<S> comShift = u[p].v + cross(u[p].w, c[0]);
-      const S selfEnergy = 0.5 * (m * dot(comShift, comShift) + weightedSquares(b.inertia, transposeTimes(r, u[p].w)));
-      highest[p] -= selfEnergy;
-    }
-
-    // W^(k) = (Σ_a C(k,a) ∫ x^(a) × x^(k+2−a) dm − m c^(k) × g, m c^(k+2) − m g δ_k0)  (MATH.md §9);
-    // the a = 0 term is the wrench of x^(k+2), already at hand as grad[k+1] when k+1 ≤ P.
-    Twist<S>* w = &s.forceWrench[i * forces];
-    for (int k = 0; k < forces; ++k) {
-      w[k] = k + 1 < energies ? grad[k + 1] : fieldWrench(k + 2);
-      Vec3<S> bodyMoment = zero3<S>();
-      Vec3<S> moment = -m * cross(c[k], g);
-      for (int l = 1; l <= k; ++l) {
-        if (2 * l == k + 2) continue;  // x^(l) × x^(l) = 0
-        bodyMoment += bin[k][l] * momentOfColumns(b.sigma, a[l], a[k + 2 - l]);
-        moment += (bin[k][l] * m) * cross(c[l], c[k + 2 - l]);
-      }
-      w[k].w += moment + r * bodyMoment;
-      if (k == 0) w[k].v = w[k].v - m * g;
-    }
-    for (int l = 0; l < order; ++l) {
-      if (l < forces) s.twist[i * order + l] = y[l];  // the backward pass reads Ŷ^(l) for l ≤ F
-      s.velocity[i * order + l] = v[l];
-    }
-    for (int p = 0; p < energies; ++p) {
-      if (highestParts_) s.highestTwist[i * energies + p] = u[p];
-      s.gradientWrench[i * energies + p] = grad[p];
+    for (int k = 0; k < o.energies; ++k) {
+      if (highestParts_) s.highestTwist[i * o.energies + k] = U[k];
+      s.gradientWrench[i * o.energies + k] = G[k];
     }
   }
-
-  // From the leaves: wrenches of subtrees, paired with the joints' twists.
-  for (int j = n - 1; j >= 0; --j) {
-    const Twist<S>* y = &s.twist[j * order];
-    Twist<S>* grad = &s.gradientWrench[j * energies];
-    Twist<S>* w = &s.forceWrench[j * forces];
-    for (int p = 0; p < energies; ++p) {
-      const S gradient = pairing(y[0], grad[p]);
-      s.gradient[j * energies + p] = gradient;
-      if (highestParts_) highest[p] += q[(p + 1) * stride + j] * gradient;
-    }
-    for (int l = 0; l < forces; ++l) {
-      S qf = S{} + 0.0;
-      for (int a = 0; a <= l; ++a) qf += bin[l][a] * pairing(y[a], w[l - a]);
-      s.force[j * forces + l] = qf;
-    }
-    const int parent = layout_->bodies[j].parent;
-    if (parent < 0) continue;
-    for (int p = 0; p < energies; ++p) addScaled(s.gradientWrench[parent * energies + p], 1.0, grad[p]);
-    for (int l = 0; l < forces; ++l) addScaled(s.forceWrench[parent * forces + l], 1.0, w[l]);
-  }
-  for (int p = 0; p < energies; ++p) {
+  backwardPass(s, *layout_, q, stride, n, o, highestParts_, highest);
+  for (int p = 0; p < o.energies; ++p) {
     s.energy[p] = energy[p];
     s.highest[p] = highest[p];
   }

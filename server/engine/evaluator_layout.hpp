@@ -20,9 +20,9 @@ inline Twist<S> zeroTwist() {
   return {zero3<S>(), zero3<S>()};
 }
 // Per body, constants of the fused pass. The joint frame F_i has its z axis on the joint
-// axis; H_i = G_i F_i is that frame now, H_i = H_parent L_i Z(q_i) with L_i = F_parent⁻¹ F_i
-// and Z a rotation about (or translation along) z.
-struct Evaluator::Layout {
+// axis; H_i = G_i F_i is that frame now, H_i = H_parent L_i J(q_i) with L_i = F_parent⁻¹ F_i
+// and J(q) the joint's own motion: a rotation about, or a translation along, its z axis.
+struct EvaluatorLayout {
   struct Body {
     int parent = -1;
     bool revolute = true;
@@ -39,8 +39,8 @@ struct Evaluator::Layout {
 };
 
 template <class S>
-struct Evaluator::Scratch {
-  Scratch(int nq, int order, int energies, int forces)
+struct EvaluatorScratch {
+  EvaluatorScratch(int nq, int order, int energies, int forces)
       : sinQ(nq),
         cosQ(nq),
         jointRotation(nq),
