@@ -186,29 +186,27 @@ APPELL_STAGE void rotationDerivatives(const Body& b, const Mat3<S>& H, const Twi
 
 // E^(p)_i = ½ m |c^(p+1)|² + ½ Σ_k d_k |Z_{p+1} e_k|² (MATH.md §11; d_k: the principal second
 // moments σ_k), added to `energy`, and G_p, which ∂E^(p)/∂q^(p+1) pairs with (§9); p ≤ P.
+// With withHighest, also the highest parts (MATH.md §5, §9): q^(p+1) enters x^(p+1) only
+// through the field δ(x) = u + ω_u × x of U_i, so body i's highest part is
+// E − ½∫|x^(p+1) − δ|² = ∫ x^(p+1)·δ dm − ½∫|δ|² dm = U_i·G_p − ½ U_iᵀ M_i U_i. The second
+// term is taken here; summed over the bodies the first is q^(p+1)·∂E^(p)/∂q^(p+1), added in
+// the backward pass. Up = U_parent (null at the base). One loop for both: apart, the
+// one-sample pass took a quarter more instructions.
 template <class S>
-APPELL_STAGE void energies(const Body& b, const Vec3<S>* c, const Mat3<S>& R, const Mat3<S>* Z, const Orders& o,
-                           S* bodyEnergy, S* energy, Twist<S>* G) {
+APPELL_STAGE void energiesAndHighestParts(const Body& b, const S* q, int stride, const Twist<S>& Y0, const Vec3<S>* c,
+                                          const Mat3<S>& R, const Mat3<S>* Z, const Twist<S>* Up, const Orders& o,
+                                          bool withHighest, S* bodyEnergy, S* energy, S* highest, Twist<S>* G,
+                                          Twist<S>* U) {
   const Vec3<S> mc = b.mass * c[0];
   for (int p = 0; p < o.energies; ++p) {
     const S e = kineticOf(b.mass, b.sigma, c[p + 1], Z[p + 1]);
     bodyEnergy[p] = e;
     energy[p] += e;
     G[p] = fieldWrench(b, mc, c, R, Z, p + 1);
-  }
-}
-
-// Highest parts (MATH.md §5, §9): q^(p+1) enters x^(p+1) only through the field δ(x) = u + ω_u × x
-// of U_i, so body i's highest part is E − ½∫|x^(p+1) − δ|² = ∫ x^(p+1)·δ dm − ½∫|δ|² dm
-// = U_i·G_p − ½ U_iᵀ M_i U_i. The second term is taken here; summed over the bodies the first
-// is q^(p+1)·∂E^(p)/∂q^(p+1), added in the backward pass. Up = U_parent (null at the base).
-template <class S>
-APPELL_STAGE void highestParts(const Body& b, const Twist<S>* Up, const S* q, int stride, const Twist<S>& Y0,
-                               const Vec3<S>& c0, const Mat3<S>& R, const Orders& o, Twist<S>* U, S* highest) {
-  for (int p = 0; p < o.energies; ++p) {
+    if (!withHighest) continue;
     U[p] = Up ? Up[p] : zeroTwist<S>();
     addScaled(U[p], q[(p + 1) * stride], Y0);
-    const Vec3<S> comShift = U[p].v + cross(U[p].w, c0);
+    const Vec3<S> comShift = U[p].v + cross(U[p].w, c[0]);
     highest[p] -= 0.5 * (b.mass * dot(comShift, comShift) + weightedSquares(b.inertia, transposeTimes(R, U[p].w)));
   }
 }
@@ -295,10 +293,8 @@ void Evaluator::run(const S* q, int stride) {
     twistDerivatives(b.parent >= 0 ? &s.velocity[b.parent * o.derivatives] : nullptr, qi, stride, o, Y, V);
     centreOfMassDerivatives(b, H, p, V, o, c);
     rotationDerivatives(b, H, V, o, R, Omega, Z);
-    energies(b, c, R, Z, o, &s.bodyEnergy[i * o.energies], energy, G);
-    if (highestParts_)
-      highestParts(b, b.parent >= 0 ? &s.highestTwist[b.parent * o.energies] : nullptr, qi, stride, Y[0], c[0], R, o, U,
-                   highest);
+    energiesAndHighestParts(b, qi, stride, Y[0], c, R, Z, b.parent >= 0 ? &s.highestTwist[b.parent * o.energies] : nullptr,
+                            o, highestParts_, &s.bodyEnergy[i * o.energies], energy, highest, G, U);
     forceWrenches(b, c, R, Z, G, g, o, &s.forceWrench[i * o.forces]);
     // What the children (V, U) and the backward pass (Ŷ^(l) for l ≤ F, G) read.
     for (int l = 0; l < o.derivatives; ++l) {
