@@ -47,11 +47,6 @@ add_library(appell_engine
   server/engine/data.cpp
   server/engine/forward_kinematics.cpp
   server/engine/differential_matrix.cpp
-  server/engine/motion_derivatives.cpp
-  server/engine/acceleration_energy.cpp
-  server/engine/generalized_forces.cpp
-  server/engine/trace_form.cpp
-  server/engine/matrix_form.cpp
   server/engine/evaluator.cpp
   server/engine/evaluator_kernel.cpp)
 target_include_directories(appell_engine PUBLIC server)
@@ -63,6 +58,16 @@ set_source_files_properties(server/engine/evaluator_kernel.cpp PROPERTIES COMPIL
 target_compile_definitions(appell_engine PUBLIC APPELL_LANES=${APPELL_LANES})
 # libmvec: glibc's vector sin/cos for the SIMD lanes (engine/lanes.hpp)
 target_link_libraries(appell_engine PUBLIC Eigen3::Eigen mvec)
+
+# The reference routes the tests hold the evaluator against (MATH.md §3–§9 in the world frame,
+# the paper's matrix form, the trace form): linked by the tests and benchmarks only.
+add_library(appell_reference
+  server/engine/reference/motion_derivatives.cpp
+  server/engine/reference/acceleration_energy.cpp
+  server/engine/reference/generalized_forces.cpp
+  server/engine/reference/trace_form.cpp
+  server/engine/reference/matrix_form.cpp)
+target_link_libraries(appell_reference PUBLIC appell_engine)
 
 add_library(appell_model
   server/model/urdf_loader.cpp

@@ -8,7 +8,7 @@ add_library(appell_test_support
   support/robots.cpp
   support/kdl_reference.cpp)
 target_include_directories(appell_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(appell_test_support PUBLIC appell_engine
+target_link_libraries(appell_test_support PUBLIC appell_engine appell_reference
   PRIVATE PkgConfig::OROCOS_KDL kdl_parser urdfdom_model console_bridge)
 
 # appell_test(NAME source... LIBS lib...): one GoogleTest executable, its tests registered with ctest.

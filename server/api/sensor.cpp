@@ -1,28 +1,49 @@
 #include "api/sensor.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "api/csv_table.hpp"
 
 #include "api/json_fields.hpp"
-#include "engine/motion_derivatives.hpp"
+#include "engine/evaluator.hpp"
 
 namespace appell::api {
 namespace {
 
-// The reading at time t: (ẍ − g) · R a, with x = c + R (p − c_body) the sensor's point.
-// `user` and `qk` are buffers: nq × 3, the motion in user and in model joint order.
-double readingAt(const engine::Model& model, engine::Data& data, const SensorSpec& s, const SampledTrajectory& trajectory,
-                 double t, Eigen::MatrixXd& user, Eigen::MatrixXd& qk) {
-  trajectory.motion->derivativesInto(t, 2, user);
-  for (int i = 0; i < model.nq; ++i) qk.row(i) = user.row(model.userIndex[i]);
-  engine::motionDerivatives(model, data, qk);
-  const Eigen::Matrix3d& r = data.rotationDerivative[s.body][0];
-  const Eigen::Vector3d offset = s.point - model.body[s.body].com;
-  Eigen::Vector3d accel = data.comDerivative[s.body][2] + data.rotationDerivative[s.body][2] * offset;
-  if (s.gravity) accel -= model.gravity;
-  return accel.dot(r * s.axis);
-}
+// The accelerometer's readings at `times` (within the trajectory), kLanes samples per kernel call.
+class Readings {
+ public:
+  Readings(const SensorSpec& s, const engine::Model& model, const SampledTrajectory& trajectory)
+      : model_(model),
+        trajectory_(trajectory),
+        evaluator_(model, 0, 0, false, {{s.body, s.point, s.axis, s.gravity}}),
+        user_(model.nq, evaluator_.derivativeOrder() + 1),
+        qk_(engine::kLanes, Eigen::MatrixXd(model.nq, evaluator_.derivativeOrder() + 1)) {}
+
+  // m/s², one per time
+  Eigen::VectorXd at(const Eigen::VectorXd& times) {
+    const int count = static_cast<int>(times.size()), order = evaluator_.derivativeOrder();
+    Eigen::VectorXd out(count);
+    for (int first = 0; first < count; first += engine::kLanes) {
+      const int lanes = std::min(engine::kLanes, count - first);
+      for (int l = 0; l < lanes; ++l) {
+        trajectory_.motion->derivativesInto(times(first + l), order, user_);
+        for (int i = 0; i < model_.nq; ++i) qk_[l].row(i) = user_.row(model_.userIndex[i]);
+      }
+      evaluator_.evaluateLanes(qk_.data(), lanes);
+      for (int l = 0; l < lanes; ++l) out(first + l) = evaluator_.result(l).accelerometer(0);
+    }
+    return out;
+  }
+
+ private:
+  const engine::Model& model_;
+  const SampledTrajectory& trajectory_;
+  engine::Evaluator evaluator_;
+  Eigen::MatrixXd user_;              // one sample in user joint order
+  std::vector<Eigen::MatrixXd> qk_;   // kLanes samples in model order
+};
 
 // "measured": {"times", "values"} or {"csv"}: N × 2 (time, value).
 Eigen::MatrixXd readMeasured(const json& m, const std::string& ptr, const TrajectoryLimits& limits) {
@@ -79,12 +100,12 @@ SensorSpec readSensor(const json& field, const engine::Model& model, const Traje
 }
 
 json sensorResponse(const SensorSpec& s, const engine::Model& model, const SampledTrajectory& trajectory) {
-  engine::Data data(model, 2);
-  Eigen::MatrixXd user(model.nq, 3), qk(model.nq, 3);
-  std::vector<double> reading;
-  reading.reserve(trajectory.time.size());
-  for (double t : trajectory.time) reading.push_back(readingAt(model, data, s, trajectory, t, user, qk));
-  json out = {{"link", s.link}, {"gravity", s.gravity}, {"reading", reading}, {"unit", "m/s^2"}};
+  Readings readings(s, model, trajectory);
+  const Eigen::VectorXd reading = readings.at(Eigen::Map<const Eigen::VectorXd>(trajectory.time.data(), trajectory.time.size()));
+  json out = {{"link", s.link},
+              {"gravity", s.gravity},
+              {"reading", std::vector<double>(reading.data(), reading.data() + reading.size())},
+              {"unit", "m/s^2"}};
   if (!s.measured) return out;
 
   const std::string ptr = "/sensor/measured";
@@ -95,30 +116,37 @@ json sensorResponse(const SensorSpec& s, const engine::Model& model, const Sampl
     if (times(i) < start - slack || times(i) > end + slack)
       invalidValue(ptr, "measured time " + json(times(i)).dump() + " s is outside the trajectory [" + json(start).dump() +
                             ", " + json(end).dump() + "] s");
-  auto modelAt = [&](double shift) {  // the model delayed by `shift`, at the measured times inside the trajectory
-    Eigen::VectorXd m(times.size()), y(times.size());
+  // The model delayed by `shift` at the measured times inside the trajectory, and those measurements.
+  auto modelAt = [&](double shift) {
+    Eigen::VectorXd t(times.size()), y(times.size());
     Eigen::Index used = 0;
     for (Eigen::Index i = 0; i < times.size(); ++i) {
-      const double t = times(i) - shift;
-      if (t < start || t > end) continue;
-      m(used) = readingAt(model, data, s, trajectory, t, user, qk);
+      t(used) = std::clamp(times(i) - shift, start, end);
+      if (times(i) - shift < start - slack || times(i) - shift > end + slack) continue;
       y(used++) = values(i);
     }
-    return std::pair<Eigen::VectorXd, Eigen::VectorXd>{m.head(used), y.head(used)};
+    return std::pair<Eigen::VectorXd, Eigen::VectorXd>{readings.at(t.head(used)), y.head(used)};
   };
   const auto [predicted, measured] = modelAt(0.0);
   const Eigen::VectorXd residual = measured - predicted;
   // Best delay of the measurement behind the model: the RMSE minimum over shifts within a
-  // quarter of the span (keeping at least half of the samples), on a grid of 401 shifts.
+  // quarter of the span (keeping at least half of the samples), on a grid of 401 shifts
+  // searched coarse to fine: every tenth, then the ten on either side of the best of those
+  // (42 evaluations of the series instead of 401).
   const double span = times(times.size() - 1) - times(0);
   double bestShift = 0, bestRmse = rms(residual);
-  for (int k = -200; k <= 200; ++k) {
-    const double shift = 0.25 * span * k / 200.0;
+  int bestStep = 0;
+  const auto consider = [&](int step) {
+    const double shift = 0.25 * span * step / 200.0;
     const auto [m, y] = modelAt(shift);
-    if (2 * m.size() < times.size()) continue;
+    if (2 * m.size() < times.size()) return;
     const double e = rms(y - m);
-    if (e < bestRmse) bestRmse = e, bestShift = shift;
-  }
+    if (e < bestRmse) bestRmse = e, bestShift = shift, bestStep = step;
+  };
+  for (int step = -200; step <= 200; step += 10) consider(step);
+  const int coarse = bestStep;
+  for (int step = std::max(-200, coarse - 9); step <= std::min(200, coarse + 9); ++step)
+    if (step % 10 != 0) consider(step);
   out["measured"] = {{"time", std::vector<double>(times.data(), times.data() + times.size())},
                      {"value", std::vector<double>(values.data(), values.data() + values.size())},
                      {"model", std::vector<double>(predicted.data(), predicted.data() + predicted.size())},

@@ -28,9 +28,14 @@ Matrix3 frameWithZAlong(const Vector3& axis) {
 
 }  // namespace
 
-Evaluator::Evaluator(const Model& model, int maxEnergyOrder, int forceOrder, bool highestParts)
+Evaluator::Evaluator(const Model& model, int maxEnergyOrder, int forceOrder, bool highestParts,
+                     const std::vector<Accelerometer>& accelerometers)
     : nq_(model.nq), maxEnergyOrder_(maxEnergyOrder), forceOrder_(forceOrder), highestParts_(highestParts) {
   if (maxEnergyOrder < 0 || forceOrder < 0) throw std::invalid_argument("Evaluator: orders must be >= 0");
+  for (const Accelerometer& a : accelerometers) {
+    if (a.body < 0 || a.body >= nq_) throw std::invalid_argument("Evaluator: an accelerometer's body is not a moving body");
+    if (!(a.axis.norm() > 0)) throw std::invalid_argument("Evaluator: an accelerometer's axis is zero");
+  }
   derivativeOrder_ = std::max(maxEnergyOrder + 1, forceOrder + 2);
   if (derivativeOrder_ > kMaxDerivativeOrder) throw std::invalid_argument("Evaluator: orders too high");
 
@@ -66,11 +71,26 @@ Evaluator::Evaluator(const Model& model, int maxEnergyOrder, int forceOrder, boo
     for (int j = 0; j < 3; ++j) body.inertia[j] = principal.eigenvalues().sum() - body.sigma[j];  // I = tr(Σ) 𝟙 − Σ
     body.mass = model.body[i].mass;
     layout_->bodies.push_back(body);
+
+    // Accelerometers on this body, in its principal frame: s = Pᵀ (point − c), a = Pᵀ axis.
+    const Matrix3 principalInJoint = bodyInJoint.linear() * axes;
+    for (std::size_t k = 0; k < accelerometers.size(); ++k) {
+      const Accelerometer& a = accelerometers[k];
+      if (a.body != i) continue;
+      EvaluatorLayout::Sensor sensor;
+      sensor.body = i;
+      sensor.gravity = a.gravity;
+      toArray(principalInJoint.transpose() * (bodyInJoint * a.point - bodyInJoint * model.body[i].com), sensor.offset);
+      toArray(principalInJoint.transpose() * bodyInJoint.linear() * a.axis.normalized(), sensor.axis);
+      layout_->sensors.push_back(sensor);
+      sensorOrder_.push_back(static_cast<int>(k));
+    }
   }
 
   const int energies = maxEnergyOrder + 1, forces = forceOrder + 1;
-  one_ = std::make_unique<EvaluatorScratch<double>>(nq_, derivativeOrder_, energies, forces);
-  lanes_ = std::make_unique<EvaluatorScratch<Lanes>>(nq_, derivativeOrder_, energies, forces);
+  const int sensors = static_cast<int>(accelerometers.size());
+  one_ = std::make_unique<EvaluatorScratch<double>>(nq_, derivativeOrder_, energies, forces, sensors);
+  lanes_ = std::make_unique<EvaluatorScratch<Lanes>>(nq_, derivativeOrder_, energies, forces, sensors);
   input_.resize(nq_ * (derivativeOrder_ + 1));
   inputLanes_.resize(nq_ * (derivativeOrder_ + 1));
   for (SampleResult& r : results_) {
@@ -79,6 +99,7 @@ Evaluator::Evaluator(const Model& model, int maxEnergyOrder, int forceOrder, boo
     r.bodyEnergy = Eigen::MatrixXd::Zero(nq_, energies);
     r.energyGradient = r.bodyEnergy;
     r.generalizedForce = Eigen::MatrixXd::Zero(nq_, forces);
+    r.accelerometer = Eigen::VectorXd::Zero(sensors);
   }
 }
 
@@ -125,6 +146,7 @@ void Evaluator::store(const EvaluatorScratch<S>& s, int count) {
     }
     for (int k = 0; k < forces; ++k)
       for (int i = 0; i < nq_; ++i) r.generalizedForce(i, k) = lane(s.force[i * forces + k], l);
+    for (std::size_t k = 0; k < sensorOrder_.size(); ++k) r.accelerometer(sensorOrder_[k]) = lane(s.sensor[k], l);
   }
 }
 

@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <vector>
 
 #include "engine/lanes.hpp"
 #include "engine/model.hpp"
@@ -21,6 +22,15 @@ struct EvaluatorLayout;  // evaluator_layout.hpp
 template <class S>
 struct EvaluatorScratch;
 
+// A linear accelerometer fixed to a body: it reads the specific force (ẍ − g)·a of its point x
+// on its measuring axis a, or ẍ·a without gravity.
+struct Accelerometer {
+  int body = 0;                                // the moving body it is fixed to
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  // m, body frame
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // body frame (normalised by the evaluator)
+  bool gravity = true;                         // read gravity too, as an accelerometer does
+};
+
 // What one sample yields; matrices are nq × (orders + 1), in model order.
 struct SampleResult {
   Eigen::VectorXd energy;           // E^(p), p = 0..P (J/s^(2p))
@@ -28,14 +38,17 @@ struct SampleResult {
   Eigen::MatrixXd bodyEnergy;       // body i's share of E^(p)
   Eigen::MatrixXd energyGradient;   // ∂E^(p)/∂q^(p+1)
   Eigen::MatrixXd generalizedForce; // column k = d^kQ/dt^k, k = 0..F
+  Eigen::VectorXd accelerometer;    // per accelerometer: its reading, m/s²
 };
 
 class Evaluator {
  public:
   // Energies of orders 0..maxEnergyOrder and generalized forces with their derivatives
   // up to forceOrder; the highest parts of the energies only with highestParts (else
-  // SampleResult::energyHighest is empty). Throws std::invalid_argument for negative orders.
-  Evaluator(const Model& model, int maxEnergyOrder, int forceOrder = 2, bool highestParts = true);
+  // SampleResult::energyHighest is empty); the readings of `accelerometers`. Throws
+  // std::invalid_argument for negative orders, an unknown body or a zero axis.
+  Evaluator(const Model& model, int maxEnergyOrder, int forceOrder = 2, bool highestParts = true,
+            const std::vector<Accelerometer>& accelerometers = {});
   ~Evaluator();
   Evaluator(const Evaluator&) = delete;
   Evaluator& operator=(const Evaluator&) = delete;
@@ -66,6 +79,7 @@ class Evaluator {
   std::unique_ptr<EvaluatorScratch<Lanes>> lanes_;
   std::vector<double> input_;       // q[k][i] of one sample
   std::vector<Lanes> inputLanes_;   // q[k][i] across lanes
+  std::vector<int> sensorOrder_;    // per layout sensor: its index in the accelerometers given
   SampleResult results_[kLanes];
 };
 

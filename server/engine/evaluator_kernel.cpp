@@ -184,6 +184,19 @@ APPELL_STAGE void rotationDerivatives(const Body& b, const Mat3<S>& H, const Twi
   }
 }
 
+// The accelerometers on this body (layout.sensors[next…], sorted by body): with x = c + R s,
+// ẍ = c^(2) + R Z_2 s, so a reading (ẍ − g)·(R a) is (c^(2) − g)·(R a) + (Z_2 s)·a (MATH.md §11).
+template <class S>
+APPELL_STAGE void accelerometerReadings(const EvaluatorLayout& layout, int body, const Vec3<S>* c, const Mat3<S>& R,
+                                        const Mat3<S>* Z, const Vec3<S>& g, int& next, S* reading) {
+  for (; next < static_cast<int>(layout.sensors.size()) && layout.sensors[next].body == body; ++next) {
+    const EvaluatorLayout::Sensor& sensor = layout.sensors[next];
+    const Vec3<S> axis = broadcast<S>(sensor.axis);
+    const Vec3<S> acceleration = sensor.gravity ? c[2] - g : c[2];
+    reading[next] = dot(acceleration, R * axis) + dot(Z[2] * broadcast<S>(sensor.offset), axis);
+  }
+}
+
 // E^(p)_i = ½ m |c^(p+1)|² + ½ Σ_k d_k |Z_{p+1} e_k|² (MATH.md §11; d_k: the principal second
 // moments σ_k), added to `energy`, and G_p, which ∂E^(p)/∂q^(p+1) pairs with (§9); p ≤ P.
 // With withHighest, also the highest parts (MATH.md §5, §9): q^(p+1) enters x^(p+1) only
@@ -280,6 +293,7 @@ void Evaluator::run(const S* q, int stride) {
 
   jointSinCos(q, n, s.sinQ.data(), s.cosQ.data());  // q_i^(0) = q[i]
   constexpr int kCap = kK > 0 ? kK + 1 : kMaxBinomial;
+  [[maybe_unused]] int nextSensor = 0;  // the next accelerometer (generic pass only)
   for (int i = 0; i < n; ++i) {
     const Body& b = layout_->bodies[i];
     const S* qi = q + i;  // qi[k · stride] = q_i^(k)
@@ -293,6 +307,8 @@ void Evaluator::run(const S* q, int stride) {
     twistDerivatives(b.parent >= 0 ? &s.velocity[b.parent * o.derivatives] : nullptr, qi, stride, o, Y, V);
     centreOfMassDerivatives(b, H, p, V, o, c);
     rotationDerivatives(b, H, V, o, R, Omega, Z);
+    if constexpr (kK == 0)  // the unrolled pass serves evaluators without accelerometers (dispatch)
+      accelerometerReadings(*layout_, i, c, R, Z, g, nextSensor, s.sensor.data());
     energiesAndHighestParts(b, qi, stride, Y[0], c, R, Z, b.parent >= 0 ? &s.highestTwist[b.parent * o.energies] : nullptr,
                             o, highestParts_, &s.bodyEnergy[i * o.energies], energy, highest, G, U);
     forceWrenches(b, c, R, Z, G, g, o, &s.forceWrench[i * o.forces]);
@@ -313,10 +329,10 @@ void Evaluator::run(const S* q, int stride) {
   }
 }
 
-// The orders of a full evaluation (E^(0..3), Q to d²Q/dt²) run unrolled.
+// The orders of a full evaluation (E^(0..3), Q to d²Q/dt²) without accelerometers run unrolled.
 template <class S>
 void Evaluator::dispatch(const S* q, int stride) {
-  if (derivativeOrder_ == 4 && maxEnergyOrder_ == 3 && forceOrder_ == 2)
+  if (derivativeOrder_ == 4 && maxEnergyOrder_ == 3 && forceOrder_ == 2 && layout_->sensors.empty())
     run<S, 4, 3, 2>(q, stride);
   else
     run<S, 0, 0, 0>(q, stride);

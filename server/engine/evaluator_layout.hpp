@@ -36,11 +36,20 @@ struct EvaluatorLayout {
   };
   std::vector<Body> bodies;
   double gravity[3];
+  // An accelerometer seen from its body's principal frame: with s its offset from the centre
+  // of mass and a its axis there, it reads (c^(2) − g)·(R a) + (Z_2 s)·a (MATH.md §11).
+  struct Sensor {
+    int body;
+    double offset[3];  // s, m
+    double axis[3];    // a, unit
+    bool gravity;
+  };
+  std::vector<Sensor> sensors;  // by body, then in the order given
 };
 
 template <class S>
 struct EvaluatorScratch {
-  EvaluatorScratch(int nq, int order, int energies, int forces)
+  EvaluatorScratch(int nq, int order, int energies, int forces, int sensors)
       : sinQ(nq),
         cosQ(nq),
         jointRotation(nq),
@@ -54,7 +63,8 @@ struct EvaluatorScratch {
         highest(energies),
         bodyEnergy(nq * energies),
         gradient(nq * energies),
-        force(nq * forces) {}
+        force(nq * forces),
+        sensor(sensors) {}
   // per body
   std::vector<S> sinQ, cosQ;            // sin q_i, cos q_i
   std::vector<Mat3<S>> jointRotation;  // H_i
@@ -66,6 +76,7 @@ struct EvaluatorScratch {
   std::vector<Twist<S>> forceWrench;    // W^(m), m ≤ F, subtree sums after the pass
   // results
   std::vector<S> energy, highest, bodyEnergy, gradient, force;
+  std::vector<S> sensor;  // per EvaluatorLayout::sensors entry
 };
 
 }  // namespace appell::engine

@@ -16,11 +16,11 @@
 #include <random>
 #include <sstream>
 
-#include "engine/acceleration_energy.hpp"
+#include "engine/reference/acceleration_energy.hpp"
 #include "engine/evaluator.hpp"
-#include "engine/generalized_forces.hpp"
-#include "engine/matrix_form.hpp"
-#include "engine/trace_form.hpp"
+#include "engine/reference/generalized_forces.hpp"
+#include "engine/reference/matrix_form.hpp"
+#include "engine/reference/trace_form.hpp"
 #include "model/urdf_loader.hpp"
 #include "support/robots.hpp"
 

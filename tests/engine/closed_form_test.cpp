@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "engine/acceleration_energy.hpp"
-#include "engine/generalized_forces.hpp"
+#include "engine/reference/acceleration_energy.hpp"
+#include "engine/reference/generalized_forces.hpp"
 #include "model/urdf_loader.hpp"
 #include "support/checks.hpp"
 #include "support/robots.hpp"

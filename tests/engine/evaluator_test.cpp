@@ -3,9 +3,10 @@
 // which the matrix and trace forms check in routes_test.cpp.
 #include <gtest/gtest.h>
 
-#include "engine/acceleration_energy.hpp"
+#include "engine/reference/acceleration_energy.hpp"
 #include "engine/evaluator.hpp"
-#include "engine/generalized_forces.hpp"
+#include "engine/reference/generalized_forces.hpp"
+#include "engine/reference/motion_derivatives.hpp"
 #include "model/urdf_loader.hpp"
 #include "support/bundled_catalog.hpp"
 #include "support/checks.hpp"
@@ -86,6 +87,45 @@ TEST_P(EvaluatorRoute, LanesMatchOneSampleAtATime) {
       EXPECT_TRUE(relativelyNear(batch[s].generalizedForce, evaluator.result(0).generalizedForce, 1e-13));
     }
   }
+}
+
+// Accelerometers against the world-frame recursion: (c̈ + R̈ (p − c_body) − g)·(R a), body frame p, a.
+TEST_P(EvaluatorRoute, AccelerometersReadWhatTheRecursionGives) {
+  const engine::Model& model = GetParam().model;
+  std::mt19937 rng(10);
+  std::uniform_real_distribution<double> unit(-1, 1);
+  const auto randomVector = [&] { return Eigen::Vector3d(unit(rng), unit(rng), unit(rng)); };
+  const int last = model.nq - 1;
+  const std::vector<engine::Accelerometer> sensors = {{last, randomVector(), randomVector(), true},
+                                                      {0, randomVector(), randomVector(), false},
+                                                      {last, randomVector(), randomVector(), false},
+                                                      {last / 2, randomVector(), randomVector(), true}};
+  for (const auto& [energyOrder, forceOrder] : {std::pair{0, 0}, std::pair{3, 2}}) {
+    engine::Evaluator evaluator(model, energyOrder, forceOrder, true, sensors);
+    const int order = evaluator.derivativeOrder();
+    std::vector<Eigen::MatrixXd> qk;
+    for (int s = 0; s < engine::kLanes; ++s) qk.push_back(test::randomState(model.nq, order, rng, 1.5));
+    evaluator.evaluateLanes(qk.data(), engine::kLanes);
+    std::vector<Eigen::VectorXd> lanes;
+    for (int s = 0; s < engine::kLanes; ++s) lanes.push_back(evaluator.result(s).accelerometer);
+    for (int s = 0; s < engine::kLanes; ++s) {
+      engine::Data data(model, order);
+      engine::motionDerivatives(model, data, qk[s]);
+      evaluator.evaluate(qk[s]);
+      for (std::size_t k = 0; k < sensors.size(); ++k) {
+        const engine::Accelerometer& a = sensors[k];
+        Eigen::Vector3d acceleration = data.comDerivative[a.body][2] +
+                                       data.rotationDerivative[a.body][2] * (a.point - model.body[a.body].com);
+        if (a.gravity) acceleration -= model.gravity;
+        const double expected = acceleration.dot(data.rotationDerivative[a.body][0] * a.axis.normalized());
+        SCOPED_TRACE("orders " + std::to_string(energyOrder) + ", sample " + std::to_string(s) + ", sensor " + std::to_string(k));
+        EXPECT_TRUE(relativelyNear(evaluator.result(0).accelerometer(k), expected, kTolerance));
+        EXPECT_TRUE(relativelyNear(lanes[s](k), expected, kTolerance));
+      }
+    }
+  }
+  EXPECT_THROW(engine::Evaluator(model, 0, 0, true, {{model.nq, {0, 0, 0}, {0, 0, 1}, true}}), std::invalid_argument);
+  EXPECT_THROW(engine::Evaluator(model, 0, 0, true, {{0, {0, 0, 0}, {0, 0, 0}, true}}), std::invalid_argument);
 }
 
 INSTANTIATE_TEST_SUITE_P(Robots, EvaluatorRoute, ::testing::ValuesIn(robots()),

@@ -2,11 +2,11 @@
 // along the Taylor path, the power identity, and the higher-order Gibbs–Appell relation (§9).
 #include <gtest/gtest.h>
 
-#include "engine/acceleration_energy.hpp"
-#include "engine/generalized_forces.hpp"
+#include "engine/reference/acceleration_energy.hpp"
+#include "engine/reference/generalized_forces.hpp"
 #include "engine/forward_kinematics.hpp"
 #include "engine/spatial.hpp"
-#include "engine/trace_form.hpp"
+#include "engine/reference/trace_form.hpp"
 #include "model/urdf_loader.hpp"
 #include "support/checks.hpp"
 #include "support/kdl_reference.hpp"

@@ -4,10 +4,10 @@
 
 #include <Eigen/Cholesky>
 
-#include "engine/acceleration_energy.hpp"
-#include "engine/generalized_forces.hpp"
-#include "engine/matrix_form.hpp"
-#include "engine/trace_form.hpp"
+#include "engine/reference/acceleration_energy.hpp"
+#include "engine/reference/generalized_forces.hpp"
+#include "engine/reference/matrix_form.hpp"
+#include "engine/reference/trace_form.hpp"
 #include "model/urdf_loader.hpp"
 #include "support/checks.hpp"
 #include "support/robots.hpp"

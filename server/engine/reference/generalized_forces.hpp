@@ -1,7 +1,7 @@
 // Generalized forces with gravity and their time derivatives, O(n) (MATH.md §9).
 #pragma once
 
-#include "engine/motion_derivatives.hpp"
+#include "engine/reference/motion_derivatives.hpp"
 
 namespace appell::engine {
 

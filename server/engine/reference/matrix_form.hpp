@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "engine/motion_derivatives.hpp"
+#include "engine/reference/motion_derivatives.hpp"
 
 namespace appell::engine {
 

@@ -3,7 +3,7 @@
 // grow as n^(p+1); meant for checking the recursion, not for production.
 #pragma once
 
-#include "engine/motion_derivatives.hpp"
+#include "engine/reference/motion_derivatives.hpp"
 
 namespace appell::engine {
 

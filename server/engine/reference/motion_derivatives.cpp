@@ -1,4 +1,4 @@
-#include "engine/motion_derivatives.hpp"
+#include "engine/reference/motion_derivatives.hpp"
 
 #include <stdexcept>
 

@@ -1,4 +1,4 @@
-#include "engine/acceleration_energy.hpp"
+#include "engine/reference/acceleration_energy.hpp"
 
 #include <stdexcept>
 

@@ -1,4 +1,4 @@
-#include "engine/matrix_form.hpp"
+#include "engine/reference/matrix_form.hpp"
 
 #include <stdexcept>
 

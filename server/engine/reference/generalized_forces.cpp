@@ -1,4 +1,4 @@
-#include "engine/generalized_forces.hpp"
+#include "engine/reference/generalized_forces.hpp"
 
 #include <stdexcept>
 

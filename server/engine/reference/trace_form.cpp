@@ -1,4 +1,4 @@
-#include "engine/trace_form.hpp"
+#include "engine/reference/trace_form.hpp"
 
 #include <functional>
 #include <stdexcept>

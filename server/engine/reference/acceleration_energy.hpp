@@ -1,7 +1,7 @@
 // Acceleration energies of any order by the O(n) recursion (MATH.md §5, §7, §9).
 #pragma once
 
-#include "engine/motion_derivatives.hpp"
+#include "engine/reference/motion_derivatives.hpp"
 
 namespace appell::engine {
 
