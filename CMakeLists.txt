@@ -128,17 +128,24 @@ pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 add_library(appell_http
   server/http/json_body.cpp
   server/http/handlers.cpp
-  server/http/server.cpp
-  server/http/serve.cpp)
-target_compile_definitions(appell_http PRIVATE
-  APPELL_WEB_DIR="${PROJECT_SOURCE_DIR}/web" APPELL_VERSION="${PROJECT_VERSION}")
+  server/http/server.cpp)
+target_compile_definitions(appell_http PRIVATE APPELL_VERSION="${PROJECT_VERSION}")
 target_link_libraries(appell_http PUBLIC appell_api PkgConfig::CPP_HTTPLIB)
 
-add_executable(appell server/app/main.cpp server/app/jsonl_command.cpp server/app/render_command.cpp server/app/report_command.cpp server/app/svg_plot.cpp)
+# The commands of `appell` (a library, so that the tests call them too), and main().
+add_library(appell_app
+  server/app/serve_command.cpp
+  server/app/jsonl_command.cpp
+  server/app/render_command.cpp
+  server/app/report_command.cpp
+  server/app/svg_plot.cpp)
+target_compile_definitions(appell_app PRIVATE APPELL_WEB_DIR="${PROJECT_SOURCE_DIR}/web")
+target_link_libraries(appell_app PUBLIC appell_http appell_render)
+add_executable(appell server/app/main.cpp)
 # Writes the generated bundled models (tests check the committed files are its output).
 add_executable(appell_make_models server/app/make_models.cpp)
 target_link_libraries(appell_make_models PRIVATE appell_model)
-target_link_libraries(appell PRIVATE appell_api appell_http)
+target_link_libraries(appell PRIVATE appell_app)
 
 if(APPELL_BUILD_TESTS)
   enable_testing()

@@ -54,7 +54,7 @@ appell_test(api_tests
   LIBS appell_api nlohmann_json::nlohmann_json)
 add_dependencies(api_tests appell)
 
-appell_test(http_tests http/http_test.cpp LIBS appell_http)
+appell_test(http_tests http/http_test.cpp LIBS appell_app)
 add_dependencies(http_tests appell)
 
 appell_test(render_tests render/render_test.cpp LIBS appell_api appell_render)

@@ -71,8 +71,10 @@ Worst worstRatio(const SampledTrajectory& trajectory, const engine::Model& model
     }
   };
   std::vector<std::string> names(model.nq);
-  std::vector<double> speed(model.nq);
-  for (int i = 0; i < model.nq; ++i) names[model.userIndex[i]] = model.jointNames[i], speed[model.userIndex[i]] = model.limits[i].velocity;
+  std::vector<double> speedInModelOrder(model.nq), speed(model.nq);
+  engine::toUserOrder(model, model.jointNames, names);
+  for (int i = 0; i < model.nq; ++i) speedInModelOrder[i] = model.limits[i].velocity;
+  engine::toUserOrder(model, speedInModelOrder, speed);
   for (int u = 0; u < model.nq; ++u) {
     if (limits.velocity && std::isfinite(speed[u]))
       consider(s.motion[1].col(u).cwiseAbs().maxCoeff(), speed[u], {{"kind", "velocity"}, {"joint", names[u]}});

@@ -31,11 +31,10 @@ std::vector<int> readOrders(const json& request, const EnergyLimits& limits) {
 }
 
 json jointTypes(const engine::Model& model) {
-  json types = json::array();
-  for (int u = 0; u < model.nq; ++u) types.push_back(nullptr);
-  for (int i = 0; i < model.nq; ++i)
-    types[model.userIndex[i]] = model.jointType[i] == engine::JointType::kRevolute ? "revolute" : "prismatic";
-  return types;
+  std::vector<std::string> types(model.nq), user(model.nq);
+  for (int i = 0; i < model.nq; ++i) types[i] = model.jointType[i] == engine::JointType::kRevolute ? "revolute" : "prismatic";
+  engine::toUserOrder(model, types, user);
+  return user;
 }
 
 // Per-order unit strings. ∂E^(p)/∂q^(p+1) has the unit of a generalized force times s^(1−p).
@@ -59,7 +58,7 @@ json unitsOf(const std::vector<int>& orders) {
 
 json jointNamesInUserOrder(const engine::Model& model, const std::vector<std::string>& names) {
   std::vector<std::string> user(model.nq);
-  for (int i = 0; i < model.nq; ++i) user[model.userIndex[i]] = names[i];
+  engine::toUserOrder(model, names, user);
   return user;
 }
 
@@ -97,9 +96,14 @@ json summaryOf(const engine::Model& model, const std::vector<double>& time, cons
 json limitWarnings(const engine::Model& model, const std::vector<double>& time, const Eigen::MatrixXd& q,
                    const Eigen::MatrixXd& qd) {
   json warnings = json::array();
-  for (int i = 0; i < model.nq; ++i) {
-    const int u = model.userIndex[i];
-    const engine::JointLimits& limit = model.limits[i];
+  std::vector<engine::JointLimits> limits(model.nq);
+  std::vector<std::string> names(model.nq);
+  std::vector<engine::JointType> types(model.nq);
+  engine::toUserOrder(model, model.limits, limits);
+  engine::toUserOrder(model, model.jointNames, names);
+  engine::toUserOrder(model, model.jointType, types);
+  for (int u = 0; u < model.nq; ++u) {
+    const engine::JointLimits& limit = limits[u];
     struct Check {
       const char* kind;
       Eigen::VectorXd excess;  // > 0 where the limit is exceeded
@@ -117,14 +121,14 @@ json limitWarnings(const engine::Model& model, const std::vector<double>& time, 
                                                                    : limit.lower;
       // The message is for people: 4 significant digits and units ("value" and "limit" are exact).
       const bool speed = std::string(c.kind) == "velocity_limit";
-      const std::string unit = std::string(model.jointType[i] == engine::JointType::kRevolute ? "rad" : "m") + (speed ? "/s" : "");
+      const std::string unit = std::string(types[u] == engine::JointType::kRevolute ? "rad" : "m") + (speed ? "/s" : "");
       const auto shown = [](double x) { return trajectory::formatNumber(x, 4); };
       warnings.push_back({{"kind", c.kind},
-                          {"joint", model.jointNames[i]},
+                          {"joint", names[u]},
                           {"time", time[at]},
                           {"value", c.value(at)},
                           {"limit", bound},
-                          {"message", model.jointNames[i] + ": " + (speed ? "speed " : "position ") + shown(c.value(at)) + " " +
+                          {"message", names[u] + ": " + (speed ? "speed " : "position ") + shown(c.value(at)) + " " +
                                           unit + " exceeds its limit " + shown(bound) + " " + unit + " at t = " +
                                           shown(time[at]) + " s"}});
     }

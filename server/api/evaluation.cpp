@@ -54,8 +54,10 @@ Series evaluateSeries(const engine::Model& model, const SampledTrajectory& traje
     for (int l = 0; l < lanes; ++l) {
       const int j = first + l;
       trajectory.motion->derivativesInto(trajectory.time[j], order, user);
-      for (int k = 0; k <= order; ++k) s.motion[k].row(j) = user.col(k).transpose();
-      for (int i = 0; i < n; ++i) qk[l].row(i) = user.row(model.userIndex[i]);
+      for (int k = 0; k <= order; ++k) {
+        s.motion[k].row(j) = user.col(k).transpose();
+        engine::toModelOrder(model, user.col(k), qk[l].col(k));
+      }
     }
     evaluator.evaluateLanes(qk.data(), lanes);
     for (int l = 0; l < lanes; ++l) {
@@ -68,13 +70,10 @@ Series evaluateSeries(const engine::Model& model, const SampledTrajectory& traje
       for (int p = 0; p <= maxOrder; ++p) {
         s.energy[p](j) = r.energy(p);
         s.highest[p](j) = r.energyHighest(p);
-        for (int i = 0; i < n; ++i) {
-          s.byLink[p](j, model.userIndex[i]) = r.bodyEnergy(i, p);
-          s.gradient[p](j, model.userIndex[i]) = r.energyGradient(i, p);
-        }
+        engine::toUserOrder(model, r.bodyEnergy.col(p), s.byLink[p].row(j));
+        engine::toUserOrder(model, r.energyGradient.col(p), s.gradient[p].row(j));
       }
-      for (int k = 0; k <= kForceOrder; ++k)
-        for (int i = 0; i < n; ++i) s.force[k](j, model.userIndex[i]) = r.generalizedForce(i, k);
+      for (int k = 0; k <= kForceOrder; ++k) engine::toUserOrder(model, r.generalizedForce.col(k), s.force[k].row(j));
     }
   }
   return s;

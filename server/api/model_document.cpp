@@ -37,13 +37,12 @@ json modelDocument(const model::ModelCatalog& catalog, const std::string& id) {
   if (entry == nullptr) throw ApiError(404, "unknown_model", "", "no bundled model \"" + id + "\"");
   const engine::Model& m = *catalog.model(id);
 
-  json joints = json::array();
-  for (int u = 0; u < m.nq; ++u) joints.push_back(nullptr);
+  std::vector<json> joints(m.nq), inModelOrder(m.nq);
   for (int i = 0; i < m.nq; ++i) {
     const bool revolute = m.jointType[i] == engine::JointType::kRevolute;
     const engine::Vector6& xi = m.jointTwist[i];
     const engine::JointLimits& l = m.limits[i];
-    joints[m.userIndex[i]] = {
+    inModelOrder[i] = {
         {"name", m.jointNames[i]},
         {"type", revolute ? "revolute" : "prismatic"},
         {"link", m.bodyNames[i]},
@@ -53,6 +52,7 @@ json modelDocument(const model::ModelCatalog& catalog, const std::string& id) {
         {"limits", {{"lower", finiteOrNull(l.lower)}, {"upper", finiteOrNull(l.upper)},
                     {"velocity", finiteOrNull(l.velocity)}, {"effort", finiteOrNull(l.effort)}}}};
   }
+  engine::toUserOrder(m, inModelOrder, joints);
   json links = json::array();
   for (const engine::Frame& f : m.frames) {
     json link = {{"name", f.name},

@@ -47,8 +47,7 @@ void attachPayload(engine::Model& model, const json& payload) {
   const engine::Frame* frame = nullptr;
   if (const json* link = member(payload, ptr, "link")) {
     const std::string& name = readString(*link, ptr + "/link");
-    for (const engine::Frame& f : model.frames)
-      if (f.name == name) frame = &f;
+    frame = engine::findFrame(model, name);
     if (frame == nullptr) invalidValue(ptr + "/link", "no link named \"" + name + "\" in the model");
     if (frame->body < 0) invalidValue(ptr + "/link", "link \"" + name + "\" is fixed to the base and does not move");
   }

@@ -16,12 +16,6 @@ namespace {
 
 std::string numberText(double x) { return json(x).dump(); }
 
-const engine::Frame* findLink(const engine::Model& model, const std::string& name) {
-  for (const engine::Frame& f : model.frames)
-    if (f.name == name) return &f;
-  return nullptr;
-}
-
 int readSize(const json& request, const std::string& key, int fallback, int maximum) {
   const json* field = member(request, "", key);
   if (field == nullptr) return fallback;
@@ -141,7 +135,7 @@ RenderView readRenderView(const json& request, const engine::Model& model, const
     expectKeys(*sensor, ptr, {"link", "point", "axis", "gravity", "measured"});  // an energy request's sensor draws too
     render::SensorMarker marker;
     marker.link = readString(required(*sensor, ptr, "link"), ptr + "/link");
-    if (findLink(model, marker.link) == nullptr) invalidValue(ptr + "/link", "no link named \"" + marker.link + "\" in the model");
+    if (engine::findFrame(model, marker.link) == nullptr) invalidValue(ptr + "/link", "no link named \"" + marker.link + "\" in the model");
     if (const json* point = member(*sensor, ptr, "point")) marker.point = readVector(*point, ptr + "/point", 3);
     view.scene.sensor = marker;
   }

@@ -29,7 +29,7 @@ class Readings {
       const int lanes = std::min(engine::kLanes, count - first);
       for (int l = 0; l < lanes; ++l) {
         trajectory_.motion->derivativesInto(times(first + l), order, user_);
-        for (int i = 0; i < model_.nq; ++i) qk_[l].row(i) = user_.row(model_.userIndex[i]);
+        for (int k = 0; k <= order; ++k) engine::toModelOrder(model_, user_.col(k), qk_[l].col(k));
       }
       evaluator_.evaluateLanes(qk_.data(), lanes);
       for (int l = 0; l < lanes; ++l) out(first + l) = evaluator_.result(l).accelerometer(0);
@@ -80,9 +80,7 @@ SensorSpec readSensor(const json& field, const engine::Model& model, const Traje
   expectKeys(field, ptr, {"link", "point", "axis", "gravity", "measured"});
   SensorSpec s;
   s.link = readString(required(field, ptr, "link"), ptr + "/link");
-  const engine::Frame* frame = nullptr;
-  for (const engine::Frame& f : model.frames)
-    if (f.name == s.link) frame = &f;
+  const engine::Frame* frame = engine::findFrame(model, s.link);
   if (frame == nullptr) invalidValue(ptr + "/link", "no link named \"" + s.link + "\" in the model");
   if (frame->body < 0) invalidValue(ptr + "/link", "link \"" + s.link + "\" is fixed to the base: it reads gravity only");
   s.body = frame->body;

@@ -13,12 +13,12 @@
 #include "app/jsonl_command.hpp"
 #include "app/render_command.hpp"
 #include "app/report_command.hpp"
-#include "http/serve.hpp"
+#include "app/serve_command.hpp"
+#include "http/handlers.hpp"
 #include "model/catalog.hpp"
 
 namespace {
 
-constexpr const char* kVersion = "0.1.0";
 constexpr int kBadInput = 2;
 
 const char* const kUsage =
@@ -114,11 +114,11 @@ int main(int argc, char** argv) {
     if (command == "models") return modelsCommand();
     if (command == "model") return modelCommand(argc, argv);
     if (command == "presets") return presetsCommand();
-    if (command == "serve") return appell::http::serveCommand({argv + 2, argv + argc});
+    if (command == "serve") return appell::app::serveCommand({argv + 2, argv + argc});
     if (command == "render") return appell::app::renderCommand({argv + 2, argv + argc}, catalog());
     if (command == "report") return appell::app::reportCommand({argv + 2, argv + argc}, catalog());
     if (command == "--version") {
-      std::cout << "appell " << kVersion << '\n';
+      std::cout << "appell " << appell::http::version() << '\n';
       return 0;
     }
     if (command == "--help" || command == "-h") {

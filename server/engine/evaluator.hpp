@@ -10,6 +10,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cassert>
 #include <memory>
 #include <vector>
 
@@ -62,7 +63,10 @@ class Evaluator {
   // 1..kLanes samples at once: qk[s] as above; results in result(s), s < count.
   void evaluateLanes(const Eigen::MatrixXd* qk, int count);
 
-  const SampleResult& result(int sample) const { return results_[sample]; }
+  const SampleResult& result(int sample) const {
+    assert(sample >= 0 && sample < kLanes);
+    return results_[sample];
+  }
 
  private:
   template <class S, int kK, int kP, int kF>

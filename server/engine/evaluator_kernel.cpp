@@ -1,10 +1,10 @@
 // The fused pass of the evaluator (MATH.md §11, with §1–§3, §5 and §9), written once for one
 // sample (double) and for kLanes samples (Lanes), as named stages in the order they run.
 // This file alone is compiled for the machine's vector width.
+#include <cassert>
 #include <type_traits>
 
 #include "engine/evaluator_layout.hpp"
-#include "engine/packed.hpp"
 
 // glibc's vector math library (libmvec, ≤ 4 ulp): sin and cos of every lane at once.
 extern "C" {
@@ -287,6 +287,7 @@ void Evaluator::run(const S* q, int stride) {
   }();
   const int n = nq_;
   const Orders o = kK > 0 ? Orders{kK, kP + 1, kF + 1} : Orders{derivativeOrder_, maxEnergyOrder_ + 1, forceOrder_ + 1};
+  assert(o.derivatives >= 2 && o.derivatives >= o.energies && o.derivatives >= o.forces + 1);  // K = max(P + 1, F + 2)
   const Vec3<S> g = broadcast<S>(layout_->gravity);
   S energy[kMaxBinomial], highest[kMaxBinomial];
   for (int p = 0; p < o.energies; ++p) energy[p] = highest[p] = S{} + 0.0;

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "engine/evaluator.hpp"
+#include "engine/vec3.hpp"
 
 namespace appell::engine {
 

@@ -22,12 +22,12 @@ constexpr double kRotationTol = 1e-9;
 
 std::string formatMoments(const Vector3& moments) {
   std::ostringstream out;
-  out << moments(0) << ", " << moments(1) << ", " << moments(2);
+  out << "(" << moments(0) << ", " << moments(1) << ", " << moments(2) << ")";
   return out.str();
 }
 
-// Rejects a body that cannot exist: negative or non-finite mass, an inertia that is not
-// symmetric, not positive semidefinite, or whose principal moments break I1 + I2 >= I3.
+// Rejects a body that cannot exist: negative or non-finite mass or centre of mass, or an
+// inertia that inertiaProblem() names.
 void checkBody(const JointSpec& spec) {
   const MassProperties& body = spec.body;
   if (!std::isfinite(body.mass) || body.mass < 0) {
@@ -36,23 +36,8 @@ void checkBody(const JointSpec& spec) {
     fail(spec, out.str());
   }
   if (!body.com.allFinite()) fail(spec, "body '" + spec.bodyName + "': centre of mass is not finite");
-  if (!body.inertia.allFinite()) fail(spec, "body '" + spec.bodyName + "': inertia is not finite");
-  const double tol = kInertiaRelTol * std::abs(body.inertia.trace()) + kInertiaAbsTol;
-  if ((body.inertia - body.inertia.transpose()).cwiseAbs().maxCoeff() > tol) {
-    fail(spec, "body '" + spec.bodyName + "': inertia is not symmetric");
-  }
-  const Matrix3 symmetric = 0.5 * (body.inertia + body.inertia.transpose());
-  // Principal moments, ascending.
-  const Vector3 moments = Eigen::SelfAdjointEigenSolver<Matrix3>(symmetric, Eigen::EigenvaluesOnly)
-                              .eigenvalues();
-  if (moments(0) < -tol) {
-    fail(spec, "body '" + spec.bodyName + "': inertia is not positive semidefinite (principal moments " +
-                   formatMoments(moments) + ")");
-  }
-  if (moments(0) + moments(1) < moments(2) - tol) {
-    fail(spec, "body '" + spec.bodyName + "': principal moments " + formatMoments(moments) +
-                   " break the triangle inequality");
-  }
+  if (const std::string problem = inertiaProblem(body.inertia); !problem.empty())
+    fail(spec, "body '" + spec.bodyName + "': " + problem);
 }
 
 void checkSpec(const JointSpec& spec) {
@@ -199,13 +184,32 @@ void attachPayload(Model& model, int body, const MassProperties& payload) {
   setBody(model, body, massProperties(model.pseudoInertia[body] + pseudoInertia(payload)));
 }
 
+const Frame* findFrame(const Model& model, std::string_view name) {
+  for (const Frame& f : model.frames)
+    if (f.name == name) return &f;
+  return nullptr;
+}
+
+std::string inertiaProblem(const Matrix3& inertia) {
+  if (!inertia.allFinite()) return "inertia is not finite";
+  const double tol = kInertiaRelTol * std::abs(inertia.trace()) + kInertiaAbsTol;
+  if ((inertia - inertia.transpose()).cwiseAbs().maxCoeff() > tol) return "inertia is not symmetric";
+  // Principal moments, ascending.
+  const Vector3 moments =
+      Eigen::SelfAdjointEigenSolver<Matrix3>(0.5 * (inertia + inertia.transpose()), Eigen::EigenvaluesOnly).eigenvalues();
+  if (moments(0) < -tol) return "inertia is not positive semidefinite (principal moments " + formatMoments(moments) + ")";
+  if (moments(0) + moments(1) < moments(2) - tol)
+    return "principal moments " + formatMoments(moments) + " break the triangle inequality I1 + I2 >= I3";
+  return "";
+}
+
 Eigen::VectorXd toModelOrder(const Model& model, const Eigen::VectorXd& user) {
   if (user.size() != model.nq) {
     throw std::invalid_argument("expected " + std::to_string(model.nq) + " joint values, got " +
                                 std::to_string(user.size()));
   }
   Eigen::VectorXd internal(model.nq);
-  for (int i = 0; i < model.nq; ++i) internal(i) = user(model.userIndex[i]);
+  toModelOrder(model, user, internal);
   return internal;
 }
 
@@ -215,7 +219,7 @@ Eigen::VectorXd toUserOrder(const Model& model, const Eigen::VectorXd& internal)
                                 std::to_string(internal.size()));
   }
   Eigen::VectorXd user(model.nq);
-  for (int i = 0; i < model.nq; ++i) user(model.userIndex[i]) = internal(i);
+  toUserOrder(model, internal, user);
   return user;
 }
 

@@ -3,8 +3,10 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cassert>
 #include <limits>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace appell::engine {
@@ -84,11 +86,33 @@ MassProperties massProperties(const Matrix4& pseudoInertia);
 Model buildModel(const std::vector<JointSpec>& joints, const Vector3& gravity,
                  const std::vector<Frame>& frames = {});
 
+// The frame (URDF link) named `name`, or nullptr: the one lookup of frames by name.
+const Frame* findFrame(const Model& model, std::string_view name);
+
+// What keeps `inertia` (about the centre of mass, kg·m²) from being a rigid body's, for a
+// message: "" if nothing; else that it is not finite, not symmetric, not positive
+// semidefinite, or that its principal moments break the triangle inequality I1 + I2 >= I3
+// (each to a relative tolerance of 1e-9 of the trace). The one check of the loader and the engine.
+std::string inertiaProblem(const Matrix3& inertia);
+
 // Rigidly attaches a payload to a body (mass properties in that body's frame): the
 // pseudo-inertias add (MATH.md §4). Throws std::invalid_argument for an impossible payload.
 void attachPayload(Model& model, int body, const MassProperties& payload);
 
-// Vectors in the user's joint order <-> model (topological) order.
+// Joint-indexed values between the user's joint order (the URDF text's) and the model's
+// (topological), the only two places that read userIndex. Into a given place: Eigen vectors,
+// rows or columns of matrices (nothing allocated), std::vector; sizes are the caller's.
+template <class User, class Internal>
+void toModelOrder(const Model& model, const User& user, Internal&& internal) {
+  assert(static_cast<int>(user.size()) == model.nq && static_cast<int>(internal.size()) == model.nq);
+  for (int i = 0; i < model.nq; ++i) internal[i] = user[model.userIndex[i]];
+}
+template <class Internal, class User>
+void toUserOrder(const Model& model, const Internal& internal, User&& user) {
+  assert(static_cast<int>(user.size()) == model.nq && static_cast<int>(internal.size()) == model.nq);
+  for (int i = 0; i < model.nq; ++i) user[model.userIndex[i]] = internal[i];
+}
+// The same into a new vector; throws std::invalid_argument for a size other than nq.
 Eigen::VectorXd toModelOrder(const Model& model, const Eigen::VectorXd& user);
 Eigen::VectorXd toUserOrder(const Model& model, const Eigen::VectorXd& internal);
 

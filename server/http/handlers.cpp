@@ -10,9 +10,6 @@
 #include "api/render_request.hpp"
 #include "http/json_body.hpp"
 
-#ifndef APPELL_VERSION
-#define APPELL_VERSION "0.0.0"
-#endif
 
 namespace appell::http {
 namespace {

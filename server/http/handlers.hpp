@@ -47,7 +47,8 @@ class Context {
   mutable api::UrdfCache urdfCache_;
 };
 
-// The server's version ("0.1.0"), as in the health document and the OpenAPI info.
+// Appell's version, from CMake's project(VERSION): the health document, the OpenAPI info,
+// `appell --version`.
 std::string version();
 
 // GET /api/v1/health: {"status": "ok", "version"}.

@@ -26,10 +26,6 @@ using engine::Matrix3;
 using engine::Matrix4;
 using engine::Vector3;
 
-// Same tolerance as the engine's check: a relative 1e-9 of the trace, plus 1e-12 kg·m².
-constexpr double kInertiaRelTol = 1e-9;
-constexpr double kInertiaAbsTol = 1e-12;
-
 [[noreturn]] void fail(const std::string& message) { throw ModelError(message); }
 
 std::string inQuotes(const std::string& name) { return "'" + name + "'"; }
@@ -272,12 +268,6 @@ bool isFinite(const urdf::Pose& pose) {
          std::isfinite(pose.rotation.w);
 }
 
-std::string formatVector(const Vector3& v) {
-  std::ostringstream out;
-  out << "(" << v(0) << ", " << v(1) << ", " << v(2) << ")";
-  return out.str();
-}
-
 // The link's <inertial> as mass properties in the link frame: com = origin xyz,
 // I_link = R I Rᵀ with R the origin's rotation. Rejects what no body can have.
 MassProperties linkMassProperties(const urdf::Link& link) {
@@ -296,19 +286,7 @@ MassProperties linkMassProperties(const urdf::Link& link) {
   inertia << inertial.ixx, inertial.ixy, inertial.ixz,  //
       inertial.ixy, inertial.iyy, inertial.iyz,         //
       inertial.ixz, inertial.iyz, inertial.izz;
-  if (!inertia.allFinite()) fail(owner + ": inertia is not finite");
-  // Principal moments, ascending: all >= 0 and I1 + I2 >= I3.
-  const Vector3 moments =
-      Eigen::SelfAdjointEigenSolver<Matrix3>(inertia, Eigen::EigenvaluesOnly).eigenvalues();
-  const double tol = kInertiaRelTol * std::abs(inertia.trace()) + kInertiaAbsTol;
-  if (moments(0) < -tol) {
-    fail(owner + ": inertia is not positive semidefinite (principal moments " +
-         formatVector(moments) + ")");
-  }
-  if (moments(0) + moments(1) < moments(2) - tol) {
-    fail(owner + ": principal moments " + formatVector(moments) +
-         " break the triangle inequality I1 + I2 >= I3");
-  }
+  if (const std::string problem = engine::inertiaProblem(inertia); !problem.empty()) fail(owner + ": " + problem);
   const Eigen::Isometry3d origin = toIsometry(inertial.origin);
   body.mass = inertial.mass;
   body.com = origin.translation();

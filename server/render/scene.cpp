@@ -16,13 +16,6 @@ constexpr double kDegree = std::numbers::pi / 180.0;
 
 Eigen::Vector3f toFloat(const Eigen::Vector3d& v) { return v.cast<float>(); }
 
-// Link name -> its frame in the model.
-std::map<std::string, const engine::Frame*> framesByName(const engine::Model& model) {
-  std::map<std::string, const engine::Frame*> frames;
-  for (const engine::Frame& f : model.frames) frames.emplace(f.name, &f);
-  return frames;
-}
-
 // World pose of a link frame: T_W(body) × placement, or the placement alone for the base.
 Eigen::Isometry3d linkPose(const engine::Frame& frame, const std::vector<Eigen::Isometry3d>& bodyPose) {
   return frame.body < 0 ? frame.placement : bodyPose[frame.body] * frame.placement;
@@ -214,13 +207,12 @@ Reach reachOf(const engine::Model& model, const std::vector<PreparedVisual>& vis
     chain[i] = (p < 0 ? (anchor[i] - reach.center).norm() : chain[p] + (anchor[i] - anchor[p]).norm()) + travel(model, i);
     radius = std::max(radius, chain[i]);
   }
-  const auto frames = framesByName(model);
   std::vector<Eigen::Isometry3d> pose0(model.pose0.begin(), model.pose0.end());
   double lowest = 0;
   for (const PreparedVisual& v : visuals) {
-    const auto it = frames.find(v.link);
-    if (it == frames.end()) continue;
-    const engine::Frame& frame = *it->second;
+    const engine::Frame* found = engine::findFrame(model, v.link);
+    if (found == nullptr) continue;
+    const engine::Frame& frame = *found;
     const Eigen::Isometry3d toWorld = linkPose(frame, pose0) * v.origin;
     for (const Eigen::Vector3f& corner : v.mesh->positions) {
       const Eigen::Vector3d x = toWorld * corner.cast<double>();
@@ -241,7 +233,6 @@ Scene buildScene(const engine::Model& model, const std::vector<PreparedVisual>& 
   if (!qUser.allFinite()) throw std::invalid_argument("q: expected finite joint values");
   engine::Data data(model, 1);
   const std::vector<Eigen::Isometry3d>& bodyPose = engine::forwardKinematics(model, data, engine::toModelOrder(model, qUser));
-  const auto frames = framesByName(model);
 
   Scene scene;
   scene.reach = reachOf(model, visuals);
@@ -250,9 +241,9 @@ Scene buildScene(const engine::Model& model, const std::vector<PreparedVisual>& 
   const double r = scene.reach.radius;
 
   for (const PreparedVisual& v : visuals) {
-    const auto it = frames.find(v.link);
-    if (it == frames.end()) continue;
-    scene.objects.push_back({v.name, v.link, v.mesh, linkPose(*it->second, bodyPose) * v.origin, v.color, false, true});
+    const engine::Frame* frame = engine::findFrame(model, v.link);
+    if (frame == nullptr) continue;
+    scene.objects.push_back({v.name, v.link, v.mesh, linkPose(*frame, bodyPose) * v.origin, v.color, false, true});
   }
 
   // Camera: by default it looks at the middle of the framed region (the reach sphere above the
@@ -312,10 +303,10 @@ Scene buildScene(const engine::Model& model, const std::vector<PreparedVisual>& 
 
   if (options.sensor) {
     const SensorMarker& s = *options.sensor;
-    const auto it = frames.find(s.link);
-    if (it == frames.end()) throw std::invalid_argument("sensor: no link named \"" + s.link + "\" in the model");
+    const engine::Frame* frame = engine::findFrame(model, s.link);
+    if (frame == nullptr) throw std::invalid_argument("sensor: no link named \"" + s.link + "\" in the model");
     const double radius = s.radius > 0 ? s.radius : 0.015 * r;
-    Eigen::Isometry3d pose = linkPose(*it->second, bodyPose);
+    Eigen::Isometry3d pose = linkPose(*frame, bodyPose);
     pose.translation() = pose * s.point;
     scene.objects.push_back({"sensor", s.link, drawMesh(model::sphereMesh(radius, 12, 24)), pose, s.color, true, false});
   }

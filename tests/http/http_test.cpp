@@ -34,7 +34,7 @@
 #include "api/presets.hpp"
 #include "http/handlers.hpp"
 #include "http/json_body.hpp"
-#include "http/serve.hpp"
+#include "app/serve_command.hpp"
 #include "http/server.hpp"
 #include "support/robots.hpp"
 
@@ -329,8 +329,8 @@ TEST(UrdfCache, ParsesEachTextOnceAndKeepsTheMostRecent) {
 }
 
 TEST(ServeFlags, DefaultsAndEveryFlag) {
-  http::ServeFlags flags;
-  ASSERT_EQ(http::parseServeFlags({}, flags), "");
+  app::ServeFlags flags;
+  ASSERT_EQ(app::parseServeFlags({}, flags), "");
   EXPECT_EQ(flags.host, "127.0.0.1");
   EXPECT_EQ(flags.port, 8080);
   EXPECT_GE(flags.server.threads, 16);
@@ -342,8 +342,8 @@ TEST(ServeFlags, DefaultsAndEveryFlag) {
   EXPECT_EQ(flags.server.readTimeout, 5s);
   EXPECT_EQ(flags.server.keepAliveSeconds, 2);
 
-  http::ServeFlags set;
-  ASSERT_EQ(http::parseServeFlags({"--host", "0.0.0.0", "--port=0", "--models", "/m", "--web", "/w", "--threads", "3",
+  app::ServeFlags set;
+  ASSERT_EQ(app::parseServeFlags({"--host", "0.0.0.0", "--port=0", "--models", "/m", "--web", "/w", "--threads", "3",
                                    "--cors", "*", "--max-body", "1000", "--max-urdf=500", "--max-samples", "50",
                                    "--max-joints", "7", "--max-depth", "9", "--urdf-cache", "4", "--read-timeout",
                                    "0.25", "--write-timeout", "3", "--keep-alive", "1", "--quiet"},
@@ -369,8 +369,8 @@ TEST(ServeFlags, DefaultsAndEveryFlag) {
   for (const std::vector<std::string>& bad :
        {std::vector<std::string>{"--port", "http"}, {"--port", "70000"}, {"--port"}, {"--threads", "0"},
         {"--bogus", "1"}, {"stray"}, {"--read-timeout", "-1"}, {"--max-body", "1k"}, {"--quiet=yes"}}) {
-    http::ServeFlags f;
-    EXPECT_NE(http::parseServeFlags(bad, f), "") << bad[0];
+    app::ServeFlags f;
+    EXPECT_NE(app::parseServeFlags(bad, f), "") << bad[0];
   }
 }
 

@@ -1,4 +1,4 @@
-#include "http/serve.hpp"
+#include "app/serve_command.hpp"
 
 #include <pthread.h>
 #include <signal.h>
@@ -14,11 +14,7 @@
 
 #include "model/urdf_loader.hpp"
 
-#ifndef APPELL_WEB_DIR
-#define APPELL_WEB_DIR "web"
-#endif
-
-namespace appell::http {
+namespace appell::app {
 namespace {
 
 // Parses a whole decimal integer in [min, max].
@@ -79,7 +75,7 @@ std::string defaultWebDirectory() {
 }
 
 std::string parseServeFlags(const std::vector<std::string>& args, ServeFlags& flags) {
-  Limits& limits = flags.server.limits;
+  http::Limits& limits = flags.server.limits;
   for (std::size_t i = 0; i < args.size(); ++i) {
     std::string name = args[i], value;
     bool hasValue = false;
@@ -178,7 +174,7 @@ int serveCommand(const std::vector<std::string>& args) {
 
   flags.server.webDirectory = flags.webDirectory.empty() ? defaultWebDirectory() : flags.webDirectory;
   if (!flags.quiet) flags.server.accessLog = [](const std::string& line) { std::cerr << line + "\n" << std::flush; };
-  Server server(*catalog, flags.server);
+  http::Server server(*catalog, flags.server);
   if (!server.servesWeb())
     std::cerr << "appell: no web folder at \"" << flags.server.webDirectory << "\"; serving the API only\n";
 
@@ -212,4 +208,4 @@ int serveCommand(const std::vector<std::string>& args) {
   return 0;
 }
 
-}  // namespace appell::http
+}  // namespace appell::app

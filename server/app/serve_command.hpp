@@ -6,7 +6,7 @@
 
 #include "http/server.hpp"
 
-namespace appell::http {
+namespace appell::app {
 
 struct ServeFlags {
   std::string host = "127.0.0.1";  // other interfaces only when asked (--host 0.0.0.0)
@@ -14,7 +14,7 @@ struct ServeFlags {
   std::string modelsDirectory;     // default: model::defaultModelsDirectory()
   std::string webDirectory;        // default: defaultWebDirectory()
   bool quiet = false;              // no access log
-  ServerOptions server;
+  http::ServerOptions server;
 };
 
 extern const char* const kServeUsage;
@@ -35,4 +35,4 @@ std::string parseServeFlags(const std::vector<std::string>& args, ServeFlags& fl
 // nothing async-signal-unsafe runs in a signal handler.
 int serveCommand(const std::vector<std::string>& args);
 
-}  // namespace appell::http
+}  // namespace appell::app
