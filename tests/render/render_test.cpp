@@ -640,6 +640,37 @@ TEST(RenderCli, RendersATrajectoryAndItsContactSheet) {
               render::readPng((dir / "frame_002.png").string()));
 }
 
+// The report the README shows (renders/negrean2015/) is what `appell report` writes now: the
+// page and the plots to the byte, the poses by pixels (within the goldens' tolerance).
+TEST(RenderCli, TheCommittedReportIsTheGeneratorsOutput) {
+  const fs::path committed = fs::path(APPELL_SOURCE_DIR) / "renders" / "negrean2015";
+  const fs::path fresh = outputDir() / "report";
+  fs::remove_all(fresh);
+  const CliRun r = run("report --preset negrean2015 --out " + fresh.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto bytes = [](const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(fresh)) {
+    const fs::path name = entry.path().filename();
+    SCOPED_TRACE(name.string() + " (renew with: build/appell report --preset negrean2015 --out renders/negrean2015)");
+    ASSERT_TRUE(fs::exists(committed / name));
+    ++files;
+    if (name.extension() != ".png") {
+      EXPECT_TRUE(bytes(committed / name) == bytes(entry.path()));
+      continue;
+    }
+    const render::Image expected = render::readPng((committed / name).string()), actual = render::readPng(entry.path().string());
+    ASSERT_EQ(expected.width, actual.width);
+    ASSERT_EQ(expected.height, actual.height);
+    EXPECT_LE(compare(expected, actual, kChannelTolerance).mismatchedFraction(), kMismatchAllowance);
+  }
+  EXPECT_EQ(files, std::distance(fs::directory_iterator(committed), fs::directory_iterator()));
+  EXPECT_GE(files, 10);
+}
+
 TEST(RenderCli, BadInputGivesOneLineOnStandardErrorAndStatusTwo) {
   const std::string out = (outputDir() / "bad.png").string();
   const std::vector<std::pair<std::string, std::string>> cases = {
