@@ -126,17 +126,24 @@ void checkGl(const char* where) {
   if (error != GL_NO_ERROR) throw RenderError(std::string("GL error ") + std::to_string(error) + " in " + where);
 }
 
+// The info log of a shader that did not compile or a program that did not link; "" if it did.
+template <class GetParameter, class GetLog>
+std::string failureLog(GLuint object, GLenum status, GetParameter getParameter, GetLog getLog) {
+  GLint ok = 0;
+  getParameter(object, status, &ok);
+  if (ok) return "";
+  char log[2048] = {};
+  getLog(object, sizeof log, nullptr, log);
+  return std::string(log) + " ";  // never empty
+}
+
 GLuint compile(GLenum type, const char* source) {
   const GLuint shader = glCreateShader(type);
   glShaderSource(shader, 1, &source, nullptr);
   glCompileShader(shader);
-  GLint ok = 0;
-  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[2048] = {};
-    glGetShaderInfoLog(shader, sizeof log, nullptr, log);
+  if (const std::string log = failureLog(shader, GL_COMPILE_STATUS, glGetShaderiv, glGetShaderInfoLog); !log.empty()) {
     glDeleteShader(shader);
-    throw RenderError(std::string("shader does not compile: ") + log);
+    throw RenderError("shader does not compile: " + log);
   }
   return shader;
 }
@@ -184,13 +191,8 @@ struct Renderer::Impl {
     glLinkProgram(program);
     glDeleteShader(vs);
     glDeleteShader(fs);
-    GLint ok = 0;
-    glGetProgramiv(program, GL_LINK_STATUS, &ok);
-    if (!ok) {
-      char log[2048] = {};
-      glGetProgramInfoLog(program, sizeof log, nullptr, log);
-      throw RenderError(std::string("shaders do not link: ") + log);
-    }
+    if (const std::string log = failureLog(program, GL_LINK_STATUS, glGetProgramiv, glGetProgramInfoLog); !log.empty())
+      throw RenderError("shaders do not link: " + log);
     uModel = glGetUniformLocation(program, "uModel");
     uNormalMatrix = glGetUniformLocation(program, "uNormalMatrix");
     uViewProjection = glGetUniformLocation(program, "uViewProjection");
