@@ -45,6 +45,7 @@ PolynomialMove::PolynomialMove(int degree, double duration, const Eigen::MatrixX
     x += lu.solve(rhs - system * x);  // one step of iterative refinement: degree 9 is ill-conditioned
     coefficients_.row(i) = x.transpose();
   }
+  for (int k = 0; k <= degree; ++k) timeScale_[k] = std::pow(duration, -k);
 }
 
 PolynomialMove PolynomialMove::restToRest(int degree, double duration, const Eigen::VectorXd& start,
@@ -62,7 +63,7 @@ void PolynomialMove::derivativesInto(double t, int maxOrder, Eigen::Ref<Eigen::M
   const double s = t / duration_;
   out.setZero();
   for (int k = 0; k <= std::min(maxOrder, degree()); ++k) {
-    const double timeScale = std::pow(duration_, -k);  // d/dt = (1/T) d/ds
+    const double timeScale = timeScale_[k];  // T^−k: d/dt = (1/T) d/ds
     for (int c = degree(); c >= k; --c) {               // Horner in s
       out.col(k) = out.col(k) * s + coefficients_.col(c) * fallingFactorial(c, k);
     }

@@ -31,6 +31,7 @@ class PolynomialMove final : public Trajectory {
  private:
   double duration_;
   Eigen::MatrixXd coefficients_;  // n × (degree + 1): q_i(s) = Σ_c coefficients_(i, c) s^c, s = t/T
+  double timeScale_[10] = {};     // T^−k, k ≤ degree
 };
 
 }  // namespace appell::trajectory
