@@ -104,6 +104,7 @@ target_link_libraries(appell_render PUBLIC appell_engine appell_model PRIVATE ${
 
 add_library(appell_api
   server/api/csv_table.cpp
+  server/api/json_body.cpp
   server/api/errors.cpp
   server/api/json_fields.cpp
   server/api/model_source.cpp
@@ -126,7 +127,6 @@ target_link_libraries(appell_api PUBLIC appell_render)
 # cpp-httplib is Debian's prebuilt library: its pkg-config defines must be used as they are.
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 add_library(appell_http
-  server/http/json_body.cpp
   server/http/handlers.cpp
   server/http/server.cpp)
 target_compile_definitions(appell_http PRIVATE APPELL_VERSION="${PROJECT_VERSION}")

@@ -14,6 +14,7 @@
 
 #include "api/energy_request.hpp"
 #include "api/errors.hpp"
+#include "api/json_body.hpp"
 
 namespace appell::app {
 namespace {
@@ -36,14 +37,8 @@ Answer answerLine(const std::string& line, const model::ModelCatalog& catalog, a
   if (isBlank(line))
     return {api::errorText({400, "blank_line", "", "the line is blank; --jsonl expects one request (a JSON object) per line"}),
             kBatchBadInput};
-  json request;
   try {
-    request = json::parse(line);
-  } catch (const json::exception& e) {  // malformed, or a number out of range (1e400)
-    return {api::errorText({400, "invalid_json", "", std::string("the request is not valid JSON: ") + e.what()}), kBatchBadInput};
-  }
-  try {
-    return {responseLine(request, catalog, urdfCache), kBatchOk};
+    return {responseLine(api::parseJsonBody(line, api::kMaxJsonDepth), catalog, urdfCache), kBatchOk};
   } catch (const api::ApiError& e) {
     return {api::errorText(e), kBatchBadInput};
   } catch (const std::exception& e) {

@@ -7,6 +7,7 @@
 
 #include "api/energy_request.hpp"
 #include "api/errors.hpp"
+#include "api/json_body.hpp"
 #include "api/model_document.hpp"
 #include "api/presets.hpp"
 #include "api/request_memory.hpp"
@@ -90,13 +91,8 @@ int energyCommand(int argc, char** argv) {
     if (!in) return fail({400, "unreadable_request", "", "cannot read request file \"" + source + "\""});
     text.assign(std::istreambuf_iterator<char>(in), {});
   }
-  nlohmann::json request;
   try {
-    request = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {  // malformed, or a number out of range (1e400)
-    return fail({400, "invalid_json", "", std::string("the request is not valid JSON: ") + e.what()});
-  }
-  try {
+    const nlohmann::json request = appell::api::parseJsonBody(text, appell::api::kMaxJsonDepth);
     std::cout << appell::api::energyResponseText(request, catalog()) << '\n';
   } catch (const appell::api::ApiError& e) {
     return fail(e);

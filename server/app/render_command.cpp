@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "api/errors.hpp"
+#include "api/json_body.hpp"
 #include "api/presets.hpp"
 #include "api/render_request.hpp"
 #include "render/contact_sheet.hpp"
@@ -173,9 +174,9 @@ int sequenceCommand(const Flags& flags, const model::ModelCatalog& catalog) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw BadInput{"--request: cannot read \"" + path + "\""};
     try {
-      request = nlohmann::json::parse(std::string(std::istreambuf_iterator<char>(in), {}));
-    } catch (const nlohmann::json::parse_error& e) {
-      throw BadInput{"--request " + path + ": not valid JSON: " + e.what()};
+      request = api::parseJsonBody(std::string(std::istreambuf_iterator<char>(in), {}), api::kMaxJsonDepth);
+    } catch (const api::ApiError& e) {
+      throw BadInput{"--request " + path + ": " + e.what()};
     }
     if (!request.is_object()) throw BadInput{"--request " + path + ": expected a JSON object"};
   }

@@ -10,6 +10,7 @@
 
 #include "api/energy_request.hpp"
 #include "api/errors.hpp"
+#include "api/json_body.hpp"
 #include "api/presets.hpp"
 #include "api/render_request.hpp"
 #include "app/svg_plot.hpp"
@@ -64,10 +65,13 @@ int reportCommand(const std::vector<std::string>& args, const model::ModelCatalo
       o.request = {{"preset", v}};
       o.title = v;
     } else if (a == "--request") {
-      std::ifstream in(v);
+      std::ifstream in(v, std::ios::binary);
       if (!in) return usageError("cannot read " + v);
-      o.request = json::parse(in, nullptr, false);
-      if (o.request.is_discarded()) return usageError(v + " is not valid JSON");
+      try {
+        o.request = api::parseJsonBody(std::string(std::istreambuf_iterator<char>(in), {}), api::kMaxJsonDepth);
+      } catch (const api::ApiError& e) {
+        return usageError(v + ": " + e.what());
+      }
       o.title = std::filesystem::path(v).stem().string();
     } else if (a == "--out") {
       o.out = v;

@@ -8,7 +8,7 @@
 #include "api/openapi.hpp"
 #include "api/presets.hpp"
 #include "api/render_request.hpp"
-#include "http/json_body.hpp"
+#include "api/json_body.hpp"
 
 
 namespace appell::http {
@@ -133,7 +133,7 @@ json readPostedRequest(const Context& context, const std::string& contentType, c
     throw api::ApiError(415, "unsupported_media_type", "",
                         "expected Content-Type: application/json (UTF-8), got \"" + contentType +
                             "\"; with curl: -H 'Content-Type: application/json' --data-binary @request.json");
-  json request = parseJsonBody(body, context.limits.maxJsonDepth);
+  json request = api::parseJsonBody(body, context.limits.maxJsonDepth);
   if (!request.is_object()) throw api::ApiError(400, "invalid_field", "/", std::string("expected an object, got ") + request.type_name());
   if (request.contains("preset")) request = api::expandPreset(request);  // once: the api reads the result as it is
   checkRobot(context, request);

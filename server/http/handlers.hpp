@@ -10,6 +10,7 @@
 
 #include "api/energy_request.hpp"
 #include "api/errors.hpp"
+#include "api/json_body.hpp"
 #include "api/urdf_cache.hpp"
 #include "model/catalog.hpp"
 
@@ -18,7 +19,7 @@ namespace appell::http {
 // What one request may ask of the server. Defaults are the `appell serve` defaults.
 struct Limits {
   std::size_t maxBodyBytes = 2 * 1024 * 1024;  // request body, bytes (413)
-  int maxJsonDepth = 64;                        // nested arrays/objects in a body (400)
+  int maxJsonDepth = api::kMaxJsonDepth;        // nested arrays/objects in a body (400)
   std::size_t maxUrdfBytes = 1024 * 1024;       // inline "urdf" text, bytes (413)
   int maxJoints = 64;                           // movable joints of the request's robot (422)
   api::EnergyLimits energy;                     // trajectory.samples <= 100,000; orders 0..6 (422)

@@ -255,6 +255,23 @@ TEST(Cli, JsonlBadLinesGetTheirErrorOnTheirLineAndTheBatchGoesOn) {
   EXPECT_EQ(json::parse(lines[5])["error"]["code"], "unknown_model");
 }
 
+// JSON nested 200,000 deep once crashed the CLI (the parser's recursion); one such line in a
+// batch took the batch down with it. Now it is one error, the same limit as over HTTP.
+TEST(Cli, NestingBeyondTheLimitIsAnErrorNotACrash) {
+  const std::string deep = std::string(200'000, '[') + std::string(200'000, ']');
+  const CliRun single = run("energy " + writeFile(deep, "deep.json"));
+  EXPECT_EQ(single.status, 2);
+  EXPECT_EQ(json::parse(single.out)["error"]["code"], "too_deep");
+  const json good = {{"model", "planar_2r"}, {"trajectory", {{"type", "state"}, {"q", {0.3, -0.5}}}}};
+  const CliRun batch = run("energy --jsonl " + writeFile(jsonLines({good}) + deep + "\n" + jsonLines({good}), "deep.jsonl"));
+  EXPECT_EQ(batch.status, 2);
+  const std::vector<std::string> lines = linesOf(batch.out);
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_EQ(json::parse(lines[1])["error"]["code"], "too_deep");
+  EXPECT_TRUE(lines[0] == lines[2]);
+  EXPECT_TRUE(json::parse(lines[2]).contains("energy"));
+}
+
 TEST(Cli, JsonlOfNothingIsNothing) {
   const CliRun r = run("energy --jsonl " + writeFile("", "empty.jsonl"));
   EXPECT_EQ(r.status, 0);

@@ -33,7 +33,7 @@
 #include "api/openapi.hpp"
 #include "api/presets.hpp"
 #include "http/handlers.hpp"
-#include "http/json_body.hpp"
+#include "api/json_body.hpp"
 #include "app/serve_command.hpp"
 #include "http/server.hpp"
 #include "support/robots.hpp"
@@ -222,27 +222,27 @@ std::string readUntilClosed(int fd, std::chrono::milliseconds limit, bool& close
 // --- body parsing -------------------------------------------------------------------------
 
 TEST(HttpJsonBody, Utf8IsCheckedByteByByte) {
-  EXPECT_EQ(http::invalidUtf8Offset("plain ascii"), std::string_view::npos);
-  EXPECT_EQ(http::invalidUtf8Offset("N·m, π, ∂E, \xF0\x9F\xA4\x96"), std::string_view::npos);
-  EXPECT_EQ(http::invalidUtf8Offset("ab\xFF"), 2u);            // never valid
-  EXPECT_EQ(http::invalidUtf8Offset("\xC0\xAF"), 0u);          // overlong '/'
-  EXPECT_EQ(http::invalidUtf8Offset("x\xED\xA0\x80"), 1u);     // surrogate U+D800
-  EXPECT_EQ(http::invalidUtf8Offset("\xF4\x90\x80\x80"), 0u);  // above U+10FFFF
-  EXPECT_EQ(http::invalidUtf8Offset("\xE2\x82"), 0u);          // truncated
-  EXPECT_EQ(http::invalidUtf8Offset("\xE2\x28\xA1"), 0u);      // bad continuation
+  EXPECT_EQ(api::invalidUtf8Offset("plain ascii"), std::string_view::npos);
+  EXPECT_EQ(api::invalidUtf8Offset("N·m, π, ∂E, \xF0\x9F\xA4\x96"), std::string_view::npos);
+  EXPECT_EQ(api::invalidUtf8Offset("ab\xFF"), 2u);            // never valid
+  EXPECT_EQ(api::invalidUtf8Offset("\xC0\xAF"), 0u);          // overlong '/'
+  EXPECT_EQ(api::invalidUtf8Offset("x\xED\xA0\x80"), 1u);     // surrogate U+D800
+  EXPECT_EQ(api::invalidUtf8Offset("\xF4\x90\x80\x80"), 0u);  // above U+10FFFF
+  EXPECT_EQ(api::invalidUtf8Offset("\xE2\x82"), 0u);          // truncated
+  EXPECT_EQ(api::invalidUtf8Offset("\xE2\x28\xA1"), 0u);      // bad continuation
 }
 
 TEST(HttpJsonBody, DepthIgnoresBracketsInStringsAndStopsAtTheLimit) {
-  EXPECT_EQ(http::jsonNestingDepth(R"({"a": [1, [2, {"b": []}]]})", 64), 5);
-  EXPECT_EQ(http::jsonNestingDepth(R"({"a": "[[[[{{{{\"[[["})", 64), 1);
-  EXPECT_EQ(http::jsonNestingDepth(std::string(100000, '['), 64), 65);
-  EXPECT_EQ(http::jsonNestingDepth("", 64), 0);
+  EXPECT_EQ(api::jsonNestingDepth(R"({"a": [1, [2, {"b": []}]]})", 64), 5);
+  EXPECT_EQ(api::jsonNestingDepth(R"({"a": "[[[[{{{{\"[[["})", 64), 1);
+  EXPECT_EQ(api::jsonNestingDepth(std::string(100000, '['), 64), 65);
+  EXPECT_EQ(api::jsonNestingDepth("", 64), 0);
 }
 
 TEST(HttpJsonBody, EveryBadBodyIsA400WithItsCode) {
   const auto codeOf = [](const std::string& text) {
     try {
-      http::parseJsonBody(text, 64);
+      api::parseJsonBody(text, 64);
     } catch (const api::ApiError& e) {
       EXPECT_EQ(e.status, 400) << text;
       return e.code;

@@ -1,10 +1,10 @@
-#include "http/json_body.hpp"
+#include "api/json_body.hpp"
 
 #include <string>
 
 #include "api/errors.hpp"
 
-namespace appell::http {
+namespace appell::api {
 
 std::size_t invalidUtf8Offset(std::string_view text) {
   const auto* s = reinterpret_cast<const unsigned char*>(text.data());
@@ -70,4 +70,4 @@ nlohmann::json parseJsonBody(std::string_view text, int maxDepth) {
   }
 }
 
-}  // namespace appell::http
+}  // namespace appell::api
