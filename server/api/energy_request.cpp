@@ -136,6 +136,15 @@ json limitWarnings(const engine::Model& model, const std::vector<double>& time, 
   return warnings;
 }
 
+// True when every number in `value` is finite (what the response's text can hold).
+bool allFinite(const json& value) {
+  if (value.is_number_float()) return std::isfinite(value.get<double>());
+  if (value.is_structured())
+    for (const json& item : value)
+      if (!allFinite(item)) return false;
+  return true;
+}
+
 std::string joined(const std::vector<std::string>& names) {
   std::string text;
   for (const std::string& name : names) text += (text.empty() ? "" : ", ") + name;
@@ -339,6 +348,9 @@ EnergyEvaluation evaluateEnergy(const EnergyRequest& request) {
   if (request.sensor) fixed["sensor"] = sensorResponse(*request.sensor, model, trajectory);
   if (!tuning.is_null()) fixed["tuning"] = std::move(tuning);
   fixed["units"] = unitsOf(e.orders);
+  // The series were checked sample by sample; sums over them (the summary's integrals) may still overflow.
+  if (!allFinite(fixed))
+    throw ApiError(422, "non_finite_result", "/trajectory", "a summary of the series is not finite: the motion is too large for double precision");
   return e;
 }
 

@@ -9,10 +9,20 @@
 namespace appell::api {
 namespace {
 
-void requireFinite(const Eigen::MatrixXd& m, const std::string& what, double t) {
-  if (!m.allFinite())
-    throw ApiError(422, "non_finite_result", "",
-                   what + " is not finite at t = " + nlohmann::json(t).dump() + " s; the motion is too large for double precision");
+// Every result of one sample finite, or a 422 naming the input it overflowed from: gravity
+// enters the generalized forces alone, so forces that overflow where the energies and their
+// gradients do not come from it; everything else grows with the motion (and the masses).
+void requireFinite(const engine::Model& model, const engine::SampleResult& r, double t) {
+  const bool energies = r.energy.allFinite() && r.energyHighest.allFinite() && r.bodyEnergy.allFinite();
+  const bool gradients = r.energyGradient.allFinite();
+  if (energies && gradients && r.generalizedForce.allFinite()) return;
+  const std::string at = " is not finite at t = " + nlohmann::json(t).dump() + " s";
+  if (energies && gradients && model.gravity.squaredNorm() > 0)
+    throw ApiError(422, "non_finite_result", "/gravity",
+                   "the generalized force" + at + "; gravity is too large for double precision");
+  throw ApiError(422, "non_finite_result", "/trajectory",
+                 std::string(energies ? "the energy gradient" : "the energy") + at +
+                     "; the motion (or the masses) is too large for double precision");
 }
 
 // `number` uninitialised matrices (columns == 0: vectors) of `rows` rows, each its own
@@ -64,9 +74,7 @@ Series evaluateSeries(const engine::Model& model, const SampledTrajectory& traje
       const int j = first + l;
       const double t = trajectory.time[j];
       const engine::SampleResult& r = evaluator.result(l);
-      requireFinite(r.energy, "the energy", t);
-      requireFinite(r.energyGradient, "the energy gradient", t);
-      requireFinite(r.generalizedForce, "the generalized force", t);
+      requireFinite(model, r, t);
       for (int p = 0; p <= maxOrder; ++p) {
         s.energy[p](j) = r.energy(p);
         s.highest[p](j) = r.energyHighest(p);

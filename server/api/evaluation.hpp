@@ -27,7 +27,7 @@ int derivativeOrderFor(int maxOrder);
 
 // Every series of `trajectory` at its evaluation times, by `evaluator` (built for `model` with
 // energy orders up to maxOrder and forces up to kForceOrder; reused across calls). Throws
-// ApiError 422 (non_finite_result) if a result is not finite.
+// ApiError 422 (non_finite_result, naming /gravity or /trajectory) if a result is not finite.
 Series evaluateSeries(const engine::Model& model, const SampledTrajectory& trajectory, engine::Evaluator& evaluator,
                       int maxOrder);
 

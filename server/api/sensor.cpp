@@ -100,6 +100,9 @@ SensorSpec readSensor(const json& field, const engine::Model& model, const Traje
 json sensorResponse(const SensorSpec& s, const engine::Model& model, const SampledTrajectory& trajectory) {
   Readings readings(s, model, trajectory);
   const Eigen::VectorXd reading = readings.at(Eigen::Map<const Eigen::VectorXd>(trajectory.time.data(), trajectory.time.size()));
+  // The motion's own results are finite (they were checked first): a reading that is not comes from the point.
+  if (!reading.allFinite())
+    throw ApiError(422, "non_finite_result", "/sensor/point", "the reading is not finite: the point is too far for double precision");
   json out = {{"link", s.link},
               {"gravity", s.gravity},
               {"reading", std::vector<double>(reading.data(), reading.data() + reading.size())},
@@ -145,6 +148,9 @@ json sensorResponse(const SensorSpec& s, const engine::Model& model, const Sampl
   const int coarse = bestStep;
   for (int step = std::max(-200, coarse - 9); step <= std::min(200, coarse + 9); ++step)
     if (step % 10 != 0) consider(step);
+  if (!residual.allFinite() || !std::isfinite(rms(residual)) || !std::isfinite(correlation(predicted, measured)))
+    throw ApiError(422, "non_finite_result", ptr,
+                   "the comparison with the measured values is not finite: they are too large for double precision");
   out["measured"] = {{"time", std::vector<double>(times.data(), times.data() + times.size())},
                      {"value", std::vector<double>(values.data(), values.data() + values.size())},
                      {"model", std::vector<double>(predicted.data(), predicted.data() + predicted.size())},

@@ -181,7 +181,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadRequest{"PayloadNegativeMass", [](json& r) { r["payload"] = {{"mass", -1}}; }, 422, "invalid_value", "/payload/mass"},
         BadRequest{"PayloadImpossibleInertia", [](json& r) { r["payload"] = {{"mass", 1}, {"inertia", {1, 0.1, 0.1, 0, 0, 0}}}; }, 422, "invalid_value", "/payload/inertia"},
         BadRequest{"UnknownBundledModel", [](json& r) { r.erase("urdf"); r["model"] = "no_such_robot"; }, 404, "unknown_model", "/model"},
-        BadRequest{"Overflow", [](json& r) { r["trajectory"]["qd"] = {1e200}; }, 422, "non_finite_result", ""},
+        BadRequest{"Overflow", [](json& r) { r["trajectory"]["qd"] = {1e200}; }, 422, "non_finite_result", "/trajectory"},
+        BadRequest{"GravityOverflow", [](json& r) { r["gravity"] = {0, 0, -1e308}; }, 422, "non_finite_result", "/gravity"},
+        BadRequest{"SensorPointOverflow", [](json& r) { r["sensor"] = {{"link", "arm"}, {"point", {1e308, 0, 0}}, {"axis", {1, 0, 0}}}; }, 422, "non_finite_result", "/sensor/point"},
+        BadRequest{"MeasuredValuesOverflow", [](json& r) {
+          r["sensor"] = {{"link", "arm"}, {"point", {0, 0, 0}}, {"axis", {0, 0, 1}}, {"measured", {{"times", {0, 0, 0}}, {"values", {2e300, 1, 2}}}}};
+        }, 422, "non_finite_result", "/sensor/measured"},
         BadRequest{"OutputsNotAnArray", [](json& r) { r["outputs"] = "energy"; }, 400, "invalid_field", "/outputs"},
         BadRequest{"OutputsAnObject", [](json& r) { r["outputs"] = {{"energy", true}}; }, 400, "invalid_field", "/outputs"},
         BadRequest{"OutputNotAString", [](json& r) { r["outputs"] = {"energy", 3}; }, 400, "invalid_field", "/outputs/1"},
