@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <iostream>
 #include <mutex>
 #include <regex>
@@ -86,6 +87,42 @@ std::string printable(const std::string& text) {
 // at brotli's default quality 11: 9 minutes for a 135 MB energy response on this machine, and
 // seconds for a large ES module. Leaving only the other codings makes it use gzip. The
 // Request httplib hands its handlers is its own non-const local, so changing it is defined.
+// What keeps a request for a static file from being served, as a reply; nullopt if nothing.
+// Only the page's own files are served: index.html, favicon.svg, css/, js/, and the modules it
+// imports under /vendor/ (three's build and examples/jsm, uPlot's dist) — not node_modules/,
+// package files or dot files. A NUL in the path (%00) and more than one byte range are refused.
+// What is wrong with a request's head, as a reply: more than 100 header lines or 64 KiB of
+// them (431), a Content-Length that is not a decimal count of bytes (400).
+std::optional<Reply> headerProblem(const Request& req) {
+  constexpr std::size_t kMaxHeaders = 100, kMaxHeaderBytes = 64 * 1024;
+  std::size_t bytes = 0;
+  for (const auto& [name, value] : req.headers) bytes += name.size() + value.size() + 4;
+  if (req.headers.size() > kMaxHeaders || bytes > kMaxHeaderBytes)
+    return errorReply(431, "headers_too_large",
+                      "the request has " + std::to_string(req.headers.size()) + " header lines (" + std::to_string(bytes) +
+                          " bytes); this server reads at most " + std::to_string(kMaxHeaders) + " lines and " +
+                          std::to_string(kMaxHeaderBytes) + " bytes");
+  if (req.has_header("Content-Length")) {
+    const std::string value = req.get_header_value("Content-Length");
+    if (value.empty() || value.size() > 18 || value.find_first_not_of("0123456789") != std::string::npos)
+      return errorReply(400, "invalid_content_length", "Content-Length must be a decimal number of bytes, got \"" + value + "\"");
+  }
+  return std::nullopt;
+}
+
+std::optional<Reply> staticRequestProblem(const Request& req) {
+  const std::string& path = req.path;
+  if (path.find('\0') != std::string::npos) return errorReply(400, "invalid_path", "the path holds a NUL byte");
+  if (path.find("/.") != std::string::npos) return errorReply(404, "not_found", "no file " + path);
+  static const char* const kServed[] = {"/css/", "/js/", "/vendor/three/build/", "/vendor/three/examples/jsm/", "/vendor/uplot/"};
+  bool served = path == "/" || path == "/index.html" || path == "/favicon.svg";
+  for (const char* prefix : kServed) served = served || path.rfind(prefix, 0) == 0;
+  if (!served) return errorReply(404, "not_found", "no file " + path);
+  if (req.get_header_value("Range").find(',') != std::string::npos)
+    return errorReply(416, "range_not_satisfiable", "at most one byte range is served");
+  return std::nullopt;
+}
+
 void dropBrotli(const Request& constRequest) {
   auto& headers = const_cast<Request&>(constRequest).headers;
   const auto found = headers.find("Accept-Encoding");
@@ -244,6 +281,18 @@ struct Server::Impl {
     tRequestStartSet = true;
     dropBrotli(req);
     const bool api = req.path == "/api" || req.path.rfind("/api/", 0) == 0;
+    if (const std::optional<Reply> problem = headerProblem(req)) {
+      apply(*problem, res);
+      res.set_header("Connection", "close");
+      return Handled::Handled;
+    }
+    if (!api && (req.method == "GET" || req.method == "HEAD")) {
+      if (const std::optional<Reply> problem = staticRequestProblem(req)) {
+        const_cast<Request&>(req).ranges.clear();  // else httplib would cut the error document into the ranges
+        apply(*problem, res);
+        return Handled::Handled;
+      }
+    }
     const std::vector<std::string> allowed = api ? allowedMethods(req.path) : std::vector<std::string>{"GET", "HEAD", "OPTIONS"};
     if (allowed.empty()) {
       apply(errorReply(404, "not_found", "no API route " + req.path + " (see /api/v1/openapi.json)"), res);
@@ -301,7 +350,12 @@ struct Server::Impl {
     server.set_file_extension_and_mimetype_mapping("wasm", "application/wasm");
     std::error_code ec;
     if (!options.webDirectory.empty() && std::filesystem::is_directory(options.webDirectory, ec))
+    {
       web = server.set_mount_point("/", options.webDirectory, {{"Cache-Control", "no-cache"}});
+      // The page's modules (staticRequestProblem says which of their files are served).
+      server.set_mount_point("/vendor/three/", options.webDirectory + "/node_modules/three/", {{"Cache-Control", "no-cache"}});
+      server.set_mount_point("/vendor/uplot/", options.webDirectory + "/node_modules/uplot/dist/", {{"Cache-Control", "no-cache"}});
+    }
 
     server.set_pre_routing_handler([this](const Request& req, Response& res) { return preRoute(req, res); });
     // "Expect: 100-continue" (curl sends it for large bodies): refuse a wrong media type or a

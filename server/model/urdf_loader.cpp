@@ -33,56 +33,62 @@ std::string inQuotes(const std::string& name) { return "'" + name + "'"; }
 // ---------------------------------------------------------------------------------------
 // Capturing console_bridge: urdfdom reports through it (to stderr by default).
 
-// Lives for the whole program, so console_bridge never holds a dangling "previous" handler.
-// Outside a capture it forwards to the standard handler.
+// The messages of the parse running on this thread, or null outside a parse.
+thread_local std::vector<std::string>* tCapturedMessages = nullptr;
+
+// console_bridge has one global handler. While any parse runs, this one is installed: a
+// message logged by a parsing thread goes to that parse's list, any other to the handler the
+// program had. Only installing and restoring it is serialised, so parses run in parallel.
 class CaptureHandler : public console_bridge::OutputHandler {
  public:
   void log(const std::string& text, console_bridge::LogLevel level, const char* filename,
            int line) override {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (sink_ == nullptr) {
-      fallback_.log(text, level, filename, line);
-    } else if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) {
-      sink_->push_back(text);
+    if (tCapturedMessages != nullptr) {
+      if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) tCapturedMessages->push_back(text);
+    } else if (previous_ != nullptr) {
+      previous_->log(text, level, filename, line);
     }
   }
 
-  void setSink(std::vector<std::string>* sink) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    sink_ = sink;
+  // The first parse to start installs the handler, the last to end restores the program's.
+  void begin() {
+    std::lock_guard lock(mutex_);
+    if (parses_++ > 0) return;
+    previous_ = console_bridge::getOutputHandler();
+    level_ = console_bridge::getLogLevel();
+    console_bridge::useOutputHandler(this);
+    if (level_ > console_bridge::CONSOLE_BRIDGE_LOG_ERROR)
+      console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_ERROR);  // urdfdom's errors must reach us
+  }
+  void end() {
+    std::lock_guard lock(mutex_);
+    if (--parses_ > 0) return;
+    console_bridge::restorePreviousOutputHandler();
+    console_bridge::setLogLevel(level_);
   }
 
  private:
   std::mutex mutex_;
-  std::vector<std::string>* sink_ = nullptr;
-  console_bridge::OutputHandlerSTD fallback_;
+  int parses_ = 0;
+  console_bridge::OutputHandler* previous_ = nullptr;
+  console_bridge::LogLevel level_ = console_bridge::CONSOLE_BRIDGE_LOG_ERROR;
 };
 
 CaptureHandler& captureHandler() {
-  static CaptureHandler handler;
+  static CaptureHandler handler;  // lives for the whole program: console_bridge may still point at it
   return handler;
 }
 
-// console_bridge has one global handler: captures are serialised.
-std::mutex& captureMutex() {
-  static std::mutex mutex;
-  return mutex;
-}
-
-// While alive, urdfdom's error messages go to messages() instead of stderr.
+// While alive, urdfdom's error messages on this thread go to messages() instead of the console.
 class ConsoleCapture {
  public:
-  ConsoleCapture() : lock_(captureMutex()), level_(console_bridge::getLogLevel()) {
-    captureHandler().setSink(&messages_);
-    console_bridge::useOutputHandler(&captureHandler());
-    if (level_ > console_bridge::CONSOLE_BRIDGE_LOG_ERROR) {
-      console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_ERROR);
-    }
+  ConsoleCapture() {
+    captureHandler().begin();
+    tCapturedMessages = &messages_;
   }
   ~ConsoleCapture() {
-    console_bridge::restorePreviousOutputHandler();
-    console_bridge::setLogLevel(level_);
-    captureHandler().setSink(nullptr);
+    tCapturedMessages = nullptr;
+    captureHandler().end();
   }
   ConsoleCapture(const ConsoleCapture&) = delete;
   ConsoleCapture& operator=(const ConsoleCapture&) = delete;
@@ -90,8 +96,6 @@ class ConsoleCapture {
   const std::vector<std::string>& messages() const { return messages_; }
 
  private:
-  std::lock_guard<std::mutex> lock_;
-  console_bridge::LogLevel level_;
   std::vector<std::string> messages_;
 };
 

@@ -1126,10 +1126,15 @@ TEST(HttpTransport, StaticFilesWithModuleTypesAndNoWayOut) {
   const fs::path root = fs::path(::testing::TempDir()) / ("appell-http-" + std::to_string(::getpid()));
   const fs::path web = root / "web";
   fs::create_directories(web / "js");
+  fs::create_directories(web / "css");
+  fs::create_directories(web / "node_modules" / "three" / "build");
   std::ofstream(web / "index.html") << "<!doctype html><title>Appell</title>";
-  std::ofstream(web / "app.mjs") << "export const x = 1;";
+  std::ofstream(web / "js" / "app.mjs") << "export const x = 1;";
   std::ofstream(web / "js" / "lib.js") << "export const y = 2;";
-  std::ofstream(web / "style.css") << "body {}";
+  std::ofstream(web / "css" / "style.css") << "body {}";
+  std::ofstream(web / "node_modules" / "three" / "build" / "three.module.js") << "export const z = 3;";
+  for (const char* name : {"package.json", "package-lock.json", ".env", "js/.hidden.js", "notes.txt", "node_modules/three/package.json"})
+    std::ofstream(web / name) << "NOT-FOR-CLIENTS";
   std::ofstream(root / "secret.txt") << "TOP-SECRET-CONTENT";
 
   http::ServerOptions options = testOptions();
@@ -1146,9 +1151,27 @@ TEST(HttpTransport, StaticFilesWithModuleTypesAndNoWayOut) {
   };
   check("/", "text/html", "<!doctype html><title>Appell</title>");
   check("/index.html", "text/html", "<!doctype html><title>Appell</title>");
-  check("/app.mjs", "text/javascript", "export const x = 1;");
+  check("/js/app.mjs", "text/javascript", "export const x = 1;");
   check("/js/lib.js", "text/javascript", "export const y = 2;");
-  check("/style.css", "text/css", "body {}");
+  check("/css/style.css", "text/css", "body {}");
+  check("/vendor/three/build/three.module.js", "text/javascript", "export const z = 3;");
+  // Only the page's files: no package files, dot files, node_modules/ or other files of web/.
+  for (const char* hidden : {"/package.json", "/package-lock.json", "/.env", "/js/.hidden.js", "/notes.txt",
+                             "/node_modules/three/build/three.module.js", "/vendor/three/package.json", "/vendor/three/../package.json"}) {
+    const auto r = c->Get(hidden);
+    ASSERT_TRUE(r) << hidden;
+    EXPECT_EQ(r->status, 404) << hidden;
+    EXPECT_EQ(r->body.find("NOT-FOR-CLIENTS"), std::string::npos) << hidden;
+  }
+  expectError(c->Get("/index.html%00.js"), 400, "invalid_path");
+  // One byte range at most (1,100 ranges once made a 1.3 GB reply).
+  std::string ranges = "bytes=0-";
+  for (int k = 0; k < 1100; ++k) ranges += ",0-";
+  expectError(c->Get("/index.html", {{"Range", ranges}}), 416, "range_not_satisfiable");
+  const auto one = c->Get("/index.html", {{"Range", "bytes=0-8"}});
+  ASSERT_TRUE(one);
+  EXPECT_EQ(one->status, 206);
+  EXPECT_EQ(one->body, "<!doctype");
   for (const char* escape : {"/../secret.txt", "/js/../../secret.txt", "/%2e%2e/secret.txt", "/..%2fsecret.txt", "/js/%2E%2E/%2E%2E/secret.txt"}) {
     const auto r = c->Get(escape);
     ASSERT_TRUE(r) << escape;
@@ -1162,6 +1185,28 @@ TEST(HttpTransport, StaticFilesWithModuleTypesAndNoWayOut) {
   // No folder: the API only.
   EXPECT_FALSE(shared().server().servesWeb());
   fs::remove_all(root);
+}
+
+// The head of a request is checked before anything else: a Content-Length that is not a
+// count of bytes is a 400 (it was a 413), too many header lines a 431 (100,000 were accepted).
+TEST(HttpTransport, MalformedHeadsAreRefused) {
+  const auto statusOf = [](const std::string& head) {
+    const int fd = connectTo(shared().port());
+    sendAll(fd, head);
+    bool closed = false;
+    const std::string reply = readUntilClosed(fd, 5s, closed);
+    ::close(fd);
+    return reply.substr(0, reply.find("\r\n"));
+  };
+  for (const char* length : {"-1", "1e3", "0x10", " "})
+    EXPECT_EQ(statusOf(std::string("POST /api/v1/energy HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+                                   "Content-Length: ") + length + "\r\nConnection: close\r\n\r\n"),
+              "HTTP/1.1 400 Bad Request")
+        << length;
+  std::string many = "GET /api/v1/health HTTP/1.1\r\nHost: x\r\nConnection: close\r\n";
+  for (int k = 0; k < 200; ++k) many += "X-Filler-" + std::to_string(k) + ": y\r\n";
+  EXPECT_EQ(statusOf(many + "\r\n"), "HTTP/1.1 431 Request Header Fields Too Large");
+  expectHealthy(shared());
 }
 
 TEST(HttpTransport, OneAccessLineForEachRequest) {
