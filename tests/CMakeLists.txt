@@ -57,6 +57,10 @@ add_dependencies(api_tests appell)
 appell_test(http_tests http/http_test.cpp LIBS appell_app)
 add_dependencies(http_tests appell)
 
+# Bad input and attacks against a real server and the CLI (their own executable).
+appell_test(attack_tests attack/fuzz_test.cpp LIBS appell_http)
+add_dependencies(attack_tests appell)
+
 appell_test(render_tests render/render_test.cpp LIBS appell_api appell_render)
 add_dependencies(render_tests appell)
 

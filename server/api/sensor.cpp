@@ -88,7 +88,7 @@ SensorSpec readSensor(const json& field, const engine::Model& model, const Traje
   const Eigen::Vector3d axis = readVector(required(field, ptr, "axis"), ptr + "/axis", 3);
   if (axis.norm() < 1e-12) invalidValue(ptr + "/axis", "expected a non-zero measuring axis");
   s.point = frame->placement * point;
-  s.axis = frame->placement.linear() * axis.normalized();
+  s.axis = frame->placement.linear() * axis.stableNormalized();
   if (const json* g = member(field, ptr, "gravity")) {
     if (!g->is_boolean()) throw ApiError(400, "invalid_field", ptr + "/gravity", "expected true or false");
     s.gravity = g->get<bool>();

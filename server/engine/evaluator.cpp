@@ -81,7 +81,7 @@ Evaluator::Evaluator(const Model& model, int maxEnergyOrder, int forceOrder, boo
       sensor.body = i;
       sensor.gravity = a.gravity;
       toArray(principalInJoint.transpose() * (bodyInJoint * a.point - bodyInJoint * model.body[i].com), sensor.offset);
-      toArray(principalInJoint.transpose() * bodyInJoint.linear() * a.axis.normalized(), sensor.axis);
+      toArray(principalInJoint.transpose() * bodyInJoint.linear() * a.axis.stableNormalized(), sensor.axis);
       layout_->sensors.push_back(sensor);
       sensorOrder_.push_back(static_cast<int>(k));
     }
