@@ -298,6 +298,34 @@ const std::vector<std::string_view>& energyRequestKeys() {
   return keys;
 }
 
+// The budget of a request, before it is computed: the series held in memory (8 bytes a
+// number, every series of the orders, whatever `outputs` sends) and the text of the reply
+// (the sent series at most 24 bytes a number in the shortest form, precision + 8 with
+// "precision"; the accelerometer's series).
+void checkBudget(const EnergyRequest& r, const EnergyLimits& limits) {
+  const double samples = static_cast<double>(r.trajectory.time.size());
+  const double n = r.model->nq, energies = r.orders.back() + 1, motion = derivativeOrderFor(r.orders.back()) + 1;
+  const double held = 8 * samples * (n * (motion + 2 * energies + kForceOrder + 1) + 2 * energies);
+  double sent = 1;  // time
+  for (const std::string& key : r.outputs) {
+    const double orders = static_cast<double>(r.orders.size());
+    sent += key == "energy" || key == "energy_highest"          ? orders
+            : key == "energy_by_link" || key == "energy_gradient" ? orders * n
+            : key == "generalized_force"                          ? (kForceOrder + 1) * n
+                                                                  : n;  // q, qd, …
+  }
+  const double perNumber = r.precision == kShortestDigits ? 24 : r.precision + 8;
+  double text = sent * samples * perNumber;
+  if (r.sensor) text += 24 * (samples + 5 * (r.sensor->measured ? static_cast<double>(r.sensor->measured->rows()) : 0));
+  const double budget = static_cast<double>(limits.maxResponseBytes);
+  if (held <= budget && text <= budget) return;
+  const auto megabytes = [](double bytes) { return trajectory::formatNumber(bytes / 1e6, 3) + " MB"; };
+  throw ApiError(413, "response_too_large", "/trajectory/samples",
+                 "the response would take about " + megabytes(std::max(held, text)) + " (" + megabytes(text) + " of text, " +
+                     megabytes(held) + " of series), above this server's " + megabytes(budget) +
+                     "; ask for fewer \"samples\", fewer \"outputs\", a lower \"precision\" or fewer \"orders\"");
+}
+
 EnergyRequest readEnergyRequest(const json& request, std::shared_ptr<const engine::Model> model, const EnergyLimits& limits) {
   EnergyRequest r;
   r.model = std::move(model);
@@ -309,6 +337,7 @@ EnergyRequest readEnergyRequest(const json& request, std::shared_ptr<const engin
   r.trajectory = readTrajectory(request, nq, trajectoryLimits);
   if (const json* sensor = member(request, "", "sensor")) r.sensor = readSensor(*sensor, *r.model, trajectoryLimits);
   if (const json* tuning = member(request, "", "tune_duration")) r.tuneDuration = readDurationLimits(*tuning, nq);
+  checkBudget(r, limits);
   return r;
 }
 

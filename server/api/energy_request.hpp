@@ -20,8 +20,11 @@ namespace appell::api {
 class UrdfCache;  // api/urdf_cache.hpp
 
 struct EnergyLimits {
-  int maxSamples = 100'000;  // trajectory.samples
+  int maxSamples = 100'000;  // trajectory.samples, and measured samples (CSV, sensor)
   int maxOrder = 6;          // highest energy order p a request may ask for
+  // Bytes a response may take, estimated before anything is computed: both its text and the
+  // series held in memory to make it (413 response_too_large, naming what reduces it).
+  std::size_t maxResponseBytes = std::size_t(256) << 20;
 };
 
 // The top-level keys of an energy request.

@@ -56,7 +56,9 @@ const char* const kServeUsage =
     "  --cors ORIGIN         allow cross-origin requests from ORIGIN (or *)\n"
     "  --max-body BYTES      request body limit (default 2097152 = 2 MiB) -> 413\n"
     "  --max-urdf BYTES      inline URDF limit (default 1048576 = 1 MiB) -> 413\n"
-    "  --max-samples N       trajectory samples per request (default 100000) -> 422\n"
+    "  --max-samples N       trajectory and measured samples per request (default 100000) -> 422\n"
+    "  --max-response BYTES  estimated size of a response and of its series in memory\n"
+    "                        (default 268435456, 256 MiB) -> 413\n"
     "  --max-joints N        movable joints per robot (default 64) -> 422\n"
     "  --max-depth N         JSON nesting depth (default 64) -> 400\n"
     "  --urdf-cache N        parsed inline URDFs kept (default 32)\n"
@@ -121,6 +123,8 @@ std::string parseServeFlags(const std::vector<std::string>& args, ServeFlags& fl
         limits.maxUrdfBytes = static_cast<std::size_t>(integer(1, 1LL << 32));
       } else if (name == "--max-samples") {
         limits.energy.maxSamples = static_cast<int>(integer(2, 100'000'000));
+      } else if (name == "--max-response") {
+        limits.energy.maxResponseBytes = static_cast<std::size_t>(integer(1024, 1LL << 40));
       } else if (name == "--max-joints") {
         limits.maxJoints = static_cast<int>(integer(1, 100'000));
       } else if (name == "--max-depth") {

@@ -214,6 +214,30 @@ INSTANTIATE_TEST_SUITE_P(
         BadRequest{"TuningAState", [](json& r) { r["tune_duration"] = {{"velocity", true}}; }, 422, "invalid_value", "/tune_duration"}),
     [](const auto& info) { return std::string(info.param.name); });
 
+// The budget is checked before anything is computed, on the text and on the series held.
+TEST(EnergyRequest, ResponsesAboveTheBudgetAre413BeforeAnyWork) {
+  api::EnergyLimits limits;
+  limits.maxResponseBytes = 1'000'000;
+  json request = pendulumRequest();
+  request["trajectory"] = {{"type", "polynomial"}, {"degree", 5}, {"duration", 1.0}, {"start", {0.0}}, {"goal", {1.0}},
+                           {"samples", 5000}};  // 25 numbers a sample: about 3 MB of text
+  try {
+    api::energy(request, bundledCatalog(), limits);
+    ADD_FAILURE() << "accepted";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.status, 413);
+    EXPECT_EQ(e.code, "response_too_large");
+    EXPECT_EQ(e.field, "/trajectory/samples");
+    EXPECT_NE(std::string(e.what()).find("\"outputs\""), std::string::npos) << e.what();
+  }
+  // Fewer outputs and digits fit; the series held (8 bytes a number, all of them) still count.
+  request["outputs"] = {"energy"};
+  request["precision"] = 6;
+  EXPECT_EQ(api::energy(request, bundledCatalog(), limits)["time"].size(), 5000u);
+  request["trajectory"]["samples"] = 100'000;  // 2.1 MB of text, 20 MB of series
+  EXPECT_THROW(api::energy(request, bundledCatalog(), limits), api::ApiError);
+}
+
 // A typo never falls back to a default: the key is named, with the one it resembles.
 TEST(EnergyRequest, UnknownKeysSuggestTheNearestKnownOne) {
   const auto messageOf = [](const json& request) {

@@ -231,7 +231,7 @@ TEST(ServeFlags, DefaultsAndEveryFlag) {
 
   app::ServeFlags set;
   ASSERT_EQ(app::parseServeFlags({"--host", "0.0.0.0", "--port=0", "--models", "/m", "--web", "/w", "--threads", "3",
-                                   "--cors", "*", "--max-body", "1000", "--max-urdf=500", "--max-samples", "50",
+                                   "--cors", "*", "--max-body", "1000", "--max-urdf=500", "--max-samples", "50", "--max-response", "2048",
                                    "--max-joints", "7", "--max-depth", "9", "--urdf-cache", "4", "--read-timeout",
                                    "0.25", "--write-timeout", "3", "--keep-alive", "1", "--quiet"},
                                   set),
@@ -245,6 +245,7 @@ TEST(ServeFlags, DefaultsAndEveryFlag) {
   EXPECT_EQ(set.server.limits.maxBodyBytes, 1000u);
   EXPECT_EQ(set.server.limits.maxUrdfBytes, 500u);
   EXPECT_EQ(set.server.limits.energy.maxSamples, 50);
+  EXPECT_EQ(set.server.limits.energy.maxResponseBytes, 2048u);
   EXPECT_EQ(set.server.limits.maxJoints, 7);
   EXPECT_EQ(set.server.limits.maxJsonDepth, 9);
   EXPECT_EQ(set.server.limits.urdfCacheEntries, 4u);
