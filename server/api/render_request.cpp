@@ -73,9 +73,25 @@ render::Image draw(render::Renderer& renderer, const render::Scene& scene, const
   }
 }
 
+// A URDF's visuals within the render limits (the bundled models' are trusted): 2,000 sphere
+// visuals once took 14 s and 2 GB. Throws ApiError 422 naming `field`.
+void checkVisualBudget(const model::VisualSet& visuals, const RenderLimits& limits, const std::string& field) {
+  std::size_t triangles = 0;
+  for (const model::Visual& v : visuals.visuals) triangles += v.mesh.triangles.size();
+  if (visuals.visuals.size() > limits.maxVisuals)
+    throw ApiError(422, "too_many_visuals", field,
+                   "the robot has " + std::to_string(visuals.visuals.size()) + " visuals; a render draws at most " +
+                       std::to_string(limits.maxVisuals));
+  if (triangles > limits.maxTriangles)
+    throw ApiError(422, "too_many_triangles", field,
+                   "the robot's visuals have " + std::to_string(triangles) + " triangles; a render draws at most " +
+                       std::to_string(limits.maxTriangles) + " (simplify the meshes)");
+}
+
 }  // namespace
 
-RenderRobot resolveRenderRobot(const json& request, const model::ModelCatalog& catalog, model::MeshAccess meshAccess) {
+RenderRobot resolveRenderRobot(const json& request, const model::ModelCatalog& catalog, model::MeshAccess meshAccess,
+                               const RenderLimits& limits) {
   RenderRobot robot{resolveModel(request, catalog), {}, {}};
   const json* modelField = member(request, "", "model");
   if (modelField != nullptr) {
@@ -88,6 +104,7 @@ RenderRobot resolveRenderRobot(const json& request, const model::ModelCatalog& c
     // A .urdf file (resolveModel accepted it): meshes resolve beside it, then in the models directory.
     const model::VisualSet visuals = model::loadVisuals(readText(id), std::filesystem::absolute(id).parent_path().string(),
                                                         {catalog.directory()});
+    checkVisualBudget(visuals, limits, "/model");
     robot.visuals = render::prepareVisuals(visuals);
     robot.visualErrors = visuals.errors;
     return robot;
@@ -98,6 +115,7 @@ RenderRobot resolveRenderRobot(const json& request, const model::ModelCatalog& c
   } catch (const model::MeshAccessError& e) {
     throw ApiError(422, "mesh_not_allowed", "/urdf", e.what());
   }
+  checkVisualBudget(visuals, limits, "/urdf");
   robot.visuals = render::prepareVisuals(visuals);
   robot.visualErrors = visuals.errors;
   return robot;
@@ -156,7 +174,7 @@ render::Image renderImage(const json& rawRequest, const RenderRobot& robot, rend
 }
 
 std::string renderPng(const json& request, const model::ModelCatalog& catalog, const RenderLimits& limits) {
-  const RenderRobot robot = resolveRenderRobot(expectObject(request, ""), catalog, model::MeshAccess::kInsideSearchPath);
+  const RenderRobot robot = resolveRenderRobot(expectObject(request, ""), catalog, model::MeshAccess::kInsideSearchPath, limits);
   return render::encodePng(renderImage(request, robot, sharedRenderer(), limits), render::PngChannels::kRgba,
                            {limits.maxWidth, limits.maxHeight});
 }

@@ -38,6 +38,8 @@ struct RenderLimits {
   int maxWidth = 4096;   // px
   int maxHeight = 4096;  // px
   int maxFrames = 1000;  // poses of one trajectory
+  std::size_t maxVisuals = 1000;          // <visual> elements of a robot that is not bundled (422)
+  std::size_t maxTriangles = 2'000'000;   // their triangles, all visuals together (422)
 };
 
 // The robot of a request with its visuals prepared for drawing.
@@ -49,8 +51,9 @@ struct RenderRobot {
 // Inline URDF meshes resolve in the models directory under `meshAccess`: a server passes
 // MeshAccess::kInsideSearchPath, and a mesh it may not open is a 422 "mesh_not_allowed"
 // naming /urdf, the link and the URI.
+// A robot that is not bundled must keep within the limits' visuals and triangles (422).
 RenderRobot resolveRenderRobot(const nlohmann::json& request, const model::ModelCatalog& catalog,
-                               model::MeshAccess meshAccess = model::MeshAccess::kAnyFile);
+                               model::MeshAccess meshAccess = model::MeshAccess::kAnyFile, const RenderLimits& limits = {});
 
 // How to draw: image size and scene options (camera, axes, background, sensor, grid). A render
 // request takes the keys of an energy request (a preset's, say: its move) and these.

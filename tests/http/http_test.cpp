@@ -584,6 +584,18 @@ TEST(HttpEndpoints, RenderOpensNoMeshOutsideTheModels) {
   std::filesystem::remove(outside);
 }
 
+// 2,000 sphere visuals once took 14 s and 2 GB to draw: a render has a visual and a triangle budget.
+TEST(HttpEndpoints, RenderRefusesRobotsAboveTheVisualBudget) {
+  std::string spheres;
+  for (int k = 0; k < 2000; ++k) spheres += R"(<visual><geometry><sphere radius="0.01"/></geometry></visual>)";
+  const std::string urdf = R"(<robot name="many"><link name="base"/><link name="arm">)" + spheres + R"(</link>
+<joint name="j" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
+<limit lower="-3" upper="3" effort="1" velocity="1"/></joint></robot>)";
+  auto c = shared().client();
+  expectError(post(*c, "/api/v1/render", json{{"urdf", urdf}, {"q", {0}}, {"width", 64}, {"height", 48}}.dump()), 422,
+              "too_many_visuals", "/urdf");
+}
+
 // --- errors -------------------------------------------------------------------------------
 
 TEST(HttpErrors, UnknownRoutesAre404AndWrongMethods405WithAllow) {
