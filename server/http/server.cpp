@@ -1,12 +1,15 @@
 #include "http/server.hpp"
 
 #include <httplib.h>
+#include <malloc.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <condition_variable>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -182,6 +185,41 @@ struct Server::Impl {
   bool stopRequested = false, listenCalled = false;
   std::atomic<bool> listenReturned{false};
 
+  // Memory back to the system once the server is idle: requests keep their freed memory while
+  // they come (api::retainFreedMemory), and 2 s after the last one it is trimmed (malloc_trim).
+  std::atomic<std::int64_t> lastActivity{0};  // steady clock, ms
+  std::mutex trimMutex;
+  std::condition_variable trimWake;
+  bool trimStop = false;
+  std::thread trimmer;
+
+  static std::int64_t nowMs() {
+    return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  }
+  void touch() { lastActivity.store(nowMs(), std::memory_order_relaxed); }
+  void startTrimmer() {
+    trimmer = std::thread([this] {
+      constexpr std::int64_t kIdleMs = 2000;
+      std::int64_t trimmedAfter = -1;  // the activity the last trim followed
+      std::unique_lock lock(trimMutex);
+      while (!trimWake.wait_for(lock, std::chrono::milliseconds(500), [this] { return trimStop; })) {
+        const std::int64_t last = lastActivity.load(std::memory_order_relaxed);
+        if (last != trimmedAfter && nowMs() - last > kIdleMs) {
+          malloc_trim(0);
+          trimmedAfter = last;
+        }
+      }
+    });
+  }
+  void stopTrimmer() {
+    {
+      std::lock_guard lock(trimMutex);
+      trimStop = true;
+    }
+    trimWake.notify_all();
+    if (trimmer.joinable()) trimmer.join();
+  }
+
   void logError(const std::string& line) const {
     if (options.errorLog) options.errorLog(line);
     else std::cerr << line + "\n" << std::flush;
@@ -278,6 +316,7 @@ struct Server::Impl {
   // Allow for a known path with another method, OPTIONS (and the CORS preflight) for all.
   Handled preRoute(const Request& req, Response& res) {
     tRequestStart = std::chrono::steady_clock::now();
+    touch();
     tRequestStartSet = true;
     dropBrotli(req);
     const bool api = req.path == "/api" || req.path.rfind("/api/", 0) == 0;
@@ -384,6 +423,7 @@ struct Server::Impl {
       apply(reply, res);
     });
     server.set_logger([this](const Request& req, const Response& res) {
+      touch();
       double ms = 0;
       if (tRequestStartSet)
         ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - tRequestStart).count();
@@ -425,8 +465,11 @@ bool Server::listen() {
     if (impl_->stopRequested) return true;
     impl_->listenCalled = true;
   }
+  impl_->touch();
+  impl_->startTrimmer();
   const bool ok = impl_->server.listen_after_bind();
   impl_->listenReturned = true;
+  impl_->stopTrimmer();
   return ok;
 }
 
