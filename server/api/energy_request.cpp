@@ -110,12 +110,16 @@ json limitWarnings(const engine::Model& model, const std::vector<double>& time, 
       Eigen::VectorXd value;
     };
     const Eigen::VectorXd position = q.col(u), speed = qd.col(u).cwiseAbs();
+    // Rounding is not an excess: a move that ends at its limit reaches it within 1e-12 of the range.
+    const double range = std::isfinite(limit.upper - limit.lower) ? limit.upper - limit.lower : 0.0;
+    const double positionSlack = 1e-12 * std::max(1.0, range), speedSlack = 1e-12 * std::max(1.0, limit.velocity);
     const Check checks[] = {
         {"position_limit", (position.array() - limit.upper).max(limit.lower - position.array()).matrix(), position},
         {"velocity_limit", (speed.array() - limit.velocity).matrix(), speed}};
     for (const Check& c : checks) {
       Eigen::Index at;
-      if (c.excess.maxCoeff(&at) <= 0) continue;
+      const double slack = std::string(c.kind) == "velocity_limit" ? speedSlack : positionSlack;
+      if (c.excess.maxCoeff(&at) <= slack) continue;
       const double bound = std::string(c.kind) == "velocity_limit" ? limit.velocity
                            : c.value(at) > limit.upper             ? limit.upper
                                                                    : limit.lower;

@@ -214,6 +214,18 @@ INSTANTIATE_TEST_SUITE_P(
         BadRequest{"TuningAState", [](json& r) { r["tune_duration"] = {{"velocity", true}}; }, 422, "invalid_value", "/tune_duration"}),
     [](const auto& info) { return std::string(info.param.name); });
 
+// A position a move reaches within rounding of its limit is not a limit warning; beyond it is.
+TEST(EnergyRequest, RoundingAtALimitIsNoWarning) {
+  const auto warningsAt = [](double quill) {
+    return energyOf({{"model", "scara"}, {"trajectory", {{"type", "state"}, {"q", {0.1, 0.2, quill, 0.3}}}}})["warnings"];
+  };
+  EXPECT_EQ(warningsAt(-9.1e-20).size(), 0u);  // the waypoint spline's start, once warned about
+  const json beyond = warningsAt(-1e-6);
+  ASSERT_EQ(beyond.size(), 1u);
+  EXPECT_EQ(beyond[0]["kind"], "position_limit");
+  EXPECT_EQ(beyond[0]["joint"], "joint_3");
+}
+
 // The budget is checked before anything is computed, on the text and on the series held.
 TEST(EnergyRequest, ResponsesAboveTheBudgetAre413BeforeAnyWork) {
   api::EnergyLimits limits;
