@@ -28,21 +28,10 @@ Matrix3 frameWithZAlong(const Vector3& axis) {
 
 }  // namespace
 
-Evaluator::Evaluator(const Model& model, int maxEnergyOrder, int forceOrder, bool highestParts,
-                     const std::vector<Accelerometer>& accelerometers)
-    : nq_(model.nq), maxEnergyOrder_(maxEnergyOrder), forceOrder_(forceOrder), highestParts_(highestParts) {
-  if (maxEnergyOrder < 0 || forceOrder < 0) throw std::invalid_argument("Evaluator: orders must be >= 0");
-  for (const Accelerometer& a : accelerometers) {
-    if (a.body < 0 || a.body >= nq_) throw std::invalid_argument("Evaluator: an accelerometer's body is not a moving body");
-    if (!(a.axis.norm() > 0)) throw std::invalid_argument("Evaluator: an accelerometer's axis is zero");
-  }
-  derivativeOrder_ = std::max(maxEnergyOrder + 1, forceOrder + 2);
-  if (derivativeOrder_ > kMaxDerivativeOrder) throw std::invalid_argument("Evaluator: orders too high");
-
-  layout_ = std::make_unique<EvaluatorLayout>();
-  toArray(model.gravity, layout_->gravity);
-  std::vector<Eigen::Isometry3d> jointFrame(nq_);  // F_i, base frame, q = 0
-  for (int i = 0; i < nq_; ++i) {
+std::shared_ptr<const EvaluatorLayout> compileEvaluatorLayout(const Model& model) {
+  auto layout = std::make_shared<EvaluatorLayout>();
+  std::vector<Eigen::Isometry3d> jointFrame(model.nq);  // F_i, base frame, q = 0
+  for (int i = 0; i < model.nq; ++i) {
     EvaluatorLayout::Body body;
     body.parent = model.parent[i];
     body.revolute = model.jointType[i] == JointType::kRevolute;
@@ -62,6 +51,8 @@ Evaluator::Evaluator(const Model& model, int maxEnergyOrder, int forceOrder, boo
     toArray(local.linear(), body.jointRotation);
     toArray(local.translation(), body.jointOffset);
     const Eigen::Isometry3d bodyInJoint = f.inverse() * model.pose0[i];
+    toArray(bodyInJoint.linear(), body.bodyRotation);
+    toArray(bodyInJoint.translation(), body.bodyOffset);
     toArray(bodyInJoint * model.body[i].com, body.com);
     const Eigen::SelfAdjointEigenSolver<Matrix3> principal(model.secondMoment[i]);
     Matrix3 axes = principal.eigenvectors();
@@ -70,19 +61,39 @@ Evaluator::Evaluator(const Model& model, int maxEnergyOrder, int forceOrder, boo
     toArray(principal.eigenvalues(), body.sigma);
     for (int j = 0; j < 3; ++j) body.inertia[j] = principal.eigenvalues().sum() - body.sigma[j];  // I = tr(Σ) 𝟙 − Σ
     body.mass = model.body[i].mass;
-    layout_->bodies.push_back(body);
+    layout->bodies.push_back(body);
+  }
+  return layout;
+}
 
-    // Accelerometers on this body, in its principal frame: s = Pᵀ (point − c), a = Pᵀ axis.
-    const Matrix3 principalInJoint = bodyInJoint.linear() * axes;
+Evaluator::Evaluator(const Model& model, int maxEnergyOrder, int forceOrder, bool highestParts,
+                     const std::vector<Accelerometer>& accelerometers)
+    : nq_(model.nq), maxEnergyOrder_(maxEnergyOrder), forceOrder_(forceOrder), highestParts_(highestParts) {
+  if (maxEnergyOrder < 0 || forceOrder < 0) throw std::invalid_argument("Evaluator: orders must be >= 0");
+  for (const Accelerometer& a : accelerometers) {
+    if (a.body < 0 || a.body >= nq_) throw std::invalid_argument("Evaluator: an accelerometer's body is not a moving body");
+    if (!(a.axis.norm() > 0)) throw std::invalid_argument("Evaluator: an accelerometer's axis is zero");
+  }
+  derivativeOrder_ = std::max(maxEnergyOrder + 1, forceOrder + 2);
+  if (derivativeOrder_ > kMaxDerivativeOrder) throw std::invalid_argument("Evaluator: orders too high");
+
+  layout_ = model.evaluatorLayout != nullptr ? model.evaluatorLayout : compileEvaluatorLayout(model);
+  toArray(model.gravity, gravity_);
+  // Accelerometers in their bodies' principal frames: s = Pᵀ (point − c), a = Pᵀ axis (joint-frame P, c).
+  for (int i = 0; i < nq_; ++i) {
+    const EvaluatorLayout::Body& body = layout_->bodies[i];
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> principal(&body.principal[0][0]),
+        bodyRotation(&body.bodyRotation[0][0]);
+    const Eigen::Map<const Vector3> com(body.com), bodyOffset(body.bodyOffset);
     for (std::size_t k = 0; k < accelerometers.size(); ++k) {
       const Accelerometer& a = accelerometers[k];
       if (a.body != i) continue;
-      EvaluatorLayout::Sensor sensor;
+      EvaluatorSensor sensor;
       sensor.body = i;
       sensor.gravity = a.gravity;
-      toArray(principalInJoint.transpose() * (bodyInJoint * a.point - bodyInJoint * model.body[i].com), sensor.offset);
-      toArray(principalInJoint.transpose() * bodyInJoint.linear() * a.axis.stableNormalized(), sensor.axis);
-      layout_->sensors.push_back(sensor);
+      toArray(Vector3(principal.transpose() * (bodyRotation * a.point + bodyOffset - com)), sensor.offset);
+      toArray(Vector3(principal.transpose() * bodyRotation * a.axis.stableNormalized()), sensor.axis);
+      sensors_.push_back(sensor);
       sensorOrder_.push_back(static_cast<int>(k));
     }
   }

@@ -20,8 +20,14 @@
 namespace appell::engine {
 
 struct EvaluatorLayout;  // evaluator_layout.hpp
+struct EvaluatorSensor;
 template <class S>
 struct EvaluatorScratch;
+
+// What a model compiles to for the evaluator (joint axes turned to a local z, bodies in their
+// principal axes), once: buildModel and attachPayload store it in Model::evaluatorLayout, and
+// every evaluator of the model shares it (gravity is the evaluator's own).
+std::shared_ptr<const EvaluatorLayout> compileEvaluatorLayout(const Model& model);
 
 // A linear accelerometer fixed to a body: it reads the specific force (ẍ − g)·a of its point x
 // on its measuring axis a, or ẍ·a without gravity.
@@ -78,7 +84,9 @@ class Evaluator {
 
   int nq_, maxEnergyOrder_, forceOrder_, derivativeOrder_;
   bool highestParts_;
-  std::unique_ptr<EvaluatorLayout> layout_;
+  std::shared_ptr<const EvaluatorLayout> layout_;  // the model's
+  double gravity_[3];                               // m/s², base frame
+  std::vector<EvaluatorSensor> sensors_;            // by body, then in the order given
   std::unique_ptr<EvaluatorScratch<double>> one_;
   std::unique_ptr<EvaluatorScratch<Lanes>> lanes_;
   std::vector<double> input_;       // q[k][i] of one sample

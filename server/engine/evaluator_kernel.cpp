@@ -184,13 +184,13 @@ APPELL_STAGE void rotationDerivatives(const Body& b, const Mat3<S>& H, const Twi
   }
 }
 
-// The accelerometers on this body (layout.sensors[next…], sorted by body): with x = c + R s,
+// The accelerometers on this body (sensors[next…], sorted by body): with x = c + R s,
 // ẍ = c^(2) + R Z_2 s, so a reading (ẍ − g)·(R a) is (c^(2) − g)·(R a) + (Z_2 s)·a (MATH.md §11).
 template <class S>
-APPELL_STAGE void accelerometerReadings(const EvaluatorLayout& layout, int body, const Vec3<S>* c, const Mat3<S>& R,
-                                        const Mat3<S>* Z, const Vec3<S>& g, int& next, S* reading) {
-  for (; next < static_cast<int>(layout.sensors.size()) && layout.sensors[next].body == body; ++next) {
-    const EvaluatorLayout::Sensor& sensor = layout.sensors[next];
+APPELL_STAGE void accelerometerReadings(const std::vector<EvaluatorSensor>& sensors, int body, const Vec3<S>* c,
+                                        const Mat3<S>& R, const Mat3<S>* Z, const Vec3<S>& g, int& next, S* reading) {
+  for (; next < static_cast<int>(sensors.size()) && sensors[next].body == body; ++next) {
+    const EvaluatorSensor& sensor = sensors[next];
     const Vec3<S> axis = broadcast<S>(sensor.axis);
     const Vec3<S> acceleration = sensor.gravity ? c[2] - g : c[2];
     reading[next] = dot(acceleration, R * axis) + dot(Z[2] * broadcast<S>(sensor.offset), axis);
@@ -288,7 +288,7 @@ void Evaluator::run(const S* q, int stride) {
   const int n = nq_;
   const Orders o = kK > 0 ? Orders{kK, kP + 1, kF + 1} : Orders{derivativeOrder_, maxEnergyOrder_ + 1, forceOrder_ + 1};
   assert(o.derivatives >= 2 && o.derivatives >= o.energies && o.derivatives >= o.forces + 1);  // K = max(P + 1, F + 2)
-  const Vec3<S> g = broadcast<S>(layout_->gravity);
+  const Vec3<S> g = broadcast<S>(gravity_);
   S energy[kMaxBinomial], highest[kMaxBinomial];
   for (int p = 0; p < o.energies; ++p) energy[p] = highest[p] = S{} + 0.0;
 
@@ -309,7 +309,7 @@ void Evaluator::run(const S* q, int stride) {
     centreOfMassDerivatives(b, H, p, V, o, c);
     rotationDerivatives(b, H, V, o, R, Omega, Z);
     if constexpr (kK == 0)  // the unrolled pass serves evaluators without accelerometers (dispatch)
-      accelerometerReadings(*layout_, i, c, R, Z, g, nextSensor, s.sensor.data());
+      accelerometerReadings(sensors_, i, c, R, Z, g, nextSensor, s.sensor.data());
     energiesAndHighestParts(b, qi, stride, Y[0], c, R, Z, b.parent >= 0 ? &s.highestTwist[b.parent * o.energies] : nullptr,
                             o, highestParts_, &s.bodyEnergy[i * o.energies], energy, highest, G, U);
     forceWrenches(b, c, R, Z, G, g, o, &s.forceWrench[i * o.forces]);
@@ -333,7 +333,7 @@ void Evaluator::run(const S* q, int stride) {
 // The orders of a full evaluation (E^(0..3), Q to d²Q/dt²) without accelerometers run unrolled.
 template <class S>
 void Evaluator::dispatch(const S* q, int stride) {
-  if (derivativeOrder_ == 4 && maxEnergyOrder_ == 3 && forceOrder_ == 2 && layout_->sensors.empty())
+  if (derivativeOrder_ == 4 && maxEnergyOrder_ == 3 && forceOrder_ == 2 && sensors_.empty())
     run<S, 4, 3, 2>(q, stride);
   else
     run<S, 0, 0, 0>(q, stride);

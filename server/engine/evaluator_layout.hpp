@@ -20,7 +20,8 @@ template <class S>
 inline Twist<S> zeroTwist() {
   return {zero3<S>(), zero3<S>()};
 }
-// Per body, constants of the fused pass. The joint frame F_i has its z axis on the joint
+// Per body, constants of the fused pass: what a model compiles to once (compileEvaluatorLayout),
+// shared by every evaluator of the model. The joint frame F_i has its z axis on the joint
 // axis; H_i = G_i F_i is that frame now, H_i = H_parent L_i J(q_i) with L_i = F_parent⁻¹ F_i
 // and J(q) the joint's own motion: a rotation about, or a translation along, its z axis.
 struct EvaluatorLayout {
@@ -34,18 +35,19 @@ struct EvaluatorLayout {
     double mass = 0;
     double sigma[3];             // principal second moments ∫ s_j² dm, kg·m²
     double inertia[3];           // principal moments of inertia about the centre of mass, kg·m²
+    double bodyRotation[3][3];   // the body frame in the joint frame: rotation
+    double bodyOffset[3];        // and origin
   };
   std::vector<Body> bodies;
-  double gravity[3];
-  // An accelerometer seen from its body's principal frame: with s its offset from the centre
-  // of mass and a its axis there, it reads (c^(2) − g)·(R a) + (Z_2 s)·a (MATH.md §11).
-  struct Sensor {
-    int body;
-    double offset[3];  // s, m
-    double axis[3];    // a, unit
-    bool gravity;
-  };
-  std::vector<Sensor> sensors;  // by body, then in the order given
+};
+
+// An accelerometer seen from its body's principal frame: with s its offset from the centre
+// of mass and a its axis there, it reads (c^(2) − g)·(R a) + (Z_2 s)·a (MATH.md §11).
+struct EvaluatorSensor {
+  int body;
+  double offset[3];  // s, m
+  double axis[3];    // a, unit
+  bool gravity;
 };
 
 template <class S>
@@ -77,7 +79,7 @@ struct EvaluatorScratch {
   std::vector<Twist<S>> forceWrench;    // W^(m), m ≤ F, subtree sums after the pass
   // results
   std::vector<S> energy, highest, bodyEnergy, gradient, force;
-  std::vector<S> sensor;  // per EvaluatorLayout::sensors entry
+  std::vector<S> sensor;  // per EvaluatorSensor of the evaluator
 };
 
 }  // namespace appell::engine

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "engine/evaluator.hpp"
+
 namespace appell::engine {
 namespace {
 
@@ -171,6 +173,7 @@ Model buildModel(const std::vector<JointSpec>& joints, const Vector3& gravity, c
     if (frame.body >= 0) frame.body = modelIndex[frame.body];
     model.frames.push_back(std::move(frame));
   }
+  model.evaluatorLayout = compileEvaluatorLayout(model);
   return model;
 }
 
@@ -182,6 +185,7 @@ void attachPayload(Model& model, int body, const MassProperties& payload) {
   check.body = payload;
   checkBody(check);
   setBody(model, body, massProperties(model.pseudoInertia[body] + pseudoInertia(payload)));
+  model.evaluatorLayout = compileEvaluatorLayout(model);
 }
 
 const Frame* findFrame(const Model& model, std::string_view name) {

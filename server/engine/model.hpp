@@ -5,11 +5,14 @@
 #include <Eigen/Geometry>
 #include <cassert>
 #include <limits>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace appell::engine {
+
+struct EvaluatorLayout;  // evaluator_layout.hpp
 
 using Vector3 = Eigen::Vector3d;
 using Matrix3 = Eigen::Matrix3d;
@@ -70,6 +73,9 @@ struct Model {
   std::vector<int> userIndex;             // userIndex[i]: place of joint i in the user's joint order
   std::vector<Frame> frames;              // every link of the description, in its document order
   Vector3 gravity{0, 0, -9.81};           // m/s², base frame
+  // The evaluator's compiled form of the fields above but gravity (evaluator.hpp), made by
+  // buildModel and attachPayload; shared by copies, which may change gravity freely.
+  std::shared_ptr<const EvaluatorLayout> evaluatorLayout;
 };
 
 // Pseudo-inertia J = [[m c cᵀ + ½ tr(I_C) 𝟙 − I_C, m c], [m cᵀ, m]] (MATH.md §4, eq. 9).

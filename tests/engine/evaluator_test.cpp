@@ -142,6 +142,30 @@ TEST(EvaluatorOrders, EnergiesToOrderSixAndForcesToOrderFour) {
   expectSameAsRecursion(model, qk, evaluator.result(0), 6, 4);
 }
 
+// A model compiles for the evaluator once: copies that change gravity share that, a payload
+// compiles anew; both evaluate as the recursion does.
+TEST(EvaluatorLayout, GravityCopiesShareTheCompiledModelAndPayloadsRecompile) {
+  const engine::Model model = model::loadUrdf(test::sixAxisArmUrdf());
+  ASSERT_NE(model.evaluatorLayout, nullptr);
+  engine::Model moon = model;
+  moon.gravity = {0.3, -0.2, -1.62};
+  EXPECT_EQ(moon.evaluatorLayout, model.evaluatorLayout);
+  engine::Model loaded = model;
+  engine::MassProperties payload;
+  payload.mass = 2.0;
+  payload.com = {0.01, 0.02, 0.05};
+  payload.inertia = Eigen::Vector3d(0.003, 0.004, 0.002).asDiagonal();
+  engine::attachPayload(loaded, loaded.nq - 1, payload);
+  EXPECT_NE(loaded.evaluatorLayout, model.evaluatorLayout);
+  std::mt19937 rng(12);
+  for (const engine::Model* m : {&moon, &loaded}) {
+    engine::Evaluator evaluator(*m, 3);
+    const Eigen::MatrixXd qk = test::randomState(m->nq, 4, rng, 1.5);
+    evaluator.evaluate(qk);
+    expectSameAsRecursion(*m, qk, evaluator.result(0), 3, 2);
+  }
+}
+
 TEST(EvaluatorInput, WrongShapesAreRejected) {
   const engine::Model model = model::loadUrdf(test::sixAxisArmUrdf());
   engine::Evaluator evaluator(model, 3);
