@@ -353,9 +353,10 @@ EnergyRequest readEnergyRequest(const json& request, const model::ModelCatalog& 
   return readEnergyRequest(request, resolveModel(request, catalog, urdfCache), limits);
 }
 
-SampledTrajectory trajectoryToEvaluate(const EnergyRequest& request, json& tuning) {
+const SampledTrajectory& trajectoryToEvaluate(const EnergyRequest& request, std::optional<SampledTrajectory>& tuned,
+                                              json& tuning) {
   if (!request.tuneDuration) return request.trajectory;
-  return tuneDuration(request.trajectory, *request.tuneDuration, *request.model, tuning);
+  return tuned.emplace(tuneDuration(request.trajectory, *request.tuneDuration, *request.model, tuning));
 }
 
 EnergyEvaluation evaluateEnergy(const EnergyRequest& request) {
@@ -366,7 +367,8 @@ EnergyEvaluation evaluateEnergy(const EnergyRequest& request) {
   e.precision = request.precision;
   const int maxOrder = e.orders.back();
   json tuning;
-  const SampledTrajectory trajectory = trajectoryToEvaluate(request, tuning);
+  std::optional<SampledTrajectory> tuned;
+  const SampledTrajectory& trajectory = trajectoryToEvaluate(request, tuned, tuning);
   engine::Evaluator evaluator(model, maxOrder, kForceOrder);
   e.series = evaluateSeries(model, trajectory, evaluator, maxOrder);
   e.time = trajectory.time;

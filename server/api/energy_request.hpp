@@ -51,9 +51,11 @@ EnergyRequest readEnergyRequest(const nlohmann::json& request, std::shared_ptr<c
 EnergyRequest readEnergyRequest(const nlohmann::json& request, const model::ModelCatalog& catalog,
                                 const EnergyLimits& limits = {}, UrdfCache* urdfCache = nullptr);
 
-// The request's trajectory, at the tuned duration when it asks for tuning (then `tuning`
-// receives the response's "tuning" object).
-SampledTrajectory trajectoryToEvaluate(const EnergyRequest& request, nlohmann::json& tuning);
+// The trajectory to evaluate: the request's own, or with "tune_duration" the move at the tuned
+// duration, kept in `tuned` (then `tuning` receives the response's "tuning" object). The
+// result refers to `request` or `tuned`, which must outlive it.
+const SampledTrajectory& trajectoryToEvaluate(const EnergyRequest& request, std::optional<SampledTrajectory>& tuned,
+                                              nlohmann::json& tuning);
 
 // A request read and evaluated: everything its response holds, before encoding.
 struct EnergyEvaluation {

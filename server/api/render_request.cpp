@@ -196,7 +196,9 @@ void renderTrajectory(const json& rawRequest, int frames, const RenderRobot& rob
   const json request = expandPreset(expectObject(rawRequest, ""));
   const RenderView view = readRenderView(request, *robot.model, limits);
   json tuning;
-  const SampledTrajectory trajectory = trajectoryToEvaluate(readEnergyRequest(request, robot.model), tuning);
+  const EnergyRequest move = readEnergyRequest(request, robot.model);
+  std::optional<SampledTrajectory> tuned;
+  const SampledTrajectory& trajectory = trajectoryToEvaluate(move, tuned, tuning);
   const double start = trajectory.motion->startTime(), end = trajectory.motion->endTime();
   Eigen::VectorXd q(robot.model->nq);
   for (int k = 0; k < frames; ++k) {
