@@ -10,11 +10,11 @@
 namespace appell::api {
 namespace {
 
-std::vector<std::optional<double>> readPerJoint(const json& field, const std::string& ptr, int nq) {
-  if (!field.is_array() || static_cast<int>(field.size()) != nq)
-    invalidValue(ptr, "expected " + std::to_string(nq) + " limits (one per joint, null for none)");
-  std::vector<std::optional<double>> out(nq);
-  for (int u = 0; u < nq; ++u) {
+std::vector<std::optional<double>> readPerJoint(const json& field, const std::string& ptr, int dof) {
+  if (!field.is_array() || static_cast<int>(field.size()) != dof)
+    invalidValue(ptr, "expected " + std::to_string(dof) + " limits (one per joint, null for none)");
+  std::vector<std::optional<double>> out(dof);
+  for (int u = 0; u < dof; ++u) {
     if (field[u].is_null()) continue;
     const double x = readNumber(field[u], ptr + "/" + std::to_string(u));
     if (!(x > 0)) invalidValue(ptr + "/" + std::to_string(u), "expected a limit > 0");
@@ -25,7 +25,7 @@ std::vector<std::optional<double>> readPerJoint(const json& field, const std::st
 
 }  // namespace
 
-DurationLimits readDurationLimits(const json& field, int nq) {
+DurationLimits readDurationLimits(const json& field, int dof) {
   const std::string ptr = "/tune_duration";
   expectKeys(field, ptr, {"velocity", "generalized_force", "generalized_force_rate", "energy"});
   DurationLimits l;
@@ -33,9 +33,9 @@ DurationLimits readDurationLimits(const json& field, int nq) {
     if (!v->is_boolean()) throw ApiError(400, "invalid_field", ptr + "/velocity", "expected true or false");
     l.velocity = v->get<bool>();
   }
-  if (const json* f = member(field, ptr, "generalized_force")) l.force = readPerJoint(*f, ptr + "/generalized_force", nq);
+  if (const json* f = member(field, ptr, "generalized_force")) l.force = readPerJoint(*f, ptr + "/generalized_force", dof);
   if (const json* f = member(field, ptr, "generalized_force_rate"))
-    l.forceRate = readPerJoint(*f, ptr + "/generalized_force_rate", nq);
+    l.forceRate = readPerJoint(*f, ptr + "/generalized_force_rate", dof);
   if (const json* e = member(field, ptr, "energy")) {
     expectObject(*e, ptr + "/energy");
     for (const auto& [key, value] : e->items()) {
@@ -70,14 +70,14 @@ Worst worstRatio(const SampledTrajectory& trajectory, const engine::Model& model
       worst = {value / bound, std::move(binding)};
     }
   };
-  std::vector<std::string> names(model.nq);
-  std::vector<double> speedInModelOrder(model.nq), speed(model.nq);
-  engine::toUserOrder(model, model.jointNames, names);
-  for (int i = 0; i < model.nq; ++i) speedInModelOrder[i] = model.limits[i].velocity;
-  engine::toUserOrder(model, speedInModelOrder, speed);
-  for (int u = 0; u < model.nq; ++u) {
-    if (limits.velocity && std::isfinite(speed[u]))
-      consider(s.motion[1].col(u).cwiseAbs().maxCoeff(), speed[u], {{"kind", "velocity"}, {"joint", names[u]}});
+  std::vector<std::string> names(model.dof);
+  std::vector<engine::JointLimits> jointLimits(model.dof);
+  engine::toCoordinateOrder(model, model.jointNames, names);
+  engine::toCoordinateOrder(model, model.limits, jointLimits);
+  for (int u = 0; u < model.dof; ++u) {
+    const double speed = jointLimits[u].velocity;
+    if (limits.velocity && std::isfinite(speed))
+      consider(s.motion[1].col(u).cwiseAbs().maxCoeff(), speed, {{"kind", "velocity"}, {"joint", names[u]}});
     if (!limits.force.empty() && limits.force[u])
       consider(s.force[0].col(u).cwiseAbs().maxCoeff(), *limits.force[u], {{"kind", "generalized_force"}, {"joint", names[u]}});
     if (!limits.forceRate.empty() && limits.forceRate[u])

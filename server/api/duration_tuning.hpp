@@ -19,7 +19,7 @@ struct DurationLimits {
 
 // request["tune_duration"] = {"velocity": true, "generalized_force": [per joint, null = none],
 // "generalized_force_rate": [...], "energy": {"p": max E^(p)}}. Throws ApiError naming the field.
-DurationLimits readDurationLimits(const nlohmann::json& field, int nq);
+DurationLimits readDurationLimits(const nlohmann::json& field, int dof);
 
 // The polynomial `trajectory` at the shortest duration that keeps within `limits`, sampled by
 // its own rule (which must be "samples", not "at"); `tuning` receives {"duration", "binding":

@@ -9,6 +9,7 @@
 
 #include "api/json_fields.hpp"
 #include "api/json_text.hpp"
+#include "api/model_document.hpp"
 #include "api/model_source.hpp"
 #include "api/presets.hpp"
 #include "trajectory/validation.hpp"
@@ -31,9 +32,9 @@ std::vector<int> readOrders(const json& request, const EnergyLimits& limits) {
 }
 
 json jointTypes(const engine::Model& model) {
-  std::vector<std::string> types(model.nq), user(model.nq);
+  std::vector<std::string> types(model.nq), user(model.dof);
   for (int i = 0; i < model.nq; ++i) types[i] = model.jointType[i] == engine::JointType::kRevolute ? "revolute" : "prismatic";
-  engine::toUserOrder(model, types, user);
+  engine::toCoordinateOrder(model, types, user);
   return user;
 }
 
@@ -57,9 +58,16 @@ json unitsOf(const std::vector<int>& orders) {
 }
 
 json jointNamesInUserOrder(const engine::Model& model, const std::vector<std::string>& names) {
-  std::vector<std::string> user(model.nq);
-  engine::toUserOrder(model, names, user);
+  std::vector<std::string> user(model.dof);
+  engine::toCoordinateOrder(model, names, user);
   return user;
+}
+
+// Every moving link, mimic followers' included, in the URDF text's order.
+json movingLinks(const engine::Model& model) {
+  std::vector<std::string> links(model.nq);
+  engine::toDocumentOrder(model, model.bodyNames, links);
+  return links;
 }
 
 // Trapezoid rule over the samples (0 for a single instant).
@@ -82,7 +90,7 @@ json summaryOf(const engine::Model& model, const std::vector<double>& time, cons
   json forces = json::object();
   for (std::size_t k = 0; k < force.size(); ++k) {
     json perJoint = json::array();
-    for (int u = 0; u < model.nq; ++u) {
+    for (int u = 0; u < model.dof; ++u) {
       Eigen::Index at;
       const double peak = force[k].col(u).cwiseAbs().maxCoeff(&at);
       perJoint.push_back({{"joint", names[u]}, {"peak", peak}, {"peak_time", time[at]}});
@@ -96,13 +104,13 @@ json summaryOf(const engine::Model& model, const std::vector<double>& time, cons
 json limitWarnings(const engine::Model& model, const std::vector<double>& time, const Eigen::MatrixXd& q,
                    const Eigen::MatrixXd& qd) {
   json warnings = json::array();
-  std::vector<engine::JointLimits> limits(model.nq);
-  std::vector<std::string> names(model.nq);
-  std::vector<engine::JointType> types(model.nq);
-  engine::toUserOrder(model, model.limits, limits);
-  engine::toUserOrder(model, model.jointNames, names);
-  engine::toUserOrder(model, model.jointType, types);
-  for (int u = 0; u < model.nq; ++u) {
+  std::vector<engine::JointLimits> limits(model.dof);
+  std::vector<std::string> names(model.dof);
+  std::vector<engine::JointType> types(model.dof);
+  engine::toCoordinateOrder(model, model.limits, limits);
+  engine::toCoordinateOrder(model, model.jointNames, names);
+  engine::toCoordinateOrder(model, model.jointType, types);
+  for (int u = 0; u < model.dof; ++u) {
     const engine::JointLimits& limit = limits[u];
     struct Check {
       const char* kind;
@@ -173,7 +181,7 @@ std::vector<std::string> readOutputs(const json& request, int maxOrder) {
       for (int k = derivativeOrderFor(maxOrder) + 1; k <= derivativeOrderFor(6); ++k)
         if (name == derivativeKey(k))
           hint = " (" + name + " needs an energy order >= " + std::to_string(k - 1) + " in \"orders\")";
-      for (const char* always : {"joints", "joint_types", "links", "time", "summary", "warnings", "units"})
+      for (const char* always : {"joints", "joint_types", "links", "mimic", "time", "summary", "warnings", "units"})
         if (name == always) hint = " (" + name + " is always in the response)";
       for (const char* asked : {"fit", "sensor", "tuning"})
         if (name == asked) hint = " (" + name + " is in the response when the request asks for it)";
@@ -297,8 +305,9 @@ std::vector<std::string> seriesKeys(int maxOrder) {
 }
 
 const std::vector<std::string_view>& energyRequestKeys() {
-  static const std::vector<std::string_view> keys = {"preset", "model",   "urdf",          "gravity", "payload",  "orders",
-                                                     "trajectory", "sensor", "tune_duration", "outputs", "precision"};
+  static const std::vector<std::string_view> keys = {
+      "preset", "model",   "urdf",   "chain",         "locked",  "strict_inertia", "gravity",
+      "payload", "orders", "trajectory", "sensor", "tune_duration", "outputs", "precision"};
   return keys;
 }
 
@@ -333,14 +342,14 @@ void checkBudget(const EnergyRequest& r, const EnergyLimits& limits) {
 EnergyRequest readEnergyRequest(const json& request, std::shared_ptr<const engine::Model> model, const EnergyLimits& limits) {
   EnergyRequest r;
   r.model = std::move(model);
-  const int nq = r.model->nq;
+  const int dof = r.model->dof;
   r.orders = readOrders(request, limits);
   r.outputs = readOutputs(request, r.orders.back());
   r.precision = readPrecision(request);
   const TrajectoryLimits trajectoryLimits{limits.maxSamples};
-  r.trajectory = readTrajectory(request, nq, trajectoryLimits);
+  r.trajectory = readTrajectory(request, dof, trajectoryLimits);
   if (const json* sensor = member(request, "", "sensor")) r.sensor = readSensor(*sensor, *r.model, trajectoryLimits);
-  if (const json* tuning = member(request, "", "tune_duration")) r.tuneDuration = readDurationLimits(*tuning, nq);
+  if (const json* tuning = member(request, "", "tune_duration")) r.tuneDuration = readDurationLimits(*tuning, dof);
   checkBudget(r, limits);
   return r;
 }
@@ -376,9 +385,11 @@ EnergyEvaluation evaluateEnergy(const EnergyRequest& request) {
   json& fixed = e.fixed;
   fixed = {{"joints", jointNamesInUserOrder(model, model.jointNames)},
            {"joint_types", jointTypes(model)},
-           {"links", jointNamesInUserOrder(model, model.bodyNames)}};
+           {"links", movingLinks(model)},
+           {"mimic", mimicDocument(model)}};
   fixed["summary"] = summaryOf(model, e.time, e.orders, e.series.energy, e.series.force);
-  fixed["warnings"] = limitWarnings(model, e.time, e.series.motion[0], e.series.motion[1]);
+  fixed["warnings"] = modelWarnings(model);
+  for (json& w : limitWarnings(model, e.time, e.series.motion[0], e.series.motion[1])) fixed["warnings"].push_back(std::move(w));
   if (!trajectory.fit.is_null()) fixed["fit"] = trajectory.fit;
   if (request.sensor) fixed["sensor"] = sensorResponse(*request.sensor, model, trajectory);
   if (!tuning.is_null()) fixed["tuning"] = std::move(tuning);

@@ -44,21 +44,21 @@ int derivativeOrderFor(int maxOrder) { return std::max(maxOrder + 1, kForceOrder
 
 Series evaluateSeries(const engine::Model& model, const SampledTrajectory& trajectory, engine::Evaluator& evaluator,
                       int maxOrder) {
-  const int n = model.nq;
+  const int n = model.dof, links = model.nq;
   const int count = static_cast<int>(trajectory.time.size());
   const int order = derivativeOrderFor(maxOrder);  // K
   Series s;
   s.motion = uninitialised<Eigen::MatrixXd>(order + 1, count, n);
   s.energy = uninitialised<Eigen::VectorXd>(maxOrder + 1, count);
   s.highest = uninitialised<Eigen::VectorXd>(maxOrder + 1, count);
-  s.byLink = uninitialised<Eigen::MatrixXd>(maxOrder + 1, count, n);
+  s.byLink = uninitialised<Eigen::MatrixXd>(maxOrder + 1, count, links);
   s.gradient = uninitialised<Eigen::MatrixXd>(maxOrder + 1, count, n);
   s.force = uninitialised<Eigen::MatrixXd>(kForceOrder + 1, count, n);
 
   // kLanes samples per engine call (SIMD lanes), the joints in model order.
   assert(evaluator.derivativeOrder() == order);
-  std::vector<Eigen::MatrixXd> qk(engine::kLanes, Eigen::MatrixXd(n, order + 1));
-  Eigen::MatrixXd user(n, order + 1);  // one sample in user joint order
+  std::vector<Eigen::MatrixXd> qk(engine::kLanes, Eigen::MatrixXd(links, order + 1));
+  Eigen::MatrixXd user(n, order + 1);  // one sample of the coordinates
   for (int first = 0; first < count; first += engine::kLanes) {
     const int lanes = std::min(engine::kLanes, count - first);
     for (int l = 0; l < lanes; ++l) {
@@ -66,7 +66,7 @@ Series evaluateSeries(const engine::Model& model, const SampledTrajectory& traje
       trajectory.motion->derivativesInto(trajectory.time[j], order, user);
       for (int k = 0; k <= order; ++k) {
         s.motion[k].row(j) = user.col(k).transpose();
-        engine::toModelOrder(model, user.col(k), qk[l].col(k));
+        engine::toJointValues(model, user.col(k), k, qk[l].col(k));
       }
     }
     evaluator.evaluateLanes(qk.data(), lanes);
@@ -78,10 +78,10 @@ Series evaluateSeries(const engine::Model& model, const SampledTrajectory& traje
       for (int p = 0; p <= maxOrder; ++p) {
         s.energy[p](j) = r.energy(p);
         s.highest[p](j) = r.energyHighest(p);
-        engine::toUserOrder(model, r.bodyEnergy.col(p), s.byLink[p].row(j));
-        engine::toUserOrder(model, r.energyGradient.col(p), s.gradient[p].row(j));
+        engine::toDocumentOrder(model, r.bodyEnergy.col(p), s.byLink[p].row(j));
+        engine::toCoordinateForces(model, r.energyGradient.col(p), s.gradient[p].row(j));
       }
-      for (int k = 0; k <= kForceOrder; ++k) engine::toUserOrder(model, r.generalizedForce.col(k), s.force[k].row(j));
+      for (int k = 0; k <= kForceOrder; ++k) engine::toCoordinateForces(model, r.generalizedForce.col(k), s.force[k].row(j));
     }
   }
   return s;

@@ -12,7 +12,8 @@ namespace appell::api {
 
 inline constexpr int kForceOrder = 2;  // Q, dQ/dt, d²Q/dt²
 
-// Matrices are samples × joints in the user's joint order; vectors are per sample.
+// Matrices are samples × coordinates (the URDF's joints that mimic none, in its order; byLink:
+// samples × moving links in the URDF's order); vectors are per sample.
 struct Series {
   std::vector<Eigen::MatrixXd> motion;    // [k]: q^(k), k = 0..max(4, maxOrder + 1)
   std::vector<Eigen::VectorXd> energy;    // [p]: E^(p), p = 0..maxOrder

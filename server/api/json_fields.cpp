@@ -29,6 +29,12 @@ std::size_t editDistance(std::string_view a, std::string_view b) {
 
 }  // namespace
 
+std::string pointerToken(const std::string& key) {
+  std::string escaped;
+  for (char c : key) escaped += c == '~' ? "~0" : c == '/' ? "~1" : std::string(1, c);
+  return escaped;
+}
+
 const json& expectKeys(const json& value, const std::string& pointer, const std::vector<std::string_view>& known) {
   expectObject(value, pointer);
   for (const auto& [key, item] : value.items()) {
@@ -39,9 +45,7 @@ const json& expectKeys(const json& value, const std::string& pointer, const std:
       if (const std::size_t d = editDistance(key, k); d < best) best = d, nearest = k;
     std::string list;
     for (std::string_view k : known) list += (list.empty() ? "" : ", ") + std::string(k);
-    std::string escaped;  // RFC 6901: '~' as ~0, '/' as ~1
-    for (char c : key) escaped += c == '~' ? "~0" : c == '/' ? "~1" : std::string(1, c);
-    throw ApiError(400, "unknown_field", pointer + "/" + escaped,
+    throw ApiError(400, "unknown_field", pointer + "/" + pointerToken(key),
                    "unknown key \"" + key + "\"" +
                        (nearest.empty() ? "" : "; did you mean \"" + std::string(nearest) + "\"?") + " (expected: " + list + ")");
   }

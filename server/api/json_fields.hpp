@@ -13,6 +13,9 @@ namespace appell::api {
 
 using nlohmann::json;
 
+// `key` as one JSON-pointer token (RFC 6901: '~' as ~0, '/' as ~1).
+std::string pointerToken(const std::string& key);
+
 // The member `key` of object `parent` (at `pointer`), or nullptr when absent.
 const json* member(const json& parent, const std::string& pointer, const std::string& key);
 // The same, but a missing member is an error.

@@ -32,6 +32,20 @@ json modelList(const model::ModelCatalog& catalog) {
   return list;
 }
 
+json mimicDocument(const engine::Model& model) {
+  json out = json::array();
+  for (const engine::MimicJoint& m : engine::mimicJoints(model))
+    out.push_back({{"joint", m.joint}, {"leader", m.leader}, {"multiplier", m.multiplier}, {"offset", m.offset}});
+  return out;
+}
+
+json modelWarnings(const engine::Model& model) {
+  json out = json::array();
+  for (const engine::ModelWarning& w : model.warnings)
+    out.push_back({{"kind", w.kind}, {"link", w.link}, {"message", w.message}, {"principal_moments", vec(w.principalMoments)}});
+  return out;
+}
+
 json modelDocument(const model::ModelCatalog& catalog, const std::string& id) {
   const model::CatalogEntry* entry = catalog.find(id);
   if (entry == nullptr) throw ApiError(404, "unknown_model", "", "no bundled model \"" + id + "\"");
@@ -52,7 +66,7 @@ json modelDocument(const model::ModelCatalog& catalog, const std::string& id) {
         {"limits", {{"lower", finiteOrNull(l.lower)}, {"upper", finiteOrNull(l.upper)},
                     {"velocity", finiteOrNull(l.velocity)}, {"effort", finiteOrNull(l.effort)}}}};
   }
-  engine::toUserOrder(m, inModelOrder, joints);
+  engine::toDocumentOrder(m, inModelOrder, joints);
   json links = json::array();
   for (const engine::Frame& f : m.frames) {
     json link = {{"name", f.name},
@@ -80,13 +94,15 @@ json modelDocument(const model::ModelCatalog& catalog, const std::string& id) {
   return {{"id", entry->id},
           {"name", entry->name},
           {"source", entry->source},
-          {"dof", m.nq},
+          {"dof", m.dof},
           {"gravity", vec(m.gravity)},
           {"units", {{"length", "m"}, {"angle", "rad"}, {"mass", "kg"}, {"inertia", "kg·m² about the centre of mass"},
                      {"velocity", "rad/s or m/s"}, {"effort", "N·m or N"}}},
           {"conventions", "joint axis and origin: base frame at q = 0; link placement: in the frame of the link that moves it (base frame if fixed); visual origin: in its link's frame; mass properties: merged with fixed children, in the link's frame"},
           {"joints", joints},
+          {"mimic", mimicDocument(m)},
           {"links", links},
+          {"warnings", modelWarnings(m)},
           {"visuals", visuals},
           {"visual_errors", visualErrors}};
 }

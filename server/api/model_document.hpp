@@ -4,14 +4,22 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/model.hpp"
 #include "model/catalog.hpp"
 
 namespace appell::api {
 
+// The mimic joints: [{"joint", "leader", "multiplier", "offset"}], in the URDF text's order.
+nlohmann::json mimicDocument(const engine::Model& model);
+
+// What the loader flagged: [{"kind", "link", "message", "principal_moments"}].
+nlohmann::json modelWarnings(const engine::Model& model);
+
 // [{"id", "name", "dof", "source"}]
 nlohmann::json modelList(const model::ModelCatalog& catalog);
 
-// {"id", "name", "source", "dof", "gravity", "joints": [...], "links": [...]}; throws
+// {"id", "name", "source", "dof", "gravity", "joints": [...] (every movable joint, mimics
+// included, in the URDF text's order), "mimic", "links", "warnings", …}; throws
 // ApiError 404 for an unknown id. Infinite limits are null.
 nlohmann::json modelDocument(const model::ModelCatalog& catalog, const std::string& id);
 

@@ -1,13 +1,60 @@
 #include "api/model_source.hpp"
 
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "api/json_fields.hpp"
 #include "api/urdf_cache.hpp"
-#include "model/urdf_loader.hpp"
 
 namespace appell::api {
+
+model::LoadOptions readLoadOptions(const json& request) {
+  model::LoadOptions options;
+  if (const json* chain = member(request, "", "chain")) {
+    expectKeys(*chain, "/chain", {"root", "tip"});
+    options.chain = model::SubChain{readString(required(*chain, "/chain", "root"), "/chain/root"),
+                                    readString(required(*chain, "/chain", "tip"), "/chain/tip")};
+  }
+  if (const json* locked = member(request, "", "locked")) {
+    for (const auto& [joint, value] : expectObject(*locked, "/locked").items())
+      options.locked[joint] = readNumber(value, "/locked/" + pointerToken(joint));
+  }
+  if (const json* strict = member(request, "", "strict_inertia")) {
+    if (!strict->is_boolean()) throw ApiError(400, "invalid_field", "/strict_inertia", "expected true or false");
+    options.strictInertia = strict->get<bool>();
+  }
+  return options;
+}
+
+ApiError urdfError(const model::ModelError& error, const std::string& field) {
+  std::string pointer;
+  for (const std::string& token : error.option()) pointer += "/" + pointerToken(token);
+  return ApiError(422, "invalid_urdf", pointer.empty() ? field : pointer, error.what());
+}
+
 namespace {
+
+bool isDefault(const model::LoadOptions& options) {
+  return !options.chain && options.locked.empty() && !options.strictInertia;
+}
+
+std::string fileText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::shared_ptr<const engine::Model> parsed(const std::string& urdfText, const model::LoadOptions& options,
+                                            UrdfCache* urdfCache, const std::string& field) {
+  if (urdfCache != nullptr) return urdfCache->model(urdfText, options, field);
+  try {
+    return std::make_shared<const engine::Model>(model::loadUrdf(urdfText, options));
+  } catch (const model::ModelError& e) {
+    throw urdfError(e, field);
+  }
+}
 
 std::shared_ptr<const engine::Model> robotOf(const json& request, const model::ModelCatalog& catalog, UrdfCache* urdfCache) {
   const json* modelField = member(request, "", "model");
@@ -15,22 +62,19 @@ std::shared_ptr<const engine::Model> robotOf(const json& request, const model::M
   if ((modelField == nullptr) == (urdfField == nullptr))
     throw ApiError(400, "missing_field", "/model",
                    "give exactly one of \"model\" (a bundled model id or a .urdf path) and \"urdf\" (URDF text)");
-  if (urdfField != nullptr) {
-    if (urdfCache != nullptr) return urdfCache->model(readString(*urdfField, "/urdf"), "/urdf");
-    try {
-      return std::make_shared<const engine::Model>(model::loadUrdf(readString(*urdfField, "/urdf")));
-    } catch (const model::ModelError& e) {
-      throw ApiError(422, "invalid_urdf", "/urdf", e.what());
-    }
-  }
+  const model::LoadOptions options = readLoadOptions(request);
+  if (urdfField != nullptr) return parsed(readString(*urdfField, "/urdf"), options, urdfCache, "/urdf");
   const std::string& id = readString(*modelField, "/model");
-  if (auto bundled = catalog.model(id)) return bundled;
+  if (const model::CatalogEntry* entry = catalog.find(id)) {
+    if (isDefault(options)) return catalog.model(id);
+    return parsed(fileText(entry->urdfPath), options, urdfCache, "/model");
+  }
   std::error_code ec;
   if (id.ends_with(".urdf") && std::filesystem::is_regular_file(id, ec)) {
     try {
-      return std::make_shared<const engine::Model>(model::loadUrdfFile(id));
+      return std::make_shared<const engine::Model>(model::loadUrdfFile(id, options));
     } catch (const model::ModelError& e) {
-      throw ApiError(422, "invalid_urdf", "/model", e.what());
+      throw urdfError(e, "/model");
     }
   }
   std::string known;

@@ -1,5 +1,6 @@
 // The robot of a request: `model` (a bundled id, or a .urdf path) or `urdf` (inline URDF
-// text), with the optional `gravity` and `payload` applied.
+// text), loaded with the optional `chain`, `locked` and `strict_inertia`, then the optional
+// `gravity` and `payload` applied.
 #pragma once
 
 #include <memory>
@@ -7,10 +8,20 @@
 
 #include "engine/model.hpp"
 #include "model/catalog.hpp"
+#include "model/urdf_loader.hpp"
 
 namespace appell::api {
 
 class UrdfCache;
+class ApiError;
+
+// `chain` ({"root", "tip"}: links), `locked` ({joint: value}, rad or m) and `strict_inertia`
+// (boolean) of a request. Throws ApiError naming the field.
+model::LoadOptions readLoadOptions(const nlohmann::json& request);
+
+// A description the loader refused, as a 422 invalid_urdf naming the load option at fault or
+// else `field` (/urdf or /model).
+ApiError urdfError(const model::ModelError& error, const std::string& field);
 
 // The model, shared and immutable: the catalogue's or the cache's own when the request changes
 // neither gravity nor payload. With `urdfCache`, inline URDF text is parsed once per distinct

@@ -155,6 +155,17 @@ json schemas() {
        {{"preset", {{"type", "string"}, {"description", "a preset id from GET /api/v1/presets"}}},
         {"model", {{"type", "string"}, {"description", "bundled model id"}}},
         {"urdf", {{"type", "string"}, {"description", "URDF text (at most 1 MiB by default)"}}},
+        {"chain", {{"type", "object"},
+                   {"required", {"root", "tip"}},
+                   {"properties", {{"root", {{"type", "string"}}}, {"tip", {{"type", "string"}}}}},
+                   {"description", "links: the joints from root to tip move, root is the fixed base (gravity stays in "
+                                   "the URDF root's frame), every other joint below root is locked, links not below "
+                                   "root are dropped"}}},
+        {"locked", {{"type", "object"},
+                    {"additionalProperties", {{"type", "number"}}},
+                    {"description", "joint name -> value (rad or m) it is fixed at; the joints chain locks default to 0"}}},
+        {"strict_inertia", {{"type", "boolean"},
+                            {"description", "inertias no rigid body has are a 422 instead of inertia_not_physical warnings"}}},
         {"gravity", numberArray("[gx, gy, gz] m/s², base frame; default [0, 0, -9.81]")},
         {"orders", {{"type", "array"}, {"items", {{"type", "integer"}, {"minimum", 0}, {"maximum", 6}}},
                     {"description", "energy orders p; default [0, 1, 2, 3]"}}},
@@ -168,7 +179,7 @@ json schemas() {
                                           "energy_by_link", "energy_gradient", "generalized_force"}}}},
                      {"description",
                       "the series the response carries; default: all. q5, q6, q7 exist when orders reach 4, 5, 6. "
-                      "joints, joint_types, links, time, summary, warnings and units are always sent (the summary and "
+                      "joints, joint_types, links, mimic, time, summary, warnings and units are always sent (the summary and "
                       "warnings from every series), fit, sensor and tuning when the request asks for them. An unknown or "
                       "repeated name is a 422 naming /outputs/i"}}},
         {"precision", {{"type", "integer"}, {"minimum", 1}, {"maximum", 17},
@@ -181,12 +192,16 @@ json schemas() {
                         {"anyOf", {ref("StateTrajectory"), ref("PolynomialTrajectory"), ref("WaypointsTrajectory"), ref("SamplesTrajectory")}}}}}}};
   s["EnergyResponse"] = {
       {"type", "object"},
-      {"required", {"joints", "joint_types", "links", "time", "summary", "warnings", "units"}},
+      {"required", {"joints", "joint_types", "links", "mimic", "time", "summary", "warnings", "units"}},
       {"description", "The series (q … generalized_force) are those the request's outputs name, all by default"},
       {"properties",
        {{"joints", {{"type", "array"}, {"items", {{"type", "string"}}}}},
         {"joint_types", {{"type", "array"}, {"items", {{"type", "string"}, {"enum", {"revolute", "prismatic"}}}}}},
-        {"links", {{"type", "array"}, {"items", {{"type", "string"}}}}},
+        {"links", {{"type", "array"}, {"items", {{"type", "string"}}}, {"description", "every moving link, in the URDF's order"}}},
+        {"mimic", {{"type", "array"},
+                   {"items", {{"type", "object"}}},
+                   {"description", "each joint that mimics another: joint, leader (a joint of joints), multiplier, offset; "
+                                   "q_joint = multiplier q_leader + offset"}}},
         {"time", numberArray("s, one per sample")},
         {"q", perSamplePerJoint("rad or m")},
         {"qd", perSamplePerJoint("per s")},
@@ -202,7 +217,7 @@ json schemas() {
         {"energy_gradient", byOrder(perSamplePerJoint("per sample, per joint"), "∂E^(p)/∂q^(p+1)")},
         {"generalized_force", byOrder(perSamplePerJoint("per sample, per joint"), "Q, dQ/dt, d²Q/dt², gravity included")},
         {"summary", {{"type", "object"}}},
-        {"warnings", {{"type", "array"}, {"items", {{"type", "object"}}}, {"description", "joint limits exceeded"}}},
+        {"warnings", {{"type", "array"}, {"items", {{"type", "object"}}}, {"description", "joint limits exceeded, inertias that no rigid body has (inertia_not_physical)"}}},
         {"fit", {{"type", "object"}, {"description", "samples trajectories: residuals and smoothing per joint"}}},
         {"sensor", {{"type", "object"}}},
         {"tuning", {{"type", "object"}}},

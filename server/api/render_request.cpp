@@ -169,7 +169,7 @@ render::Image renderImage(const json& rawRequest, const RenderRobot& robot, rend
                           const RenderLimits& limits) {
   const json& request = expectObject(rawRequest, "");
   const RenderView view = readRenderView(request, *robot.model, limits);
-  const Eigen::VectorXd q = readVector(required(request, "", "q"), "/q", robot.model->nq);
+  const Eigen::VectorXd q = readVector(required(request, "", "q"), "/q", robot.model->dof);
   return draw(renderer, sceneOf(robot, view, q), view);
 }
 
@@ -200,7 +200,7 @@ void renderTrajectory(const json& rawRequest, int frames, const RenderRobot& rob
   std::optional<SampledTrajectory> tuned;
   const SampledTrajectory& trajectory = trajectoryToEvaluate(move, tuned, tuning);
   const double start = trajectory.motion->startTime(), end = trajectory.motion->endTime();
-  Eigen::VectorXd q(robot.model->nq);
+  Eigen::VectorXd q(robot.model->dof);
   for (int k = 0; k < frames; ++k) {
     const double t = frames == 1 ? start : k == frames - 1 ? end : start + (end - start) * k / (frames - 1);
     trajectory.motion->derivativesInto(t, 0, q);

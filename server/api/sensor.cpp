@@ -18,7 +18,7 @@ class Readings {
       : model_(model),
         trajectory_(trajectory),
         evaluator_(model, 0, 0, false, {{s.body, s.point, s.axis, s.gravity}}),
-        user_(model.nq, evaluator_.derivativeOrder() + 1),
+        user_(model.dof, evaluator_.derivativeOrder() + 1),
         qk_(engine::kLanes, Eigen::MatrixXd(model.nq, evaluator_.derivativeOrder() + 1)) {}
 
   // m/s², one per time
@@ -29,7 +29,7 @@ class Readings {
       const int lanes = std::min(engine::kLanes, count - first);
       for (int l = 0; l < lanes; ++l) {
         trajectory_.motion->derivativesInto(times(first + l), order, user_);
-        for (int k = 0; k <= order; ++k) engine::toModelOrder(model_, user_.col(k), qk_[l].col(k));
+        for (int k = 0; k <= order; ++k) engine::toJointValues(model_, user_.col(k), k, qk_[l].col(k));
       }
       evaluator_.evaluateLanes(qk_.data(), lanes);
       for (int l = 0; l < lanes; ++l) out(first + l) = evaluator_.result(l).accelerometer(0);

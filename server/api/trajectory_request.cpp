@@ -16,15 +16,15 @@ constexpr int kMaxEndOrder = 4;    // start_qdddd, goal_qdddd
 
 // Boundary derivatives 1..orders of one end ("start" or "goal"): keys start_qd, start_qdd, …;
 // missing = 0. Column k − 1 holds q^(k).
-Eigen::MatrixXd readEndDerivatives(const json& t, const std::string& ptr, const std::string& end, int nq, int orders) {
-  Eigen::MatrixXd d = Eigen::MatrixXd::Zero(nq, orders);
+Eigen::MatrixXd readEndDerivatives(const json& t, const std::string& ptr, const std::string& end, int dof, int orders) {
+  Eigen::MatrixXd d = Eigen::MatrixXd::Zero(dof, orders);
   for (int k = 1; k <= kMaxEndOrder; ++k) {
     const std::string key = end + "_" + derivativeKey(k);
     const json* v = member(t, ptr, key);
     if (v == nullptr) continue;
     if (k > orders)
       invalidValue(ptr + "/" + key, "this trajectory fixes derivatives up to order " + std::to_string(orders) + " at its ends");
-    d.col(k - 1) = readVector(*v, ptr + "/" + key, nq);
+    d.col(k - 1) = readVector(*v, ptr + "/" + key, dof);
   }
   return d;
 }
@@ -82,27 +82,27 @@ Eigen::VectorXd readTimes(const Eigen::VectorXd& times, const std::string& ptr, 
   return times;
 }
 
-// An array of per-time joint vectors -> nq × count.
-Eigen::MatrixXd readPositions(const json& value, const std::string& ptr, int nq, int count) {
+// An array of per-time joint vectors -> dof × count.
+Eigen::MatrixXd readPositions(const json& value, const std::string& ptr, int dof, int count) {
   if (!value.is_array()) throw ApiError(400, "invalid_field", ptr, "expected an array of joint vectors");
   if (static_cast<int>(value.size()) != count)
     invalidValue(ptr, "expected " + std::to_string(count) + " joint vectors (one per time), got " + std::to_string(value.size()));
-  Eigen::MatrixXd m(nq, count);
-  for (int j = 0; j < count; ++j) m.col(j) = readVector(value[j], ptr + "/" + std::to_string(j), nq);
+  Eigen::MatrixXd m(dof, count);
+  for (int j = 0; j < count; ++j) m.col(j) = readVector(value[j], ptr + "/" + std::to_string(j), dof);
   return m;
 }
 
-SampledTrajectory readState(const json& t, const std::string& ptr, int nq) {
+SampledTrajectory readState(const json& t, const std::string& ptr, int dof) {
   expectKeys(t, ptr, {"type", "q", "qd", "qdd", "qddd", "qdddd", "q5", "q6", "q7"});
-  Eigen::MatrixXd qk = Eigen::MatrixXd::Zero(nq, kMaxStateOrder + 1);
-  qk.col(0) = readVector(required(t, ptr, "q"), ptr + "/q", nq);
+  Eigen::MatrixXd qk = Eigen::MatrixXd::Zero(dof, kMaxStateOrder + 1);
+  qk.col(0) = readVector(required(t, ptr, "q"), ptr + "/q", dof);
   for (int k = 1; k <= kMaxStateOrder; ++k)
-    if (const json* v = member(t, ptr, derivativeKey(k))) qk.col(k) = readVector(*v, ptr + "/" + derivativeKey(k), nq);
+    if (const json* v = member(t, ptr, derivativeKey(k))) qk.col(k) = readVector(*v, ptr + "/" + derivativeKey(k), dof);
   return {"state", std::make_shared<trajectory::InstantState>(std::move(qk)), {0.0}, {}, std::nullopt, nullptr};
 }
 
 // `tuned`: duration tuning will choose the duration, so it may be left out (the search starts at 1 s).
-SampledTrajectory readPolynomial(const json& t, const std::string& ptr, int nq, const TrajectoryLimits& limits, bool tuned) {
+SampledTrajectory readPolynomial(const json& t, const std::string& ptr, int dof, const TrajectoryLimits& limits, bool tuned) {
   expectKeys(t, ptr, {"type", "degree", "duration", "start", "goal", "start_qd", "start_qdd", "start_qddd", "start_qdddd",
                       "goal_qd", "goal_qdd", "goal_qddd", "goal_qdddd", "samples", "at"});
   PolynomialSpec spec;
@@ -113,12 +113,12 @@ SampledTrajectory readPolynomial(const json& t, const std::string& ptr, int nq, 
   const double duration = durationField != nullptr ? readNumber(*durationField, ptr + "/duration") : 1.0;
   if (!(duration > 0)) invalidValue(ptr + "/duration", "expected a number > 0 (s), got " + json(duration).dump());
   const int r = (spec.degree + 1) / 2;  // conditions per end: q and derivatives 1..r−1
-  spec.start.resize(nq, r);
-  spec.goal.resize(nq, r);
-  spec.start.col(0) = readVector(required(t, ptr, "start"), ptr + "/start", nq);
-  spec.goal.col(0) = readVector(required(t, ptr, "goal"), ptr + "/goal", nq);
-  spec.start.rightCols(r - 1) = readEndDerivatives(t, ptr, "start", nq, r - 1);
-  spec.goal.rightCols(r - 1) = readEndDerivatives(t, ptr, "goal", nq, r - 1);
+  spec.start.resize(dof, r);
+  spec.goal.resize(dof, r);
+  spec.start.col(0) = readVector(required(t, ptr, "start"), ptr + "/start", dof);
+  spec.goal.col(0) = readVector(required(t, ptr, "goal"), ptr + "/goal", dof);
+  spec.start.rightCols(r - 1) = readEndDerivatives(t, ptr, "start", dof, r - 1);
+  spec.goal.rightCols(r - 1) = readEndDerivatives(t, ptr, "goal", dof, r - 1);
   SampledTrajectory out{"polynomial", nullptr, {}, readSampling(t, ptr, limits), std::move(spec), nullptr};
   return withDuration(out, duration);
 }
@@ -130,14 +130,14 @@ SampledTrajectory readPolynomial(const json& t, const std::string& ptr, int nq, 
   invalidValue(field, message);
 }
 
-SampledTrajectory readWaypoints(const json& t, const std::string& ptr, int nq, const TrajectoryLimits& limits) {
+SampledTrajectory readWaypoints(const json& t, const std::string& ptr, int dof, const TrajectoryLimits& limits) {
   expectKeys(t, ptr, {"type", "times", "positions", "start_qd", "start_qdd", "start_qddd", "start_qdddd", "goal_qd",
                       "goal_qdd", "goal_qddd", "goal_qdddd", "samples", "at"});
   const Eigen::VectorXd times =
       readTimes(readVector(required(t, ptr, "times"), ptr + "/times"), ptr + "/times", 2, limits.maxWaypoints);
-  const Eigen::MatrixXd positions = readPositions(required(t, ptr, "positions"), ptr + "/positions", nq, times.size());
-  const Eigen::MatrixXd start = readEndDerivatives(t, ptr, "start", nq, kMaxEndOrder);
-  const Eigen::MatrixXd goal = readEndDerivatives(t, ptr, "goal", nq, kMaxEndOrder);
+  const Eigen::MatrixXd positions = readPositions(required(t, ptr, "positions"), ptr + "/positions", dof, times.size());
+  const Eigen::MatrixXd start = readEndDerivatives(t, ptr, "start", dof, kMaxEndOrder);
+  const Eigen::MatrixXd goal = readEndDerivatives(t, ptr, "goal", dof, kMaxEndOrder);
   const Sampling sampling = readSampling(t, ptr, limits);
   try {
     return sampled("waypoints", std::make_shared<trajectory::WaypointSpline>(times, positions, start, goal), sampling);
@@ -146,7 +146,7 @@ SampledTrajectory readWaypoints(const json& t, const std::string& ptr, int nq, c
   }
 }
 
-SampledTrajectory readSamples(const json& t, const std::string& ptr, int nq, const TrajectoryLimits& limits) {
+SampledTrajectory readSamples(const json& t, const std::string& ptr, int dof, const TrajectoryLimits& limits) {
   expectKeys(t, ptr, {"type", "times", "positions", "csv", "degree", "smoothing", "samples", "at"});
   Eigen::VectorXd times;
   Eigen::MatrixXd values;
@@ -155,13 +155,13 @@ SampledTrajectory readSamples(const json& t, const std::string& ptr, int nq, con
     if (member(t, ptr, "times") != nullptr || member(t, ptr, "positions") != nullptr)
       invalidValue(ptr + "/csv", "give either \"csv\" or \"times\" with \"positions\", not both");
     timesField = ptr + "/csv";
-    const CsvTable table = readCsvTable(readString(*csv, timesField), timesField, nq + 1, "time, then one per joint",
+    const CsvTable table = readCsvTable(readString(*csv, timesField), timesField, dof + 1, "time, then one per joint",
                                         limits.maxSamples);
     times = readTimes(table.rows.col(0), timesField, 2, limits.maxSamples);
-    values = table.rows.rightCols(nq).transpose();
+    values = table.rows.rightCols(dof).transpose();
   } else {
     times = readTimes(readVector(required(t, ptr, "times"), timesField), timesField, 2, limits.maxSamples);
-    values = readPositions(required(t, ptr, "positions"), ptr + "/positions", nq, times.size());
+    values = readPositions(required(t, ptr, "positions"), ptr + "/positions", dof, times.size());
   }
   trajectory::SmoothingOptions options;
   if (const json* d = member(t, ptr, "degree")) {
@@ -198,14 +198,14 @@ std::string derivativeKey(int k) {
   return key;
 }
 
-SampledTrajectory readTrajectory(const json& request, int nq, const TrajectoryLimits& limits) {
+SampledTrajectory readTrajectory(const json& request, int dof, const TrajectoryLimits& limits) {
   const std::string ptr = "/trajectory";
   const json& t = expectObject(required(request, "", "trajectory"), ptr);
   const std::string& type = readString(required(t, ptr, "type"), ptr + "/type");
-  if (type == "state") return readState(t, ptr, nq);
-  if (type == "polynomial") return readPolynomial(t, ptr, nq, limits, request.contains("tune_duration"));
-  if (type == "waypoints") return readWaypoints(t, ptr, nq, limits);
-  if (type == "samples") return readSamples(t, ptr, nq, limits);
+  if (type == "state") return readState(t, ptr, dof);
+  if (type == "polynomial") return readPolynomial(t, ptr, dof, limits, request.contains("tune_duration"));
+  if (type == "waypoints") return readWaypoints(t, ptr, dof, limits);
+  if (type == "samples") return readSamples(t, ptr, dof, limits);
   invalidValue(ptr + "/type", "expected \"state\", \"polynomial\", \"waypoints\" or \"samples\", got \"" + type + "\"");
 }
 

@@ -43,10 +43,10 @@ struct SampledTrajectory {
 // JSON keys of q^(k): q, qd, qdd, qddd, qdddd, then q5, q6, …
 std::string derivativeKey(int k);
 
-// Reads request["trajectory"] for a robot of nq joints. Throws ApiError naming the field
+// Reads request["trajectory"] for a robot of dof joints. Throws ApiError naming the field
 // (unknown keys included). With request["tune_duration"] a polynomial's duration may be
 // left out: tuning chooses it.
-SampledTrajectory readTrajectory(const nlohmann::json& request, int nq, const TrajectoryLimits& limits);
+SampledTrajectory readTrajectory(const nlohmann::json& request, int dof, const TrajectoryLimits& limits);
 
 // The polynomial move of `trajectory` at another duration (s, > 0), sampled by the same rule:
 // what duration tuning evaluates. Explicit times must lie within the new duration.

@@ -11,6 +11,7 @@
 #include <unordered_map>
 
 #include "engine/model.hpp"
+#include "model/urdf_loader.hpp"
 
 namespace appell::api {
 
@@ -19,9 +20,10 @@ class UrdfCache {
   // At most `capacity` models are kept (>= 1); the least recently used one goes first.
   explicit UrdfCache(std::size_t capacity = 32);
 
-  // The model of `urdfText` with default gravity, shared and immutable. Throws ApiError 422
-  // "invalid_urdf" at `field` for text that is not a robot we accept (not cached).
-  std::shared_ptr<const engine::Model> model(const std::string& urdfText, const std::string& field = "/urdf");
+  // The model of `urdfText` loaded with `options`, default gravity, shared and immutable.
+  // Throws ApiError 422 "invalid_urdf" (api::urdfError) for text that is not a robot we accept (not cached).
+  std::shared_ptr<const engine::Model> model(const std::string& urdfText, const model::LoadOptions& options = {},
+                                             const std::string& field = "/urdf");
 
   std::size_t capacity() const { return capacity_; }
   std::size_t size() const;    // models held
@@ -30,7 +32,7 @@ class UrdfCache {
 
  private:
   struct Entry {
-    std::string text;  // compared in full: the hash only picks the bucket
+    std::string key;  // the text and the options, compared in full: the hash only picks the bucket
     std::shared_ptr<const engine::Model> model;
   };
   using Order = std::list<Entry>;  // front = most recently used
@@ -41,7 +43,7 @@ class UrdfCache {
   std::unordered_multimap<std::size_t, Order::iterator> index_;  // content hash -> entry
   std::size_t hits_ = 0, misses_ = 0;
 
-  Order::iterator findLocked(std::size_t hash, const std::string& text);
+  Order::iterator findLocked(std::size_t hash, const std::string& key);
 };
 
 }  // namespace appell::api

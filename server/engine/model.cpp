@@ -22,6 +22,13 @@ constexpr double kRotationTol = 1e-9;
   throw std::invalid_argument("joint '" + spec.jointName + "': " + what);
 }
 
+double inertiaTolerance(const Matrix3& inertia) { return kInertiaRelTol * std::abs(inertia.trace()) + kInertiaAbsTol; }
+
+void requireSize(const Eigen::VectorXd& v, int size, const char* what) {
+  if (v.size() != size)
+    throw std::invalid_argument("expected " + std::to_string(size) + " " + what + ", got " + std::to_string(v.size()));
+}
+
 std::string formatMoments(const Vector3& moments) {
   std::ostringstream out;
   out << "(" << moments(0) << ", " << moments(1) << ", " << moments(2) << ")";
@@ -166,7 +173,24 @@ Model buildModel(const std::vector<JointSpec>& joints, const Vector3& gravity, c
     model.limits.push_back(spec.limits);
     model.jointNames.push_back(spec.jointName);
     model.bodyNames.push_back(spec.bodyName);
-    model.userIndex.push_back(order[i]);
+    model.documentIndex.push_back(order[i]);
+  }
+  // Coordinates: the specs that mimic none, in the specs' (the URDF text's) order.
+  std::vector<int> coordinateOfSpec(n, -1);
+  for (int s = 0; s < n; ++s) {
+    if (joints[s].mimic >= 0) continue;
+    coordinateOfSpec[s] = model.dof++;
+    model.leader.push_back(modelIndex[s]);
+  }
+  for (int i = 0; i < n; ++i) {
+    const JointSpec& spec = joints[order[i]];
+    const bool follows = spec.mimic >= 0;
+    if (follows && (spec.mimic >= n || joints[spec.mimic].mimic >= 0))
+      fail(spec, "mimics spec " + std::to_string(spec.mimic) + ", which is not a joint that mimics none");
+    if (!std::isfinite(spec.multiplier) || !std::isfinite(spec.offset)) fail(spec, "mimic multiplier or offset is not finite");
+    model.coordinate.push_back(coordinateOfSpec[follows ? spec.mimic : order[i]]);
+    model.multiplier.push_back(follows ? spec.multiplier : 1.0);
+    model.offset.push_back(follows ? spec.offset : 0.0);
   }
   for (Frame frame : frames) {
     if (frame.body < -1 || frame.body >= n) throw std::invalid_argument("frame '" + frame.name + "': no such body");
@@ -184,6 +208,9 @@ void attachPayload(Model& model, int body, const MassProperties& payload) {
   check.bodyName = "payload";
   check.body = payload;
   checkBody(check);
+  // A point mass (zero inertia) is a payload; a broken triangle inequality is not.
+  if (const std::string problem = inertiaNotPhysical(payload.inertia, 0); !problem.empty())
+    throw std::invalid_argument("payload: " + problem);
   setBody(model, body, massProperties(model.pseudoInertia[body] + pseudoInertia(payload)));
   model.evaluatorLayout = compileEvaluatorLayout(model);
 }
@@ -194,37 +221,55 @@ const Frame* findFrame(const Model& model, std::string_view name) {
   return nullptr;
 }
 
+Vector3 principalMoments(const Matrix3& inertia) {
+  return Eigen::SelfAdjointEigenSolver<Matrix3>(0.5 * (inertia + inertia.transpose()), Eigen::EigenvaluesOnly)
+      .eigenvalues();
+}
+
 std::string inertiaProblem(const Matrix3& inertia) {
   if (!inertia.allFinite()) return "inertia is not finite";
-  const double tol = kInertiaRelTol * std::abs(inertia.trace()) + kInertiaAbsTol;
+  const double tol = inertiaTolerance(inertia);
   if ((inertia - inertia.transpose()).cwiseAbs().maxCoeff() > tol) return "inertia is not symmetric";
-  // Principal moments, ascending.
-  const Vector3 moments =
-      Eigen::SelfAdjointEigenSolver<Matrix3>(0.5 * (inertia + inertia.transpose()), Eigen::EigenvaluesOnly).eigenvalues();
+  const Vector3 moments = principalMoments(inertia);
   if (moments(0) < -tol) return "inertia is not positive semidefinite (principal moments " + formatMoments(moments) + ")";
-  if (moments(0) + moments(1) < moments(2) - tol)
-    return "principal moments " + formatMoments(moments) + " break the triangle inequality I1 + I2 >= I3";
   return "";
 }
 
-Eigen::VectorXd toModelOrder(const Model& model, const Eigen::VectorXd& user) {
-  if (user.size() != model.nq) {
-    throw std::invalid_argument("expected " + std::to_string(model.nq) + " joint values, got " +
-                                std::to_string(user.size()));
+std::string inertiaNotPhysical(const Matrix3& inertia, double mass) {
+  const Vector3 moments = principalMoments(inertia);
+  if (moments(0) + moments(1) < moments(2) - inertiaTolerance(inertia))
+    return "principal moments " + formatMoments(moments) + " break the triangle inequality I1 + I2 >= I3";
+  if (mass > 0 && moments(2) == 0) {
+    std::ostringstream out;
+    out << "inertia is zero with a mass of " << mass << " kg";
+    return out.str();
   }
-  Eigen::VectorXd internal(model.nq);
-  toModelOrder(model, user, internal);
-  return internal;
+  return "";
 }
 
-Eigen::VectorXd toUserOrder(const Model& model, const Eigen::VectorXd& internal) {
-  if (internal.size() != model.nq) {
-    throw std::invalid_argument("expected " + std::to_string(model.nq) + " joint values, got " +
-                                std::to_string(internal.size()));
+std::vector<MimicJoint> mimicJoints(const Model& model) {
+  std::vector<int> byDocument(model.nq);  // joints in the URDF text's order
+  for (int i = 0; i < model.nq; ++i) byDocument[model.documentIndex[i]] = i;
+  std::vector<MimicJoint> out;
+  for (int i : byDocument) {
+    const int leader = model.leader[model.coordinate[i]];
+    if (leader != i) out.push_back({model.jointNames[i], model.jointNames[leader], model.multiplier[i], model.offset[i]});
   }
-  Eigen::VectorXd user(model.nq);
-  toUserOrder(model, internal, user);
-  return user;
+  return out;
+}
+
+Eigen::VectorXd toJointValues(const Model& model, const Eigen::VectorXd& u, int order) {
+  requireSize(u, model.dof, "coordinate values");
+  Eigen::VectorXd q(model.nq);
+  toJointValues(model, u, order, q);
+  return q;
+}
+
+Eigen::VectorXd toCoordinateForces(const Model& model, const Eigen::VectorXd& perJoint) {
+  requireSize(perJoint, model.nq, "joint values");
+  Eigen::VectorXd out(model.dof);
+  toCoordinateForces(model, perJoint, out);
+  return out;
 }
 
 }  // namespace appell::engine

@@ -47,6 +47,18 @@ struct JointSpec {
   Eigen::Isometry3d pose0 = Eigen::Isometry3d::Identity();  // T_i(0): body frame at q = 0
   MassProperties body;                    // body frame
   JointLimits limits;
+  // <mimic>: q = multiplier · q_leader + offset, leader = index of a spec that mimics none.
+  int mimic = -1;
+  double multiplier = 1;
+  double offset = 0;                      // rad or m
+};
+
+// Something in a description that is computed as given but that no rigid body has.
+struct ModelWarning {
+  std::string kind;     // "inertia_not_physical"
+  std::string link;     // the URDF link
+  std::string message;  // what is wrong, with the numbers
+  Vector3 principalMoments = Vector3::Zero();  // of the link's inertia, ascending, kg·m²
 };
 
 // A named frame rigidly attached to a body: every URDF link is one, fixed links included.
@@ -70,7 +82,16 @@ struct Model {
   std::vector<JointLimits> limits;
   std::vector<std::string> jointNames;
   std::vector<std::string> bodyNames;
-  std::vector<int> userIndex;             // userIndex[i]: place of joint i in the user's joint order
+  // The independent coordinates u that requests and responses hold: the joints that mimic no
+  // other, in the URDF text's order. Joint i moves by q_i = multiplier[i] · u[coordinate[i]] +
+  // offset[i] (1 and 0 unless it mimics), so q_i^(k) = multiplier[i] · u^(k) for k >= 1.
+  int dof = 0;                            // independent coordinates
+  std::vector<int> coordinate;            // per joint: the coordinate that moves it
+  std::vector<double> multiplier;         // per joint
+  std::vector<double> offset;             // per joint, rad or m
+  std::vector<int> leader;                // per coordinate: the joint that is it
+  std::vector<int> documentIndex;         // per joint: its place among the movable joints of the URDF text
+  std::vector<ModelWarning> warnings;     // what the loader accepted but flags
   std::vector<Frame> frames;              // every link of the description, in its document order
   Vector3 gravity{0, 0, -9.81};           // m/s², base frame
   // The evaluator's compiled form of the fields above but gravity (evaluator.hpp), made by
@@ -95,31 +116,64 @@ Model buildModel(const std::vector<JointSpec>& joints, const Vector3& gravity,
 // The frame (URDF link) named `name`, or nullptr: the one lookup of frames by name.
 const Frame* findFrame(const Model& model, std::string_view name);
 
-// What keeps `inertia` (about the centre of mass, kg·m²) from being a rigid body's, for a
-// message: "" if nothing; else that it is not finite, not symmetric, not positive
-// semidefinite, or that its principal moments break the triangle inequality I1 + I2 >= I3
-// (each to a relative tolerance of 1e-9 of the trace). The one check of the loader and the engine.
+// What keeps `inertia` (about the centre of mass, kg·m²) from being computed with, for a
+// message: "" if nothing; else that it is not finite, not symmetric or not positive
+// semidefinite (to a relative tolerance of 1e-9 of the trace). The engine's one check.
 std::string inertiaProblem(const Matrix3& inertia);
+
+// Why no rigid body of `mass` has `inertia` though it can be computed with, for a message: ""
+// if it can; else that its principal moments break the triangle inequality I1 + I2 >= I3 or
+// that it is zero with a mass > 0. Real descriptions carry such values (loaders warn of them).
+std::string inertiaNotPhysical(const Matrix3& inertia, double mass);
+
+// The principal moments of a symmetric inertia, ascending.
+Vector3 principalMoments(const Matrix3& inertia);
 
 // Rigidly attaches a payload to a body (mass properties in that body's frame): the
 // pseudo-inertias add (MATH.md §4). Throws std::invalid_argument for an impossible payload.
 void attachPayload(Model& model, int body, const MassProperties& payload);
 
-// Joint-indexed values between the user's joint order (the URDF text's) and the model's
-// (topological), the only two places that read userIndex. Into a given place: Eigen vectors,
-// rows or columns of matrices (nothing allocated), std::vector; sizes are the caller's.
-template <class User, class Internal>
-void toModelOrder(const Model& model, const User& user, Internal&& internal) {
-  assert(static_cast<int>(user.size()) == model.nq && static_cast<int>(internal.size()) == model.nq);
-  for (int i = 0; i < model.nq; ++i) internal[i] = user[model.userIndex[i]];
+// Joint-indexed values (model order, topological) and the user's coordinates (URDF text order,
+// mimics folded in): the only readers of coordinate, multiplier, offset, leader and
+// documentIndex (and mimicJoints). Into a given place (Eigen vectors, rows or columns, std::vector; nothing
+// allocated); sizes are the caller's: dof for coordinates, nq for joints.
+//
+// The joints' values of derivative order k (0 = positions) from the coordinates'.
+template <class Coordinates, class Joints>
+void toJointValues(const Model& model, const Coordinates& u, int order, Joints&& q) {
+  assert(static_cast<int>(u.size()) == model.dof && static_cast<int>(q.size()) == model.nq);
+  for (int i = 0; i < model.nq; ++i)
+    q[i] = model.multiplier[i] * u[model.coordinate[i]] + (order == 0 ? model.offset[i] : 0.0);
 }
-template <class Internal, class User>
-void toUserOrder(const Model& model, const Internal& internal, User&& user) {
-  assert(static_cast<int>(user.size()) == model.nq && static_cast<int>(internal.size()) == model.nq);
-  for (int i = 0; i < model.nq; ++i) user[model.userIndex[i]] = internal[i];
+// Generalized forces or energy gradients of the joints as those of the coordinates, by virtual
+// work: each coordinate's is Σ multiplier[i] · joint i's over the joints it moves.
+template <class Joints, class Coordinates>
+void toCoordinateForces(const Model& model, const Joints& perJoint, Coordinates&& out) {
+  assert(static_cast<int>(out.size()) == model.dof && static_cast<int>(perJoint.size()) == model.nq);
+  for (int c = 0; c < model.dof; ++c) out[c] = 0;
+  for (int i = 0; i < model.nq; ++i) out[model.coordinate[i]] += model.multiplier[i] * perJoint[i];
 }
-// The same into a new vector; throws std::invalid_argument for a size other than nq.
-Eigen::VectorXd toModelOrder(const Model& model, const Eigen::VectorXd& user);
-Eigen::VectorXd toUserOrder(const Model& model, const Eigen::VectorXd& internal);
+// A joint property (name, type, limits) per coordinate: its leader joint's.
+template <class Joints, class Coordinates>
+void toCoordinateOrder(const Model& model, const Joints& perJoint, Coordinates&& out) {
+  assert(static_cast<int>(out.size()) == model.dof && static_cast<int>(perJoint.size()) == model.nq);
+  for (int c = 0; c < model.dof; ++c) out[c] = perJoint[model.leader[c]];
+}
+// Per moving link (every joint, followers included) in the URDF text's order.
+template <class Joints, class Document>
+void toDocumentOrder(const Model& model, const Joints& perJoint, Document&& out) {
+  assert(static_cast<int>(out.size()) == model.nq && static_cast<int>(perJoint.size()) == model.nq);
+  for (int i = 0; i < model.nq; ++i) out[model.documentIndex[i]] = perJoint[i];
+}
+// The joints that mimic another, in the URDF text's order, with their coordinate's leader.
+struct MimicJoint {
+  std::string joint, leader;
+  double multiplier = 1, offset = 0;  // q_joint = multiplier · q_leader + offset
+};
+std::vector<MimicJoint> mimicJoints(const Model& model);
+
+// The same into new vectors; throw std::invalid_argument for a size other than dof or nq.
+Eigen::VectorXd toJointValues(const Model& model, const Eigen::VectorXd& u, int order = 0);
+Eigen::VectorXd toCoordinateForces(const Model& model, const Eigen::VectorXd& perJoint);
 
 }  // namespace appell::engine

@@ -5,6 +5,7 @@
 
 #include "api/mesh_document.hpp"
 #include "api/model_document.hpp"
+#include "api/model_source.hpp"
 #include "api/openapi.hpp"
 #include "api/presets.hpp"
 #include "api/render_request.hpp"
@@ -62,7 +63,7 @@ void checkRobot(const Context& context, const json& request) {
       throw api::ApiError(413, "payload_too_large", "/urdf",
                           "the URDF text has " + std::to_string(text.size()) + " bytes; this server accepts at most " +
                               std::to_string(context.limits.maxUrdfBytes));
-    const auto parsed = context.urdfCache().model(text, "/urdf");
+    const auto parsed = context.urdfCache().model(text, api::readLoadOptions(request), "/urdf");
     if (parsed->nq > context.limits.maxJoints) tooManyJoints("/urdf", parsed->nq, context.limits.maxJoints);
   }
 }

@@ -33,7 +33,7 @@ ModelCatalog::ModelCatalog(const std::string& directory) : directory_(directory)
     }
     entry.urdfPath = directory + "/" + entry.id + "/" + entry.id + ".urdf";
     auto model = std::make_shared<const engine::Model>(loadUrdfFile(entry.urdfPath));
-    entry.dof = model->nq;
+    entry.dof = model->dof;
     std::ifstream urdf(entry.urdfPath);
     const std::string text((std::istreambuf_iterator<char>(urdf)), std::istreambuf_iterator<char>());
     VisualSet visuals = loadVisuals(text, directory + "/" + entry.id, {directory});

@@ -27,6 +27,9 @@ using engine::Matrix4;
 using engine::Vector3;
 
 [[noreturn]] void fail(const std::string& message) { throw ModelError(message); }
+[[noreturn]] void failOption(std::vector<std::string> option, const std::string& message) {
+  throw ModelError(message, std::move(option));
+}
 
 std::string inQuotes(const std::string& name) { return "'" + name + "'"; }
 
@@ -190,9 +193,6 @@ XmlGraph readGraph(const std::string& text) {
         joint.type != "fixed") {
       fail(owner + ": unknown joint type '" + joint.type + "'");
     }
-    if (element->FirstChildElement("mimic") != nullptr) {
-      fail(owner + ": mimic joints are not supported");
-    }
     joint.parentLink = childLinkAttribute(element, "parent", owner);
     joint.childLink = childLinkAttribute(element, "child", owner);
     if (!linkSeen.contains(joint.parentLink)) {
@@ -319,31 +319,165 @@ engine::JointLimits jointLimits(const urdf::Joint& joint) {
 
 bool isMovable(const XmlJoint& joint) { return joint.type != "fixed"; }
 
+// xacro is a macro language over URDF: its text needs the xacro tool first.
+void rejectXacro(const std::string& text) {
+  if (text.find("xmlns:xacro") != std::string::npos || text.find("<xacro:") != std::string::npos)
+    fail("this is xacro, not URDF: expand it first (ros2 run xacro xacro robot.urdf.xacro > robot.urdf, "
+         "or rosrun xacro xacro with ROS 1)");
+}
+
+// How a movable joint of the description enters the model.
+struct JointRole {
+  enum Kind { kCoordinate, kFollower, kLocked } kind = kCoordinate;
+  int leader = -1;  // kFollower: the graph index of the coordinate it follows
+  double multiplier = 1, offset = 0;  // kFollower: q = multiplier · q_leader + offset
+  double value = 0;                   // kLocked: rad or m
+};
+
+// Each mimic joint's first leader with the composed multiplier and offset; -1 for the others.
+// q_F = m_F q_L + o_F and q_L = m_L q_K + o_L give q_F = m_F m_L q_K + (m_F o_L + o_F).
+std::vector<JointRole> mimicRoles(const XmlGraph& graph, const urdf::ModelInterface& urdfModel,
+                                  const std::unordered_map<std::string, int>& jointIndex) {
+  const int n = static_cast<int>(graph.joints.size());
+  std::vector<int> direct(n, -1);
+  std::vector<double> multiplier(n, 1), offset(n, 0);
+  for (int j = 0; j < n; ++j) {
+    const urdf::JointConstSharedPtr joint = urdfModel.getJoint(graph.joints[j].name);
+    if (joint == nullptr || joint->mimic == nullptr) continue;
+    const std::string owner = "joint " + inQuotes(joint->name);
+    if (!isMovable(graph.joints[j])) fail(owner + ": a fixed joint cannot mimic");
+    const auto leader = jointIndex.find(joint->mimic->joint_name);
+    if (leader == jointIndex.end()) fail(owner + ": mimics " + inQuotes(joint->mimic->joint_name) + ", which does not exist");
+    if (!isMovable(graph.joints[leader->second]))
+      fail(owner + ": mimics " + inQuotes(joint->mimic->joint_name) + ", which is fixed");
+    if (!std::isfinite(joint->mimic->multiplier) || !std::isfinite(joint->mimic->offset))
+      fail(owner + ": mimic multiplier or offset is not finite");
+    direct[j] = leader->second;
+    multiplier[j] = joint->mimic->multiplier;
+    offset[j] = joint->mimic->offset;
+  }
+  std::vector<JointRole> roles(n);
+  for (int j = 0; j < n; ++j) {
+    if (direct[j] < 0) continue;
+    JointRole& role = roles[j];
+    role.kind = JointRole::kFollower;
+    role.leader = j;
+    std::vector<bool> seen(n, false);
+    while (direct[role.leader] >= 0) {
+      if (seen[role.leader]) fail("joint " + inQuotes(graph.joints[j].name) + ": its mimic chain is a cycle");
+      seen[role.leader] = true;
+      role.offset = role.multiplier * offset[role.leader] + role.offset;
+      role.multiplier *= multiplier[role.leader];
+      role.leader = direct[role.leader];
+    }
+  }
+  return roles;
+}
+
+// The joint's motion by `value` about (revolute) or along (prismatic) its unit axis.
+Eigen::Isometry3d jointMotion(const urdf::Joint& joint, double value) {
+  const Vector3 axis = Vector3(joint.axis.x, joint.axis.y, joint.axis.z).normalized();
+  Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
+  if (joint.type == urdf::Joint::PRISMATIC) motion.translation() = value * axis;
+  else motion.linear() = Eigen::AngleAxisd(value, axis).toRotationMatrix();
+  return motion;
+}
+
 }  // namespace
 
-engine::Model loadUrdf(const std::string& urdfText, const engine::Vector3& gravity) {
+engine::Model loadUrdf(const std::string& urdfText, const LoadOptions& options) {
+  rejectXacro(urdfText);
   const XmlGraph graph = readGraph(urdfText);
   const urdf::ModelInterfaceSharedPtr urdfModel = parseWithUrdfdom(urdfText);
-
-  // Movable joints in document order are the user's joint order.
-  std::unordered_map<std::string, int> specIndex;  // joint name -> spec
-  std::vector<const XmlJoint*> movable;
-  for (const XmlJoint& joint : graph.joints) {
-    if (!isMovable(joint)) continue;
-    specIndex[joint.name] = static_cast<int>(movable.size());
-    movable.push_back(&joint);
+  const int jointCount = static_cast<int>(graph.joints.size());
+  std::unordered_map<std::string, int> jointIndex, parentJoint;  // joint name -> index; link -> its parent joint
+  for (int j = 0; j < jointCount; ++j) {
+    jointIndex[graph.joints[j].name] = j;
+    parentJoint[graph.joints[j].childLink] = j;
   }
-  if (movable.empty()) fail("no movable joint: the URDF has only fixed joints or none");
+  const std::unordered_map<std::string, bool> linkExists = [&] {
+    std::unordered_map<std::string, bool> exists;
+    for (const std::string& link : graph.links) exists[link] = true;
+    return exists;
+  }();
+
+  // The kept links: all, or the chain root's subtree; the joints from the tip up to the root.
+  std::string base = graph.root;
+  std::vector<bool> onPath(jointCount, false);
+  if (options.chain) {
+    if (!linkExists.contains(options.chain->root)) failOption({"chain", "root"}, "chain: no link named " + inQuotes(options.chain->root));
+    if (!linkExists.contains(options.chain->tip)) failOption({"chain", "tip"}, "chain: no link named " + inQuotes(options.chain->tip));
+    base = options.chain->root;
+    for (std::string link = options.chain->tip; link != base;) {
+      const auto up = parentJoint.find(link);
+      if (up == parentJoint.end())
+        failOption({"chain", "tip"}, "chain: link " + inQuotes(options.chain->tip) + " is not below link " + inQuotes(base));
+      onPath[up->second] = true;
+      link = graph.joints[up->second].parentLink;
+    }
+  }
+  std::unordered_map<std::string, bool> kept{{base, true}};
+  {
+    std::map<std::string, std::vector<int>> below;  // link -> joints below it
+    for (int j = 0; j < jointCount; ++j) below[graph.joints[j].parentLink].push_back(j);
+    for (std::vector<std::string> stack{base}; !stack.empty();) {
+      const std::string link = stack.back();
+      stack.pop_back();
+      for (int j : below[link]) {
+        kept[graph.joints[j].childLink] = true;
+        stack.push_back(graph.joints[j].childLink);
+      }
+    }
+  }
+
+  // Roles: mimic followers follow their first leader, locked joints (named, or off the chain)
+  // are fixed at their value, and a locked leader holds its followers.
+  std::vector<JointRole> roles = mimicRoles(graph, *urdfModel, jointIndex);
+  for (const auto& [name, value] : options.locked) {
+    const auto it = jointIndex.find(name);
+    if (it == jointIndex.end()) failOption({"locked", name}, "locked: no joint named " + inQuotes(name));
+    if (!isMovable(graph.joints[it->second])) failOption({"locked", name}, "locked: joint " + inQuotes(name) + " is fixed");
+    if (!std::isfinite(value)) failOption({"locked", name}, "locked: the value of joint " + inQuotes(name) + " is not finite");
+  }
+  const auto lockedValue = [&](int j) {
+    const auto it = options.locked.find(graph.joints[j].name);
+    return it == options.locked.end() ? 0.0 : it->second;
+  };
+  for (int j = 0; j < jointCount; ++j) {
+    if (!isMovable(graph.joints[j])) continue;
+    const bool named = options.locked.contains(graph.joints[j].name);
+    const bool offChain = options.chain && (!kept.contains(graph.joints[j].parentLink) ||
+                                            (!onPath[j] && roles[j].kind != JointRole::kFollower));
+    if (named || offChain) roles[j] = {JointRole::kLocked, -1, 1, 0, lockedValue(j)};
+  }
+  for (int j = 0; j < jointCount; ++j) {
+    JointRole& role = roles[j];
+    if (role.kind != JointRole::kFollower) continue;
+    const JointRole& leader = roles[role.leader];
+    if (leader.kind == JointRole::kLocked || (options.chain && !kept.contains(graph.joints[j].parentLink)))
+      role = {JointRole::kLocked, -1, 1, 0,
+              role.multiplier * (leader.kind == JointRole::kLocked ? leader.value : 0.0) + role.offset};
+  }
+
+  // Movable joints in document order: the specs, and the coordinates among them.
+  std::unordered_map<std::string, int> specIndex;  // joint name -> spec
+  std::vector<int> specJoint;                      // spec -> graph joint
+  for (int j = 0; j < jointCount; ++j) {
+    if (!isMovable(graph.joints[j]) || roles[j].kind == JointRole::kLocked) continue;
+    specIndex[graph.joints[j].name] = static_cast<int>(specJoint.size());
+    specJoint.push_back(j);
+  }
+  if (specJoint.empty()) fail("no movable joint: the URDF has only fixed or locked joints, or none");
 
   std::map<std::string, std::vector<const XmlJoint*>> childJoints;  // link -> joints below it
   for (const XmlJoint& joint : graph.joints) childJoints[joint.parentLink].push_back(&joint);
 
-  // Walk from the root: each link's frame at q = 0 (T_child = T_parent · origin), and the
-  // body that carries it (-1 = the fixed base).
+  // Walk from the root: each link's frame at q = 0 (T_child = T_parent · origin · locked
+  // motion), and the body that carries it (-1 = the fixed base).
   std::unordered_map<std::string, Eigen::Isometry3d> linkPose{
       {graph.root, Eigen::Isometry3d::Identity()}};
   std::unordered_map<std::string, int> linkBody{{graph.root, -1}};
-  std::vector<JointSpec> specs(movable.size());
+  std::vector<JointSpec> specs(specJoint.size());
   std::vector<std::string> stack{graph.root};
   while (!stack.empty()) {
     const std::string link = stack.back();
@@ -354,14 +488,19 @@ engine::Model loadUrdf(const std::string& urdfText, const engine::Vector3& gravi
       if (!isFinite(joint->parent_to_joint_origin_transform)) {
         fail("joint " + inQuotes(joint->name) + ": origin is not finite");
       }
-      const Eigen::Isometry3d pose =
-          linkPose.at(link) * toIsometry(joint->parent_to_joint_origin_transform);
-      linkPose[xmlJoint->childLink] = pose;
+      Eigen::Isometry3d pose = linkPose.at(link) * toIsometry(joint->parent_to_joint_origin_transform);
+      const JointRole& role = roles[jointIndex.at(xmlJoint->name)];
+      const bool moves = isMovable(*xmlJoint) && role.kind != JointRole::kLocked;
       if (isMovable(*xmlJoint)) {
-        const int index = specIndex.at(xmlJoint->name);
         const Vector3 axis(joint->axis.x, joint->axis.y, joint->axis.z);
         if (!axis.allFinite()) fail("joint " + inQuotes(joint->name) + ": axis is not finite");
         if (axis.norm() == 0) fail("joint " + inQuotes(joint->name) + ": axis is zero");
+        if (!moves) pose = pose * jointMotion(*joint, role.value);
+      }
+      linkPose[xmlJoint->childLink] = pose;
+      if (moves) {
+        const int index = specIndex.at(xmlJoint->name);
+        const Vector3 axis(joint->axis.x, joint->axis.y, joint->axis.z);
         JointSpec& spec = specs[index];
         spec.jointName = joint->name;
         spec.bodyName = xmlJoint->childLink;
@@ -373,6 +512,11 @@ engine::Model loadUrdf(const std::string& urdfText, const engine::Vector3& gravi
         spec.point = pose.translation();
         spec.pose0 = pose;
         spec.limits = jointLimits(*joint);
+        if (role.kind == JointRole::kFollower) {
+          spec.mimic = specIndex.at(graph.joints[role.leader].name);
+          spec.multiplier = role.multiplier;
+          spec.offset = role.offset;
+        }
         linkBody[xmlJoint->childLink] = index;
       } else {
         linkBody[xmlJoint->childLink] = linkBody.at(link);
@@ -381,13 +525,20 @@ engine::Model loadUrdf(const std::string& urdfText, const engine::Vector3& gravi
     }
   }
 
-  // Merge every link into its body: J_body = Σ X J_link Xᵀ, X = pose of the link in the
+  // Merge every kept link into its body: J_body = Σ X J_link Xᵀ, X = pose of the link in the
   // body frame (MATH.md §4); links on the base are not dynamics.
   std::vector<Matrix4> bodyPseudoInertia(specs.size(), Matrix4::Zero());
+  std::vector<engine::ModelWarning> warnings;
   for (const std::string& linkName : graph.links) {
     const urdf::LinkConstSharedPtr link = urdfModel->getLink(linkName);
     if (link == nullptr) fail("link " + inQuotes(linkName) + ": not found by urdfdom");
-    const MassProperties local = linkMassProperties(*link);  // validates even base links
+    const MassProperties local = linkMassProperties(*link);  // validates every link
+    if (!kept.contains(linkName)) continue;
+    if (const std::string problem = engine::inertiaNotPhysical(local.inertia, local.mass); !problem.empty()) {
+      if (options.strictInertia) failOption({"strict_inertia"}, "link " + inQuotes(linkName) + ": " + problem + " (strict_inertia)");
+      warnings.push_back({"inertia_not_physical", linkName, "link " + inQuotes(linkName) + ": " + problem +
+                          "; computed as given", engine::principalMoments(local.inertia)});
+    }
     const int body = linkBody.at(linkName);
     if (body < 0) continue;
     const Matrix4 x = (specs[body].pose0.inverse() * linkPose.at(linkName)).matrix();
@@ -398,19 +549,22 @@ engine::Model loadUrdf(const std::string& urdfText, const engine::Vector3& gravi
   }
   std::vector<engine::Frame> frames;
   for (const std::string& linkName : graph.links) {
+    if (!kept.contains(linkName)) continue;
     const int body = linkBody.at(linkName);
     const Eigen::Isometry3d bodyPose = body < 0 ? Eigen::Isometry3d::Identity() : specs[body].pose0;
     frames.push_back({linkName, body, bodyPose.inverse() * linkPose.at(linkName)});
   }
 
   try {
-    return engine::buildModel(specs, gravity, frames);
+    engine::Model model = engine::buildModel(specs, engine::Vector3(0, 0, -9.81), frames);
+    model.warnings = std::move(warnings);
+    return model;
   } catch (const std::invalid_argument& e) {
     throw ModelError(e.what());
   }
 }
 
-engine::Model loadUrdfFile(const std::string& path, const engine::Vector3& gravity) {
+engine::Model loadUrdfFile(const std::string& path, const LoadOptions& options) {
   std::error_code error;
   if (!std::filesystem::is_regular_file(path, error)) {
     fail(path + ": cannot read the file (missing or not a regular file)");
@@ -421,9 +575,9 @@ engine::Model loadUrdfFile(const std::string& path, const engine::Vector3& gravi
   text << in.rdbuf();
   if (in.bad()) fail(path + ": cannot read the file");
   try {
-    return loadUrdf(text.str(), gravity);
+    return loadUrdf(text.str(), options);
   } catch (const ModelError& e) {
-    throw ModelError(path + ": " + e.what());
+    throw ModelError(path + ": " + e.what(), e.option());
   }
 }
 

@@ -227,12 +227,12 @@ Reach reachOf(const engine::Model& model, const std::vector<PreparedVisual>& vis
 
 Scene buildScene(const engine::Model& model, const std::vector<PreparedVisual>& visuals, const Eigen::VectorXd& qUser,
                  const SceneOptions& options) {
-  if (qUser.size() != model.nq)
-    throw std::invalid_argument("q: expected " + std::to_string(model.nq) + " joint values (URDF joint order), got " +
+  if (qUser.size() != model.dof)
+    throw std::invalid_argument("q: expected " + std::to_string(model.dof) + " joint values (URDF joint order), got " +
                                 std::to_string(qUser.size()));
   if (!qUser.allFinite()) throw std::invalid_argument("q: expected finite joint values");
   engine::Data data(model, 1);
-  const std::vector<Eigen::Isometry3d>& bodyPose = engine::forwardKinematics(model, data, engine::toModelOrder(model, qUser));
+  const std::vector<Eigen::Isometry3d>& bodyPose = engine::forwardKinematics(model, data, engine::toJointValues(model, qUser));
 
   Scene scene;
   scene.reach = reachOf(model, visuals);

@@ -127,7 +127,7 @@ struct Scene {
 // The scene of the robot at joint values qUser (the user's joint order: URDF text order).
 // Each visual is placed at bodyPose(its link's body) × link placement × visual origin (a link
 // fixed to the base: placement × origin). Throws std::invalid_argument when qUser does not
-// have model.nq values, or the sensor's link is not a link of the model. Visuals of links the
+// have model.dof values, or the sensor's link is not a link of the model. Visuals of links the
 // model does not know are skipped.
 Scene buildScene(const engine::Model& model, const std::vector<PreparedVisual>& visuals, const Eigen::VectorXd& qUser,
                  const SceneOptions& options = {});

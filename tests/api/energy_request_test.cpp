@@ -345,7 +345,7 @@ std::set<std::string> keysOf(const json& object) {
   return keys;
 }
 
-const std::set<std::string> kAlwaysPresent = {"joints", "joint_types", "links", "time", "summary", "warnings", "units"};
+const std::set<std::string> kAlwaysPresent = {"joints", "joint_types", "links", "mimic", "time", "summary", "warnings", "units"};
 
 TEST(EnergyResponseText, ParsesToTheDocumentBitForBit) {
   json tuned = fanucRequest(31);

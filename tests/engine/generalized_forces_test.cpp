@@ -29,7 +29,8 @@ Eigen::VectorXd forces(const engine::Model& model, const Eigen::MatrixXd& qk, in
 
 void checkAgainstKdl(const std::string& urdf, const std::string& root, const std::string& tip,
                      const Eigen::Vector3d& gravity, unsigned seed) {
-  const engine::Model model = model::loadUrdf(urdf, gravity);
+  engine::Model model = model::loadUrdf(urdf);
+  model.gravity = gravity;
   std::mt19937 rng(seed);
   for (int trial = 0; trial < 10; ++trial) {
     const Eigen::MatrixXd qk = test::randomState(model.nq, 2, rng, 2.0);
@@ -37,10 +38,10 @@ void checkAgainstKdl(const std::string& urdf, const std::string& root, const std
     const Eigen::MatrixXd user = qk;
     const test::KdlTorques kdl = test::kdlInverseDynamics(urdf, root, tip, user.col(0), user.col(1), user.col(2), gravity);
     Eigen::MatrixXd internal(model.nq, 3);
-    for (int c = 0; c < 3; ++c) internal.col(c) = engine::toModelOrder(model, user.col(c));
-    const Eigen::VectorXd ours = engine::toUserOrder(model, forces(model, internal));
+    for (int c = 0; c < 3; ++c) internal.col(c) = engine::toJointValues(model, user.col(c));
+    const Eigen::VectorXd ours = engine::toCoordinateForces(model, forces(model, internal));
     ASSERT_EQ(kdl.tau.size(), ours.size());
-    for (int i = 0; i < model.nq; ++i) EXPECT_EQ(kdl.jointNames[model.userIndex[i]], model.jointNames[i]);
+    for (int i = 0; i < model.nq; ++i) EXPECT_EQ(kdl.jointNames[model.documentIndex[i]], model.jointNames[i]);
     EXPECT_TRUE(relativelyNear(ours, kdl.tau, 1e-10));
   }
 }
@@ -63,8 +64,8 @@ TEST(GeneralizedForces, MatchKdlOnOneBranchOfATree) {
   const test::KdlTorques kdl = test::kdlInverseDynamics(urdf, "base", "left_slider", user.col(0).head(3),
                                                         user.col(1).head(3), user.col(2).head(3), model.gravity);
   Eigen::MatrixXd internal(model.nq, 3);
-  for (int c = 0; c < 3; ++c) internal.col(c) = engine::toModelOrder(model, user.col(c));
-  const Eigen::VectorXd ours = engine::toUserOrder(model, forces(model, internal));
+  for (int c = 0; c < 3; ++c) internal.col(c) = engine::toJointValues(model, user.col(c));
+  const Eigen::VectorXd ours = engine::toCoordinateForces(model, forces(model, internal));
   EXPECT_TRUE(relativelyNear(ours.segment(1, 2), kdl.tau.tail(2), 1e-10));
 }
 
@@ -88,7 +89,8 @@ INSTANTIATE_TEST_SUITE_P(Robots, ForceDerivatives, ::testing::Values(0, 1));
 
 // dE^(0)/dt = q̇ · (Q − Q_gravity), Q_gravity = Q(q, 0, 0).
 TEST(GeneralizedForces, PowerIdentity) {
-  const engine::Model model = model::loadUrdf(test::randomChainUrdf(7, 31), {0.5, 0.2, -9.81});
+  engine::Model model = model::loadUrdf(test::randomChainUrdf(7, 31));
+  model.gravity = {0.5, 0.2, -9.81};
   engine::Data data(model);
   std::mt19937 rng(5);
   for (int trial = 0; trial < 5; ++trial) {

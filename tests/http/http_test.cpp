@@ -205,7 +205,7 @@ TEST(UrdfCache, ParsesEachTextOnceAndKeepsTheMostRecent) {
   cache.model(b);
   EXPECT_EQ(cache.misses(), misses + 1);
   try {
-    cache.model("<robot name='x'><link name='a'/><link name='b'/></robot>", "/urdf");
+    cache.model("<robot name='x'><link name='a'/><link name='b'/></robot>", {}, "/urdf");
     FAIL() << "a robot with two roots was accepted";
   } catch (const api::ApiError& e) {
     EXPECT_EQ(e.status, 422);
@@ -379,7 +379,7 @@ TEST(HttpEndpoints, EnergyOutputsAndPrecision) {
   EXPECT_EQ(response, api::energy(request, catalog()));
   std::set<std::string> keys;
   for (const auto& [key, value] : response.items()) keys.insert(key);
-  EXPECT_EQ(keys, (std::set<std::string>{"energy", "generalized_force", "joints", "joint_types", "links", "summary", "time",
+  EXPECT_EQ(keys, (std::set<std::string>{"energy", "generalized_force", "joints", "joint_types", "links", "mimic", "summary", "time",
                                          "units", "warnings"}));
   // E^(2) at mid-move, 1.0988…e5 J/s⁴, to 4 digits; Q of joint 3 at a quarter of the move.
   const auto fourDigits = [](double x) {

@@ -35,7 +35,7 @@ TEST(FanucModel, HasThePublishedOriginsAxesAndLimits) {
   for (int i = 0; i < 5; ++i) {
     SCOPED_TRACE(m.jointNames[i]);
     EXPECT_EQ(m.jointNames[i], "joint_" + std::to_string(i + 1));
-    EXPECT_EQ(m.userIndex[i], i);
+    EXPECT_EQ(m.documentIndex[i], i);
     EXPECT_TRUE(test::relativelyNear(m.pose0[i].translation(), origin[i], 1e-15));
     EXPECT_TRUE(test::relativelyNear(m.pose0[i].linear(), Eigen::Matrix3d::Identity(), 1e-15));
     EXPECT_TRUE(test::relativelyNear(m.jointTwist[i].head<3>(), axis[i], 1e-15));

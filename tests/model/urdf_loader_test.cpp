@@ -35,9 +35,9 @@ constexpr const char* kLimit = R"(<limit lower="-1" upper="1" effort="10" veloci
 std::string robot(const std::string& body) { return "<robot name=\"test\">" + body + "</robot>"; }
 
 // The ModelError message of loading `urdf`, or a recorded failure if it loads.
-std::string errorOf(const std::string& urdf) {
+std::string errorOf(const std::string& urdf, const model::LoadOptions& options = {}) {
   try {
-    loadUrdf(urdf);
+    loadUrdf(urdf, options);
   } catch (const ModelError& e) {
     return e.what();
   } catch (const std::exception& e) {
@@ -129,21 +129,21 @@ TEST(BuildModel, SortsStablyAndMapsOrders) {
   ASSERT_EQ(model.nq, 4);
   EXPECT_EQ(model.jointNames, (std::vector<std::string>{"j1", "j2", "j0", "j3"}));
   EXPECT_EQ(model.bodyNames[2], "j0_body");
-  EXPECT_EQ(model.userIndex, (std::vector<int>{1, 2, 0, 3}));
+  EXPECT_EQ(model.documentIndex, (std::vector<int>{1, 2, 0, 3}));
   EXPECT_EQ(model.parent, (std::vector<int>{-1, 0, 1, -1}));
 
   const Eigen::Vector4d user(0, 10, 20, 30);
-  const Eigen::VectorXd internal = engine::toModelOrder(model, user);
+  const Eigen::VectorXd internal = engine::toJointValues(model, user);
   EXPECT_EQ(internal, Eigen::Vector4d(10, 20, 0, 30));
-  EXPECT_EQ(engine::toUserOrder(model, internal), Eigen::VectorXd(user));
-  EXPECT_THROW(engine::toModelOrder(model, Eigen::Vector3d(1, 2, 3)), std::invalid_argument);
-  EXPECT_THROW(engine::toUserOrder(model, Eigen::VectorXd(5)), std::invalid_argument);
+  EXPECT_EQ(engine::toCoordinateForces(model, internal), Eigen::VectorXd(user));
+  EXPECT_THROW(engine::toJointValues(model, Eigen::Vector3d(1, 2, 3)), std::invalid_argument);
+  EXPECT_THROW(engine::toCoordinateForces(model, Eigen::VectorXd(5)), std::invalid_argument);
 }
 
 TEST(BuildModel, KeepsAnOrderThatIsAlreadyTopological) {
   const Model model = engine::buildModel(
       {spec("z", -1), spec("y", 0), spec("x", -1), spec("w", 2), spec("v", 1)}, Vector3::Zero());
-  EXPECT_EQ(model.userIndex, (std::vector<int>{0, 1, 2, 3, 4}));
+  EXPECT_EQ(model.documentIndex, (std::vector<int>{0, 1, 2, 3, 4}));
   EXPECT_EQ(model.parent, (std::vector<int>{-1, 0, -1, 2, 1}));
 }
 
@@ -204,9 +204,14 @@ TEST(BuildModel, RejectsNonPhysicalSpecs) {
   heavy.body.mass = -1;
   EXPECT_NE(invalidArgument({heavy}).find("joint 'neg_mass'"), std::string::npos);
 
+  // Computed as given: loaders warn of inertias that no rigid body has.
   JointSpec triangle = spec("triangle", -1);
   triangle.body.inertia = Vector3(0.01, 0.01, 0.03).asDiagonal();
-  EXPECT_NE(invalidArgument({triangle}).find("triangle inequality"), std::string::npos);
+  EXPECT_EQ(engine::buildModel({triangle}, Vector3::Zero()).nq, 1);
+  EXPECT_NE(engine::inertiaNotPhysical(triangle.body.inertia, 1).find("triangle inequality"), std::string::npos);
+  EXPECT_NE(engine::inertiaNotPhysical(Matrix3::Zero(), 2).find("zero with a mass of 2 kg"), std::string::npos);
+  EXPECT_EQ(engine::inertiaNotPhysical(Matrix3::Zero(), 0), "");
+  EXPECT_EQ(engine::inertiaNotPhysical(Vector3(0.01, 0.02, 0.03).asDiagonal(), 1), "");
 
   JointSpec notFinite = spec("nan_point", -1);
   notFinite.point = Vector3(0, std::nan(""), 0);
@@ -229,7 +234,7 @@ TEST(UrdfLoader, KeepsDocumentOrderRatherThanAlphabetical) {
   ASSERT_EQ(model.nq, 2);
   EXPECT_EQ(model.jointNames, (std::vector<std::string>{"z_joint", "a_joint"}));
   EXPECT_EQ(model.bodyNames, (std::vector<std::string>{"z_link", "a_link"}));
-  EXPECT_EQ(model.userIndex, (std::vector<int>{0, 1}));
+  EXPECT_EQ(model.documentIndex, (std::vector<int>{0, 1}));
   expectNear(Vector3(model.jointTwist[0].head<3>()), Vector3::UnitX());
   expectNear(Vector3(model.jointTwist[1].head<3>()), Vector3::UnitY());
 }
@@ -247,12 +252,12 @@ TEST(UrdfLoader, ChildJointListedBeforeItsParent) {
     </joint>)"));
   ASSERT_EQ(model.nq, 2);
   EXPECT_EQ(model.jointNames, (std::vector<std::string>{"shoulder", "elbow"}));
-  EXPECT_EQ(model.userIndex, (std::vector<int>{1, 0}));
+  EXPECT_EQ(model.documentIndex, (std::vector<int>{1, 0}));
   EXPECT_EQ(model.parent, (std::vector<int>{-1, 0}));
   // User vectors are (elbow, shoulder).
-  const Eigen::VectorXd internal = engine::toModelOrder(model, Eigen::Vector2d(1.5, -0.5));
+  const Eigen::VectorXd internal = engine::toJointValues(model, Eigen::Vector2d(1.5, -0.5));
   EXPECT_EQ(internal, Eigen::Vector2d(-0.5, 1.5));
-  EXPECT_EQ(engine::toUserOrder(model, internal), Eigen::Vector2d(1.5, -0.5));
+  EXPECT_EQ(engine::toCoordinateForces(model, internal), Eigen::Vector2d(1.5, -0.5));
   // The elbow sits at 1 + 0.5 on the z axis: ξ = (y, p×y) with p = (0, 0, 1.5).
   Vector6 elbow;
   elbow << 0, 1, 0, -1.5, 0, 0;
@@ -470,12 +475,11 @@ TEST(UrdfLoader, PrismaticContinuousAndRevoluteLimits) {
   EXPECT_EQ(model.limits[3].velocity, 4);
 }
 
-TEST(UrdfLoader, PassesGravityThrough) {
+TEST(UrdfLoader, StandardGravityAndTheDefaultAxis) {
   const Model model = loadUrdf(robot(R"(
     <link name="base"/><link name="l1"/>
-    <joint name="j" type="continuous"><parent link="base"/><child link="l1"/></joint>)"),
-                               Vector3(0, 0, -1.62));
-  EXPECT_EQ(model.gravity, Vector3(0, 0, -1.62));
+    <joint name="j" type="continuous"><parent link="base"/><child link="l1"/></joint>)"));
+  EXPECT_EQ(model.gravity, Vector3(0, 0, -9.81));
   // No <axis>: URDF's default is x.
   expectNear(Vector3(model.jointTwist[0].head<3>()), Vector3::UnitX());
 }
@@ -502,16 +506,6 @@ TEST(UrdfLoaderErrors, PlanarJoint) {
   EXPECT_NE(message.find("planar joints are not supported"), std::string::npos) << message;
 }
 
-TEST(UrdfLoaderErrors, MimicJoint) {
-  const std::string message = errorOf(robot(R"(
-    <link name="base"/><link name="l1"/><link name="l2"/>
-    <joint name="leader" type="continuous"><parent link="base"/><child link="l1"/></joint>
-    <joint name="follower" type="continuous"><parent link="l1"/><child link="l2"/>
-      <mimic joint="leader" multiplier="-1"/></joint>)"));
-  EXPECT_NE(message.find("joint 'follower'"), std::string::npos) << message;
-  EXPECT_NE(message.find("mimic"), std::string::npos) << message;
-}
-
 TEST(UrdfLoaderErrors, ZeroAxis) {
   const std::string message = errorOf(oneJoint(R"(
     <joint name="j_axis" type="continuous"><parent link="base"/><child link="l1"/>
@@ -528,13 +522,14 @@ TEST(UrdfLoaderErrors, NegativeMass) {
   EXPECT_NE(message.find("link 'antimatter': negative mass"), std::string::npos) << message;
 }
 
-TEST(UrdfLoaderErrors, TriangleInequality) {
+TEST(UrdfLoaderErrors, TriangleInequalityWhenStrict) {
   // Izz = 0.5 > Ixx + Iyy = 0.2.
   const std::string message = errorOf(robot(R"(
     <link name="base"/>
     <link name="impossible"><inertial><mass value="1"/>
       <inertia ixx="0.1" iyy="0.1" izz="0.5" ixy="0" ixz="0" iyz="0"/></inertial></link>
-    <joint name="j" type="continuous"><parent link="base"/><child link="impossible"/></joint>)"));
+    <joint name="j" type="continuous"><parent link="base"/><child link="impossible"/></joint>)"),
+                                      {.strictInertia = true});
   EXPECT_NE(message.find("link 'impossible'"), std::string::npos) << message;
   EXPECT_NE(message.find("triangle inequality"), std::string::npos) << message;
 }

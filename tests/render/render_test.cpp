@@ -302,7 +302,7 @@ TEST(Silhouette, FanucJointThreeLiftsTheForearm) {
   // Where the wrist (link_4's origin) goes, by forward kinematics.
   engine::Data data(*fanuc.model);
   const auto wrist = [&](const Eigen::VectorXd& qq) {
-    engine::forwardKinematics(*fanuc.model, data, engine::toModelOrder(*fanuc.model, qq));
+    engine::forwardKinematics(*fanuc.model, data, engine::toJointValues(*fanuc.model, qq));
     for (const engine::Frame& f : fanuc.model->frames)
       if (f.name == "link_4") return Eigen::Vector3d((data.bodyPose[f.body] * f.placement).translation());
     return Eigen::Vector3d(Eigen::Vector3d::Constant(NAN));
@@ -344,7 +344,7 @@ TEST(Scene, TheReachSphereHoldsEveryVertexInEveryPose) {
       for (int i = 0; i < q.size(); ++i) {
         const engine::JointLimits& l = r.model->limits[i];
         const double lo = std::isfinite(l.lower) ? l.lower : -kPi, hi = std::isfinite(l.upper) ? l.upper : kPi;
-        q(r.model->userIndex[i]) = std::uniform_real_distribution<double>(lo, hi)(random);
+        q(r.model->documentIndex[i]) = std::uniform_real_distribution<double>(lo, hi)(random);
       }
       const render::Scene scene = render::buildScene(*r.model, r.visuals, q);
       for (const render::SceneObject& o : scene.objects)
