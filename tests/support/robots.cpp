@@ -63,10 +63,12 @@ struct Limit {
 
 constexpr Limit kRevoluteLimit{-3.14, 3.14, 150.0, 3.0};
 
-// type: "revolute", "prismatic" or "fixed" (axis and limit ignored for fixed).
+// type: "revolute", "prismatic" or "fixed" (axis and limit ignored for fixed); `extra` goes
+// inside the element (a <mimic>).
 void joint(std::ostream& os, const std::string& name, const std::string& type,
            const std::string& parent, const std::string& child, const Vec3& xyz,
-           const Vec3& rpy, const Vec3& axis = {0, 0, 1}, const Limit& limit = kRevoluteLimit) {
+           const Vec3& rpy, const Vec3& axis = {0, 0, 1}, const Limit& limit = kRevoluteLimit,
+           const std::string& extra = "") {
   os << "  <joint name=\"" << name << "\" type=\"" << type << "\">\n"
      << "    <parent link=\"" << parent << "\"/>\n"
      << "    <child link=\"" << child << "\"/>\n"
@@ -76,7 +78,7 @@ void joint(std::ostream& os, const std::string& name, const std::string& type,
        << "    <limit lower=\"" << limit.lower << "\" upper=\"" << limit.upper
        << "\" effort=\"" << limit.effort << "\" velocity=\"" << limit.velocity << "\"/>\n";
   }
-  os << "  </joint>\n";
+  os << extra << "  </joint>\n";
 }
 
 void footer(std::ostream& os) { os << "</robot>\n"; }
@@ -273,6 +275,119 @@ std::string randomChainUrdf(int n, unsigned seed) {
     const Inertia inertia = rotatedInertia(d1, d2, d3, rotationRpy(rnd.rpy()));
     massiveLink(os, child, mass, comXyz, comRpy, inertia);
     parent = child;
+  }
+  footer(os);
+  return os.str();
+}
+
+namespace {
+
+// A random link: mass 0.2..4 kg, a rotated inertial with products of inertia.
+void randomLink(std::ostream& os, Random& rnd, const std::string& name) {
+  const double mass = rnd.uniform(0.2, 4.0);
+  const double d1 = mass * rnd.uniform(0.0005, 0.02), d2 = mass * rnd.uniform(0.0005, 0.02),
+               d3 = mass * rnd.uniform(0.0005, 0.02);
+  massiveLink(os, name, mass, rnd.box(0.1), rnd.rpy(), rotatedInertia(d1, d2, d3, rotationRpy(rnd.rpy())));
+}
+
+std::string mimicTag(bool mimic, const std::string& leader, double multiplier, double offset) {
+  if (!mimic) return "";
+  auto os = exactStream();
+  os << "    <mimic joint=\"" << leader << "\" multiplier=\"" << multiplier << "\" offset=\"" << offset << "\"/>\n";
+  return os.str();
+}
+
+}  // namespace
+
+std::string gripperUrdf(bool mimic) {
+  Random rnd(41);
+  auto os = exactStream();
+  header(os, "gripper_arm");
+  bareLink(os, "base");
+  std::string parent = "base";
+  for (int k = 1; k <= 3; ++k) {
+    const std::string child = numbered("link_", k);
+    joint(os, numbered("joint_", k), "revolute", parent, child, rnd.box(0.2), rnd.rpy(), rnd.tiltedAxis());
+    randomLink(os, rnd, child);
+    parent = child;
+  }
+  joint(os, "palm_joint", "fixed", "link_3", "palm", {0.05, 0, 0.1}, {0, 0.3, 0});
+  randomLink(os, rnd, "palm");
+  const Limit finger{-0.01, 0.04, 20, 0.2};
+  joint(os, "grip", "prismatic", "palm", "slider", {0, 0, 0.05}, {0.1, 0, 0}, {0, 0, 1}, finger);
+  randomLink(os, rnd, "slider");
+  joint(os, "finger_a_joint", "prismatic", "slider", "finger_a", {0, 0.02, 0.03}, {0, 0, 0.2}, {0, 1, 0}, finger,
+        mimicTag(mimic, "grip", 1, 0));
+  randomLink(os, rnd, "finger_a");
+  joint(os, "finger_b_joint", "prismatic", "slider", "finger_b", {0, -0.02, 0.03}, {0, 0, -0.2}, {0, 0.6, 0.8},
+        finger, mimicTag(mimic, "grip", -1, 0.01));
+  randomLink(os, rnd, "finger_b");
+  footer(os);
+  return os.str();
+}
+
+std::string mimicChainUrdf(bool mimic) {
+  Random rnd(43);
+  auto os = exactStream();
+  header(os, "mimic_chain");
+  bareLink(os, "base");
+  std::string parent = "base";
+  const std::string tags[] = {"", "", mimicTag(mimic, "j2", 0.5, 0.1), mimicTag(mimic, "j3", -2, 0.3), ""};
+  for (int k = 1; k <= 5; ++k) {
+    const std::string child = numbered("l", k);
+    joint(os, numbered("j", k), "revolute", parent, child, rnd.box(0.3), rnd.rpy(), rnd.tiltedAxis(), kRevoluteLimit,
+          tags[k - 1]);
+    randomLink(os, rnd, child);
+    parent = child;
+  }
+  footer(os);
+  return os.str();
+}
+
+std::string humanoidUrdf() {
+  Random rnd(47);
+  auto os = exactStream();
+  header(os, "humanoid");
+  bareLink(os, "base_link");
+  joint(os, "torso_joint", "revolute", "base_link", "torso", {0, 0, 0.8}, {0, 0, 0.1}, {0, 0, 1});
+  randomLink(os, rnd, "torso");
+  // A few fixed sensor links on a link, each with a little mass.
+  int sensors = 0;
+  const auto addSensors = [&](const std::string& link, int count) {
+    for (int s = 0; s < count; ++s) {
+      const std::string name = numbered(link + "_sensor_", s);
+      joint(os, name + "_joint", "fixed", link, name, rnd.box(0.1), rnd.rpy());
+      if (s % 2 == 0) bareLink(os, name);
+      else randomLink(os, rnd, name);
+      ++sensors;
+    }
+  };
+  addSensors("torso", 6);
+  // The head: pan and tilt, a camera tree of fixed links.
+  joint(os, "head_pan", "revolute", "torso", "head_pan_link", {0, 0, 0.5}, {0, 0, 0}, {0, 0, 1});
+  randomLink(os, rnd, "head_pan_link");
+  joint(os, "head_tilt", "revolute", "head_pan_link", "head", {0.05, 0, 0.1}, {0, 0, 0}, {0, 1, 0});
+  randomLink(os, rnd, "head");
+  addSensors("head", 10);
+  // Two 7-axis arms with a two-finger hand each.
+  for (const std::string side : {"left", "right"}) {
+    std::string parent = "torso";
+    for (int k = 1; k <= 7; ++k) {
+      const std::string child = side + numbered("_link_", k);
+      const Vec3 origin = k == 1 ? Vec3{0, side == "left" ? 0.25 : -0.25, 0.4} : rnd.box(0.15);
+      joint(os, side + numbered("_j", k), "revolute", parent, child, origin, rnd.rpy(), rnd.tiltedAxis());
+      randomLink(os, rnd, child);
+      addSensors(child, 4);
+      parent = child;
+    }
+    joint(os, side + "_tool_joint", "fixed", parent, side + "_tool", {0, 0, 0.08}, {0, 0, 0});
+    randomLink(os, rnd, side + "_tool");
+    for (const std::string finger : {"_finger_a", "_finger_b"}) {
+      joint(os, side + finger + "_joint", "prismatic", side + "_tool", side + finger, rnd.box(0.03), rnd.rpy(),
+            {0, 1, 0}, {-0.01, 0.04, 20, 0.2});
+      randomLink(os, rnd, side + finger);
+      addSensors(side + finger, 2);
+    }
   }
   footer(os);
   return os.str();

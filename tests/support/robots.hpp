@@ -36,6 +36,20 @@ std::string numbered(std::string prefix, int k);
 // for a given (n, seed) on every platform. Throws std::invalid_argument when n < 1.
 std::string randomChainUrdf(int n, unsigned seed);
 
+// A 3R arm with a fixed palm, a prismatic "grip" on it and two prismatic fingers on the
+// grip's slider: finger_a_joint = grip, finger_b_joint = −grip + 0.01 with `mimic`, else the
+// same robot with every joint independent (7 then).
+std::string gripperUrdf(bool mimic);
+
+// A serial 5R chain j1..j5 (links l1..l5, root "base") whose j3 = 0.5 j2 + 0.1 and
+// j4 = −2 j3 + 0.3 = −j2 + 0.1 with `mimic` (a chain of two mimics), else all independent.
+std::string mimicChainUrdf(bool mimic);
+
+// A tree of 100+ links: base_link -torso_joint-> torso with sensor links, a head (head_pan,
+// head_tilt), two 7R arms left_j1..7 / right_j1..7 (links <side>_link_k, each with fixed
+// sensor links), a fixed <side>_tool and two prismatic fingers <side>_finger_a/b_joint.
+std::string humanoidUrdf();
+
 // Writes URDF text to a fresh file under the system temp directory (the name contains
 // `stem` and the process id) and returns its path; for loadUrdfFile and CLI tests.
 // Throws std::runtime_error if the file cannot be written.

@@ -1,0 +1,358 @@
+// Robots as ROS description packages publish them: mimic joints, inertias that no rigid body
+// has, sub-chains and locked joints, tags for other tools. Each is checked against the same
+// robot written out without the feature (every joint independent, or at rest), and the
+// mimic chain against Orocos KDL's RNE.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include "api/energy_request.hpp"
+#include "api/errors.hpp"
+#include "model/urdf_loader.hpp"
+#include "support/bundled_catalog.hpp"
+#include "support/checks.hpp"
+#include "support/kdl_reference.hpp"
+#include "support/robots.hpp"
+
+namespace appell {
+namespace {
+
+using nlohmann::json;
+using test::relativelyNear;
+
+constexpr int kStateOrders = 5;  // q … qdddd
+
+// A one-sample request at the state qk (coordinates × q, qd, qdd, qddd, qdddd), orders 0..3.
+json stateRequest(const std::string& urdf, const Eigen::MatrixXd& qk, json extra = json::object()) {
+  json trajectory = {{"type", "state"}};
+  const char* keys[kStateOrders] = {"q", "qd", "qdd", "qddd", "qdddd"};
+  for (int k = 0; k < kStateOrders; ++k) trajectory[keys[k]] = std::vector<double>(qk.col(k).begin(), qk.col(k).end());
+  json request = {{"urdf", urdf}, {"orders", {0, 1, 2, 3}}, {"trajectory", trajectory}};
+  request.merge_patch(extra);
+  return request;
+}
+
+api::EnergyEvaluation evaluate(const json& request) {
+  return api::evaluateEnergy(api::readEnergyRequest(request, test::bundledCatalog()));
+}
+
+json document(const json& request) { return api::energy(request, test::bundledCatalog()); }
+
+// Dependent coordinates as a linear map: q = M u + offset, q^(k) = M u^(k).
+struct Mimic {
+  Eigen::MatrixXd map;
+  Eigen::VectorXd offset;
+  Eigen::MatrixXd expand(const Eigen::MatrixXd& uk) const {
+    Eigen::MatrixXd qk = map * uk;
+    qk.col(0) += offset;
+    return qk;
+  }
+};
+
+// Every series of the mimic robot equals the independent robot's at the dependent state,
+// forces and gradients folded back by virtual work: Q_u = Mᵀ Q_q.
+void expectFoldedEqual(const api::Series& mimic, const api::Series& expanded, const Mimic& m) {
+  for (int p = 0; p <= 3; ++p) {
+    EXPECT_TRUE(relativelyNear(mimic.energy[p], expanded.energy[p], 1e-12)) << "E^(" << p << ")";
+    EXPECT_TRUE(relativelyNear(mimic.byLink[p], expanded.byLink[p], 1e-12)) << "by link, order " << p;
+    EXPECT_TRUE(relativelyNear(mimic.gradient[p], expanded.gradient[p] * m.map, 1e-12)) << "gradient " << p;
+  }
+  for (int k = 0; k <= 2; ++k)
+    EXPECT_TRUE(relativelyNear(mimic.force[k], expanded.force[k] * m.map, 1e-12)) << "d^" << k << "Q/dt^" << k;
+}
+
+TEST(MimicJoints, AGripperEqualsItsIndependentRobotFoldedByVirtualWork) {
+  // u = (joint_1, joint_2, joint_3, grip); finger_a = grip, finger_b = −grip + 0.01.
+  Mimic m{Eigen::MatrixXd::Zero(6, 4), Eigen::VectorXd::Zero(6)};
+  m.map.topRows(4).setIdentity();
+  m.map(4, 3) = 1;
+  m.map(5, 3) = -1;
+  m.offset(5) = 0.01;
+  std::mt19937 rng(3);
+  for (int trial = 0; trial < 3; ++trial) {
+    const Eigen::MatrixXd uk = test::randomState(4, kStateOrders - 1, rng, 1.0);
+    const api::EnergyEvaluation mimic = evaluate(stateRequest(test::gripperUrdf(true), uk));
+    const api::EnergyEvaluation expanded = evaluate(stateRequest(test::gripperUrdf(false), m.expand(uk)));
+    expectFoldedEqual(mimic.series, expanded.series, m);
+  }
+  const json response = document(stateRequest(test::gripperUrdf(true), Eigen::MatrixXd::Zero(4, kStateOrders)));
+  EXPECT_EQ(response["joints"], json({"joint_1", "joint_2", "joint_3", "grip"}));
+  EXPECT_EQ(response["links"], json({"link_1", "link_2", "link_3", "slider", "finger_a", "finger_b"}));
+  EXPECT_EQ(response["mimic"], json::parse(R"([
+      {"joint": "finger_a_joint", "leader": "grip", "multiplier": 1.0, "offset": 0.0},
+      {"joint": "finger_b_joint", "leader": "grip", "multiplier": -1.0, "offset": 0.01}])"));
+  EXPECT_EQ(response["q"][0].size(), 4u);
+  EXPECT_EQ(response["generalized_force"]["0"][0].size(), 4u);
+}
+
+TEST(MimicJoints, AChainOfTwoMimicsResolvesToTheFirstLeaderAndMatchesKdl) {
+  // u = (j1, j2, j5); j3 = 0.5 j2 + 0.1, j4 = −2 j3 + 0.3 = −j2 + 0.1.
+  Mimic m{Eigen::MatrixXd::Zero(5, 3), Eigen::VectorXd::Zero(5)};
+  m.map(0, 0) = 1;
+  m.map(1, 1) = 1;
+  m.map(2, 1) = 0.5;
+  m.map(3, 1) = -1;
+  m.map(4, 2) = 1;
+  m.offset << 0, 0, 0.1, 0.1, 0;
+  const Eigen::Vector3d gravity(0.3, -1.1, -9.7);
+  const json tilted = {{"gravity", {gravity.x(), gravity.y(), gravity.z()}}};
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 3; ++trial) {
+    const Eigen::MatrixXd uk = test::randomState(3, kStateOrders - 1, rng, 1.0);
+    const Eigen::MatrixXd qk = m.expand(uk);
+    const api::EnergyEvaluation mimic = evaluate(stateRequest(test::mimicChainUrdf(true), uk, tilted));
+    const api::EnergyEvaluation expanded = evaluate(stateRequest(test::mimicChainUrdf(false), qk, tilted));
+    expectFoldedEqual(mimic.series, expanded.series, m);
+    // KDL reads no <mimic>: its RNE on the chain at the dependent state, folded the same way.
+    const test::KdlTorques kdl =
+        test::kdlInverseDynamics(test::mimicChainUrdf(false), "base", "l5", qk.col(0), qk.col(1), qk.col(2), gravity);
+    const Eigen::VectorXd folded = m.map.transpose() * kdl.tau;
+    EXPECT_TRUE(relativelyNear(Eigen::VectorXd(mimic.series.force[0].row(0).transpose()), folded, 1e-10));
+  }
+  const json response = document(stateRequest(test::mimicChainUrdf(true), Eigen::MatrixXd::Zero(3, kStateOrders)));
+  EXPECT_EQ(response["joints"], json({"j1", "j2", "j5"}));
+  ASSERT_EQ(response["mimic"].size(), 2u);
+  EXPECT_EQ(response["mimic"][1]["joint"], "j4");
+  EXPECT_EQ(response["mimic"][1]["leader"], "j2");
+  EXPECT_DOUBLE_EQ(response["mimic"][1]["multiplier"].get<double>(), -1.0);
+  EXPECT_NEAR(response["mimic"][1]["offset"].get<double>(), 0.1, 1e-15);
+}
+
+std::string loadError(const std::string& urdf, const model::LoadOptions& options = {}) {
+  try {
+    model::loadUrdf(urdf, options);
+  } catch (const model::ModelError& e) {
+    return e.what();
+  }
+  return "(loaded)";
+}
+
+// The chain j1..j5 with j3's <mimic> replaced by `tag`.
+std::string withMimicOfJ3(const std::string& tag) {
+  return std::regex_replace(test::mimicChainUrdf(false), std::regex("(<joint name=\"j3\"[^]*?)(</joint>)"), "$1" + tag + "$2");
+}
+
+TEST(MimicJoints, AnUnknownOrFixedLeaderOrACycleIsAnErrorThatNamesTheJoint) {
+  EXPECT_NE(loadError(withMimicOfJ3(R"(<mimic joint="j9"/>)")).find("joint 'j3': mimics 'j9', which does not exist"),
+            std::string::npos);
+  std::string cycle = withMimicOfJ3(R"(<mimic joint="j4"/>)");
+  cycle = std::regex_replace(cycle, std::regex("(<joint name=\"j4\"[^]*?)(</joint>)"), R"($1<mimic joint="j3"/>$2)");
+  EXPECT_NE(loadError(cycle).find("its mimic chain is a cycle"), std::string::npos) << loadError(cycle);
+  const std::string fixedLeader = test::gripperUrdf(false).replace(test::gripperUrdf(false).find("</robot>"), 8, R"(
+  <link name="extra"/>
+  <joint name="extra_joint" type="revolute"><parent link="palm"/><child link="extra"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/><mimic joint="palm_joint"/></joint>
+</robot>)");
+  EXPECT_NE(loadError(fixedLeader).find("joint 'extra_joint': mimics 'palm_joint', which is fixed"), std::string::npos)
+      << loadError(fixedLeader);
+}
+
+TEST(MimicJoints, ALockedLeaderHoldsItsFollowers) {
+  // grip locked at 0.02: the fingers at 0.02 and −0.01, the arm's forces those of the
+  // independent robot with the hand at rest there.
+  std::mt19937 rng(9);
+  Eigen::MatrixXd uk = test::randomState(3, kStateOrders - 1, rng, 1.0);
+  Eigen::MatrixXd qk = Eigen::MatrixXd::Zero(6, kStateOrders);
+  qk.topRows(3) = uk;
+  qk(3, 0) = 0.02, qk(4, 0) = 0.02, qk(5, 0) = -0.01;
+  const api::EnergyEvaluation locked = evaluate(stateRequest(test::gripperUrdf(true), uk, {{"locked", {{"grip", 0.02}}}}));
+  const api::EnergyEvaluation free = evaluate(stateRequest(test::gripperUrdf(false), qk));
+  for (int p = 0; p <= 3; ++p) EXPECT_TRUE(relativelyNear(locked.series.energy[p], free.series.energy[p], 1e-12));
+  for (int k = 0; k <= 2; ++k)
+    EXPECT_TRUE(relativelyNear(locked.series.force[k], Eigen::MatrixXd(free.series.force[k].leftCols(3)), 1e-12));
+}
+
+// ---------------------------------------------------------------------------------------
+// Inertias as real descriptions carry them.
+
+std::string armWithInertias(const std::string& first, const std::string& second) {
+  return R"(<robot name="imperfect"><link name="base"/>
+  <link name="upper"><inertial><mass value="2"/><origin xyz="0 0 0.1"/>)" + first + R"(</inertial></link>
+  <link name="lower"><inertial><mass value="1.5"/><origin xyz="0.1 0 0"/>)" + second + R"(</inertial></link>
+  <joint name="shoulder" type="revolute"><parent link="base"/><child link="upper"/><axis xyz="0 1 0"/>
+    <limit lower="-2" upper="2" effort="100" velocity="3"/></joint>
+  <joint name="elbow" type="revolute"><parent link="upper"/><child link="lower"/><origin xyz="0 0 0.3"/>
+    <axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="100" velocity="3"/></joint></robot>)";
+}
+
+// Izz = 0.5 > Ixx + Iyy = 0.2, as PR2 and TALOS links have; and a massive link with no inertia.
+const std::string kTriangleBroken = R"(<inertia ixx="0.1" iyy="0.1" izz="0.5" ixy="0" ixz="0" iyz="0"/>)";
+const std::string kZero = R"(<inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/>)";
+
+TEST(ImperfectInertias, AreComputedAsGivenWithAWarningPerLink) {
+  Eigen::MatrixXd qk = Eigen::MatrixXd::Zero(2, kStateOrders);
+  qk.col(0) << 0.3, -0.5;
+  qk.col(1) << 1.0, 0.5;
+  qk.col(2) << -0.7, 2.0;
+  const json response = document(stateRequest(armWithInertias(kTriangleBroken, kZero), qk));
+  ASSERT_EQ(response["warnings"].size(), 2u) << response["warnings"].dump();
+  EXPECT_EQ(response["warnings"][0]["kind"], "inertia_not_physical");
+  EXPECT_EQ(response["warnings"][0]["link"], "upper");
+  EXPECT_EQ(response["warnings"][0]["principal_moments"], json({0.1, 0.1, 0.5}));
+  EXPECT_NE(response["warnings"][0]["message"].get<std::string>().find("triangle inequality"), std::string::npos);
+  EXPECT_EQ(response["warnings"][1]["link"], "lower");
+  EXPECT_NE(response["warnings"][1]["message"].get<std::string>().find("zero with a mass of 1.5 kg"), std::string::npos);
+  // As given: the kinetic energy of the two planar links, in closed form (both axes y):
+  // upper: ½ (m r² + Iyy) q̇1², r = 0.1; lower: a point mass at 0.1 along its x axis, 0.3 above the elbow.
+  const double q2 = qk(1, 0), w1 = qk(0, 1), w2 = w1 + qk(1, 1);
+  // Lower's centre: elbow at (0, 0, 0.3) in upper, then 0.1 along the lower's x axis.
+  // Both axes are y, so its speed² = w1² |e|² + w2² |c|² + 2 w1 w2 e·c with e = (0, 0, 0.3) and
+  // c = R_y(q2) (0.1, 0, 0) = 0.1 (cos q2, 0, −sin q2) in the upper link's frame.
+  const double e = 0.3, c = 0.1;
+  const double speed2 = w1 * w1 * e * e + w2 * w2 * c * c - 2 * w1 * w2 * e * c * std::sin(q2);
+  const double kinetic = 0.5 * (2 * 0.01 + 0.1) * w1 * w1 + 0.5 * 1.5 * speed2;
+  EXPECT_NEAR(response["energy"]["0"][0].get<double>(), kinetic, 1e-12 * kinetic);
+}
+
+TEST(ImperfectInertias, StrictInertiaMakesThemTheErrorTheyAre) {
+  const json request = stateRequest(armWithInertias(kTriangleBroken, kZero), Eigen::MatrixXd::Zero(2, kStateOrders),
+                                    {{"strict_inertia", true}});
+  try {
+    document(request);
+    ADD_FAILURE() << "expected a 422";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.status, 422);
+    EXPECT_EQ(e.field, "/strict_inertia");
+    EXPECT_NE(std::string(e.what()).find("link 'upper'"), std::string::npos) << e.what();
+  }
+  // Negative principal moments stay errors, strict or not.
+  const std::string negative = R"(<inertia ixx="1" iyy="1" izz="1" ixy="2" ixz="0" iyz="0"/>)";
+  EXPECT_NE(loadError(armWithInertias(negative, kZero)).find("not positive semidefinite"), std::string::npos);
+}
+
+// ---------------------------------------------------------------------------------------
+// Sub-chains and locked joints of a tree of 100+ links.
+
+const std::vector<std::string> kLeftArm = {"left_j1", "left_j2", "left_j3", "left_j4", "left_j5", "left_j6", "left_j7"};
+
+// The humanoid's joints in text order, 21 of them.
+std::vector<std::string> humanoidJoints() {
+  const json response = document(stateRequest(test::humanoidUrdf(), Eigen::MatrixXd::Zero(21, kStateOrders)));
+  return response["joints"].get<std::vector<std::string>>();
+}
+
+// The state of the whole tree: `moving` joints at uk's rows (in that order), the others at
+// `rest` (default 0) with zero derivatives.
+Eigen::MatrixXd wholeTreeState(const std::vector<std::string>& joints, const std::vector<std::string>& moving,
+                               const Eigen::MatrixXd& uk, const std::map<std::string, double>& rest) {
+  Eigen::MatrixXd qk = Eigen::MatrixXd::Zero(static_cast<int>(joints.size()), kStateOrders);
+  for (int j = 0; j < static_cast<int>(joints.size()); ++j) {
+    const auto at = std::find(moving.begin(), moving.end(), joints[j]);
+    if (at != moving.end()) qk.row(j) = uk.row(at - moving.begin());
+    else if (rest.contains(joints[j])) qk(j, 0) = rest.at(joints[j]);
+  }
+  return qk;
+}
+
+// Columns of the whole tree's series for the `moving` joints.
+Eigen::MatrixXd columns(const Eigen::MatrixXd& series, const std::vector<std::string>& joints,
+                        const std::vector<std::string>& moving) {
+  Eigen::MatrixXd out(series.rows(), static_cast<int>(moving.size()));
+  for (int c = 0; c < out.cols(); ++c)
+    out.col(c) = series.col(std::find(joints.begin(), joints.end(), moving[c]) - joints.begin());
+  return out;
+}
+
+void expectChainEqualsWholeTreeAtRest(const json& chain, const json& locked, const std::vector<std::string>& moving,
+                                      const std::map<std::string, double>& rest) {
+  const std::vector<std::string> joints = humanoidJoints();
+  std::mt19937 rng(11);
+  const Eigen::MatrixXd uk = test::randomState(static_cast<int>(moving.size()), kStateOrders - 1, rng, 1.0);
+  const json options = {{"chain", chain}, {"locked", locked}, {"gravity", {0.4, 0.2, -9.8}}};
+  const api::EnergyEvaluation sub = evaluate(stateRequest(test::humanoidUrdf(), uk, options));
+  const api::EnergyEvaluation whole =
+      evaluate(stateRequest(test::humanoidUrdf(), wholeTreeState(joints, moving, uk, rest), {{"gravity", {0.4, 0.2, -9.8}}}));
+  for (int p = 0; p <= 3; ++p) {
+    EXPECT_TRUE(relativelyNear(sub.series.energy[p], whole.series.energy[p], 1e-12)) << "E^(" << p << ")";
+    EXPECT_TRUE(relativelyNear(sub.series.gradient[p], columns(whole.series.gradient[p], joints, moving), 1e-12));
+  }
+  for (int k = 0; k <= 2; ++k)
+    EXPECT_TRUE(relativelyNear(sub.series.force[k], columns(whole.series.force[k], joints, moving), 1e-12)) << k;
+}
+
+TEST(SubChains, TheHumanoidHasOverAHundredLinks) {
+  const std::string urdf = test::humanoidUrdf();
+  int links = 0;
+  for (std::size_t at = urdf.find("<link "); at != std::string::npos; at = urdf.find("<link ", at + 1)) ++links;
+  EXPECT_GE(links, 100);
+  EXPECT_EQ(humanoidJoints().size(), 21u);
+}
+
+TEST(SubChains, AnArmFromTheBaseEqualsTheWholeTreeWithTheOtherJointsAtRest) {
+  std::vector<std::string> moving = {"torso_joint"};
+  moving.insert(moving.end(), kLeftArm.begin(), kLeftArm.end());
+  const std::map<std::string, double> rest = {{"head_pan", -0.3}, {"right_j2", 0.4}, {"right_finger_a_joint", 0.02}};
+  expectChainEqualsWholeTreeAtRest({{"root", "base_link"}, {"tip", "left_tool"}}, rest, moving, rest);
+}
+
+TEST(SubChains, ARootAboveTheBaseBecomesTheFixedBaseWhereItsLockedJointPutsIt) {
+  // torso_joint is above the root: it places the torso and the rest is dropped.
+  const std::map<std::string, double> rest = {{"torso_joint", 0.5}, {"left_finger_b_joint", 0.03}, {"head_tilt", 0.2}};
+  expectChainEqualsWholeTreeAtRest({{"root", "torso"}, {"tip", "left_link_7"}}, rest, kLeftArm, rest);
+  const json response = document(stateRequest(test::humanoidUrdf(), Eigen::MatrixXd::Zero(7, kStateOrders),
+                                              {{"chain", {{"root", "torso"}, {"tip", "left_link_7"}}}}));
+  EXPECT_EQ(response["joints"].get<std::vector<std::string>>(), kLeftArm);
+}
+
+void expectLoadErrorAt(const json& extra, const std::string& field, const std::string& text) {
+  try {
+    document(stateRequest(test::humanoidUrdf(), Eigen::MatrixXd::Zero(7, kStateOrders), extra));
+    ADD_FAILURE() << "expected an error at " << field;
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.field, field) << e.what();
+    EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+  }
+}
+
+TEST(SubChains, BadChainsAndLocksNameTheirField) {
+  const json arm = {{"root", "torso"}, {"tip", "left_link_7"}};
+  expectLoadErrorAt({{"chain", {{"root", "torso"}, {"tip", "no_such_link"}}}}, "/chain/tip", "no link named 'no_such_link'");
+  expectLoadErrorAt({{"chain", {{"root", "left_link_7"}, {"tip", "torso"}}}}, "/chain/tip", "is not below link 'left_link_7'");
+  expectLoadErrorAt({{"chain", arm}, {"locked", {{"left_j9", 0}}}}, "/locked/left_j9", "no joint named 'left_j9'");
+  expectLoadErrorAt({{"chain", arm}, {"locked", {{"left_tool_joint", 0}}}}, "/locked/left_tool_joint", "is fixed");
+  expectLoadErrorAt({{"chain", {{"root", "torso"}, {"tipp", "left_link_7"}}}}, "/chain/tipp", "did you mean \"tip\"");
+}
+
+// ---------------------------------------------------------------------------------------
+// What other tools put in a description.
+
+TEST(OtherTools, GazeboTransmissionRos2ControlAndSensorTagsAreIgnored) {
+  std::string tagged = test::sixAxisArmUrdf();
+  tagged.insert(tagged.find("</robot>"), R"(
+  <gazebo reference="link_1"><material>Gazebo/Orange</material><mu1>0.2</mu1></gazebo>
+  <gazebo><plugin name="control" filename="libgazebo_ros2_control.so"><parameters>c.yaml</parameters></plugin></gazebo>
+  <transmission name="t1"><type>transmission_interface/SimpleTransmission</type>
+    <joint name="joint_1"><hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface></joint>
+    <actuator name="m1"><mechanicalReduction>100</mechanicalReduction></actuator></transmission>
+  <ros2_control name="arm" type="system"><hardware><plugin>mock_components/GenericSystem</plugin></hardware>
+    <joint name="joint_1"><command_interface name="position"/><state_interface name="position"/></joint></ros2_control>
+  <sensor name="camera" update_rate="30"><parent link="tool"/><origin xyz="0 0 0.1"/><camera><image width="640" height="480"/></camera></sensor>
+)");
+  std::mt19937 rng(13);
+  const Eigen::MatrixXd qk = test::randomState(6, kStateOrders - 1, rng, 1.0);
+  const api::EnergyEvaluation plain = evaluate(stateRequest(test::sixAxisArmUrdf(), qk));
+  const api::EnergyEvaluation withTags = evaluate(stateRequest(tagged, qk));
+  for (int k = 0; k <= 2; ++k) EXPECT_EQ(plain.series.force[k], withTags.series.force[k]);
+  for (int p = 0; p <= 3; ++p) EXPECT_EQ(plain.series.energy[p], withTags.series.energy[p]);
+}
+
+TEST(OtherTools, XacroIsRefusedWithWhatToDo) {
+  const std::string xacro = R"(<?xml version="1.0"?>
+<robot xmlns:xacro="http://www.ros.org/wiki/xacro" name="arm">
+  <xacro:property name="length" value="0.3"/>
+  <link name="base"/>
+</robot>)";
+  const std::string message = loadError(xacro);
+  EXPECT_NE(message.find("xacro"), std::string::npos) << message;
+  EXPECT_NE(message.find("expand it first"), std::string::npos) << message;
+}
+
+}  // namespace
+}  // namespace appell
