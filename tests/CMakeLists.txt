@@ -8,6 +8,7 @@ add_library(appell_test_support
   support/robots.cpp
   support/kdl_reference.cpp)
 target_include_directories(appell_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(appell_test_support PRIVATE APPELL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(appell_test_support PUBLIC appell_engine appell_reference
   PRIVATE PkgConfig::OROCOS_KDL kdl_parser urdfdom_model console_bridge)
 

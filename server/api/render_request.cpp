@@ -103,7 +103,7 @@ RenderRobot resolveRenderRobot(const json& request, const model::ModelCatalog& c
     }
     // A .urdf file (resolveModel accepted it): meshes resolve beside it, then in the models directory.
     const model::VisualSet visuals = model::loadVisuals(readText(id), std::filesystem::absolute(id).parent_path().string(),
-                                                        {catalog.directory()});
+                                                        catalog.meshSearchPath());
     checkVisualBudget(visuals, limits, "/model");
     robot.visuals = render::prepareVisuals(visuals);
     robot.visualErrors = visuals.errors;
@@ -111,7 +111,7 @@ RenderRobot resolveRenderRobot(const json& request, const model::ModelCatalog& c
   }
   model::VisualSet visuals;
   try {
-    visuals = model::loadVisuals(request.at("urdf").get<std::string>(), "", {catalog.directory()}, meshAccess);
+    visuals = model::loadVisuals(request.at("urdf").get<std::string>(), "", catalog.meshSearchPath(), meshAccess);
   } catch (const model::MeshAccessError& e) {
     throw ApiError(422, "mesh_not_allowed", "/urdf", e.what());
   }

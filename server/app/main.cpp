@@ -4,6 +4,7 @@
 #include <iterator>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "api/energy_request.hpp"
 #include "api/errors.hpp"
@@ -40,6 +41,10 @@ const char* const kUsage =
     "  --version         print the version\n"
     "  --help            print this text\n"
     "\n"
+    "render, report and serve take --package-path DIR (repeatable): package://NAME/... meshes\n"
+    "resolve as DIR/NAME/... for DIR and every folder under it that holds ROS packages, then\n"
+    "in ROS_PACKAGE_PATH (for a server: only its --robot files), then going up from the URDF file.\n"
+    "\n"
     "\n"
     "Bad input gives {\"error\": {...}} on standard output and exit status 2.\n"
     "The bundled models are read from APPELL_MODELS if set, else from the source tree's models/.\n";
@@ -50,9 +55,28 @@ int fail(const appell::api::ApiError& error) {
   return kBadInput;
 }
 
-const appell::model::ModelCatalog& catalog() {
-  static const appell::model::ModelCatalog instance(appell::model::defaultModelsDirectory());
+// The bundled models; package:// meshes of other robots resolve in `packagePath`, then in
+// ROS_PACKAGE_PATH. Made once, by the first call.
+const appell::model::ModelCatalog& catalog(const std::vector<std::string>& packagePath = {}) {
+  static const appell::model::ModelCatalog instance(appell::model::defaultModelsDirectory(), [&] {
+    std::vector<std::string> path = packagePath;
+    for (const std::string& dir : appell::model::rosPackagePath()) path.push_back(dir);
+    return path;
+  }());
   return instance;
+}
+
+// The arguments of a command without its --package-path DIR (or --package-path=DIR) flags, the
+// folders of which go to `packagePath` in their order. A flag without its folder stays, for the
+// command to refuse.
+std::vector<std::string> withoutPackagePath(const std::vector<std::string>& args, std::vector<std::string>& packagePath) {
+  std::vector<std::string> rest;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i].starts_with("--package-path=")) packagePath.push_back(args[i].substr(15));
+    else if (args[i] == "--package-path" && i + 1 < args.size()) packagePath.push_back(args[++i]);
+    else rest.push_back(args[i]);
+  }
+  return rest;
 }
 
 int modelsCommand() {
@@ -80,7 +104,8 @@ int presetsCommand() {
 int energyCommand(int argc, char** argv) {
   // Flags (--jsonl, --jobs, --help) select the batch mode and its usage.
   for (int i = 2; i < argc; ++i)
-    if (std::string(argv[i]).rfind("--", 0) == 0) return appell::app::jsonlCommand({argv + 2, argv + argc}, catalog);
+    if (std::string(argv[i]).rfind("--", 0) == 0)
+      return appell::app::jsonlCommand({argv + 2, argv + argc}, []() -> const appell::model::ModelCatalog& { return catalog(); });
   if (argc > 3) return fail({400, "usage", "", "energy takes at most one FILE argument"});
   const std::string source = argc == 3 ? argv[2] : "-";
   std::string text;
@@ -111,8 +136,11 @@ int main(int argc, char** argv) {
     if (command == "model") return modelCommand(argc, argv);
     if (command == "presets") return presetsCommand();
     if (command == "serve") return appell::app::serveCommand({argv + 2, argv + argc});
-    if (command == "render") return appell::app::renderCommand({argv + 2, argv + argc}, catalog());
-    if (command == "report") return appell::app::reportCommand({argv + 2, argv + argc}, catalog());
+    std::vector<std::string> packagePath;
+    const std::vector<std::string> args =
+        withoutPackagePath(argc > 2 ? std::vector<std::string>(argv + 2, argv + argc) : std::vector<std::string>{}, packagePath);
+    if (command == "render") return appell::app::renderCommand(args, catalog(packagePath));
+    if (command == "report") return appell::app::reportCommand(args, catalog(packagePath));
     if (command == "--version") {
       std::cout << "appell " << appell::http::version() << '\n';
       return 0;

@@ -35,6 +35,12 @@ const char* const kRenderUsage =
     "  --frames-axes              draw every link frame (x red, y green, z blue)\n"
     "  --background R,G,B         background colour, sRGB components in [0, 1]\n"
     "\n"
+    "robot flags:\n"
+    "  --chain ROOT,TIP           only the joints from link ROOT to link TIP move (--q holds them);\n"
+    "                             ROOT is the fixed base, the other joints below it are locked\n"
+    "  --locked NAME=VALUE,...    joints fixed at these values (rad or m; default 0 with --chain)\n"
+    "  --package-path DIR         where package://NAME/... meshes are (DIR/NAME/...); repeatable\n"
+    "\n"
     "Bad input prints one line on standard error and exits with status 2.\n";
 
 namespace {
@@ -50,8 +56,8 @@ struct Flags {
   bool frameAxes = false;
 };
 
-const char* const kValueFlags[] = {"--model", "--urdf",  "--preset", "--request",    "--q",  "--frames",
-                                   "--width", "--height", "--camera", "--background", "--out"};
+const char* const kValueFlags[] = {"--model",  "--urdf",   "--preset", "--request",    "--q",     "--frames", "--width",
+                                   "--height", "--camera", "--background", "--chain", "--locked", "--out"};
 
 Flags parseFlags(const std::vector<std::string>& args) {
   Flags flags;
@@ -108,12 +114,37 @@ void addView(const Flags& flags, nlohmann::json& request) {
   if (flags.frameAxes) request["frames_axes"] = true;
 }
 
+// --chain ROOT,TIP and --locked NAME=VALUE,… as the request's "chain" and "locked".
+void addModelOptions(const Flags& flags, nlohmann::json& request) {
+  const auto& v = flags.values;
+  if (const auto it = v.find("--chain"); it != v.end()) {
+    const std::size_t comma = it->second.find(',');
+    if (comma == std::string::npos || comma == 0 || comma + 1 == it->second.size() ||
+        it->second.find(',', comma + 1) != std::string::npos)
+      throw BadInput{"--chain: expected ROOT,TIP (two link names), got \"" + it->second + "\""};
+    request["chain"] = {{"root", it->second.substr(0, comma)}, {"tip", it->second.substr(comma + 1)}};
+  }
+  if (const auto it = v.find("--locked"); it != v.end()) {
+    nlohmann::json locked = nlohmann::json::object();
+    std::stringstream in(it->second);
+    for (std::string item; std::getline(in, item, ',');) {
+      const std::size_t eq = item.find('=');
+      if (eq == std::string::npos || eq == 0)
+        throw BadInput{"--locked: expected NAME=VALUE,... (rad or m), got \"" + it->second + "\""};
+      locked[item.substr(0, eq)] = numbers("--locked", item.substr(eq + 1)).at(0);
+    }
+    if (locked.empty()) throw BadInput{"--locked: expected NAME=VALUE,... (rad or m)"};
+    request["locked"] = std::move(locked);
+  }
+}
+
 // "/q/2: …" -> "--q: /q/2: …": the flag a request field came from.
 std::string messageFor(const api::ApiError& e, const Flags& flags) {
   const std::string top = e.field.substr(0, e.field.find('/', 1));
   static const std::map<std::string, std::string> flagOf = {
       {"/q", "--q"},           {"/width", "--width"},   {"/height", "--height"}, {"/camera", "--camera"},
-      {"/background", "--background"}, {"/preset", "--preset"}, {"/frames", "--frames"}};
+      {"/background", "--background"}, {"/preset", "--preset"}, {"/frames", "--frames"},
+      {"/chain", "--chain"},           {"/locked", "--locked"}};
   std::string flag;
   if (const auto it = flagOf.find(top); it != flagOf.end()) flag = it->second;
   else if (top == "/model" || top == "/urdf")
@@ -145,6 +176,7 @@ int poseCommand(const Flags& flags, const model::ModelCatalog& catalog) {
   }
   request["q"] = numbers("--q", v.at("--q"));
   addView(flags, request);
+  addModelOptions(flags, request);
   const std::string& out = v.at("--out");
   const api::RenderRobot robot = api::resolveRenderRobot(request, catalog);
   for (const std::string& error : robot.visualErrors) std::cerr << "appell render: warning: " << error << '\n';
@@ -185,6 +217,7 @@ int sequenceCommand(const Flags& flags, const model::ModelCatalog& catalog) {
   if (frames < 1 || frames > limits.maxFrames)
     throw BadInput{"--frames: expected 1.." + std::to_string(limits.maxFrames) + " frames, got " + std::to_string(frames)};
   addView(flags, request);
+  addModelOptions(flags, request);
   request = api::expandPreset(request);
   const api::RenderRobot robot = api::resolveRenderRobot(request, catalog);  // fails early on a bad robot
   for (const std::string& error : robot.visualErrors) std::cerr << "appell render: warning: " << error << '\n';

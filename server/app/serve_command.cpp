@@ -52,6 +52,11 @@ const char* const kServeUsage =
     "  --models DIR          bundled models (default: APPELL_MODELS or the source tree's models/)\n"
     "  --web DIR             static files served at / (default: APPELL_WEB or the source tree's web/);\n"
     "                        without it only the API is served\n"
+    "  --robot [ID=]FILE     serve the robot of a .urdf file as model ID (default: the file's stem),\n"
+    "                        its meshes with it; repeatable\n"
+    "  --package-path DIR    package://NAME/... meshes resolve as DIR/NAME/... (and in every folder\n"
+    "                        of DIR that holds ROS packages), for --robot files and for requests'\n"
+    "                        inline URDF; repeatable. --robot files also search ROS_PACKAGE_PATH\n"
     "  --threads N           worker threads (default max(16, 4 x cores)); each open connection holds one\n"
     "  --cors ORIGIN         allow cross-origin requests from ORIGIN (or *)\n"
     "  --max-body BYTES      request body limit (default 2097152 = 2 MiB) -> 413\n"
@@ -112,6 +117,16 @@ std::string parseServeFlags(const std::vector<std::string>& args, ServeFlags& fl
         flags.modelsDirectory = value;
       } else if (name == "--web") {
         flags.webDirectory = value;
+      } else if (name == "--package-path") {
+        if (value.empty()) return "--package-path: expected a folder";
+        flags.packagePath.push_back(value);
+      } else if (name == "--robot") {
+        const std::size_t eq = value.find('=');
+        const bool named = eq != std::string::npos && value.substr(0, eq).find('/') == std::string::npos;
+        ServeFlags::Robot robot{named ? value.substr(0, eq) : "", named ? value.substr(eq + 1) : value};
+        if (robot.file.empty()) return "--robot: expected FILE.urdf or ID=FILE.urdf";
+        if (!named) robot.id = std::filesystem::path(robot.file).stem().string();
+        flags.robots.push_back(std::move(robot));
       } else if (name == "--threads") {
         flags.server.threads = static_cast<int>(integer(1, 1024));
       } else if (name == "--cors") {
@@ -170,10 +185,20 @@ int serveCommand(const std::vector<std::string>& args) {
   const std::string modelsDirectory = flags.modelsDirectory.empty() ? model::defaultModelsDirectory() : flags.modelsDirectory;
   std::unique_ptr<model::ModelCatalog> catalog;
   try {
-    catalog = std::make_unique<model::ModelCatalog>(modelsDirectory);
+    catalog = std::make_unique<model::ModelCatalog>(modelsDirectory, flags.packagePath);
   } catch (const std::exception& e) {
     std::cerr << "appell serve: cannot load the models in \"" << modelsDirectory << "\": " << e.what() << '\n';
     return kBadInput;
+  }
+  for (const ServeFlags::Robot& robot : flags.robots) {
+    try {
+      catalog->addRobot(robot.id, robot.file, model::rosPackagePath());
+    } catch (const std::exception& e) {
+      std::cerr << "appell serve: --robot " << robot.file << ": " << e.what() << '\n';
+      return kBadInput;
+    }
+    for (const std::string& error : catalog->visuals(robot.id)->errors)
+      std::cerr << "appell: warning: robot " << robot.id << ": " << error << '\n';
   }
 
   flags.server.webDirectory = flags.webDirectory.empty() ? defaultWebDirectory() : flags.webDirectory;

@@ -13,6 +13,12 @@ struct ServeFlags {
   int port = 8080;                 // 0: any free port (the chosen one is printed)
   std::string modelsDirectory;     // default: model::defaultModelsDirectory()
   std::string webDirectory;        // default: defaultWebDirectory()
+  std::vector<std::string> packagePath;  // --package-path: where package:// meshes resolve
+  struct Robot {
+    std::string id;    // the model id: --robot ID=FILE, else the file's stem
+    std::string file;  // a .urdf file
+  };
+  std::vector<Robot> robots;       // --robot: served beside the bundled models
   bool quiet = false;              // no access log
   http::ServerOptions server;
 };

@@ -1,6 +1,8 @@
 #include "model/catalog.hpp"
 
+#include <algorithm>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <sstream>
@@ -11,7 +13,9 @@
 
 namespace appell::model {
 
-ModelCatalog::ModelCatalog(const std::string& directory) : directory_(directory) {
+ModelCatalog::ModelCatalog(const std::string& directory, const std::vector<std::string>& packagePath)
+    : directory_(directory), meshSearchPath_(packageSearchPath(packagePath)) {
+  meshSearchPath_.push_back(directory);
   const std::string listPath = directory + "/catalog.json";
   std::ifstream in(listPath);
   if (!in) throw ModelError(listPath + ": cannot read the model catalogue");
@@ -32,21 +36,36 @@ ModelCatalog::ModelCatalog(const std::string& directory) : directory_(directory)
       throw ModelError(listPath + ": every model needs string id, name and source (" + e.what() + ")");
     }
     entry.urdfPath = directory + "/" + entry.id + "/" + entry.id + ".urdf";
-    auto model = std::make_shared<const engine::Model>(loadUrdfFile(entry.urdfPath));
-    entry.dof = model->dof;
-    std::ifstream urdf(entry.urdfPath);
-    const std::string text((std::istreambuf_iterator<char>(urdf)), std::istreambuf_iterator<char>());
-    VisualSet visuals = loadVisuals(text, directory + "/" + entry.id, {directory});
-    for (const Visual& v : visuals.visuals) {
-      std::string bytes = exportGlb(v.mesh);
-      std::ostringstream etag;
-      etag << '"' << std::hex << std::hash<std::string>{}(bytes) << '-' << bytes.size() << '"';
-      glb_[{entry.id, v.name}] = {std::move(bytes), etag.str()};
-    }
-    visuals_[entry.id] = std::move(visuals);
-    models_[entry.id] = std::move(model);
-    entries_.push_back(std::move(entry));
+    const std::string urdfDirectory = directory + "/" + entry.id;
+    add(std::move(entry), urdfDirectory, {directory});
   }
+}
+
+void ModelCatalog::addRobot(const std::string& id, const std::string& urdfPath, const std::vector<std::string>& extraPackagePath) {
+  if (id.empty() || id.find_first_of("/\\?#%") != std::string::npos)
+    throw ModelError("robot id \"" + id + "\": expected a non-empty name without / \\ ? # %");
+  if (find(id) != nullptr) throw ModelError("robot id \"" + id + "\" is already taken");
+  std::vector<std::string> searchPath = meshSearchPath_;
+  for (const std::string& dir : packageSearchPath(extraPackagePath)) searchPath.push_back(dir);
+  CatalogEntry entry{id, id, urdfPath, urdfPath, 0};
+  add(std::move(entry), std::filesystem::absolute(urdfPath).parent_path().string(), searchPath);
+}
+
+void ModelCatalog::add(CatalogEntry entry, const std::string& urdfDirectory, const std::vector<std::string>& searchPath) {
+  auto model = std::make_shared<const engine::Model>(loadUrdfFile(entry.urdfPath));
+  entry.dof = model->dof;
+  std::ifstream urdf(entry.urdfPath, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(urdf)), std::istreambuf_iterator<char>());
+  VisualSet visuals = loadVisuals(text, urdfDirectory, searchPath);
+  for (const Visual& v : visuals.visuals) {
+    std::string bytes = exportGlb(v.mesh);
+    std::ostringstream etag;
+    etag << '"' << std::hex << std::hash<std::string>{}(bytes) << '-' << bytes.size() << '"';
+    glb_[{entry.id, v.name}] = {std::move(bytes), etag.str()};
+  }
+  visuals_[entry.id] = std::move(visuals);
+  models_[entry.id] = std::move(model);
+  entries_.push_back(std::move(entry));
 }
 
 const CatalogEntry* ModelCatalog::find(const std::string& id) const {
@@ -68,6 +87,40 @@ const VisualSet* ModelCatalog::visuals(const std::string& id) const {
 const GlbFile* ModelCatalog::meshGlb(const std::string& id, const std::string& visualName) const {
   const auto it = glb_.find({id, visualName});
   return it == glb_.end() ? nullptr : &it->second;
+}
+
+std::vector<std::string> packageSearchPath(const std::vector<std::string>& roots) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> out;
+  const auto addOnce = [&](const fs::path& dir) {
+    const std::string text = dir.lexically_normal().string();
+    if (std::find(out.begin(), out.end(), text) == out.end()) out.push_back(text);
+  };
+  for (const std::string& root : roots) {
+    std::error_code ec;
+    if (!fs::is_directory(root, ec)) continue;
+    addOnce(root);
+    fs::recursive_directory_iterator it(root, fs::directory_options::skip_permission_denied, ec), end;
+    for (; !ec && it != end; it.increment(ec)) {
+      const fs::path& path = it->path();
+      if (path.filename().string().starts_with(".") || it.depth() >= 6) {
+        it.disable_recursion_pending();
+        continue;
+      }
+      if (it->is_directory(ec) && fs::is_regular_file(path / "package.xml", ec)) addOnce(path.parent_path());
+    }
+  }
+  return out;
+}
+
+std::vector<std::string> rosPackagePath() {
+  std::vector<std::string> out;
+  const char* env = std::getenv("ROS_PACKAGE_PATH");
+  if (env == nullptr) return out;
+  std::stringstream in(env);
+  for (std::string dir; std::getline(in, dir, ':');)
+    if (!dir.empty()) out.push_back(dir);
+  return out;
 }
 
 std::string defaultModelsDirectory() {

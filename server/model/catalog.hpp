@@ -18,18 +18,24 @@ struct GlbFile {
 };
 
 struct CatalogEntry {
-  std::string id;        // folder and file name under the models directory
+  std::string id;        // folder and file name under the models directory, or the added robot's id
   std::string name;      // human title
   std::string source;    // where the numbers come from
-  std::string urdfPath;  // models/<id>/<id>.urdf
-  int dof = 0;           // movable joints
+  std::string urdfPath;  // models/<id>/<id>.urdf, or the added robot's file
+  int dof = 0;           // independent coordinates (movable joints that mimic none)
 };
 
 class ModelCatalog {
  public:
   // Reads <directory>/catalog.json and loads every model, its visuals and their GLB once;
-// afterwards the catalogue is immutable and safe to share between threads.
-  explicit ModelCatalog(const std::string& directory);
+  // afterwards (and after addRobot) the catalogue is immutable and safe to share between
+  // threads. package:// meshes resolve in `packagePath` (see packageSearchPath), then in `directory`.
+  explicit ModelCatalog(const std::string& directory, const std::vector<std::string>& packagePath = {});
+
+  // Adds the robot of a .urdf file as `id` (its meshes resolve beside it, in the package path,
+  // then in `extraPackagePath`, and going up from the file). Throws ModelError for a taken id or
+  // a file that is not a robot; a mesh that cannot be read is a visual error, as for bundled ones.
+  void addRobot(const std::string& id, const std::string& urdfPath, const std::vector<std::string>& extraPackagePath = {});
 
   const std::vector<CatalogEntry>& entries() const { return entries_; }
   const CatalogEntry* find(const std::string& id) const;
@@ -40,14 +46,28 @@ class ModelCatalog {
   // A visual's mesh as GLB (converted once, when the catalogue is read); nullptr if unknown.
   const GlbFile* meshGlb(const std::string& id, const std::string& visualName) const;
   const std::string& directory() const { return directory_; }
+  // Where package:// URIs of requests may resolve: the package path's folders, then the models directory.
+  const std::vector<std::string>& meshSearchPath() const { return meshSearchPath_; }
 
  private:
+  void add(CatalogEntry entry, const std::string& urdfDirectory, const std::vector<std::string>& searchPath);
+
   std::string directory_;
+  std::vector<std::string> meshSearchPath_;
   std::vector<CatalogEntry> entries_;
   std::map<std::string, std::shared_ptr<const engine::Model>> models_;
   std::map<std::string, VisualSet> visuals_;
   std::map<std::pair<std::string, std::string>, GlbFile> glb_;  // (model id, visual name)
 };
+
+// The folders under which package://<name>/… may be <folder>/<name>/…: each root itself and
+// every folder that holds a ROS package (a directory with a package.xml, named as the
+// package) below it, up to 6 levels down, hidden folders skipped. Roots that do not exist are
+// skipped too.
+std::vector<std::string> packageSearchPath(const std::vector<std::string>& roots);
+
+// The folders of the ROS_PACKAGE_PATH environment variable (colon-separated), or none.
+std::vector<std::string> rosPackagePath();
 
 // The models directory of this build (the source tree's models/), unless APPELL_MODELS is set.
 std::string defaultModelsDirectory();

@@ -99,6 +99,29 @@ TEST(Cli, BadInputExitsWithStatusTwoAndAnErrorDocument) {
             std::string::npos);
 }
 
+// A link whose principal moments break the triangle inequality (as PR2 and TALOS carry):
+// a warning by default, exit status 2 with strict_inertia.
+TEST(Cli, StrictInertiaTurnsTheWarningIntoStatusTwo) {
+  std::string urdf = test::pendulumUrdf(2.0, 0.3, 0.3);
+  const std::size_t inertia = urdf.find("<inertia ");
+  urdf.replace(inertia, urdf.find("/>", inertia) + 2 - inertia, R"(<inertia ixx="0.01" iyy="0.01" izz="0.12" ixy="0" ixz="0" iyz="0"/>)");
+  json lenient = {{"urdf", urdf}, {"trajectory", {{"type", "state"}, {"q", {0.2}}, {"qd", {1.0}}}}};
+  const CliRun warned = run("energy " + writeFile(lenient.dump(), "lenient.json"));
+  ASSERT_EQ(warned.status, 0) << warned.out;
+  const json response = json::parse(warned.out);
+  ASSERT_EQ(response["warnings"].size(), 1u) << warned.out;
+  EXPECT_EQ(response["warnings"][0]["kind"], "inertia_not_physical");
+  EXPECT_EQ(response["warnings"][0]["link"], "arm");
+  // Computed as given: E^(0) = ½ (m r² + Izz) q̇².
+  EXPECT_NEAR(response["energy"]["0"][0].get<double>(), 0.5 * (2.0 * 0.09 + 0.12), 1e-15);
+  lenient["strict_inertia"] = true;
+  const CliRun refused = run("energy " + writeFile(lenient.dump(), "strict.json"));
+  EXPECT_EQ(refused.status, 2);
+  const json error = json::parse(refused.out)["error"];
+  EXPECT_EQ(error["code"], "invalid_urdf");
+  EXPECT_EQ(error["field"], "/strict_inertia");
+}
+
 // The README's run command: the seed's move on the bundled pendulum (I = 0.701 kg·m²) peaks
 // at the values the paper reports, 1.1e5 J/s⁴ and 2.2e7 J/s⁶ (MATH.md §10: I·44591.39/T⁶, I·5863943.5/T⁸).
 // Bytes that are not UTF-8 are bad input (status 2, an error document that is valid JSON),

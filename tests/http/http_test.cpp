@@ -1236,5 +1236,68 @@ TEST(ServeCommand, BadFlagsAndAPortInUseExitTwo) {
   expectHealthy(shared());
 }
 
+// A new user's first run: their robot's URDF, its meshes in a ROS workspace elsewhere.
+TEST(ServeCommand, ServesARobotFileWithTheMeshesOfItsPackagePath) {
+  const test::RosPackageTree tree = test::writeRosPackageTree("serve_robot");
+  ServeProcess process({"--port", "0", "--models", APPELL_SOURCE_DIR "/models", "--web", "/none", "--robot",
+                        "demo_arm=" + tree.urdfPath, "--package-path", tree.workspace});
+  const std::string port = process.waitFor(std::regex(R"(appell: serving http://127\.0\.0\.1:(\d+)/)"), 60s);
+  ASSERT_FALSE(port.empty()) << process.err;
+  EXPECT_EQ(process.err.find("warning"), std::string::npos) << process.err;
+  httplib::Client c("127.0.0.1", std::stoi(port));
+
+  const auto list = c.Get("/api/v1/models");
+  ASSERT_TRUE(list);
+  const json models = json::parse(list->body);
+  const auto demo = std::find_if(models.begin(), models.end(), [](const json& m) { return m["id"] == "demo_arm"; });
+  ASSERT_NE(demo, models.end()) << list->body;
+  EXPECT_EQ((*demo)["dof"], 1);
+
+  const auto doc = c.Get("/api/v1/models/demo_arm");
+  ASSERT_TRUE(doc);
+  ASSERT_EQ(doc->status, 200) << doc->body;
+  const json document = json::parse(doc->body);
+  std::string daeMesh;
+  for (const json& v : document["visuals"])
+    if (v["link"] == "arm") daeMesh = v["mesh"].get<std::string>();
+  ASSERT_FALSE(daeMesh.empty()) << doc->body;
+  const auto glb = c.Get(daeMesh);
+  ASSERT_TRUE(glb);
+  EXPECT_EQ(glb->status, 200);
+  EXPECT_EQ(glb->get_header_value("Content-Type"), "model/gltf-binary");
+  EXPECT_EQ(glb->body.substr(0, 4), "glTF");
+
+  // The one-link arm at rest at q about y: its centre (r = 0.2 m along x) is at height −r sin q,
+  // so Q = ∂(m g z)/∂q = −m g r cos q, m = 3 kg.
+  const auto energy = c.Post("/api/v1/energy", R"({"model": "demo_arm", "trajectory": {"type": "state", "q": [0.4]}})",
+                             "application/json");
+  ASSERT_TRUE(energy);
+  ASSERT_EQ(energy->status, 200) << energy->body;
+  const json response = json::parse(energy->body);
+  EXPECT_EQ(response["joints"], json({"shoulder"}));
+  EXPECT_NEAR(response["generalized_force"]["0"][0][0].get<double>(), -3 * 9.81 * 0.2 * std::cos(0.4), 1e-12);
+  ::kill(process.pid, SIGTERM);
+  EXPECT_EQ(process.wait(20s), 0) << process.err;
+
+  // Without the package path the robot still serves its dynamics, and says which meshes it lacks.
+  ServeProcess bare({"--port", "0", "--models", APPELL_SOURCE_DIR "/models", "--web", "/none", "--robot", tree.urdfPath});
+  ASSERT_FALSE(bare.waitFor(std::regex(R"(appell: serving http://127\.0\.0\.1:(\d+)/)"), 60s).empty()) << bare.err;
+  EXPECT_NE(bare.err.find("warning: robot demo: link 'arm': mesh URI package://demo_description/meshes/arm.dae"),
+            std::string::npos)
+      << bare.err;
+  ::kill(bare.pid, SIGTERM);
+  EXPECT_EQ(bare.wait(20s), 0) << bare.err;
+
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"--robot", "/no/such/robot.urdf"}, {"--robot", "fanuc_lrmate200ic5h=" + tree.urdfPath}}) {
+    std::vector<std::string> all = {"--port", "0", "--models", APPELL_SOURCE_DIR "/models", "--web", "/none"};
+    all.insert(all.end(), args.begin(), args.end());
+    ServeProcess refused(all);
+    EXPECT_EQ(refused.wait(30s), 2) << refused.err;
+    EXPECT_NE(refused.err.find("appell serve: --robot "), std::string::npos) << refused.err;
+  }
+  std::filesystem::remove_all(tree.root);
+}
+
 }  // namespace
 }  // namespace appell

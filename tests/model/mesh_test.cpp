@@ -1,7 +1,9 @@
 // Meshes: URDF primitives and their exact mass properties, files in every supported
 // format (written here, inline) loading to the same box, mesh URIs, and the GLB export.
 #include "model/mass_properties.hpp"
+#include "model/catalog.hpp"
 #include "model/mesh.hpp"
+#include "model/visuals.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -18,6 +20,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "support/robots.hpp"
 
 namespace appell::model {
 namespace {
@@ -779,6 +783,48 @@ TEST_F(MeshFiles, GlbRoundTripGivesBackTheTriangles) {
     EXPECT_TRUE(relativelyNear(after.inertia, before.inertia, kFloatTol));
   }
   EXPECT_THROW(exportGlb(TriangleMesh{}), MeshError);
+}
+
+}  // namespace
+}  // namespace appell::model
+
+namespace appell::model {
+namespace {
+
+// package:// through a package path: the package sits two folders down in a workspace that is
+// not above the URDF, as `--package-path ws/src` finds it in a colcon or catkin workspace.
+TEST(PackagePath, FindsPackagesNestedInAWorkspace) {
+  const test::RosPackageTree tree = test::writeRosPackageTree("package_path");
+  const std::vector<std::string> searchPath = packageSearchPath({tree.workspace, "/no/such/folder"});
+  EXPECT_EQ(searchPath, (std::vector<std::string>{tree.workspace, tree.workspace + "/vendor_robots"}));
+  std::ifstream in(tree.urdfPath);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string urdfDirectory = fs::path(tree.urdfPath).parent_path().string();
+
+  const VisualSet found = loadVisuals(text, urdfDirectory, searchPath);
+  EXPECT_TRUE(found.errors.empty()) << found.errors.front();
+  ASSERT_EQ(found.visuals.size(), 2u);
+  const Visual& arm = found.visuals[0].link == "arm" ? found.visuals[0] : found.visuals[1];
+  EXPECT_EQ(arm.source, tree.workspace + "/vendor_robots/demo_description/meshes/arm.dae");
+  EXPECT_EQ(arm.mesh.triangles.size(), 4u);
+  // The DAE's tetrahedron, scaled 4 × along x: its corner at 0.1 m along x is at 0.4 m.
+  double reach = 0;
+  for (const Eigen::Vector3d& p : arm.mesh.vertices) reach = std::max(reach, p.x());
+  EXPECT_NEAR(reach, 0.4, 1e-7);  // assimp reads single precision
+
+  const VisualSet lost = loadVisuals(text, urdfDirectory, {});
+  ASSERT_EQ(lost.errors.size(), 2u);
+  for (const std::string& error : lost.errors)
+    EXPECT_NE(error.find("no folder above " + urdfDirectory + " contains a folder named demo_description"), std::string::npos)
+        << error;
+  fs::remove_all(tree.root);
+}
+
+TEST(PackagePath, RosPackagePathIsColonSeparated) {
+  ::setenv("ROS_PACKAGE_PATH", "/opt/ros/humble/share::/home/user/ws/src", 1);
+  EXPECT_EQ(rosPackagePath(), (std::vector<std::string>{"/opt/ros/humble/share", "/home/user/ws/src"}));
+  ::unsetenv("ROS_PACKAGE_PATH");
+  EXPECT_TRUE(rosPackagePath().empty());
 }
 
 }  // namespace

@@ -38,6 +38,7 @@
 #include "render/offscreen.hpp"
 #include "render/png.hpp"
 #include "render/scene.hpp"
+#include "support/robots.hpp"
 
 namespace appell {
 namespace {
@@ -669,6 +670,48 @@ TEST(RenderCli, TheCommittedReportIsTheGeneratorsOutput) {
   }
   EXPECT_EQ(files, std::distance(fs::directory_iterator(committed), fs::directory_iterator()));
   EXPECT_GE(files, 10);
+}
+
+TEST(RenderCli, PackagePathFindsTheMeshesOfAWorkspaceElsewhere) {
+  const test::RosPackageTree tree = test::writeRosPackageTree("render_package_path");
+  const fs::path out = outputDir() / "package_path.png";
+  const std::string pose = "render --urdf " + tree.urdfPath + " --q 0.3 --width 200 --height 150 --out " + out.string();
+  const CliRun found = run(pose + " --package-path " + tree.workspace);
+  ASSERT_EQ(found.status, 0) << found.err;
+  EXPECT_EQ(found.err, "");
+  const model::ModelCatalog withPath(APPELL_SOURCE_DIR "/models", {tree.workspace});
+  const json request = {{"model", tree.urdfPath}, {"q", {0.3}}, {"width", 200}, {"height", 150}};
+  EXPECT_TRUE(api::renderImage(request, withPath, renderer()) == render::readPng(out.string()));
+
+  const CliRun lost = run(pose);
+  EXPECT_EQ(lost.status, 0) << lost.err;
+  EXPECT_NE(lost.err.find("appell render: warning: link 'arm': mesh URI package://demo_description/meshes/arm.dae"),
+            std::string::npos)
+      << lost.err;
+  fs::remove_all(tree.root);
+}
+
+TEST(RenderCli, ChainAndLockedFlagsAreTheRequestsKeys) {
+  const std::string urdf = test::writeTempUrdf(test::humanoidUrdf(), "render_chain");
+  const fs::path out = outputDir() / "chain.png";
+  const CliRun r = run("render --urdf " + urdf + " --chain torso,left_link_7 --locked head_pan=0.8,right_j4=-1.2 "
+                       "--q 0.1,0.2,0.3,0.4,0.5,0.6,0.7 --width 200 --height 150 --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json request = {{"model", urdf},
+                        {"chain", {{"root", "torso"}, {"tip", "left_link_7"}}},
+                        {"locked", {{"head_pan", 0.8}, {"right_j4", -1.2}}},
+                        {"q", {0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7}},
+                        {"width", 200},
+                        {"height", 150}};
+  EXPECT_TRUE(api::renderImage(request, catalog(), renderer()) == render::readPng(out.string()));
+  const CliRun bad = run("render --urdf " + urdf + " --chain torso --q 0 --out " + out.string());
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("--chain: expected ROOT,TIP"), std::string::npos) << bad.err;
+  const CliRun unknown = run("render --urdf " + urdf + " --chain torso,left_link_7 --locked elbow=1 --q 0 --out " + out.string());
+  EXPECT_EQ(unknown.status, 2);
+  EXPECT_EQ(unknown.err.rfind("appell render: --locked: /locked/elbow: ", 0), 0u) << unknown.err;
+  EXPECT_NE(unknown.err.find("locked: no joint named 'elbow'"), std::string::npos) << unknown.err;
+  fs::remove(urdf);
 }
 
 TEST(RenderCli, BadInputGivesOneLineOnStandardErrorAndStatusTwo) {

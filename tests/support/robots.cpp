@@ -393,6 +393,79 @@ std::string humanoidUrdf() {
   return os.str();
 }
 
+std::string colladaTetrahedron(const std::string& diffuse) {
+  return R"(<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+  <asset><unit name="meter" meter="1"/><up_axis>Z_UP</up_axis></asset>
+  <library_effects>
+    <effect id="paint-effect"><profile_COMMON><technique sid="common"><lambert>
+      <diffuse><color>)" + diffuse + R"(</color></diffuse>
+    </lambert></technique></profile_COMMON></effect>
+  </library_effects>
+  <library_materials><material id="paint" name="paint"><instance_effect url="#paint-effect"/></material></library_materials>
+  <library_geometries>
+    <geometry id="tetra" name="tetra"><mesh>
+      <source id="tetra-positions">
+        <float_array id="tetra-positions-array" count="12">0 0 0 0.1 0 0 0 0.1 0 0 0 0.1</float_array>
+        <technique_common><accessor source="#tetra-positions-array" count="4" stride="3">
+          <param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/>
+        </accessor></technique_common>
+      </source>
+      <vertices id="tetra-vertices"><input semantic="POSITION" source="#tetra-positions"/></vertices>
+      <triangles material="paint" count="4">
+        <input semantic="VERTEX" source="#tetra-vertices" offset="0"/>
+        <p>0 2 1 0 1 3 0 3 2 1 2 3</p>
+      </triangles>
+    </mesh></geometry>
+  </library_geometries>
+  <library_visual_scenes>
+    <visual_scene id="scene"><node id="tetra-node">
+      <instance_geometry url="#tetra"><bind_material><technique_common>
+        <instance_material symbol="paint" target="#paint"/>
+      </technique_common></bind_material></instance_geometry>
+    </node></visual_scene>
+  </library_visual_scenes>
+  <scene><instance_visual_scene url="#scene"/></scene>
+</COLLADA>
+)";
+}
+
+RosPackageTree writeRosPackageTree(const std::string& stem) {
+  namespace fs = std::filesystem;
+  static std::atomic<unsigned> counter{0};
+  RosPackageTree tree;
+  tree.root = (fs::temp_directory_path() / ("appell_" + stem + "_" + std::to_string(::getpid()) + "_" +
+                                           std::to_string(counter++))).string();
+  tree.workspace = tree.root + "/ws/src";
+  const fs::path package = fs::path(tree.workspace) / "vendor_robots" / "demo_description";
+  fs::create_directories(package / "meshes");
+  fs::create_directories(fs::path(tree.root) / "elsewhere");
+  std::ofstream(package / "package.xml") << "<package format=\"3\"><name>demo_description</name></package>\n";
+  std::ofstream(package / "meshes" / "arm.dae") << colladaTetrahedron("0.9 0.3 0.1 1");
+  fs::copy_file(fs::path(APPELL_SOURCE_DIR) / "models/fanuc_lrmate200ic5h/meshes/base_link.stl", package / "meshes" / "base.stl");
+  tree.urdfPath = tree.root + "/elsewhere/demo.urdf";
+  std::ofstream(tree.urdfPath) << R"(<?xml version="1.0"?>
+<robot name="demo">
+  <material name="steel"><color rgba="0.2 0.3 0.8 1"/></material>
+  <link name="base_link">
+    <visual><geometry><mesh filename="package://demo_description/meshes/base.stl" scale="0.5 0.5 0.5"/></geometry>
+      <material name="steel"/></visual>
+  </link>
+  <link name="arm">
+    <inertial><origin xyz="0.2 0 0"/><mass value="3"/><inertia ixx="0.01" iyy="0.05" izz="0.05" ixy="0" ixz="0" iyz="0"/></inertial>
+    <visual><geometry><mesh filename="package://demo_description/meshes/arm.dae" scale="4 1 1"/></geometry></visual>
+  </link>
+  <joint name="shoulder" type="revolute"><parent link="base_link"/><child link="arm"/><origin xyz="0 0 0.3"/>
+    <axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="50" velocity="2"/></joint>
+  <gazebo reference="arm"><material>Gazebo/Orange</material></gazebo>
+  <transmission name="shoulder_transmission"><type>transmission_interface/SimpleTransmission</type>
+    <joint name="shoulder"><hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface></joint>
+    <actuator name="shoulder_motor"><mechanicalReduction>50</mechanicalReduction></actuator></transmission>
+</robot>
+)";
+  return tree;
+}
+
 std::string writeTempUrdf(const std::string& urdfText, const std::string& stem) {
   static std::atomic<unsigned> counter{0};
   const auto path = std::filesystem::temp_directory_path() /
