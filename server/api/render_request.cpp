@@ -194,18 +194,20 @@ void renderTrajectory(const json& rawRequest, int frames, const RenderRobot& rob
   if (frames < 1 || frames > limits.maxFrames)
     invalidValue("/frames", "expected 1.." + std::to_string(limits.maxFrames) + " frames, got " + std::to_string(frames));
   const json request = expandPreset(expectObject(rawRequest, ""));
-  const RenderView view = readRenderView(request, *robot.model, limits);
+  RenderView view = readRenderView(request, *robot.model, limits);
   json tuning;
   const EnergyRequest move = readEnergyRequest(request, robot.model);
   std::optional<SampledTrajectory> tuned;
   const SampledTrajectory& trajectory = trajectoryToEvaluate(move, tuned, tuning);
   const double start = trajectory.motion->startTime(), end = trajectory.motion->endTime();
-  Eigen::VectorXd q(robot.model->dof);
+  std::vector<double> times(frames);
+  std::vector<Eigen::VectorXd>& poses = view.scene.framedPoses;  // one camera for every frame
+  poses.assign(frames, Eigen::VectorXd(robot.model->dof));
   for (int k = 0; k < frames; ++k) {
-    const double t = frames == 1 ? start : k == frames - 1 ? end : start + (end - start) * k / (frames - 1);
-    trajectory.motion->derivativesInto(t, 0, q);
-    onFrame(k, t, q, draw(renderer, sceneOf(robot, view, q), view));
+    times[k] = frames == 1 ? start : k == frames - 1 ? end : start + (end - start) * k / (frames - 1);
+    trajectory.motion->derivativesInto(times[k], 0, poses[k]);
   }
+  for (int k = 0; k < frames; ++k) onFrame(k, times[k], poses[k], draw(renderer, sceneOf(robot, view, poses[k]), view));
 }
 
 render::Renderer& sharedRenderer() {

@@ -10,7 +10,7 @@
 //   "width", "height"  image size, px, integers 1..4096 (default 800 × 600)
 //   "camera"       {"azimuth" deg, "elevation" deg in (−90, 90), "distance" m > 0,
 //                   "target" [x, y, z] m, "fov" deg in [1, 150]}: an orbit camera about the
-//                   target; each key left out frames the arm's whole reach (render::buildScene)
+//                   target; each key left out frames the robot in the drawn pose(s) (render::buildScene)
 //   "frames_axes"  true: RGB axes at every link frame, drawn on top
 //   "background"   [r, g, b] sRGB in [0, 1]
 //   "sensor"       {"link", "point" m in the link frame}: a marker (the accelerometer's keys)

@@ -31,7 +31,7 @@ const char* const kRenderUsage =
     "view flags:\n"
     "  --width W --height H       image size in pixels, 1..4096 (default 800 x 600)\n"
     "  --camera AZ,EL,DIST[,X,Y,Z]  orbit camera: azimuth and elevation (deg), distance (m),\n"
-    "                             target (m); default: frames the arm's whole reach\n"
+    "                             target (m); default: frames the robot in the drawn pose(s)\n"
     "  --frames-axes              draw every link frame (x red, y green, z blue)\n"
     "  --background R,G,B         background colour, sRGB components in [0, 1]\n"
     "\n"

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <stdexcept>
@@ -53,23 +54,6 @@ double niceStep(double length, int count) {
 Color mixColor(const Eigen::Vector3f& a, const Eigen::Vector3f& b, float t) {
   const Eigen::Vector3f c = (1 - t) * a + t * b;
   return {c.x(), c.y(), c.z(), 1.0f};
-}
-
-// Points spread over what the default camera frames: the reach sphere, its part below the
-// floor pushed up onto the floor.
-std::vector<Eigen::Vector3d> framedPoints(const Reach& reach) {
-  const double floor = std::min(reach.floor, reach.center.z());
-  std::vector<Eigen::Vector3d> points;
-  for (int i = 0; i <= 12; ++i) {
-    const double el = std::numbers::pi * (i / 12.0 - 0.5);
-    for (int j = 0; j < 24; ++j) {
-      const double az = 2 * std::numbers::pi * j / 24;
-      Eigen::Vector3d p = reach.center + reach.radius * Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
-      p.z() = std::max(p.z(), floor);
-      points.push_back(p);
-    }
-  }
-  return points;
 }
 
 // The smallest camera distance at which every point is in view with `margin` (a fraction of the
@@ -225,6 +209,40 @@ Reach reachOf(const engine::Model& model, const std::vector<PreparedVisual>& vis
   return reach;
 }
 
+namespace {
+
+// What the default camera frames: the corners of each visual's bounding box at every framed
+// pose (the joint origins too, for a robot without visuals).
+std::vector<Eigen::Vector3d> framedPoints(const engine::Model& model, const std::vector<PreparedVisual>& visuals,
+                                          const std::vector<Eigen::VectorXd>& poses) {
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> boxes;  // per visual: lowest and highest corner, own frame
+  for (const PreparedVisual& v : visuals) {
+    Eigen::Vector3d low = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), high = -low;
+    for (const Eigen::Vector3f& x : v.mesh->positions) low = low.cwiseMin(x.cast<double>()), high = high.cwiseMax(x.cast<double>());
+    boxes.emplace_back(low, high);
+  }
+  engine::Data data(model, 1);
+  std::vector<Eigen::Vector3d> points;
+  for (const Eigen::VectorXd& q : poses) {
+    const std::vector<Eigen::Isometry3d>& bodyPose = engine::forwardKinematics(model, data, engine::toJointValues(model, q));
+    for (const Eigen::Isometry3d& pose : bodyPose) points.push_back(pose.translation());
+    for (std::size_t k = 0; k < visuals.size(); ++k) {
+      const engine::Frame* frame = engine::findFrame(model, visuals[k].link);
+      if (frame == nullptr || !(boxes[k].first.array() <= boxes[k].second.array()).all()) continue;
+      const Eigen::Isometry3d toWorld = linkPose(*frame, bodyPose) * visuals[k].origin;
+      for (int corner = 0; corner < 8; ++corner) {
+        const Eigen::Vector3d local((corner & 1 ? boxes[k].second : boxes[k].first).x(),
+                                    (corner & 2 ? boxes[k].second : boxes[k].first).y(),
+                                    (corner & 4 ? boxes[k].second : boxes[k].first).z());
+        points.push_back(toWorld * local);
+      }
+    }
+  }
+  return points;
+}
+
+}  // namespace
+
 Scene buildScene(const engine::Model& model, const std::vector<PreparedVisual>& visuals, const Eigen::VectorXd& qUser,
                  const SceneOptions& options) {
   if (qUser.size() != model.dof)
@@ -246,17 +264,18 @@ Scene buildScene(const engine::Model& model, const std::vector<PreparedVisual>& 
     scene.objects.push_back({v.name, v.link, v.mesh, linkPose(*frame, bodyPose) * v.origin, v.color, false, true});
   }
 
-  // Camera: by default it looks at the middle of the framed region (the reach sphere above the
-  // floor) from the nearest distance at which all of that region is in view.
+  // Camera: by default it looks at the middle of the drawn robot's bounding box (over every
+  // framed pose) from the nearest distance at which all of it is in view.
   OrbitCamera& camera = scene.camera;
   camera.fovy = options.camera.fovy.value_or(camera.fovy);
   camera.azimuth = options.camera.azimuth.value_or(camera.azimuth);
   camera.elevation = options.camera.elevation.value_or(camera.elevation);
-  const std::vector<Eigen::Vector3d> framed = framedPoints(scene.reach);
-  const double floor = std::min(scene.reach.floor, scene.reach.center.z());
-  camera.target = options.camera.target.value_or(
-      Eigen::Vector3d(scene.reach.center.x(), scene.reach.center.y(), 0.5 * (std::max(floor, scene.reach.center.z() - r) + scene.reach.center.z() + r)));
-  camera.distance = options.camera.distance.value_or(fitDistance(camera, options.aspect, framed, 0.04));
+  std::vector<Eigen::Vector3d> framed =
+      framedPoints(model, visuals, options.framedPoses.empty() ? std::vector<Eigen::VectorXd>{qUser} : options.framedPoses);
+  Eigen::Vector3d low = framed.front(), high = framed.front();
+  for (const Eigen::Vector3d& p : framed) low = low.cwiseMin(p), high = high.cwiseMax(p);
+  camera.target = options.camera.target.value_or(0.5 * (low + high));
+  camera.distance = options.camera.distance.value_or(fitDistance(camera, options.aspect, framed, 0.06));
   const double reachDistance = (camera.target - scene.reach.center).norm() + r;
   camera.nearPlane = 0.02 * camera.distance;
   camera.farPlane = camera.distance + 4 * reachDistance;

@@ -73,7 +73,7 @@ struct OrbitCamera {
   Eigen::Matrix4d projection(double aspect) const;  // camera -> clip (OpenGL conventions), aspect = width / height
 };
 
-// Camera settings to override; each one left empty takes the default that frames the reach.
+// Camera settings to override; each one left empty takes the default that frames the drawn robot.
 struct CameraOptions {
   std::optional<double> azimuth, elevation, distance, fovy;  // deg, deg, m, deg
   std::optional<Eigen::Vector3d> target;                     // m, world
@@ -94,14 +94,16 @@ struct SceneOptions {
   double axesLength = 0;           // m; 0: 12 % of the reach radius
   std::optional<SensorMarker> sensor;
   bool grid = true;                // ground grid on the floor (Reach::floor) and the robot's footprint on it
+  // Joint values (URDF order) of the poses the default camera frames, so that every frame of
+  // a move is seen from one place; empty: the pose drawn.
+  std::vector<Eigen::VectorXd> framedPoses;
   Eigen::Vector3f background{0.80f, 0.83f, 0.87f};  // sRGB
 };
 
 // A sphere that contains the robot in every pose: centred on the first joint's axis, radius
 // = the longest chain of rigid distances between successive joint axes plus the farthest
 // visual vertex from its body's joint (prismatic joints add their largest finite travel).
-// The default camera frames the part of it above `floor` (a robot stands on its floor) as
-// closely as the field of view allows, from whatever azimuth and elevation.
+// It sizes the floor grid, the frame axes and the clipping planes.
 struct Reach {
   Eigen::Vector3d center = Eigen::Vector3d::Zero();  // m, world
   double radius = 0.5;                               // m

@@ -251,12 +251,15 @@ Robot robot(const std::string& id) { return {catalog().model(id), render::prepar
 
 // The pendulum's red bar (centre 0.3 m from the axis along the arm's x) lies along world +x at
 // q = 0 and along +y at q = π/2; its pixels follow the projection of its centre. With the
-// default camera (azimuth −60°) +x runs to the right and toward the viewer, +y to the right and
-// away (up the image): the two centroids differ in both image coordinates.
+// default camera (azimuth −60°, framing both poses) +x runs to the right and toward the viewer,
+// +y to the right and away (up the image): the two centroids differ in both image coordinates.
 TEST(Silhouette, PendulumBarTurnsFromXToY) {
   const Robot pendulum = robot("pendulum");
-  const render::Scene atZero = render::buildScene(*pendulum.model, pendulum.visuals, Eigen::VectorXd::Constant(1, 0.0));
-  const render::Scene atQuarter = render::buildScene(*pendulum.model, pendulum.visuals, Eigen::VectorXd::Constant(1, kPi / 2));
+  render::SceneOptions options;
+  options.framedPoses = {Eigen::VectorXd::Constant(1, 0.0), Eigen::VectorXd::Constant(1, kPi / 2)};
+  options.camera.distance = 3;  // far enough that the bar's pixel centroid is its centre's projection
+  const render::Scene atZero = render::buildScene(*pendulum.model, pendulum.visuals, options.framedPoses[0], options);
+  const render::Scene atQuarter = render::buildScene(*pendulum.model, pendulum.visuals, options.framedPoses[1], options);
   const Centroid a = centroidOf(renderer().render(atZero, 400, 300), isRed);
   const Centroid b = centroidOf(renderer().render(atQuarter, 400, 300), isRed);
   ASSERT_GT(a.count, 200);
@@ -355,29 +358,39 @@ TEST(Scene, TheReachSphereHoldsEveryVertexInEveryPose) {
   }
 }
 
-TEST(Scene, TheDefaultCameraSeesTheWholeReachAboveTheFloor) {
+// Every vertex drawn is in the picture, from any azimuth and for any aspect, and some reach
+// the edge of a 6 % margin: the camera frames the pose, not the whole reach. With two framed
+// poses both are in view.
+TEST(Scene, TheDefaultCameraFramesTheDrawnPoses) {
   const Robot fanuc = robot("fanuc_lrmate200ic5h");
+  Eigen::VectorXd folded(5), stretched = Eigen::VectorXd::Zero(5);
+  folded << 0.5, 0.4, 0.9, -0.6, 0;
+  stretched(1) = -0.8;
   for (double azimuth : {-150.0, -60.0, 0.0, 90.0})
     for (double aspect : {0.5, 4.0 / 3.0, 2.5}) {
       render::SceneOptions options;
       options.camera.azimuth = azimuth;
       options.aspect = aspect;
-      const render::Scene scene = render::buildScene(*fanuc.model, fanuc.visuals, Eigen::VectorXd::Zero(5), options);
       const int height = 300, width = static_cast<int>(std::lround(300 * aspect));
-      const render::Reach& reach = scene.reach;
-      for (int k = 0; k < 64; ++k) {
-        const double a = 2 * kPi * k / 64;
-        for (double z : {std::max(reach.floor, reach.center.z() - reach.radius), reach.center.z(), reach.center.z() + reach.radius * 0.999}) {
-          const double rho = std::sqrt(std::max(0.0, reach.radius * reach.radius - std::pow(z - reach.center.z(), 2)));
-          const Eigen::Vector3d p = reach.center + Eigen::Vector3d(rho * std::cos(a), rho * std::sin(a), z - reach.center.z());
-          const Eigen::Vector3d image = scene.project(p, width, height);
-          EXPECT_GE(image.x(), 0);
-          EXPECT_LE(image.x(), width);
-          EXPECT_GE(image.y(), 0);
-          EXPECT_LE(image.y(), height);
-          EXPECT_GT(image.z(), scene.camera.nearPlane);
-        }
-      }
+      const auto extent = [&](const render::Scene& scene, const Eigen::VectorXd& q) {
+        // The largest |x| and |y| of a vertex from the image centre, as a fraction of the half-size.
+        const render::Scene at = render::buildScene(*fanuc.model, fanuc.visuals, q);
+        double most = 0;
+        for (const render::SceneObject& o : at.objects)
+          for (const Eigen::Vector3f& v : o.mesh->positions) {
+            const Eigen::Vector3d image = scene.project(o.pose * v.cast<double>(), width, height);
+            EXPECT_GT(image.z(), scene.camera.nearPlane);
+            most = std::max({most, std::abs(image.x() / width * 2 - 1), std::abs(image.y() / height * 2 - 1)});
+          }
+        return most;
+      };
+      const render::Scene one = render::buildScene(*fanuc.model, fanuc.visuals, folded, options);
+      EXPECT_LE(extent(one, folded), 0.94 + 1e-6) << azimuth << " " << aspect;
+      EXPECT_GE(extent(one, folded), 0.85) << azimuth << " " << aspect;
+      options.framedPoses = {folded, stretched};
+      const render::Scene both = render::buildScene(*fanuc.model, fanuc.visuals, folded, options);
+      EXPECT_LE(extent(both, folded), 0.94 + 1e-6);
+      EXPECT_LE(extent(both, stretched), 0.94 + 1e-6);
     }
 }
 
