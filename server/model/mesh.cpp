@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <string_view>
 #include <unordered_map>
@@ -39,12 +40,15 @@ Affine toAffine(const aiMatrix4x4& m) {
 
 // Appends every mesh under `node` to `out`, transformed by T_root_node. A transform with
 // negative determinant mirrors the mesh, so its triangles are re-wound to stay outward.
-void flattenNode(const aiScene& scene, const aiNode& node, const Affine& parentTransform, TriangleMesh& out) {
+// Only the meshes of `material` with material >= 0.
+void flattenNode(const aiScene& scene, const aiNode& node, const Affine& parentTransform, TriangleMesh& out,
+                 int material = -1) {
   const Affine transform = parentTransform * toAffine(node.mTransformation);
   const bool mirrored = transform.linear().determinant() < 0;
   for (unsigned i = 0; i < node.mNumMeshes; ++i) {
     if (node.mMeshes[i] >= scene.mNumMeshes) continue;
     const aiMesh& mesh = *scene.mMeshes[node.mMeshes[i]];
+    if (material >= 0 && mesh.mMaterialIndex != static_cast<unsigned>(material)) continue;
     const auto base = static_cast<std::uint32_t>(out.vertices.size());
     for (unsigned v = 0; v < mesh.mNumVertices; ++v) {
       const aiVector3D& p = mesh.mVertices[v];
@@ -64,7 +68,7 @@ void flattenNode(const aiScene& scene, const aiNode& node, const Affine& parentT
       out.triangles.push_back(tri);
     }
   }
-  for (unsigned c = 0; c < node.mNumChildren; ++c) flattenNode(scene, *node.mChildren[c], transform, out);
+  for (unsigned c = 0; c < node.mNumChildren; ++c) flattenNode(scene, *node.mChildren[c], transform, out, material);
 }
 
 // Key of a position for exact welding; +0.0 stands for −0.0 too.
@@ -198,7 +202,10 @@ std::string resolveInsideSearchPath(const std::string& uri, const std::string& p
 // apart), and weld() joins equal positions across the meshes of the scene (an OBJ with
 // several objects). Nothing is merged by a tolerance: near-coincident vertices of a
 // sloppy file stay apart and its mesh reports closed == false.
-TriangleMesh loadMesh(const std::string& path, const Vector3& scale) {
+namespace {
+
+// The checked, imported scene of a mesh file; `importer` owns it.
+const aiScene& readScene(Assimp::Importer& importer, const std::string& path, const Vector3& scale) {
   if (!isRegularFile(path)) {
     std::error_code ec;
     throw MeshError("mesh file " + path + ": " + (fs::exists(path, ec) ? "not a regular file" : "no such file"));
@@ -216,7 +223,6 @@ TriangleMesh loadMesh(const std::string& path, const Vector3& scale) {
     throw MeshError(s.str());
   }
 
-  Assimp::Importer importer;
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
   importer.SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS, aiComponent_NORMALS | aiComponent_TANGENTS_AND_BITANGENTS |
                                                           aiComponent_COLORS | aiComponent_TEXCOORDS |
@@ -233,16 +239,58 @@ TriangleMesh loadMesh(const std::string& path, const Vector3& scale) {
     throw MeshError("mesh file " + path + ": cannot be read" + (why.empty() ? std::string() : ": " + why));
   }
 
+  return *scene;
+}
+
+// The scene's triangles (of one material, or all for -1), scaled and welded.
+TriangleMesh sceneMesh(const aiScene& scene, const Vector3& scale, int material) {
   TriangleMesh raw;
-  flattenNode(*scene, *scene->mRootNode, Affine::Identity(), raw);
+  flattenNode(scene, *scene.mRootNode, Affine::Identity(), raw, material);
   for (auto& v : raw.vertices) v = v.cwiseProduct(scale);
   if (scale.prod() < 0)
     for (auto& t : raw.triangles) std::swap(t[1], t[2]);
+  return weld(raw);
+}
 
-  TriangleMesh mesh = weld(raw);
+// A material's colour: glTF's base colour, else the diffuse colour, with the opacity as alpha;
+// none for assimp's default material (STL, OBJ without .mtl).
+std::optional<Eigen::Vector4d> materialColour(const aiMaterial& material) {
+  aiString name;
+  if (material.Get(AI_MATKEY_NAME, name) == AI_SUCCESS && std::string_view(name.C_Str()) == AI_DEFAULT_MATERIAL_NAME)
+    return std::nullopt;
+  aiColor4D colour;
+  if (material.Get(AI_MATKEY_BASE_COLOR, colour) != AI_SUCCESS && material.Get(AI_MATKEY_COLOR_DIFFUSE, colour) != AI_SUCCESS)
+    return std::nullopt;
+  float opacity = 1;
+  if (material.Get(AI_MATKEY_OPACITY, opacity) != AI_SUCCESS) opacity = colour.a;
+  const Eigen::Vector4d rgba(colour.r, colour.g, colour.b, std::min(colour.a, opacity));
+  if (!rgba.allFinite()) return std::nullopt;
+  return rgba.cwiseMax(0.0).cwiseMin(1.0);
+}
+
+}  // namespace
+
+TriangleMesh loadMesh(const std::string& path, const Vector3& scale) {
+  Assimp::Importer importer;
+  TriangleMesh mesh = sceneMesh(readScene(importer, path, scale), scale, -1);
   if (mesh.triangles.empty()) throw MeshError("mesh file " + path + ": holds no triangle");
   return mesh;
 }
+
+std::vector<MeshPart> loadMeshParts(const std::string& path, const Vector3& scale) {
+  Assimp::Importer importer;
+  const aiScene& scene = readScene(importer, path, scale);
+  std::vector<MeshPart> parts;
+  for (unsigned m = 0; m < std::max(scene.mNumMaterials, 1u); ++m) {
+    MeshPart part{sceneMesh(scene, scale, static_cast<int>(m)), std::nullopt};
+    if (part.mesh.triangles.empty()) continue;
+    if (m < scene.mNumMaterials && scene.mMaterials[m] != nullptr) part.rgba = materialColour(*scene.mMaterials[m]);
+    parts.push_back(std::move(part));
+  }
+  if (parts.empty()) throw MeshError("mesh file " + path + ": holds no triangle");
+  return parts;
+}
+
 
 TriangleMesh boxMesh(const Vector3& size) {
   requirePositive(size.x(), "box size x");

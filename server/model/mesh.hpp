@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -50,6 +51,16 @@ enum class MeshAccess {
 // authored (see mesh.cpp). Throws MeshError naming `path` when the file is missing,
 // unreadable or corrupt, or holds no triangle.
 TriangleMesh loadMesh(const std::string& path, const Eigen::Vector3d& scale = Eigen::Vector3d::Ones());
+
+// One material's triangles of a mesh file, with its colour (none: the file gives none).
+struct MeshPart {
+  TriangleMesh mesh;
+  std::optional<Eigen::Vector4d> rgba;  // RGBA in [0, 1] as the file gives it: glTF base colour or diffuse, alpha = opacity
+};
+
+// The same file as loadMesh reads, split by material (each part welded on its own), in the
+// file's material order; parts without triangles left out. Throws as loadMesh does.
+std::vector<MeshPart> loadMeshParts(const std::string& path, const Eigen::Vector3d& scale = Eigen::Vector3d::Ones());
 
 // URDF <box size="x y z">: centred at the origin, edges along the axes. Sizes in m, > 0.
 TriangleMesh boxMesh(const Eigen::Vector3d& size);

@@ -16,24 +16,24 @@ Eigen::Isometry3d toIsometry(const urdf::Pose& pose) {
   return t;
 }
 
-// The tessellated geometry and a description of where it came from.
-std::pair<TriangleMesh, std::string> geometryMesh(const urdf::Geometry& geometry, const std::string& urdfDirectory,
-                                                  const std::vector<std::string>& searchPath, MeshAccess access) {
+// The tessellated geometry (a mesh file: one part per material) and where it came from.
+std::pair<std::vector<MeshPart>, std::string> geometryParts(const urdf::Geometry& geometry, const std::string& urdfDirectory,
+                                                            const std::vector<std::string>& searchPath, MeshAccess access) {
   switch (geometry.type) {
     case urdf::Geometry::BOX: {
       const auto& box = static_cast<const urdf::Box&>(geometry);
-      return {boxMesh({box.dim.x, box.dim.y, box.dim.z}), "box"};
+      return {{{boxMesh({box.dim.x, box.dim.y, box.dim.z}), std::nullopt}}, "box"};
     }
     case urdf::Geometry::CYLINDER: {
       const auto& c = static_cast<const urdf::Cylinder&>(geometry);
-      return {cylinderMesh(c.radius, c.length), "cylinder"};
+      return {{{cylinderMesh(c.radius, c.length), std::nullopt}}, "cylinder"};
     }
     case urdf::Geometry::SPHERE:
-      return {sphereMesh(static_cast<const urdf::Sphere&>(geometry).radius), "sphere"};
+      return {{{sphereMesh(static_cast<const urdf::Sphere&>(geometry).radius), std::nullopt}}, "sphere"};
     case urdf::Geometry::MESH: {
       const auto& m = static_cast<const urdf::Mesh&>(geometry);
       const std::string path = resolveMeshUri(m.filename, urdfDirectory, searchPath, access);
-      return {loadMesh(path, {m.scale.x, m.scale.y, m.scale.z}), path};
+      return {loadMeshParts(path, {m.scale.x, m.scale.y, m.scale.z}), path};
     }
   }
   throw MeshError("unknown geometry type");
@@ -54,21 +54,29 @@ VisualSet loadVisuals(const std::string& urdfText, const std::string& urdfDirect
   for (const auto& [linkName, link] : robot->links_) {
     for (const urdf::VisualSharedPtr& v : link->visual_array) {
       if (v == nullptr || v->geometry == nullptr) continue;
-      Visual visual;
-      visual.link = linkName;
-      const int k = perLink[linkName]++;
-      visual.name = k == 0 ? linkName : linkName + "_" + std::to_string(k);
-      visual.origin = toIsometry(v->origin);
+      // The URDF's material, by value or by the name of a top-level <material>; grey without one.
+      Eigen::Vector4d urdfColour(0.7, 0.7, 0.7, 1.0);
       if (v->material != nullptr) {
         const urdf::Color& c = v->material->color;
-        visual.rgba << c.r, c.g, c.b, c.a;
-        // A material given by name only is defined at the top level of the robot.
+        urdfColour << c.r, c.g, c.b, c.a;
         if (const auto named = robot->getMaterial(v->material_name); named != nullptr && c.r == 0 && c.g == 0 && c.b == 0)
-          visual.rgba << named->color.r, named->color.g, named->color.b, named->color.a;
+          urdfColour << named->color.r, named->color.g, named->color.b, named->color.a;
       }
       try {
-        std::tie(visual.mesh, visual.source) = geometryMesh(*v->geometry, urdfDirectory, searchPath, access);
-        out.visuals.push_back(std::move(visual));
+        auto [parts, source] = geometryParts(*v->geometry, urdfDirectory, searchPath, access);
+        // One visual per material of a mesh file, coloured as the file says (as RViz draws
+        // them); the URDF's colour where the file gives none.
+        for (MeshPart& part : parts) {
+          Visual visual;
+          visual.link = linkName;
+          const int k = perLink[linkName]++;
+          visual.name = k == 0 ? linkName : linkName + "_" + std::to_string(k);
+          visual.origin = toIsometry(v->origin);
+          visual.rgba = part.rgba.value_or(urdfColour);
+          visual.source = source;
+          visual.mesh = std::move(part.mesh);
+          out.visuals.push_back(std::move(visual));
+        }
       } catch (const MeshAccessError& e) {
         throw MeshAccessError("link '" + linkName + "': " + e.what());
       } catch (const std::exception& e) {

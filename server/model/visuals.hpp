@@ -15,7 +15,7 @@ struct Visual {
   std::string name;                 // unique within the robot: "<link>" or "<link>_<k>" (k = 1, 2, … for further visuals)
   std::string source;               // the mesh file (resolved path), or "box", "cylinder", "sphere"
   Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  // in the link frame
-  Eigen::Vector4d rgba{0.7, 0.7, 0.7, 1.0};                  // from the URDF material, grey if none
+  Eigen::Vector4d rgba{0.7, 0.7, 0.7, 1.0};                  // the mesh file's material, else the URDF's, else grey
   TriangleMesh mesh;                // in the visual's own frame (origin applies), m, scale applied
 };
 
@@ -24,7 +24,8 @@ struct VisualSet {
   std::vector<std::string> errors;  // meshes that could not be read: "link 'x': <file>: why"
 };
 
-// Reads every <visual> of a URDF already accepted by loadUrdf. Mesh URIs resolve against
+// Reads every <visual> of a URDF already accepted by loadUrdf; a mesh file of several
+// materials gives one Visual per material. Mesh URIs resolve against
 // urdfDirectory ("" for URDF given as text) and searchPath (see resolveMeshUri). A mesh that
 // cannot be read is left out and reported in `errors`; the robot still loads for dynamics.
 // A URI that `access` does not allow throws MeshAccessError (naming the link and the URI).

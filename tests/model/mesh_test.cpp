@@ -829,3 +829,38 @@ TEST(PackagePath, RosPackagePathIsColonSeparated) {
 
 }  // namespace
 }  // namespace appell::model
+
+namespace appell::model {
+namespace {
+
+// An OBJ of two quads in two .mtl materials comes back as two coloured parts; the quads
+// without materials, and an STL, as one part without a colour.
+TEST(MeshParts, OneColouredPartPerMaterial) {
+  const fs::path dir = fs::temp_directory_path() / ("appell_parts_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "two.mtl") << "newmtl red\nKd 0.8 0.1 0.1\nd 1\nnewmtl glass\nKd 0.2 0.4 0.9\nd 0.5\n";
+  const std::string vertices = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n";
+  std::ofstream(dir / "two.obj") << "mtllib two.mtl\n" << vertices << "usemtl red\nf 1 2 3 4\nusemtl glass\nf 5 6 7 8\n";
+  const std::vector<MeshPart> parts = loadMeshParts((dir / "two.obj").string());
+  ASSERT_EQ(parts.size(), 2u);
+  EXPECT_EQ(parts[0].mesh.triangles.size(), 2u);
+  EXPECT_EQ(parts[1].mesh.triangles.size(), 2u);
+  ASSERT_TRUE(parts[0].rgba && parts[1].rgba);
+  EXPECT_TRUE(parts[0].rgba->isApprox(Eigen::Vector4d(0.8, 0.1, 0.1, 1), 1e-6)) << parts[0].rgba->transpose();
+  EXPECT_TRUE(parts[1].rgba->isApprox(Eigen::Vector4d(0.2, 0.4, 0.9, 0.5), 1e-6)) << parts[1].rgba->transpose();
+  EXPECT_NEAR(parts[1].mesh.vertices[0].z(), 1.0, 1e-12);
+
+  std::ofstream(dir / "plain.obj") << vertices << "f 1 2 3 4\nf 5 6 7 8\n";
+  const std::vector<MeshPart> plain = loadMeshParts((dir / "plain.obj").string());
+  ASSERT_EQ(plain.size(), 1u);
+  EXPECT_FALSE(plain[0].rgba.has_value());
+  EXPECT_EQ(plain[0].mesh.triangles.size(), 4u);
+  const std::vector<MeshPart> stl =
+      loadMeshParts(std::string(APPELL_SOURCE_DIR) + "/models/fanuc_lrmate200ic5h/meshes/base_link.stl");
+  ASSERT_EQ(stl.size(), 1u);
+  EXPECT_FALSE(stl[0].rgba.has_value());
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace appell::model

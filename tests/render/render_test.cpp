@@ -171,6 +171,26 @@ TEST(Golden, PendulumZeroPose) {
   expectMatchesGolden(api::renderImage(poseRequest("pendulum", {0}), catalog(), renderer()), "pendulum_zero");
 }
 
+// A robot in its colours: the base's STL in the URDF's named material "steel" (0.2, 0.3, 0.8),
+// the arm's DAE in its own orange material (0.9, 0.3, 0.1); the default camera on the pose.
+TEST(Golden, ColoursOfTheUrdfAndOfADaeMaterial) {
+  const test::RosPackageTree tree = test::writeRosPackageTree("colours");
+  const model::ModelCatalog withPath(APPELL_SOURCE_DIR "/models", {tree.workspace});
+  const render::Image image =
+      api::renderImage({{"model", tree.urdfPath}, {"q", {0.3}}, {"width", 400}, {"height", 300}}, withPath, renderer());
+  int blue = 0, orange = 0;
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x) {
+      const std::uint8_t* p = image.pixel(x, y);
+      blue += p[2] > p[0] + 60 && p[2] > p[1] + 30;
+      orange += p[0] > p[1] + 60 && p[0] > p[2] + 80;
+    }
+  EXPECT_GT(blue, 2000);
+  EXPECT_GT(orange, 2000);
+  expectMatchesGolden(image, "demo_colours");
+  fs::remove_all(tree.root);
+}
+
 // Camera given in full, link frames and a sensor marker drawn on top.
 TEST(Golden, FanucFramesAxesAndSensor) {
   json request = poseRequest("fanuc_lrmate200ic5h", {0.4, 0.5, -0.3, 0.6, 1.0});
