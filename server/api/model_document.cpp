@@ -1,5 +1,6 @@
 #include "api/model_document.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "api/errors.hpp"
@@ -51,7 +52,7 @@ json modelDocument(const model::ModelCatalog& catalog, const std::string& id) {
   if (entry == nullptr) throw ApiError(404, "unknown_model", "", "no bundled model \"" + id + "\"");
   const engine::Model& m = *catalog.model(id);
 
-  std::vector<json> joints(m.nq), inModelOrder(m.nq);
+  std::vector<json> joints(m.dof), inModelOrder(m.nq);
   for (int i = 0; i < m.nq; ++i) {
     const bool revolute = m.jointType[i] == engine::JointType::kRevolute;
     const engine::Vector6& xi = m.jointTwist[i];
@@ -66,7 +67,16 @@ json modelDocument(const model::ModelCatalog& catalog, const std::string& id) {
         {"limits", {{"lower", finiteOrNull(l.lower)}, {"upper", finiteOrNull(l.upper)},
                     {"velocity", finiteOrNull(l.velocity)}, {"effort", finiteOrNull(l.effort)}}}};
   }
-  engine::toDocumentOrder(m, inModelOrder, joints);
+  // The coordinates as `joints`; each mimic joint in full under `mimic`, with its leader.
+  engine::toCoordinateOrder(m, inModelOrder, joints);
+  json mimic = json::array();
+  for (const engine::MimicJoint& follower : engine::mimicJoints(m)) {
+    json entry = *std::find_if(inModelOrder.begin(), inModelOrder.end(), [&](const json& j) { return j["name"] == follower.joint; });
+    entry["leader"] = follower.leader;
+    entry["multiplier"] = follower.multiplier;
+    entry["offset"] = follower.offset;
+    mimic.push_back(std::move(entry));
+  }
   json links = json::array();
   for (const engine::Frame& f : m.frames) {
     json link = {{"name", f.name},
@@ -100,7 +110,7 @@ json modelDocument(const model::ModelCatalog& catalog, const std::string& id) {
                      {"velocity", "rad/s or m/s"}, {"effort", "N·m or N"}}},
           {"conventions", "joint axis and origin: base frame at q = 0; link placement: in the frame of the link that moves it (base frame if fixed); visual origin: in its link's frame; mass properties: merged with fixed children, in the link's frame"},
           {"joints", joints},
-          {"mimic", mimicDocument(m)},
+          {"mimic", mimic},
           {"links", links},
           {"warnings", modelWarnings(m)},
           {"visuals", visuals},

@@ -18,8 +18,9 @@ nlohmann::json modelWarnings(const engine::Model& model);
 // [{"id", "name", "dof", "source"}]
 nlohmann::json modelList(const model::ModelCatalog& catalog);
 
-// {"id", "name", "source", "dof", "gravity", "joints": [...] (every movable joint, mimics
-// included, in the URDF text's order), "mimic", "links", "warnings", …}; throws
+// {"id", "name", "source", "dof", "gravity", "joints": [...] (the coordinates: movable joints
+// that mimic none, in the URDF text's order), "mimic": [...] (the others, each with its
+// leader, multiplier and offset), "links", "warnings", …}; throws
 // ApiError 404 for an unknown id. Infinite limits are null.
 nlohmann::json modelDocument(const model::ModelCatalog& catalog, const std::string& id);
 

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -15,6 +16,7 @@
 
 #include "api/energy_request.hpp"
 #include "api/errors.hpp"
+#include "api/model_document.hpp"
 #include "model/urdf_loader.hpp"
 #include "support/bundled_catalog.hpp"
 #include "support/checks.hpp"
@@ -123,6 +125,26 @@ TEST(MimicJoints, AChainOfTwoMimicsResolvesToTheFirstLeaderAndMatchesKdl) {
   EXPECT_EQ(response["mimic"][1]["leader"], "j2");
   EXPECT_DOUBLE_EQ(response["mimic"][1]["multiplier"].get<double>(), -1.0);
   EXPECT_NEAR(response["mimic"][1]["offset"].get<double>(), 0.1, 1e-15);
+}
+
+// The model document (GET /api/v1/models/{id}) of an added robot: the coordinates as `joints`,
+// the followers in full under `mimic`, which the browser's kinematics poses them by.
+TEST(MimicJoints, TheModelDocumentListsTheCoordinatesAndTheFollowers) {
+  model::ModelCatalog catalog(APPELL_SOURCE_DIR "/models");
+  const std::string path = test::writeTempUrdf(test::gripperUrdf(true), "gripper_document");
+  catalog.addRobot("gripper", path);
+  const json document = api::modelDocument(catalog, "gripper");
+  EXPECT_EQ(document["dof"], 4);
+  ASSERT_EQ(document["joints"].size(), 4u);
+  EXPECT_EQ(document["joints"][3]["name"], "grip");
+  ASSERT_EQ(document["mimic"].size(), 2u);
+  EXPECT_EQ(document["mimic"][1]["name"], "finger_b_joint");
+  EXPECT_EQ(document["mimic"][1]["leader"], "grip");
+  EXPECT_EQ(document["mimic"][1]["multiplier"], -1.0);
+  EXPECT_EQ(document["mimic"][1]["type"], "prismatic");
+  EXPECT_EQ(document["mimic"][1]["link"], "finger_b");
+  EXPECT_THROW(catalog.addRobot("gripper", path), model::ModelError);  // the id is taken
+  std::remove(path.c_str());
 }
 
 std::string loadError(const std::string& urdf, const model::LoadOptions& options = {}) {

@@ -23,7 +23,15 @@ export function poseMatrix(pose) {
 export class Kinematics {
   constructor(model) {
     this.model = model;
-    this.joints = model.joints.map((j, index) => {
+    // The coordinates q are model.joints; each joint of model.mimic moves by
+    // multiplier · q[its leader] + offset.
+    this.dof = model.joints.length;
+    const coordinateOf = new Map(model.joints.map((j, c) => [j.name, c]));
+    const described = [
+      ...model.joints.map((j) => ({ ...j, leader: j.name, multiplier: 1, offset: 0 })),
+      ...(model.mimic ?? []),
+    ];
+    this.joints = described.map((j, index) => {
       const axis = new THREE.Vector3(...j.axis).normalize();
       const origin = poseMatrix(j.origin);
       return {
@@ -32,6 +40,10 @@ export class Kinematics {
         type: j.type,
         link: j.link,
         parentLink: j.parent_link,
+        limits: j.limits,
+        coordinate: coordinateOf.get(j.leader),
+        multiplier: j.multiplier,
+        offset: j.offset,
         axis,
         point: new THREE.Vector3().setFromMatrixPosition(origin),
         origin,
@@ -73,9 +85,9 @@ export class Kinematics {
     return out;
   }
 
-  // Body poses (one per joint, in the base frame) at joint values q.
+  // Body poses (one per joint, mimic joints' too, in the base frame) at coordinates q.
   bodyPoses(q) {
-    const motions = this.joints.map((j) => Kinematics.jointMotion(j, q[j.index] ?? 0));
+    const motions = this.joints.map((j) => Kinematics.jointMotion(j, j.multiplier * (q[j.coordinate] ?? 0) + j.offset));
     return this.joints.map((j) => {
       const m = new THREE.Matrix4();
       for (const c of j.chain) m.multiply(motions[c.index]);

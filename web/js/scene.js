@@ -169,7 +169,7 @@ export class ArmView {
   jointAngle(name) {
     const joint = this.kin?.jointByName.get(name);
     if (!joint) return null;
-    const zero = this.kin.linkPoses(new Array(this.kin.joints.length).fill(0));
+    const zero = this.kin.linkPoses(new Array(this.kin.dof).fill(0));
     const child = this.links.get(joint.link);
     const parent = joint.parentLink ? this.links.get(joint.parentLink) : null;
     const I = new THREE.Matrix4();
@@ -183,7 +183,7 @@ export class ArmView {
     if (joint.type === 'prismatic') return value;
     // a rotation gives the angle modulo 2π: take it in (−π, π], or shifted into the limits
     let a = Math.atan2(Math.sin(value), Math.cos(value));
-    const { lower, upper } = this.model.joints[joint.index].limits ?? {};
+    const { lower, upper } = joint.limits ?? {};
     if (Number.isFinite(upper) && a > upper) a -= 2 * Math.PI;
     if (Number.isFinite(lower) && a < lower) a += 2 * Math.PI;
     return a;
@@ -217,7 +217,7 @@ export class ArmView {
   // and, when given, along a trajectory (its box). The floor is the base's z = 0, or lower
   // when the arm reaches below it (an arm in a vertical plane).
   frameTheArm(extra = null) {
-    const box = this.sweptBox([new Array(this.kin.joints.length).fill(0)]);
+    const box = this.sweptBox([new Array(this.kin.dof).fill(0)]);
     if (extra && !extra.isEmpty()) box.union(extra);
     if (box.isEmpty()) box.set(new THREE.Vector3(-0.5, 0, -0.5), new THREE.Vector3(0.5, 1, 0.5));
     this.reach = box.getBoundingSphere(new THREE.Sphere());
