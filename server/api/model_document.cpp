@@ -4,6 +4,10 @@
 #include <cmath>
 
 #include "api/errors.hpp"
+#include "api/json_fields.hpp"
+#include "api/model_source.hpp"
+#include "model/urdf_loader.hpp"
+#include "model/visuals.hpp"
 
 namespace appell::api {
 namespace {
@@ -47,11 +51,10 @@ json modelWarnings(const engine::Model& model) {
   return out;
 }
 
-json modelDocument(const model::ModelCatalog& catalog, const std::string& id) {
-  const model::CatalogEntry* entry = catalog.find(id);
-  if (entry == nullptr) throw ApiError(404, "unknown_model", "", "no bundled model \"" + id + "\"");
-  const engine::Model& m = *catalog.model(id);
+namespace {
 
+// What both documents hold: dof, gravity, units, conventions, joints, mimic, links, warnings.
+json robotDocument(const engine::Model& m) {
   std::vector<json> joints(m.dof), inModelOrder(m.nq);
   for (int i = 0; i < m.nq; ++i) {
     const bool revolute = m.jointType[i] == engine::JointType::kRevolute;
@@ -90,6 +93,23 @@ json modelDocument(const model::ModelCatalog& catalog, const std::string& id) {
     }
     links.push_back(std::move(link));
   }
+  return {{"dof", m.dof},
+          {"gravity", vec(m.gravity)},
+          {"units", {{"length", "m"}, {"angle", "rad"}, {"mass", "kg"}, {"inertia", "kg·m² about the centre of mass"},
+                     {"velocity", "rad/s or m/s"}, {"effort", "N·m or N"}}},
+          {"conventions", "joint axis and origin: base frame at q = 0; link placement: in the frame of the link that moves it (base frame if fixed); visual origin: in its link's frame; mass properties: merged with fixed children, in the link's frame"},
+          {"joints", joints},
+          {"mimic", mimic},
+          {"links", links},
+          {"warnings", modelWarnings(m)}};
+}
+
+}  // namespace
+
+json modelDocument(const model::ModelCatalog& catalog, const std::string& id) {
+  const model::CatalogEntry* entry = catalog.find(id);
+  if (entry == nullptr) throw ApiError(404, "unknown_model", "", "no bundled model \"" + id + "\"");
+  json document = robotDocument(*catalog.model(id));
   json visuals = json::array(), visualErrors = json::array();
   if (const model::VisualSet* set = catalog.visuals(id)) {
     for (const model::Visual& v : set->visuals)
@@ -101,20 +121,35 @@ json modelDocument(const model::ModelCatalog& catalog, const std::string& id) {
                          {"mesh", "/api/v1/models/" + id + "/meshes/" + v.name}});
     visualErrors = set->errors;
   }
-  return {{"id", entry->id},
-          {"name", entry->name},
-          {"source", entry->source},
-          {"dof", m.dof},
-          {"gravity", vec(m.gravity)},
-          {"units", {{"length", "m"}, {"angle", "rad"}, {"mass", "kg"}, {"inertia", "kg·m² about the centre of mass"},
-                     {"velocity", "rad/s or m/s"}, {"effort", "N·m or N"}}},
-          {"conventions", "joint axis and origin: base frame at q = 0; link placement: in the frame of the link that moves it (base frame if fixed); visual origin: in its link's frame; mass properties: merged with fixed children, in the link's frame"},
-          {"joints", joints},
-          {"mimic", mimic},
-          {"links", links},
-          {"warnings", modelWarnings(m)},
-          {"visuals", visuals},
-          {"visual_errors", visualErrors}};
+  document["id"] = entry->id;
+  document["name"] = entry->name;
+  document["source"] = entry->source;
+  document["visuals"] = std::move(visuals);
+  document["visual_errors"] = std::move(visualErrors);
+  return document;
+}
+
+json urdfDocument(const json& request, UrdfCache* urdfCache) {
+  expectKeys(request, "", {"urdf", "chain", "locked", "strict_inertia"});
+  const std::string& text = readString(required(request, "", "urdf"), "/urdf");
+  const std::shared_ptr<const engine::Model> model = parseUrdf(text, readLoadOptions(request), urdfCache, "/urdf");
+  json document = robotDocument(*model);
+  json visuals = json::array();
+  for (const model::VisualGeometry& v : model::visualGeometries(text)) {
+    json geometry = {{"type", v.type}};
+    if (v.type == "box") geometry["size"] = vec(v.size);
+    if (v.type == "cylinder") geometry["radius"] = v.size.x(), geometry["length"] = v.size.y();
+    if (v.type == "sphere") geometry["radius"] = v.size.x();
+    if (v.type == "mesh") geometry["uri"] = v.uri, geometry["scale"] = vec(v.size);
+    json visual = {{"name", v.name}, {"link", v.link}, {"origin", pose(v.origin)}, {"geometry", std::move(geometry)}};
+    visual["rgba"] = v.rgba ? json{(*v.rgba)(0), (*v.rgba)(1), (*v.rgba)(2), (*v.rgba)(3)} : json(nullptr);
+    visuals.push_back(std::move(visual));
+  }
+  document["id"] = nullptr;
+  document["name"] = model::robotName(text);
+  document["source"] = "URDF text";
+  document["visuals"] = std::move(visuals);
+  return document;
 }
 
 }  // namespace appell::api

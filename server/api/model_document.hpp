@@ -24,4 +24,13 @@ nlohmann::json modelList(const model::ModelCatalog& catalog);
 // ApiError 404 for an unknown id. Infinite limits are null.
 nlohmann::json modelDocument(const model::ModelCatalog& catalog, const std::string& id);
 
+class UrdfCache;
+
+// POST /api/v1/describe: the document of a robot sent as URDF text ({"urdf"}, with the
+// optional "chain", "locked", "strict_inertia"), as modelDocument gives it but with "id" null
+// and each visual's "geometry" as the URDF states it ({"type": "mesh", "uri", "scale"}, or
+// box "size", cylinder "radius" and "length", sphere "radius") and "rgba" null where the URDF
+// gives no colour: for a client that holds the mesh files itself. No file is read.
+nlohmann::json urdfDocument(const nlohmann::json& request, UrdfCache* urdfCache = nullptr);
+
 }  // namespace appell::api

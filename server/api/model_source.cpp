@@ -27,6 +27,16 @@ model::LoadOptions readLoadOptions(const json& request) {
   return options;
 }
 
+std::shared_ptr<const engine::Model> parseUrdf(const std::string& urdfText, const model::LoadOptions& options,
+                                               UrdfCache* urdfCache, const std::string& field) {
+  if (urdfCache != nullptr) return urdfCache->model(urdfText, options, field);
+  try {
+    return std::make_shared<const engine::Model>(model::loadUrdf(urdfText, options));
+  } catch (const model::ModelError& e) {
+    throw urdfError(e, field);
+  }
+}
+
 ApiError urdfError(const model::ModelError& error, const std::string& field) {
   std::string pointer;
   for (const std::string& token : error.option()) pointer += "/" + pointerToken(token);
@@ -46,16 +56,6 @@ std::string fileText(const std::string& path) {
   return text.str();
 }
 
-std::shared_ptr<const engine::Model> parsed(const std::string& urdfText, const model::LoadOptions& options,
-                                            UrdfCache* urdfCache, const std::string& field) {
-  if (urdfCache != nullptr) return urdfCache->model(urdfText, options, field);
-  try {
-    return std::make_shared<const engine::Model>(model::loadUrdf(urdfText, options));
-  } catch (const model::ModelError& e) {
-    throw urdfError(e, field);
-  }
-}
-
 std::shared_ptr<const engine::Model> robotOf(const json& request, const model::ModelCatalog& catalog, UrdfCache* urdfCache) {
   const json* modelField = member(request, "", "model");
   const json* urdfField = member(request, "", "urdf");
@@ -63,11 +63,11 @@ std::shared_ptr<const engine::Model> robotOf(const json& request, const model::M
     throw ApiError(400, "missing_field", "/model",
                    "give exactly one of \"model\" (a bundled model id or a .urdf path) and \"urdf\" (URDF text)");
   const model::LoadOptions options = readLoadOptions(request);
-  if (urdfField != nullptr) return parsed(readString(*urdfField, "/urdf"), options, urdfCache, "/urdf");
+  if (urdfField != nullptr) return parseUrdf(readString(*urdfField, "/urdf"), options, urdfCache, "/urdf");
   const std::string& id = readString(*modelField, "/model");
   if (const model::CatalogEntry* entry = catalog.find(id)) {
     if (isDefault(options)) return catalog.model(id);
-    return parsed(fileText(entry->urdfPath), options, urdfCache, "/model");
+    return parseUrdf(fileText(entry->urdfPath), options, urdfCache, "/model");
   }
   std::error_code ec;
   if (id.ends_with(".urdf") && std::filesystem::is_regular_file(id, ec)) {

@@ -23,6 +23,11 @@ model::LoadOptions readLoadOptions(const nlohmann::json& request);
 // else `field` (/urdf or /model).
 ApiError urdfError(const model::ModelError& error, const std::string& field);
 
+// The model of URDF text, parsed once per distinct (text, options) with `urdfCache`. Throws
+// ApiError 422 (urdfError) naming the option at fault or `field`.
+std::shared_ptr<const engine::Model> parseUrdf(const std::string& urdfText, const model::LoadOptions& options,
+                                               UrdfCache* urdfCache, const std::string& field);
+
 // The model, shared and immutable: the catalogue's or the cache's own when the request changes
 // neither gravity nor payload. With `urdfCache`, inline URDF text is parsed once per distinct
 // text (the server's and --jsonl's cache). Throws ApiError naming the field.

@@ -78,7 +78,7 @@ json schemas() {
   s["ModelDocument"] = {
       {"type", "object"},
       {"required", {"id", "name", "source", "dof", "gravity", "joints", "links"}},
-      {"description", "A bundled robot: joints in the user's order, every URDF link as a frame, mass properties, visuals"},
+      {"description", "A robot: joints (the coordinates) in the user's order, mimic joints with their leaders, every URDF link as a frame, mass properties, visuals, warnings"},
       {"properties",
        {{"id", {{"type", "string"}}},
         {"name", {{"type", "string"}}},
@@ -289,6 +289,29 @@ json paths() {
                          {"413", errorResponse("Body larger than the limit")},
                          {"415", errorResponse("Content-Type other than application/json")},
                          {"422", errorResponse("Wrong q size, image size out of range, unknown link")}})}};
+  p["/api/v1/describe"]["post"] = {
+      {"operationId", "describe"},
+      {"summary", "The model document of a robot sent as URDF text, for a client that holds its mesh files"},
+      {"description",
+       "JSON: \"urdf\" (text), optional \"chain\", \"locked\", \"strict_inertia\" as in energy requests. The answer "
+       "is a ModelDocument with id null; each visual carries its \"geometry\" as the URDF states it ({type: mesh, uri, "
+       "scale}, or box size, cylinder radius and length, sphere radius) and \"rgba\" (null where the URDF gives no "
+       "colour). No file is read: the page loads dropped meshes itself."},
+      {"requestBody",
+       {{"required", true},
+        {"content", jsonContent({{"type", "object"},
+                                 {"required", {"urdf"}},
+                                 {"properties",
+                                  {{"urdf", {{"type", "string"}}},
+                                   {"chain", {{"type", "object"}}},
+                                   {"locked", {{"type", "object"}}},
+                                   {"strict_inertia", {{"type", "boolean"}}}}}})}}},
+      {"responses",
+       withCommonErrors({{"200", okJson("The robot", ref("ModelDocument"))},
+                         {"400", errorResponse("Malformed JSON, wrong types, unknown keys, no urdf")},
+                         {"413", errorResponse("Body or URDF larger than the limit")},
+                         {"415", errorResponse("Content-Type other than application/json")},
+                         {"422", errorResponse("A URDF that is not a robot we accept (invalid_urdf, naming the option at fault)")}})}};
   p["/api/v1/presets"]["get"] = getOperation(
       "listPresets", "Named requests (the seed paper's experiment and its siblings)",
       {{"200", okJson("The presets", {{"type", "array"}, {"items", ref("Preset")}})}});

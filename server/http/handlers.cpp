@@ -163,6 +163,17 @@ Reply postRender(const Context& context, const std::string& contentType, const s
   }
 }
 
+Reply postDescribe(const Context& context, const std::string& contentType, const std::string& body) {
+  try {
+    if (body.size() > context.limits.maxBodyBytes) return bodyTooLarge(context.limits.maxBodyBytes);
+    const json request = readPostedRequest(context, contentType, body);
+    if (!request.contains("urdf")) throw api::ApiError(400, "missing_field", "/urdf", "expected the robot as URDF text in \"urdf\"");
+    return jsonReply(api::urdfDocument(request, &context.urdfCache()));
+  } catch (const api::ApiError& e) {
+    return errorReply(e);
+  }
+}
+
 Reply listPresets() { return jsonReply(api::presetList()); }
 
 Reply openapi() {

@@ -70,6 +70,9 @@ Reply postEnergy(const Context& context, const std::string& contentType, const s
 // POST /api/v1/render: one pose as image/png (api::renderPng).
 Reply postRender(const Context& context, const std::string& contentType, const std::string& body);
 // GET /api/v1/presets: api::presetList.
+// POST /api/v1/describe: the model document of URDF text, its visuals as geometry (api::urdfDocument).
+Reply postDescribe(const Context& context, const std::string& contentType, const std::string& body);
+
 Reply listPresets();
 // GET /api/v1/openapi.json: api::openapiDocument.
 Reply openapi();

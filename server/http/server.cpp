@@ -308,6 +308,7 @@ struct Server::Impl {
     });
     postJsonRoute("/api/v1/energy", postEnergy);
     postJsonRoute("/api/v1/render", postRender);
+    postJsonRoute("/api/v1/describe", postDescribe);
     get("/api/v1/presets", "/api/v1/presets", [](const Request&) { return listPresets(); });
     get("/api/v1/openapi.json", "/api/v1/openapi\\.json", [](const Request&) { return openapi(); });
   }

@@ -564,6 +564,14 @@ engine::Model loadUrdf(const std::string& urdfText, const LoadOptions& options) 
   }
 }
 
+std::string robotName(const std::string& urdfText) {
+  tinyxml2::XMLDocument doc;
+  if (doc.Parse(urdfText.data(), urdfText.size()) != tinyxml2::XML_SUCCESS) return "";
+  const tinyxml2::XMLElement* robot = doc.FirstChildElement("robot");
+  const char* name = robot != nullptr ? robot->Attribute("name") : nullptr;
+  return name != nullptr ? name : "";
+}
+
 engine::Model loadUrdfFile(const std::string& path, const LoadOptions& options) {
   std::error_code error;
   if (!std::filesystem::is_regular_file(path, error)) {

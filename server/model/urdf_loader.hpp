@@ -50,6 +50,9 @@ struct LoadOptions {
 // ros2_control and sensor elements are ignored; xacro text is refused with what to do.
 engine::Model loadUrdf(const std::string& urdfText, const LoadOptions& options = {});
 
+// The <robot name="…"> of URDF text; "" when there is none.
+std::string robotName(const std::string& urdfText);
+
 // Reads a .urdf file; errors name the file as well.
 engine::Model loadUrdfFile(const std::string& path, const LoadOptions& options = {});
 

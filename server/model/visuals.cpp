@@ -39,6 +39,16 @@ std::pair<std::vector<MeshPart>, std::string> geometryParts(const urdf::Geometry
   throw MeshError("unknown geometry type");
 }
 
+// The URDF's material, by value or by the name of a top-level <material>; none without one.
+std::optional<Eigen::Vector4d> urdfColour(const urdf::ModelInterface& robot, const urdf::Visual& v) {
+  if (v.material == nullptr) return std::nullopt;
+  const urdf::Color& c = v.material->color;
+  Eigen::Vector4d rgba(c.r, c.g, c.b, c.a);
+  if (const auto named = robot.getMaterial(v.material_name); named != nullptr && c.r == 0 && c.g == 0 && c.b == 0)
+    rgba << named->color.r, named->color.g, named->color.b, named->color.a;
+  return rgba;
+}
+
 }  // namespace
 
 VisualSet loadVisuals(const std::string& urdfText, const std::string& urdfDirectory,
@@ -54,14 +64,7 @@ VisualSet loadVisuals(const std::string& urdfText, const std::string& urdfDirect
   for (const auto& [linkName, link] : robot->links_) {
     for (const urdf::VisualSharedPtr& v : link->visual_array) {
       if (v == nullptr || v->geometry == nullptr) continue;
-      // The URDF's material, by value or by the name of a top-level <material>; grey without one.
-      Eigen::Vector4d urdfColour(0.7, 0.7, 0.7, 1.0);
-      if (v->material != nullptr) {
-        const urdf::Color& c = v->material->color;
-        urdfColour << c.r, c.g, c.b, c.a;
-        if (const auto named = robot->getMaterial(v->material_name); named != nullptr && c.r == 0 && c.g == 0 && c.b == 0)
-          urdfColour << named->color.r, named->color.g, named->color.b, named->color.a;
-      }
+      const Eigen::Vector4d colour = urdfColour(*robot, *v).value_or(Eigen::Vector4d(0.7, 0.7, 0.7, 1.0));
       try {
         auto [parts, source] = geometryParts(*v->geometry, urdfDirectory, searchPath, access);
         // One visual per material of a mesh file, coloured as the file says (as RViz draws
@@ -72,7 +75,7 @@ VisualSet loadVisuals(const std::string& urdfText, const std::string& urdfDirect
           const int k = perLink[linkName]++;
           visual.name = k == 0 ? linkName : linkName + "_" + std::to_string(k);
           visual.origin = toIsometry(v->origin);
-          visual.rgba = part.rgba.value_or(urdfColour);
+          visual.rgba = part.rgba.value_or(colour);
           visual.source = source;
           visual.mesh = std::move(part.mesh);
           out.visuals.push_back(std::move(visual));
@@ -82,6 +85,46 @@ VisualSet loadVisuals(const std::string& urdfText, const std::string& urdfDirect
       } catch (const std::exception& e) {
         out.errors.push_back("link '" + linkName + "': " + e.what());
       }
+    }
+  }
+  return out;
+}
+
+std::vector<VisualGeometry> visualGeometries(const std::string& urdfText) {
+  std::vector<VisualGeometry> out;
+  const urdf::ModelInterfaceSharedPtr robot = urdf::parseURDF(urdfText);
+  if (robot == nullptr) return out;
+  std::map<std::string, int> perLink;
+  for (const auto& [linkName, link] : robot->links_) {
+    for (const urdf::VisualSharedPtr& v : link->visual_array) {
+      if (v == nullptr || v->geometry == nullptr) continue;
+      VisualGeometry g;
+      g.link = linkName;
+      const int k = perLink[linkName]++;
+      g.name = k == 0 ? linkName : linkName + "_" + std::to_string(k);
+      g.origin = toIsometry(v->origin);
+      g.rgba = urdfColour(*robot, *v);
+      switch (v->geometry->type) {
+        case urdf::Geometry::BOX: {
+          const auto& box = static_cast<const urdf::Box&>(*v->geometry);
+          g.type = "box", g.size << box.dim.x, box.dim.y, box.dim.z;
+          break;
+        }
+        case urdf::Geometry::CYLINDER: {
+          const auto& c = static_cast<const urdf::Cylinder&>(*v->geometry);
+          g.type = "cylinder", g.size << c.radius, c.length, 0;
+          break;
+        }
+        case urdf::Geometry::SPHERE:
+          g.type = "sphere", g.size << static_cast<const urdf::Sphere&>(*v->geometry).radius, 0, 0;
+          break;
+        case urdf::Geometry::MESH: {
+          const auto& m = static_cast<const urdf::Mesh&>(*v->geometry);
+          g.type = "mesh", g.uri = m.filename, g.size << m.scale.x, m.scale.y, m.scale.z;
+          break;
+        }
+      }
+      out.push_back(std::move(g));
     }
   }
   return out;

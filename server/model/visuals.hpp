@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,5 +32,17 @@ struct VisualSet {
 // A URI that `access` does not allow throws MeshAccessError (naming the link and the URI).
 VisualSet loadVisuals(const std::string& urdfText, const std::string& urdfDirectory,
                       const std::vector<std::string>& searchPath = {}, MeshAccess access = MeshAccess::kAnyFile);
+
+// A <visual> as the URDF states it, for a client that loads the mesh files itself: no file is
+// read. `size`: box x y z; cylinder radius, length, 0; sphere radius, 0, 0; mesh scale.
+struct VisualGeometry {
+  std::string link, name;  // name as loadVisuals would give the visual (before a mesh's materials split it)
+  Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  // in the link frame
+  std::optional<Eigen::Vector4d> rgba;                       // the URDF's material, if any
+  std::string type;        // "box", "cylinder", "sphere" or "mesh"
+  std::string uri;         // the mesh's filename attribute as written
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();
+};
+std::vector<VisualGeometry> visualGeometries(const std::string& urdfText);
 
 }  // namespace appell::model

@@ -495,8 +495,9 @@ TEST(HttpEndpoints, OpenApiDescribesExactlyTheRegisteredRoutes) {
   for (const auto& route : routes) {
     std::string path = std::regex_replace(route.path, std::regex("\\{id\\}"), meshModel.empty() ? "pendulum" : meshModel);
     path = std::regex_replace(path, std::regex("\\{name\\}"), meshName.empty() ? "x" : meshName);
-    const json body = path == "/api/v1/render" ? json{{"model", "pendulum"}, {"q", {0.3}}, {"width", 64}, {"height", 48}}
-                                               : pendulumRequest();
+    const json body = path == "/api/v1/render"     ? json{{"model", "pendulum"}, {"q", {0.3}}, {"width", 64}, {"height", 48}}
+                      : path == "/api/v1/describe" ? json{{"urdf", test::pendulumUrdf(1, 0.3, 0.1)}}
+                                                   : pendulumRequest();
     const auto answer = route.method == "POST" ? post(*c, path, body.dump()) : c->Get(path.c_str());
     ASSERT_TRUE(answer) << path;
     EXPECT_TRUE(answer->status == 200 || (meshName.empty() && answer->status == 404)) << route.method << " " << path << " " << answer->status;
@@ -505,6 +506,46 @@ TEST(HttpEndpoints, OpenApiDescribesExactlyTheRegisteredRoutes) {
 
 // The request's outputs and precision as the API reads them; the response's required keys
 // present even when no series is asked for.
+// A dropped robot's document: its joints and mimics, its visuals as the URDF states them;
+// the server reads none of the files they name.
+TEST(HttpEndpoints, DescribeGivesTheDocumentOfUrdfTextWithoutReadingItsMeshes) {
+  auto c = shared().client();
+  const test::RosPackageTree tree = test::writeRosPackageTree("describe");
+  std::ifstream in(tree.urdfPath);
+  std::string urdf((std::istreambuf_iterator<char>(in)), {});
+  urdf.insert(urdf.find("</robot>"), R"(<link name="tool"><visual><origin xyz="0 0 0.1"/><geometry><cylinder radius="0.02" length="0.1"/></geometry></visual></link>
+  <joint name="tool_joint" type="fixed"><parent link="arm"/><child link="tool"/></joint>
+  <link name="probe"><visual><geometry><mesh filename="file:///etc/passwd"/></geometry></visual></link>
+  <joint name="probe_joint" type="fixed"><parent link="arm"/><child link="probe"/></joint>)");
+  const auto r = post(*c, "/api/v1/describe", json{{"urdf", urdf}}.dump());
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200) << r->body;
+  const json document = json::parse(r->body);
+  EXPECT_EQ(document["name"], "demo");
+  EXPECT_EQ(document["dof"], 1);
+  EXPECT_EQ(document["joints"][0]["name"], "shoulder");
+  std::map<std::string, json> visuals;
+  for (const json& v : document["visuals"]) visuals[v["link"].get<std::string>()] = v;
+  ASSERT_EQ(visuals.size(), 4u) << r->body;
+  EXPECT_EQ(visuals["arm"]["geometry"], json::parse(R"({"type": "mesh", "uri": "package://demo_description/meshes/arm.dae", "scale": [4.0, 1.0, 1.0]})"));
+  EXPECT_TRUE(visuals["arm"]["rgba"].is_null());
+  ASSERT_EQ(visuals["base_link"]["rgba"].size(), 4u);
+  const double steel[] = {0.2, 0.3, 0.8, 1.0};
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(visuals["base_link"]["rgba"][k].get<double>(), steel[k], 1e-7);  // urdfdom reads floats
+  EXPECT_EQ(visuals["tool"]["geometry"], json::parse(R"({"type": "cylinder", "radius": 0.02, "length": 0.1})"));
+  EXPECT_EQ(visuals["probe"]["geometry"]["uri"], "file:///etc/passwd");  // named, not read
+  EXPECT_EQ(r->body.find("root:"), std::string::npos);
+
+  const auto mimic = post(*c, "/api/v1/describe", json{{"urdf", test::gripperUrdf(true)}}.dump());
+  ASSERT_EQ(mimic->status, 200);
+  EXPECT_EQ(json::parse(mimic->body)["mimic"].size(), 2u);
+  expectError(post(*c, "/api/v1/describe", R"({"model": "pendulum"})"), 400, "missing_field", "/urdf");
+  expectError(post(*c, "/api/v1/describe", json{{"urdf", urdf}, {"orders", {1}}}.dump()), 400, "unknown_field", "/orders");
+  expectError(post(*c, "/api/v1/describe", json{{"urdf", urdf}, {"locked", {{"elbow", 1}}}}.dump()), 422, "invalid_urdf",
+              "/locked/elbow");
+  std::filesystem::remove_all(tree.root);
+}
+
 TEST(HttpEndpoints, OpenApiDescribesOutputsAndPrecision) {
   const json schemas = api::openapiDocument(http::version())["components"]["schemas"];
   const json& properties = schemas["EnergyRequest"]["properties"];

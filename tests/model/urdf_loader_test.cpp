@@ -523,13 +523,15 @@ TEST(UrdfLoaderErrors, NegativeMass) {
 }
 
 TEST(UrdfLoaderErrors, TriangleInequalityWhenStrict) {
+  model::LoadOptions strict;
+  strict.strictInertia = true;
   // Izz = 0.5 > Ixx + Iyy = 0.2.
   const std::string message = errorOf(robot(R"(
     <link name="base"/>
     <link name="impossible"><inertial><mass value="1"/>
       <inertia ixx="0.1" iyy="0.1" izz="0.5" ixy="0" ixz="0" iyz="0"/></inertial></link>
     <joint name="j" type="continuous"><parent link="base"/><child link="impossible"/></joint>)"),
-                                      {.strictInertia = true});
+                                      strict);
   EXPECT_NE(message.find("link 'impossible'"), std::string::npos) << message;
   EXPECT_NE(message.find("triangle inequality"), std::string::npos) << message;
 }
