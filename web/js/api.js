@@ -31,6 +31,8 @@ export const api = {
   openapi: () => call('/openapi.json'),
   energy: (request) =>
     call('/energy', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(request) }),
+  describe: (request) =>
+    call('/describe', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(request) }),
   render: (request) =>
     call('/render', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(request) }),
 };

@@ -28,6 +28,7 @@ const state = {
   manualPose: null, // joint values from the pose sliders, overriding the timeline
   renderAvailable: false,
   lastComputeMs: null,
+  dropped: null, // a robot opened from the user's files: { id, model, urdf, files }
 };
 
 const view = new ArmView($('viewer'));
@@ -69,14 +70,82 @@ async function loadModel(id) {
   if (state.modelId === id && state.model) return;
   $('viewer-loading').hidden = false;
   $('viewer-loading').textContent = 'loading model…';
-  const model = await api.model(id);
+  const dropped = state.dropped?.id === id ? state.dropped : null;
+  const model = dropped ? dropped.model : await api.model(id);
   state.model = model;
   state.modelId = id;
   $('model-select').value = id;
   editor.setModel(model);
-  await view.setModel(model);
+  await view.setModel(model, dropped?.files ?? []);
   $('viewer-loading').hidden = true;
   state.manualPose = null;
+  if (view.missingMeshes.length) setStatus(`no file for ${view.missingMeshes.length} mesh(es): drawn as inertia boxes`, 'error');
+}
+
+// The request as the server takes it: a dropped robot goes as its URDF text.
+function withRobot(request) {
+  if (state.dropped?.id !== (request.model ?? state.modelId)) return request;
+  const { model, ...rest } = request;
+  return { ...rest, urdf: state.dropped.urdf };
+}
+
+// A robot from the user's files ([{file, path}]): the first .urdf among them, its meshes from
+// the others, the server's document of its text (POST /describe; no file leaves the page but
+// the URDF text).
+async function openRobot(files) {
+  const urdfFile = files.find((f) => /\.urdf$/i.test(f.path)) ?? files.find((f) => /\.xml$/i.test(f.path));
+  if (!urdfFile) {
+    setStatus('no .urdf file among the files given', 'error');
+    return;
+  }
+  try {
+    const urdf = await urdfFile.file.text();
+    const model = await api.describe({ urdf });
+    const title = model.name || urdfFile.file.name.replace(/\.[^.]*$/, '');
+    const id = `file:${urdfFile.file.name}`;
+    model.id = id;
+    model.name = `${title} (your file)`;
+    state.dropped = { id, model, urdf, files: files.filter((f) => f !== urdfFile) };
+    state.models = state.models.filter((m) => !m.dropped).concat([{ id, name: model.name, dropped: true }]);
+    $('model-select').querySelector('option[data-dropped]')?.remove();
+    const option = new Option(model.name, id);
+    option.dataset.dropped = '1';
+    $('model-select').append(option);
+    state.modelId = null; // reload even under the same name
+    state.ghost = null;
+    state.current = null;
+    await loadModel(id);
+    showResult();
+    editor.setFromRequest(defaultRequest(model));
+    $('preset-select').value = '';
+    syncMarkers();
+    await compute();
+  } catch (err) {
+    const error = err instanceof ApiError ? { code: err.code, message: err.message, field: err.field } : { message: String(err) };
+    setStatus(`cannot open ${urdfFile.path}: ${error.message}`, 'error');
+  }
+}
+
+// Files of a drop, folders walked (DataTransferItem.webkitGetAsEntry), with their paths.
+async function droppedFiles(dataTransfer) {
+  const out = [];
+  const walk = async (entry, prefix) => {
+    if (entry.isFile) {
+      const file = await new Promise((resolve, reject) => entry.file(resolve, reject));
+      out.push({ file, path: prefix + entry.name });
+    } else if (entry.isDirectory) {
+      const reader = entry.createReader();
+      for (;;) {
+        const batch = await new Promise((resolve, reject) => reader.readEntries(resolve, reject));
+        if (!batch.length) break;
+        for (const child of batch) await walk(child, `${prefix}${entry.name}/`);
+      }
+    }
+  };
+  const entries = [...dataTransfer.items].map((item) => item.webkitGetAsEntry?.()).filter(Boolean);
+  if (entries.length) for (const entry of entries) await walk(entry, '');
+  else for (const file of dataTransfer.files) out.push({ file, path: file.name });
+  return out;
 }
 
 function defaultRequest(model) {
@@ -125,12 +194,12 @@ async function compute() {
   if (state.busy) return;
   const request = editor.toRequest(state.modelId);
   state.request = request;
-  history.replaceState(null, '', hashForRequest(request));
+  if (!state.dropped || state.dropped.id !== state.modelId) history.replaceState(null, '', hashForRequest(request));
   editor.clearErrors();
   setBusy(true);
   const t0 = performance.now();
   try {
-    const result = await api.energy(request);
+    const result = await api.energy(withRobot(request));
     state.lastComputeMs = performance.now() - t0;
     if ($('compare').checked && state.current && state.current.request.model === request.model) state.ghost = state.current;
     else if (!$('compare').checked) state.ghost = null;
@@ -276,6 +345,13 @@ function baseName() {
 }
 
 async function exportPng() {
+  if (state.dropped?.id === state.modelId) {
+    // the server has not the dropped robot's meshes: the picture of this view
+    view.renderNow();
+    view.renderer.domElement.toBlob((blob) => download(`${baseName()}-t${state.time.toFixed(3)}.png`, blob));
+    setStatus('PNG of the 3D view', 'ok');
+    return;
+  }
   const q = state.manualPose ?? qAt(state.time) ?? new Array(state.model.joints.length).fill(0);
   const v = view.view();
   // the server's renderer uses the same orbit camera (base frame, degrees, metres)
@@ -314,6 +390,24 @@ async function copyLink() {
 
 function wire() {
   $('compute').addEventListener('click', () => compute());
+  $('open-urdf').addEventListener('click', () => $('urdf-files').click());
+  $('open-urdf-folder').addEventListener('click', () => $('urdf-folder').click());
+  for (const input of [$('urdf-files'), $('urdf-folder')])
+    input.addEventListener('change', async () => {
+      const files = [...input.files].map((file) => ({ file, path: file.webkitRelativePath || file.name }));
+      input.value = '';
+      if (files.length) await openRobot(files);
+    });
+  $('viewer').addEventListener('dragover', (e) => {
+    e.preventDefault();
+    $('viewer').classList.add('dropping');
+  });
+  $('viewer').addEventListener('dragleave', () => $('viewer').classList.remove('dropping'));
+  $('viewer').addEventListener('drop', async (e) => {
+    e.preventDefault();
+    $('viewer').classList.remove('dropping');
+    await openRobot(await droppedFiles(e.dataTransfer));
+  });
   $('model-select').addEventListener('change', async (e) => {
     try {
       await loadModel(e.target.value);
@@ -443,6 +537,12 @@ window.appell = {
   setView: (v) => view.setView(v),
   getView: () => view.view(),
   renderNow: () => view.renderNow(),
+  missingMeshes: () => view.missingMeshes,
+  meshesOf: (link) => {
+    let n = 0;
+    view.links.get(link)?.traverse((o) => (n += o.isMesh && !o.name.startsWith('inertia:') ? 1 : 0));
+    return n;
+  },
   idle: async () => {
     while (!state.ready || state.busy) await new Promise((r) => setTimeout(r, 20));
   },

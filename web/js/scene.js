@@ -4,6 +4,9 @@
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+import { STLLoader } from 'three/addons/loaders/STLLoader.js';
+import { ColladaLoader } from 'three/addons/loaders/ColladaLoader.js';
+import { OBJLoader } from 'three/addons/loaders/OBJLoader.js';
 import { Kinematics, poseMatrix } from './kinematics.js';
 
 const DEG = Math.PI / 180;
@@ -15,6 +18,32 @@ export const DEFAULT_VIEW = { azimuth: -68, elevation: 14, fovy: 35 };
 // base frame (z up) -> three world (y up)
 const zUpToYUp = (v) => new THREE.Vector3(v.x, v.z, -v.y);
 const yUpToZUp = (v) => new THREE.Vector3(v.x, -v.z, v.y);
+
+const GREY = [0.7, 0.7, 0.7, 1];
+
+function standardMaterial(rgba) {
+  return new THREE.MeshStandardMaterial({
+    color: new THREE.Color().setRGB(rgba[0], rgba[1], rgba[2], THREE.SRGBColorSpace),
+    roughness: 0.42,
+    metalness: 0.08,
+    transparent: rgba[3] < 1,
+    opacity: rgba[3],
+  });
+}
+
+// The given file a mesh URI names: the one whose path ends in most of the URI's path
+// (package://NAME/meshes/a.dae matches …/NAME/meshes/a.dae, then meshes/a.dae, then a.dae).
+export function fileForUri(files, uri) {
+  const want = uri.replace(/^(package|file):\/\//, '').split('/').filter(Boolean);
+  let best = null, bestLength = 0;
+  for (const f of files) {
+    const have = f.path.split('/');
+    let k = 0;
+    while (k < want.length && k < have.length && have[have.length - 1 - k] === want[want.length - 1 - k]) k++;
+    if (k > bestLength) [best, bestLength] = [f, k];
+  }
+  return best;
+}
 
 export class ArmView {
   constructor(container) {
@@ -90,8 +119,10 @@ export class ArmView {
     this.requestRender();
   }
 
-  // Builds the arm of a model document; resolves when every mesh is loaded.
-  async setModel(model) {
+  // Builds the arm of a model document; resolves when every mesh is loaded. A robot sent as
+  // URDF text (POST /describe) brings its mesh files as `files` ([{file, path}]); where one
+  // is missing, or the robot has no visual, its links' inertia boxes and frames are drawn.
+  async setModel(model, files = []) {
     this.model = model;
     this.kin = new Kinematics(model);
     for (const g of this.links.values()) this.root.remove(g);
@@ -118,32 +149,34 @@ export class ArmView {
       this.links.set(l.name, g);
     }
 
+    const missing = []; // the visuals whose mesh file was not given
     const loads = model.visuals.map(async (v) => {
       const group = this.links.get(v.link);
-      if (!group || !v.mesh) return;
-      const gltf = await this.loader.loadAsync(v.mesh);
-      const color = new THREE.Color().setRGB(v.rgba[0], v.rgba[1], v.rgba[2], THREE.SRGBColorSpace);
-      const material = new THREE.MeshStandardMaterial({
-        color,
-        roughness: 0.42,
-        metalness: 0.08,
-        transparent: v.rgba[3] < 1,
-        opacity: v.rgba[3],
-      });
+      if (!group) return;
+      const object = v.mesh ? (await this.loader.loadAsync(v.mesh)).scene : await this.visualObject(v, files);
+      if (!object) {
+        missing.push(v.geometry?.uri ?? v.name);
+        return;
+      }
       const holder = new THREE.Group();
       holder.matrixAutoUpdate = false;
       holder.matrix.copy(poseMatrix(v.origin));
-      gltf.scene.traverse((o) => {
+      // the mesh file's own materials where it has them (DAE, glTF), else the URDF's colour, else grey
+      const material = object.userData.ownMaterials ? null : standardMaterial(v.rgba ?? GREY);
+      object.traverse((o) => {
         if (o.isMesh) {
-          o.material = material;
+          if (material) o.material = material;
           o.castShadow = true;
           o.receiveShadow = true;
         }
       });
-      holder.add(gltf.scene);
+      holder.add(object);
       group.add(holder);
     });
     await Promise.all(loads);
+    this.missingMeshes = missing;
+    if (missing.length || !model.visuals.length) this.addInertiaBoxes(model);
+    this.setShowFrames(this.showFrames || missing.length > 0 || !model.visuals.length);
 
     this.pose(new Array(model.joints.length).fill(0));
     this.frameTheArm();
@@ -307,6 +340,66 @@ export class ArmView {
       target: [t.x, t.y, t.z],
       fovy: this.camera.fov,
     };
+  }
+
+  // The three.js object of a visual given as geometry (a robot sent as URDF text): a URDF
+  // primitive, or a mesh file of `files` read by three's own loaders; null if the file is not
+  // there. userData.ownMaterials: the file's materials colour it (DAE, glTF), as on the server.
+  async visualObject(v, files) {
+    const g = v.geometry ?? {};
+    let geometry = null;
+    if (g.type === 'box') geometry = new THREE.BoxGeometry(...g.size);
+    if (g.type === 'sphere') geometry = new THREE.SphereGeometry(g.radius, 32, 16);
+    if (g.type === 'cylinder') geometry = new THREE.CylinderGeometry(g.radius, g.radius, g.length, 48).rotateX(Math.PI / 2); // URDF: along z
+    if (geometry) return new THREE.Mesh(geometry);
+    if (g.type !== 'mesh') return null;
+    const found = fileForUri(files, g.uri);
+    if (!found) return null;
+    const url = URL.createObjectURL(found.file);
+    try {
+      const extension = found.path.toLowerCase().split('.').pop();
+      let object;
+      if (extension === 'stl') {
+        object = new THREE.Mesh(await new STLLoader().loadAsync(url));
+      } else if (extension === 'dae') {
+        object = (await new ColladaLoader().loadAsync(url)).scene;
+        object.quaternion.identity(); // coordinates as authored, as the server reads them (its <up_axis> ignored)
+        object.userData.ownMaterials = true;
+      } else if (extension === 'obj') {
+        object = await new OBJLoader().loadAsync(url);
+      } else if (extension === 'gltf' || extension === 'glb') {
+        object = (await this.loader.loadAsync(url)).scene;
+        object.userData.ownMaterials = true;
+      } else {
+        return null;
+      }
+      const holder = new THREE.Group();
+      holder.scale.set(...(g.scale ?? [1, 1, 1]));
+      holder.add(object);
+      holder.userData.ownMaterials = object.userData.ownMaterials;
+      return holder;
+    } catch {
+      return null;
+    } finally {
+      URL.revokeObjectURL(url);
+    }
+  }
+
+  // A translucent box per link with mass, of the uniform box's size with that link's
+  // principal moments about its axes (s_x = √(6 (I_yy + I_zz − I_xx) / m), …), at its centre of mass.
+  addInertiaBoxes(model) {
+    const material = new THREE.MeshStandardMaterial({ color: 0x6f8fb8, transparent: true, opacity: 0.45, roughness: 0.6 });
+    for (const l of model.links) {
+      const group = this.links.get(l.name);
+      if (!group || !(l.mass > 0) || !l.inertia) continue;
+      const { ixx, iyy, izz } = l.inertia;
+      const side = (a, b, c) => Math.max(0.01, Math.sqrt(Math.max(0, (6 * (b + c - a)) / l.mass)));
+      const box = new THREE.Mesh(new THREE.BoxGeometry(side(ixx, iyy, izz), side(iyy, ixx, izz), side(izz, ixx, iyy)), material);
+      box.position.set(...l.com);
+      box.castShadow = true;
+      box.name = `inertia:${l.name}`;
+      group.add(box);
+    }
   }
 
   setShowFrames(on) {
