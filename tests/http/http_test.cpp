@@ -1317,6 +1317,15 @@ TEST(ServeCommand, ServesARobotFileWithTheMeshesOfItsPackagePath) {
   const json response = json::parse(energy->body);
   EXPECT_EQ(response["joints"], json({"shoulder"}));
   EXPECT_NEAR(response["generalized_force"]["0"][0][0].get<double>(), -3 * 9.81 * 0.2 * std::cos(0.4), 1e-12);
+
+  // A request's inline URDF may name the package path's meshes (and only those).
+  std::ifstream in(tree.urdfPath);
+  const std::string urdfText((std::istreambuf_iterator<char>(in)), {});
+  const auto png = c.Post("/api/v1/render", json{{"urdf", urdfText}, {"q", {0.3}}, {"width", 64}, {"height", 48}}.dump(),
+                          "application/json");
+  ASSERT_TRUE(png);
+  EXPECT_EQ(png->status, 200) << png->body;
+  EXPECT_EQ(png->body.substr(1, 3), "PNG");
   ::kill(process.pid, SIGTERM);
   EXPECT_EQ(process.wait(20s), 0) << process.err;
 

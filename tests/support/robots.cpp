@@ -11,6 +11,7 @@
 #include <random>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 namespace appell::test {
 namespace {
@@ -297,6 +298,20 @@ std::string mimicTag(bool mimic, const std::string& leader, double multiplier, d
   return os.str();
 }
 
+// Revolute joints <jointPrefix>1..n from `parent`, each with a random origin (within `reach`)
+// and a tilted axis, moving links <linkPrefix>1..n; tags[k − 1] inside joint k. The last link.
+std::string randomRevoluteChain(std::ostream& os, Random& rnd, std::string parent, const std::string& jointPrefix,
+                                const std::string& linkPrefix, double reach, const std::vector<std::string>& tags) {
+  for (int k = 1; k <= static_cast<int>(tags.size()); ++k) {
+    const std::string child = numbered(linkPrefix, k);
+    joint(os, numbered(jointPrefix, k), "revolute", parent, child, rnd.box(reach), rnd.rpy(), rnd.tiltedAxis(),
+          kRevoluteLimit, tags[k - 1]);
+    randomLink(os, rnd, child);
+    parent = child;
+  }
+  return parent;
+}
+
 }  // namespace
 
 std::string gripperUrdf(bool mimic) {
@@ -304,13 +319,7 @@ std::string gripperUrdf(bool mimic) {
   auto os = exactStream();
   header(os, "gripper_arm");
   bareLink(os, "base");
-  std::string parent = "base";
-  for (int k = 1; k <= 3; ++k) {
-    const std::string child = numbered("link_", k);
-    joint(os, numbered("joint_", k), "revolute", parent, child, rnd.box(0.2), rnd.rpy(), rnd.tiltedAxis());
-    randomLink(os, rnd, child);
-    parent = child;
-  }
+  randomRevoluteChain(os, rnd, "base", "joint_", "link_", 0.2, {"", "", ""});
   joint(os, "palm_joint", "fixed", "link_3", "palm", {0.05, 0, 0.1}, {0, 0.3, 0});
   randomLink(os, rnd, "palm");
   const Limit finger{-0.01, 0.04, 20, 0.2};
@@ -331,15 +340,8 @@ std::string mimicChainUrdf(bool mimic) {
   auto os = exactStream();
   header(os, "mimic_chain");
   bareLink(os, "base");
-  std::string parent = "base";
-  const std::string tags[] = {"", "", mimicTag(mimic, "j2", 0.5, 0.1), mimicTag(mimic, "j3", -2, 0.3), ""};
-  for (int k = 1; k <= 5; ++k) {
-    const std::string child = numbered("l", k);
-    joint(os, numbered("j", k), "revolute", parent, child, rnd.box(0.3), rnd.rpy(), rnd.tiltedAxis(), kRevoluteLimit,
-          tags[k - 1]);
-    randomLink(os, rnd, child);
-    parent = child;
-  }
+  randomRevoluteChain(os, rnd, "base", "j", "l", 0.3,
+                      {"", "", mimicTag(mimic, "j2", 0.5, 0.1), mimicTag(mimic, "j3", -2, 0.3), ""});
   footer(os);
   return os.str();
 }
@@ -393,43 +395,6 @@ std::string humanoidUrdf() {
   return os.str();
 }
 
-std::string colladaTetrahedron(const std::string& diffuse) {
-  return R"(<?xml version="1.0" encoding="utf-8"?>
-<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
-  <asset><unit name="meter" meter="1"/><up_axis>Z_UP</up_axis></asset>
-  <library_effects>
-    <effect id="paint-effect"><profile_COMMON><technique sid="common"><lambert>
-      <diffuse><color>)" + diffuse + R"(</color></diffuse>
-    </lambert></technique></profile_COMMON></effect>
-  </library_effects>
-  <library_materials><material id="paint" name="paint"><instance_effect url="#paint-effect"/></material></library_materials>
-  <library_geometries>
-    <geometry id="tetra" name="tetra"><mesh>
-      <source id="tetra-positions">
-        <float_array id="tetra-positions-array" count="12">0 0 0 0.1 0 0 0 0.1 0 0 0 0.1</float_array>
-        <technique_common><accessor source="#tetra-positions-array" count="4" stride="3">
-          <param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/>
-        </accessor></technique_common>
-      </source>
-      <vertices id="tetra-vertices"><input semantic="POSITION" source="#tetra-positions"/></vertices>
-      <triangles material="paint" count="4">
-        <input semantic="VERTEX" source="#tetra-vertices" offset="0"/>
-        <p>0 2 1 0 1 3 0 3 2 1 2 3</p>
-      </triangles>
-    </mesh></geometry>
-  </library_geometries>
-  <library_visual_scenes>
-    <visual_scene id="scene"><node id="tetra-node">
-      <instance_geometry url="#tetra"><bind_material><technique_common>
-        <instance_material symbol="paint" target="#paint"/>
-      </technique_common></bind_material></instance_geometry>
-    </node></visual_scene>
-  </library_visual_scenes>
-  <scene><instance_visual_scene url="#scene"/></scene>
-</COLLADA>
-)";
-}
-
 RosPackageTree writeRosPackageTree(const std::string& stem) {
   namespace fs = std::filesystem;
   static std::atomic<unsigned> counter{0};
@@ -437,32 +402,14 @@ RosPackageTree writeRosPackageTree(const std::string& stem) {
   tree.root = (fs::temp_directory_path() / ("appell_" + stem + "_" + std::to_string(::getpid()) + "_" +
                                            std::to_string(counter++))).string();
   tree.workspace = tree.root + "/ws/src";
+  const fs::path fixture = fs::path(APPELL_SOURCE_DIR) / "tests/fixtures/demo_robot";
   const fs::path package = fs::path(tree.workspace) / "vendor_robots" / "demo_description";
-  fs::create_directories(package / "meshes");
+  fs::create_directories(package.parent_path());
   fs::create_directories(fs::path(tree.root) / "elsewhere");
-  std::ofstream(package / "package.xml") << "<package format=\"3\"><name>demo_description</name></package>\n";
-  std::ofstream(package / "meshes" / "arm.dae") << colladaTetrahedron("0.9 0.3 0.1 1");
+  fs::copy(fixture / "demo_description", package, fs::copy_options::recursive);
   fs::copy_file(fs::path(APPELL_SOURCE_DIR) / "models/fanuc_lrmate200ic5h/meshes/base_link.stl", package / "meshes" / "base.stl");
   tree.urdfPath = tree.root + "/elsewhere/demo.urdf";
-  std::ofstream(tree.urdfPath) << R"(<?xml version="1.0"?>
-<robot name="demo">
-  <material name="steel"><color rgba="0.2 0.3 0.8 1"/></material>
-  <link name="base_link">
-    <visual><geometry><mesh filename="package://demo_description/meshes/base.stl" scale="0.5 0.5 0.5"/></geometry>
-      <material name="steel"/></visual>
-  </link>
-  <link name="arm">
-    <inertial><origin xyz="0.2 0 0"/><mass value="3"/><inertia ixx="0.01" iyy="0.05" izz="0.05" ixy="0" ixz="0" iyz="0"/></inertial>
-    <visual><geometry><mesh filename="package://demo_description/meshes/arm.dae" scale="4 1 1"/></geometry></visual>
-  </link>
-  <joint name="shoulder" type="revolute"><parent link="base_link"/><child link="arm"/><origin xyz="0 0 0.3"/>
-    <axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="50" velocity="2"/></joint>
-  <gazebo reference="arm"><material>Gazebo/Orange</material></gazebo>
-  <transmission name="shoulder_transmission"><type>transmission_interface/SimpleTransmission</type>
-    <joint name="shoulder"><hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface></joint>
-    <actuator name="shoulder_motor"><mechanicalReduction>50</mechanicalReduction></actuator></transmission>
-</robot>
-)";
+  fs::copy_file(fixture / "demo.urdf", tree.urdfPath);
   return tree;
 }
 

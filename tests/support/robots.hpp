@@ -50,11 +50,8 @@ std::string mimicChainUrdf(bool mimic);
 // sensor links), a fixed <side>_tool and two prismatic fingers <side>_finger_a/b_joint.
 std::string humanoidUrdf();
 
-// A COLLADA file of one tetrahedron (corners 0 and 0.1 m along x, y, z) with a material of
-// the given diffuse colour ("R G B A").
-std::string colladaTetrahedron(const std::string& diffuse);
-
-// A ROS workspace as users have it, under a fresh temp folder `root`:
+// A ROS workspace as users have it (tests/fixtures/demo_robot, arm.dae a tetrahedron with
+// corners 0 and 0.1 m along x, y, z), under a fresh temp folder `root`:
 //   root/ws/src/vendor_robots/demo_description/{package.xml, meshes/arm.dae, meshes/base.stl}
 //   root/elsewhere/demo.urdf: base_link (base.stl, material "steel" 0.2 0.3 0.8) and "arm" (arm.dae,
 //   orange in the DAE) on revolute "shoulder", with gazebo and transmission tags, meshes by package://.

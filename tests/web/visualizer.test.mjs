@@ -3,7 +3,7 @@
 // API calls.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { readFileSync, mkdtempSync, mkdirSync, copyFileSync, writeFileSync, rmSync } from 'node:fs';
+import { readFileSync, mkdtempSync, cpSync, copyFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { liveServerAndBrowser, openPage, idle, postEnergy, PNG, REPO } from './harness.mjs';
@@ -248,47 +248,14 @@ test('a narrow window stacks the panels in one column', async () => {
   await narrow.close();
 });
 
-// A user's robot as they have it: a folder with the URDF and its meshes (a DAE with its own
-// orange material, an STL), meshes named by package://. The page sends the URDF text only,
+// A user's robot as they have it (tests/fixtures/demo_robot): a folder with the URDF and its
+// meshes (a DAE with its own orange material, an STL), meshes named by package://. The page sends the URDF text only,
 // loads the meshes itself, and computes what the API computes for that text.
 function writeRobotFolder() {
   const dir = mkdtempSync(path.join(tmpdir(), 'appell-robot-'));
-  const pkg = path.join(dir, 'demo_description');
-  mkdirSync(path.join(pkg, 'meshes'), { recursive: true });
-  copyFileSync(path.join(REPO, 'models/fanuc_lrmate200ic5h/meshes/base_link.stl'), path.join(pkg, 'meshes/base.stl'));
-  writeFileSync(
-    path.join(pkg, 'meshes/arm.dae'),
-    `<?xml version="1.0" encoding="utf-8"?>
-<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
-  <asset><unit name="meter" meter="1"/><up_axis>Z_UP</up_axis></asset>
-  <library_effects><effect id="e"><profile_COMMON><technique sid="common"><lambert><diffuse><color>0.9 0.3 0.1 1</color></diffuse></lambert></technique></profile_COMMON></effect></library_effects>
-  <library_materials><material id="paint"><instance_effect url="#e"/></material></library_materials>
-  <library_geometries><geometry id="t"><mesh>
-    <source id="p"><float_array id="pa" count="12">0 0 0 0.1 0 0 0 0.1 0 0 0 0.1</float_array>
-      <technique_common><accessor source="#pa" count="4" stride="3"><param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/></accessor></technique_common></source>
-    <vertices id="v"><input semantic="POSITION" source="#p"/></vertices>
-    <triangles material="paint" count="4"><input semantic="VERTEX" source="#v" offset="0"/><p>0 2 1 0 1 3 0 3 2 1 2 3</p></triangles>
-  </mesh></geometry></library_geometries>
-  <library_visual_scenes><visual_scene id="s"><node><instance_geometry url="#t"><bind_material><technique_common><instance_material symbol="paint" target="#paint"/></technique_common></bind_material></instance_geometry></node></visual_scene></library_visual_scenes>
-  <scene><instance_visual_scene url="#s"/></scene>
-</COLLADA>
-`,
-  );
-  const urdf = `<?xml version="1.0"?>
-<robot name="demo">
-  <material name="steel"><color rgba="0.2 0.3 0.8 1"/></material>
-  <link name="base_link"><visual><geometry><mesh filename="package://demo_description/meshes/base.stl" scale="0.5 0.5 0.5"/></geometry><material name="steel"/></visual></link>
-  <link name="arm">
-    <inertial><origin xyz="0.2 0 0"/><mass value="3"/><inertia ixx="0.01" iyy="0.05" izz="0.05" ixy="0" ixz="0" iyz="0"/></inertial>
-    <visual><geometry><mesh filename="package://demo_description/meshes/arm.dae" scale="4 1 1"/></geometry></visual>
-  </link>
-  <joint name="shoulder" type="revolute"><parent link="base_link"/><child link="arm"/><origin xyz="0 0 0.3"/>
-    <axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="50" velocity="2"/></joint>
-  <gazebo reference="arm"><material>Gazebo/Orange</material></gazebo>
-</robot>
-`;
-  writeFileSync(path.join(dir, 'demo.urdf'), urdf);
-  return { dir, urdf };
+  cpSync(path.join(REPO, 'tests/fixtures/demo_robot'), dir, { recursive: true });
+  copyFileSync(path.join(REPO, 'models/fanuc_lrmate200ic5h/meshes/base_link.stl'), path.join(dir, 'demo_description/meshes/base.stl'));
+  return { dir, urdf: readFileSync(path.join(dir, 'demo.urdf'), 'utf8') };
 }
 
 test('a URDF opened with its mesh folder is drawn in its colours and computes as the API does', async () => {
