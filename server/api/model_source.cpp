@@ -39,7 +39,7 @@ std::shared_ptr<const engine::Model> parseUrdf(const std::string& urdfText, cons
 
 ApiError urdfError(const model::ModelError& error, const std::string& field) {
   std::string pointer;
-  for (const std::string& token : error.option()) pointer += "/" + pointerToken(token);
+  for (const std::string& token : error.option()) pointer.append("/").append(pointerToken(token));
   return ApiError(422, "invalid_urdf", pointer.empty() ? field : pointer, error.what());
 }
 
@@ -70,7 +70,7 @@ std::shared_ptr<const engine::Model> robotOf(const json& request, const model::M
     return parseUrdf(fileText(entry->urdfPath), options, urdfCache, "/model");
   }
   std::error_code ec;
-  if (id.ends_with(".urdf") && std::filesystem::is_regular_file(id, ec)) {
+  if ((id.ends_with(".urdf") || id.ends_with(".xacro")) && std::filesystem::is_regular_file(id, ec)) {
     try {
       return std::make_shared<const engine::Model>(model::loadUrdfFile(id, options));
     } catch (const model::ModelError& e) {

@@ -41,7 +41,7 @@ const char* const kUsage =
     "  --version         print the version\n"
     "  --help            print this text\n"
     "\n"
-    "render, report and serve take --package-path DIR (repeatable): package://NAME/... meshes\n"
+    "energy, render, report and serve take --package-path DIR (repeatable): package://NAME/... meshes\n"
     "resolve as DIR/NAME/... for DIR and every folder under it that holds ROS packages, then\n"
     "in ROS_PACKAGE_PATH (for a server: only its --robot files), then going up from the URDF file.\n"
     "\n"
@@ -101,13 +101,13 @@ int presetsCommand() {
   return 0;
 }
 
-int energyCommand(int argc, char** argv) {
+int energyCommand(const std::vector<std::string>& args) {
   // Flags (--jsonl, --jobs, --help) select the batch mode and its usage.
-  for (int i = 2; i < argc; ++i)
-    if (std::string(argv[i]).rfind("--", 0) == 0)
-      return appell::app::jsonlCommand({argv + 2, argv + argc}, []() -> const appell::model::ModelCatalog& { return catalog(); });
-  if (argc > 3) return fail({400, "usage", "", "energy takes at most one FILE argument"});
-  const std::string source = argc == 3 ? argv[2] : "-";
+  for (const std::string& arg : args)
+    if (arg.rfind("--", 0) == 0)
+      return appell::app::jsonlCommand(args, []() -> const appell::model::ModelCatalog& { return catalog(); });
+  if (args.size() > 1) return fail({400, "usage", "", "energy takes at most one FILE argument"});
+  const std::string source = args.empty() ? "-" : args[0];
   std::string text;
   if (source == "-") {
     text.assign(std::istreambuf_iterator<char>(std::cin), {});
@@ -131,14 +131,15 @@ int main(int argc, char** argv) {
   appell::api::retainFreedMemory();
   const std::string command = argc > 1 ? argv[1] : "";
   try {
-    if (command == "energy") return energyCommand(argc, argv);
+    // --package-path is every robot command's; energies read no mesh, so `energy` takes and ignores it.
+    std::vector<std::string> packagePath;
+    const std::vector<std::string> args =
+        withoutPackagePath(argc > 2 ? std::vector<std::string>(argv + 2, argv + argc) : std::vector<std::string>{}, packagePath);
+    if (command == "energy") return energyCommand(args);
     if (command == "models") return modelsCommand();
     if (command == "model") return modelCommand(argc, argv);
     if (command == "presets") return presetsCommand();
     if (command == "serve") return appell::app::serveCommand({argv + 2, argv + argc});
-    std::vector<std::string> packagePath;
-    const std::vector<std::string> args =
-        withoutPackagePath(argc > 2 ? std::vector<std::string>(argv + 2, argv + argc) : std::vector<std::string>{}, packagePath);
     if (command == "render") return appell::app::renderCommand(args, catalog(packagePath));
     if (command == "report") return appell::app::reportCommand(args, catalog(packagePath));
     if (command == "--version") {

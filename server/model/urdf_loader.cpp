@@ -573,6 +573,9 @@ std::string robotName(const std::string& urdfText) {
 }
 
 engine::Model loadUrdfFile(const std::string& path, const LoadOptions& options) {
+  if (path.ends_with(".xacro")) {
+    fail(path + ": this is xacro, not URDF: expand it first (ros2 run xacro xacro " + path + " > robot.urdf)");
+  }
   std::error_code error;
   if (!std::filesystem::is_regular_file(path, error)) {
     fail(path + ": cannot read the file (missing or not a regular file)");

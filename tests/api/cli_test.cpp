@@ -122,6 +122,23 @@ TEST(Cli, StrictInertiaTurnsTheWarningIntoStatusTwo) {
   EXPECT_EQ(error["field"], "/strict_inertia");
 }
 
+// --package-path is taken by every robot command; energies read no mesh. A xacro file is
+// refused with what to do.
+TEST(Cli, EnergyTakesAPackagePathAndRefusesXacroWithWhatToDo) {
+  const std::string requestFile = writeFile(request().dump(), "package_path.json");
+  const CliRun withPath = run("energy --package-path /tmp " + requestFile);
+  EXPECT_EQ(withPath.status, 0);
+  EXPECT_EQ(withPath.out, run("energy " + requestFile).out);
+  const std::string xacro = writeFile(test::sixAxisArmUrdf(), "arm.urdf.xacro");
+  const std::string renamed = xacro + ".xacro";
+  std::filesystem::rename(xacro, renamed);
+  const CliRun refused = run("energy " + writeFile(json{{"model", renamed}, {"trajectory", {{"type", "state"}, {"q", {0, 0, 0, 0, 0, 0}}}}}.dump(), "xacro.json"));
+  EXPECT_EQ(refused.status, 2);
+  const json error = json::parse(refused.out)["error"];
+  EXPECT_EQ(error["code"], "invalid_urdf");
+  EXPECT_NE(error["message"].get<std::string>().find("expand it first"), std::string::npos) << refused.out;
+}
+
 // The README's run command: the seed's move on the bundled pendulum (I = 0.701 kg·m²) peaks
 // at the values the paper reports, 1.1e5 J/s⁴ and 2.2e7 J/s⁶ (MATH.md §10: I·44591.39/T⁶, I·5863943.5/T⁸).
 // Bytes that are not UTF-8 are bad input (status 2, an error document that is valid JSON),
