@@ -297,9 +297,13 @@ test('a URDF opened with its mesh folder is drawn in its colours and computes as
   assert.ok(orange > 500 && blue > 500, `orange ${orange}, blue ${blue} pixels`);
   assert.deepEqual(problems, []);
 
-  // The URDF alone: no meshes, so inertia boxes and link frames; it still computes.
-  await page.setInputFiles('#urdf-files', path.join(dir, 'demo.urdf'));
-  await page.waitForFunction(() => window.appell.missingMeshes().length === 2);
+  // The URDF alone, dropped on the 3D view: no meshes, so inertia boxes and link frames; it still computes.
+  await page.evaluate((text) => {
+    const files = new DataTransfer();
+    files.items.add(new File([text], 'dropped.urdf', { type: 'application/xml' }));
+    document.querySelector('#viewer').dispatchEvent(new DragEvent('drop', { dataTransfer: files, bubbles: true, cancelable: true }));
+  }, urdf);
+  await page.waitForFunction(() => window.appell.state.dropped?.id === 'file:dropped.urdf' && window.appell.missingMeshes().length === 2);
   await idle(page);
   assert.equal(await page.evaluate(() => window.appell.state.error), null);
   assert.deepEqual(await page.evaluate(() => window.appell.state.current.result.joints), ['shoulder']);
