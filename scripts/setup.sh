@@ -13,6 +13,7 @@ packages=(
   libgtest-dev libbenchmark-dev wrk                     # tests and benchmarks (wrk: scripts/bench_server.sh)
   liborocos-kdl-dev libkdl-parser-dev                   # third-party reference in tests
   chromium                                              # browser tests of web/ (tests/web)
+  nginx                                                 # deploy/nginx.conf and its test
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -56,7 +56,7 @@ appell_test(api_tests
   LIBS appell_api nlohmann_json::nlohmann_json)
 add_dependencies(api_tests appell)
 
-appell_test(http_tests http/http_test.cpp LIBS appell_app)
+appell_test(http_tests http/http_test.cpp http/deploy_test.cpp LIBS appell_app)
 add_dependencies(http_tests appell)
 
 # Bad input and attacks against a real server and the CLI (their own executable).

@@ -38,6 +38,7 @@
 #include "http/server.hpp"
 #include "support/live_server.hpp"
 #include "support/robots.hpp"
+#include "support/serve_process.hpp"
 
 // After Eigen (through the api headers): httplib.h includes <resolv.h>, whose `_res` macro
 // breaks Eigen's headers.
@@ -60,6 +61,7 @@ using test::LiveServer;
 using test::post;
 using test::readUntilClosed;
 using test::sendAll;
+using test::ServeProcess;
 using test::shared;
 using test::testOptions;
 
@@ -1178,76 +1180,6 @@ TEST(HttpTransport, OneAccessLineForEachRequest) {
 // --- `appell serve` -----------------------------------------------------------------------
 
 // `appell serve ARGS` as a child process with its standard error on a pipe.
-struct ServeProcess {
-  pid_t pid = -1;
-  int errFd = -1;
-  std::string err;
-
-  explicit ServeProcess(const std::vector<std::string>& args) {
-    int fds[2];
-    if (::pipe(fds) != 0) return;
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_adddup2(&actions, fds[1], 2);
-    posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-    posix_spawn_file_actions_addclose(&actions, fds[0]);
-    std::vector<std::string> all = {APPELL_BINARY, "serve"};
-    all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& a : all) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    if (posix_spawn(&pid, APPELL_BINARY, &actions, nullptr, argv.data(), environ) != 0) pid = -1;
-    posix_spawn_file_actions_destroy(&actions);
-    ::close(fds[1]);
-    errFd = fds[0];
-  }
-  ~ServeProcess() {
-    if (pid > 0 && ::waitpid(pid, nullptr, WNOHANG) == 0) {
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, nullptr, 0);
-    }
-    if (errFd >= 0) ::close(errFd);
-  }
-
-  // Appends what standard error holds, waiting at most `ms`; false at its end.
-  bool drain(int ms) {
-    pollfd p{errFd, POLLIN, 0};
-    if (::poll(&p, 1, ms) <= 0) return true;
-    char buffer[4096];
-    const ssize_t n = ::read(errFd, buffer, sizeof buffer);
-    if (n <= 0) return false;
-    err.append(buffer, static_cast<std::size_t>(n));
-    return true;
-  }
-
-  // Reads standard error until `pattern` (with one group) matches or the time is up; the group, or "".
-  std::string waitFor(const std::regex& pattern, std::chrono::seconds limit) {
-    const auto deadline = Clock::now() + limit;
-    std::smatch m;
-    while (!std::regex_search(err, m, pattern) && Clock::now() < deadline)
-      if (!drain(100)) break;
-    return std::regex_search(err, m, pattern) ? m.str(1) : "";
-  }
-
-  // Waits for the exit and returns its status (-1: killed by a signal or still running).
-  int wait(std::chrono::seconds limit) {
-    const auto deadline = Clock::now() + limit;
-    while (Clock::now() < deadline) {
-      drain(0);  // a full pipe would block the child
-      int status = 0;
-      const pid_t done = ::waitpid(pid, &status, WNOHANG);
-      if (done == pid) {
-        pid = -1;
-        char buffer[4096];
-        for (ssize_t n; (n = ::read(errFd, buffer, sizeof buffer)) > 0;) err.append(buffer, static_cast<std::size_t>(n));
-        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-      }
-      std::this_thread::sleep_for(20ms);
-    }
-    return -1;
-  }
-};
-
 TEST(ServeCommand, ServesUntilSigtermAndExitsZero) {
   ServeProcess process({"--port", "0", "--models", APPELL_SOURCE_DIR "/models", "--web", "/no/such/web/folder"});
   ASSERT_GT(process.pid, 0);
