@@ -84,6 +84,11 @@ Worst worstRatio(const SampledTrajectory& trajectory, const engine::Model& model
       consider(s.force[1].col(u).cwiseAbs().maxCoeff(), *limits.forceRate[u],
                {{"kind", "generalized_force_rate"}, {"joint", names[u]}});
   }
+  if (limits.velocity)  // a mimic joint moves |m| times as fast as its leader
+    for (const engine::MimicJoint& m : engine::mimicJoints(model))
+      if (std::isfinite(m.limits.velocity))
+        consider(std::abs(m.multiplier) * s.motion[1].col(m.coordinate).cwiseAbs().maxCoeff(), m.limits.velocity,
+                 {{"kind", "velocity"}, {"joint", m.joint}});
   for (const auto& [p, bound] : limits.energy) consider(s.energy[p].maxCoeff(), bound, {{"kind", "energy"}, {"order", p}});
   return worst;
 }

@@ -104,20 +104,34 @@ json summaryOf(const engine::Model& model, const std::vector<double>& time, cons
 json limitWarnings(const engine::Model& model, const std::vector<double>& time, const Eigen::MatrixXd& q,
                    const Eigen::MatrixXd& qd) {
   json warnings = json::array();
+  // Every movable joint against its own limits: each coordinate, and each mimic joint at
+  // q = m · q_leader + o, |q̇| = |m| · |q̇_leader|.
+  struct Joint {
+    std::string name;
+    engine::JointType type;
+    engine::JointLimits limit;
+    int coordinate;
+    double multiplier, offset;
+  };
   std::vector<engine::JointLimits> limits(model.dof);
   std::vector<std::string> names(model.dof);
   std::vector<engine::JointType> types(model.dof);
   engine::toCoordinateOrder(model, model.limits, limits);
   engine::toCoordinateOrder(model, model.jointNames, names);
   engine::toCoordinateOrder(model, model.jointType, types);
-  for (int u = 0; u < model.dof; ++u) {
-    const engine::JointLimits& limit = limits[u];
+  std::vector<Joint> joints;
+  for (int u = 0; u < model.dof; ++u) joints.push_back({names[u], types[u], limits[u], u, 1.0, 0.0});
+  for (const engine::MimicJoint& m : engine::mimicJoints(model))
+    joints.push_back({m.joint, m.type, m.limits, m.coordinate, m.multiplier, m.offset});
+  for (const Joint& joint : joints) {
+    const engine::JointLimits& limit = joint.limit;
     struct Check {
       const char* kind;
       Eigen::VectorXd excess;  // > 0 where the limit is exceeded
       Eigen::VectorXd value;
     };
-    const Eigen::VectorXd position = q.col(u), speed = qd.col(u).cwiseAbs();
+    const Eigen::VectorXd position = (joint.multiplier * q.col(joint.coordinate)).array() + joint.offset;
+    const Eigen::VectorXd speed = std::abs(joint.multiplier) * qd.col(joint.coordinate).cwiseAbs();
     // Rounding is not an excess: a move that ends at its limit reaches it within 1e-12 of the range.
     const double range = std::isfinite(limit.upper - limit.lower) ? limit.upper - limit.lower : 0.0;
     const double positionSlack = 1e-12 * std::max(1.0, range), speedSlack = 1e-12 * std::max(1.0, limit.velocity);
@@ -133,14 +147,14 @@ json limitWarnings(const engine::Model& model, const std::vector<double>& time, 
                                                                    : limit.lower;
       // The message is for people: 4 significant digits and units ("value" and "limit" are exact).
       const bool speed = std::string(c.kind) == "velocity_limit";
-      const std::string unit = std::string(types[u] == engine::JointType::kRevolute ? "rad" : "m") + (speed ? "/s" : "");
+      const std::string unit = std::string(joint.type == engine::JointType::kRevolute ? "rad" : "m") + (speed ? "/s" : "");
       const auto shown = [](double x) { return trajectory::formatNumber(x, 4); };
       warnings.push_back({{"kind", c.kind},
-                          {"joint", names[u]},
+                          {"joint", joint.name},
                           {"time", time[at]},
                           {"value", c.value(at)},
                           {"limit", bound},
-                          {"message", names[u] + ": " + (speed ? "speed " : "position ") + shown(c.value(at)) + " " +
+                          {"message", joint.name + ": " + (speed ? "speed " : "position ") + shown(c.value(at)) + " " +
                                           unit + " exceeds its limit " + shown(bound) + " " + unit + " at t = " +
                                           shown(time[at]) + " s"}});
     }

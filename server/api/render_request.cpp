@@ -201,12 +201,16 @@ void renderTrajectory(const json& rawRequest, int frames, const RenderRobot& rob
   const SampledTrajectory& trajectory = trajectoryToEvaluate(move, tuned, tuning);
   const double start = trajectory.motion->startTime(), end = trajectory.motion->endTime();
   std::vector<double> times(frames);
-  std::vector<Eigen::VectorXd>& poses = view.scene.framedPoses;  // one camera for every frame
-  poses.assign(frames, Eigen::VectorXd(robot.model->dof));
+  std::vector<Eigen::VectorXd> poses(frames, Eigen::VectorXd(robot.model->dof));
   for (int k = 0; k < frames; ++k) {
     times[k] = frames == 1 ? start : k == frames - 1 ? end : start + (end - start) * k / (frames - 1);
     trajectory.motion->derivativesInto(times[k], 0, poses[k]);
   }
+  // One camera for every frame: the one that frames all the poses, worked out once.
+  view.scene.framedPoses = poses;
+  const render::OrbitCamera camera = sceneOf(robot, view, poses.front()).camera;
+  view.scene.camera = {camera.azimuth, camera.elevation, camera.distance, camera.fovy, camera.target};
+  view.scene.framedPoses.clear();
   for (int k = 0; k < frames; ++k) onFrame(k, times[k], poses[k], draw(renderer, sceneOf(robot, view, poses[k]), view));
 }
 

@@ -253,7 +253,9 @@ std::vector<MimicJoint> mimicJoints(const Model& model) {
   std::vector<MimicJoint> out;
   for (int i : byDocument) {
     const int leader = model.leader[model.coordinate[i]];
-    if (leader != i) out.push_back({model.jointNames[i], model.jointNames[leader], model.multiplier[i], model.offset[i]});
+    if (leader != i)
+      out.push_back({model.jointNames[i], model.jointNames[leader], model.multiplier[i], model.offset[i], model.coordinate[i],
+                     model.jointType[i], model.limits[i]});
   }
   return out;
 }

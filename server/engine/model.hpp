@@ -169,6 +169,9 @@ void toDocumentOrder(const Model& model, const Joints& perJoint, Document&& out)
 struct MimicJoint {
   std::string joint, leader;
   double multiplier = 1, offset = 0;  // q_joint = multiplier · q_leader + offset
+  int coordinate = -1;                // the leader's place among the coordinates
+  JointType type = JointType::kRevolute;
+  JointLimits limits;                 // the mimic joint's own
 };
 std::vector<MimicJoint> mimicJoints(const Model& model);
 

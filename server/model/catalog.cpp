@@ -96,18 +96,25 @@ std::vector<std::string> packageSearchPath(const std::vector<std::string>& roots
     const std::string text = dir.lexically_normal().string();
     if (std::find(out.begin(), out.end(), text) == out.end()) out.push_back(text);
   };
+  const auto isPackage = [](const fs::path& dir) {
+    std::error_code ec;
+    return fs::is_regular_file(dir / "package.xml", ec);
+  };
   for (const std::string& root : roots) {
     std::error_code ec;
     if (!fs::is_directory(root, ec)) continue;
     addOnce(root);
+    // A root that is a package itself (ROS_PACKAGE_PATH often names them) is found in its parent.
+    if (isPackage(root)) addOnce(fs::absolute(root).lexically_normal().parent_path());
     fs::recursive_directory_iterator it(root, fs::directory_options::skip_permission_denied, ec), end;
     for (; !ec && it != end; it.increment(ec)) {
       const fs::path& path = it->path();
+      std::error_code entry;
       if (path.filename().string().starts_with(".") || it.depth() >= 6) {
         it.disable_recursion_pending();
         continue;
       }
-      if (it->is_directory(ec) && fs::is_regular_file(path / "package.xml", ec)) addOnce(path.parent_path());
+      if (it->is_directory(entry) && isPackage(path)) addOnce(path.parent_path());
     }
   }
   return out;

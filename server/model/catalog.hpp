@@ -60,10 +60,10 @@ class ModelCatalog {
   std::map<std::pair<std::string, std::string>, GlbFile> glb_;  // (model id, visual name)
 };
 
-// The folders under which package://<name>/… may be <folder>/<name>/…: each root itself and
-// every folder that holds a ROS package (a directory with a package.xml, named as the
-// package) below it, up to 6 levels down, hidden folders skipped. Roots that do not exist are
-// skipped too.
+// The folders under which package://<name>/… may be <folder>/<name>/…: each root itself, its
+// parent when it is a ROS package, and every folder that holds a ROS package (a directory
+// with a package.xml, named as the package) below it, up to 6 levels down, hidden folders
+// skipped. Roots that do not exist are skipped too.
 std::vector<std::string> packageSearchPath(const std::vector<std::string>& roots);
 
 // The folders of the ROS_PACKAGE_PATH environment variable (colon-separated), or none.

@@ -319,9 +319,11 @@ engine::JointLimits jointLimits(const urdf::Joint& joint) {
 
 bool isMovable(const XmlJoint& joint) { return joint.type != "fixed"; }
 
-// xacro is a macro language over URDF: its text needs the xacro tool first.
+// xacro is a macro language over URDF: its text needs the xacro tool first. xacro's output
+// keeps the xmlns:xacro attribute, so only xacro elements and $(…) substitutions tell.
 void rejectXacro(const std::string& text) {
-  if (text.find("xmlns:xacro") != std::string::npos || text.find("<xacro:") != std::string::npos)
+  if (text.find("<xacro:") != std::string::npos || text.find("$(find ") != std::string::npos ||
+      text.find("$(arg ") != std::string::npos)
     fail("this is xacro, not URDF: expand it first (ros2 run xacro xacro robot.urdf.xacro > robot.urdf, "
          "or rosrun xacro xacro with ROS 1)");
 }
@@ -334,13 +336,16 @@ struct JointRole {
   double value = 0;                   // kLocked: rad or m
 };
 
-// Each mimic joint's first leader with the composed multiplier and offset; -1 for the others.
-// q_F = m_F q_L + o_F and q_L = m_L q_K + o_L give q_F = m_F m_L q_K + (m_F o_L + o_F).
-std::vector<JointRole> mimicRoles(const XmlGraph& graph, const urdf::ModelInterface& urdfModel,
-                                  const std::unordered_map<std::string, int>& jointIndex) {
+// What each joint's <mimic> says: q = multiplier · q_leader + offset; leader -1 for none.
+struct Mimic {
+  int leader = -1;  // graph index
+  double multiplier = 1, offset = 0;
+};
+
+std::vector<Mimic> directMimics(const XmlGraph& graph, const urdf::ModelInterface& urdfModel,
+                                const std::unordered_map<std::string, int>& jointIndex) {
   const int n = static_cast<int>(graph.joints.size());
-  std::vector<int> direct(n, -1);
-  std::vector<double> multiplier(n, 1), offset(n, 0);
+  std::vector<Mimic> mimics(n);
   for (int j = 0; j < n; ++j) {
     const urdf::JointConstSharedPtr joint = urdfModel.getJoint(graph.joints[j].name);
     if (joint == nullptr || joint->mimic == nullptr) continue;
@@ -352,26 +357,16 @@ std::vector<JointRole> mimicRoles(const XmlGraph& graph, const urdf::ModelInterf
       fail(owner + ": mimics " + inQuotes(joint->mimic->joint_name) + ", which is fixed");
     if (!std::isfinite(joint->mimic->multiplier) || !std::isfinite(joint->mimic->offset))
       fail(owner + ": mimic multiplier or offset is not finite");
-    direct[j] = leader->second;
-    multiplier[j] = joint->mimic->multiplier;
-    offset[j] = joint->mimic->offset;
+    mimics[j] = {leader->second, joint->mimic->multiplier, joint->mimic->offset};
   }
-  std::vector<JointRole> roles(n);
   for (int j = 0; j < n; ++j) {
-    if (direct[j] < 0) continue;
-    JointRole& role = roles[j];
-    role.kind = JointRole::kFollower;
-    role.leader = j;
     std::vector<bool> seen(n, false);
-    while (direct[role.leader] >= 0) {
-      if (seen[role.leader]) fail("joint " + inQuotes(graph.joints[j].name) + ": its mimic chain is a cycle");
-      seen[role.leader] = true;
-      role.offset = role.multiplier * offset[role.leader] + role.offset;
-      role.multiplier *= multiplier[role.leader];
-      role.leader = direct[role.leader];
+    for (int k = j; mimics[k].leader >= 0; k = mimics[k].leader) {
+      if (seen[k]) fail("joint " + inQuotes(graph.joints[j].name) + ": its mimic chain is a cycle");
+      seen[k] = true;
     }
   }
-  return roles;
+  return mimics;
 }
 
 // The joint's motion by `value` about (revolute) or along (prismatic) its unit axis.
@@ -432,7 +427,11 @@ engine::Model loadUrdf(const std::string& urdfText, const LoadOptions& options) 
 
   // Roles: mimic followers follow their first leader, locked joints (named, or off the chain)
   // are fixed at their value, and a locked leader holds its followers.
-  std::vector<JointRole> roles = mimicRoles(graph, *urdfModel, jointIndex);
+  // Roles: joints named in `locked` and the joints off the chain (mimics aside) are locked at
+  // their value; every other mimic follows its chain of leaders up to the first that is locked
+  // (then it is locked too, at the composed value) or that is a coordinate. Along the chain
+  // q_F = m_F q_L + o_F and q_L = m_L q_K + o_L give q_F = m_F m_L q_K + (m_F o_L + o_F).
+  const std::vector<Mimic> mimics = directMimics(graph, *urdfModel, jointIndex);
   for (const auto& [name, value] : options.locked) {
     const auto it = jointIndex.find(name);
     if (it == jointIndex.end()) failOption({"locked", name}, "locked: no joint named " + inQuotes(name));
@@ -443,20 +442,26 @@ engine::Model loadUrdf(const std::string& urdfText, const LoadOptions& options) 
     const auto it = options.locked.find(graph.joints[j].name);
     return it == options.locked.end() ? 0.0 : it->second;
   };
+  const auto dropped = [&](int j) { return options.chain && !kept.contains(graph.joints[j].parentLink); };
+  std::vector<JointRole> roles(jointCount);
   for (int j = 0; j < jointCount; ++j) {
     if (!isMovable(graph.joints[j])) continue;
+    const bool isMimic = mimics[j].leader >= 0;
     const bool named = options.locked.contains(graph.joints[j].name);
-    const bool offChain = options.chain && (!kept.contains(graph.joints[j].parentLink) ||
-                                            (!onPath[j] && roles[j].kind != JointRole::kFollower));
-    if (named || offChain) roles[j] = {JointRole::kLocked, -1, 1, 0, lockedValue(j)};
+    if (named || (!isMimic && (dropped(j) || (options.chain && !onPath[j])))) roles[j] = {JointRole::kLocked, -1, 1, 0, lockedValue(j)};
   }
   for (int j = 0; j < jointCount; ++j) {
-    JointRole& role = roles[j];
-    if (role.kind != JointRole::kFollower) continue;
-    const JointRole& leader = roles[role.leader];
-    if (leader.kind == JointRole::kLocked || (options.chain && !kept.contains(graph.joints[j].parentLink)))
-      role = {JointRole::kLocked, -1, 1, 0,
-              role.multiplier * (leader.kind == JointRole::kLocked ? leader.value : 0.0) + role.offset};
+    if (mimics[j].leader < 0 || roles[j].kind == JointRole::kLocked) continue;
+    double multiplier = mimics[j].multiplier, offset = mimics[j].offset;
+    int k = mimics[j].leader;
+    while (roles[k].kind != JointRole::kLocked && mimics[k].leader >= 0) {
+      offset = multiplier * mimics[k].offset + offset;
+      multiplier *= mimics[k].multiplier;
+      k = mimics[k].leader;
+    }
+    if (roles[k].kind == JointRole::kLocked) roles[j] = {JointRole::kLocked, -1, 1, 0, multiplier * roles[k].value + offset};
+    else if (dropped(j)) roles[j] = {JointRole::kLocked, -1, 1, 0, offset};  // off the chain: its leader counts as 0
+    else roles[j] = {JointRole::kFollower, k, multiplier, offset, 0};
   }
 
   // Movable joints in document order: the specs, and the coordinates among them.

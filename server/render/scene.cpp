@@ -274,6 +274,15 @@ Scene buildScene(const engine::Model& model, const std::vector<PreparedVisual>& 
       framedPoints(model, visuals, options.framedPoses.empty() ? std::vector<Eigen::VectorXd>{qUser} : options.framedPoses);
   Eigen::Vector3d low = framed.front(), high = framed.front();
   for (const Eigen::Vector3d& p : framed) low = low.cwiseMin(p), high = high.cwiseMax(p);
+  // A robot drawn as (almost) a point, e.g. without visuals: frame a box of a quarter of its reach.
+  const double least = 0.25 * scene.reach.radius;
+  if ((high - low).norm() < least) {
+    const Eigen::Vector3d centre = 0.5 * (low + high), half = Eigen::Vector3d::Constant(0.5 * least);
+    low = centre - half, high = centre + half;
+    framed.push_back(low), framed.push_back(high);
+    for (int corner = 1; corner < 7; ++corner)
+      framed.emplace_back(corner & 1 ? high.x() : low.x(), corner & 2 ? high.y() : low.y(), corner & 4 ? high.z() : low.z());
+  }
   camera.target = options.camera.target.value_or(0.5 * (low + high));
   camera.distance = options.camera.distance.value_or(fitDistance(camera, options.aspect, framed, 0.06));
   const double reachDistance = (camera.target - scene.reach.center).norm() + r;

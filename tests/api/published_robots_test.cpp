@@ -191,6 +191,46 @@ TEST(MimicJoints, ALockedLeaderHoldsItsFollowers) {
     EXPECT_TRUE(relativelyNear(locked.series.force[k], Eigen::MatrixXd(free.series.force[k].leftCols(3)), 1e-12));
 }
 
+// A mimic joint is held to its own limits: j4 = −j2 + 0.1 moves as fast as j2, and j3 = 0.5 j2
+// + 0.1 half as fast. Tuning the duration for speed finds the mimic joint that binds.
+TEST(MimicJoints, MimicJointsAreHeldToTheirOwnLimits) {
+  std::string urdf = test::mimicChainUrdf(true);
+  // j4's speed limit 1 rad/s (the others 3): it binds a move of j2 by 1 rad at T = 15/8 · 1 / 1.
+  const std::size_t j4 = urdf.find("<joint name=\"j4\"");
+  const std::size_t velocity = urdf.find("velocity=\"3\"", j4);
+  urdf.replace(velocity, 12, "velocity=\"1\"");
+  json request = {{"urdf", urdf},
+                  {"orders", {0}},
+                  {"trajectory", {{"type", "polynomial"}, {"degree", 5}, {"start", {0, 0, 0}}, {"goal", {0, 1, 0}}, {"samples", 101}}},
+                  {"tune_duration", {{"velocity", true}}}};
+  const json tuned = document(request);
+  EXPECT_EQ(tuned["tuning"]["binding"]["joint"], "j4") << tuned["tuning"].dump();
+  EXPECT_NEAR(tuned["time"].back().get<double>(), 15.0 / 8.0, 1e-3);
+  request.erase("tune_duration");
+  request["trajectory"]["duration"] = 1.0;
+  const json fast = document(request);
+  ASSERT_FALSE(fast["warnings"].empty());
+  EXPECT_EQ(fast["warnings"][0]["joint"], "j4");
+  EXPECT_EQ(fast["warnings"][0]["kind"], "velocity_limit");
+  EXPECT_NEAR(fast["warnings"][0]["value"].get<double>(), 15.0 / 8.0, 1e-9);  // |−1| · peak speed of j2
+}
+
+// j4 mimics j3 which mimics j2: locking j3 holds j4 at −2 · value + 0.3 (not j2's chain).
+TEST(MimicJoints, LockingAJointInsideAMimicChainHoldsTheJointsBelowIt) {
+  std::mt19937 rng(15);
+  const Eigen::MatrixXd uk = test::randomState(2, kStateOrders - 1, rng, 1.0);  // j1, j2 (j5 locked too)
+  const api::EnergyEvaluation locked =
+      evaluate(stateRequest(test::mimicChainUrdf(true), uk, {{"locked", {{"j3", 0.4}, {"j5", -0.2}}}}));
+  Eigen::MatrixXd qk = Eigen::MatrixXd::Zero(5, kStateOrders);
+  qk.topRows(2) = uk;
+  qk(2, 0) = 0.4, qk(3, 0) = -2 * 0.4 + 0.3, qk(4, 0) = -0.2;
+  const api::EnergyEvaluation free = evaluate(stateRequest(test::mimicChainUrdf(false), qk));
+  for (int p = 0; p <= 3; ++p) EXPECT_TRUE(relativelyNear(locked.series.energy[p], free.series.energy[p], 1e-12));
+  for (int k = 0; k <= 2; ++k)
+    EXPECT_TRUE(relativelyNear(locked.series.force[k], Eigen::MatrixXd(free.series.force[k].leftCols(2)), 1e-12));
+  EXPECT_TRUE(document(stateRequest(test::mimicChainUrdf(true), uk, {{"locked", {{"j3", 0.4}, {"j5", -0.2}}}}))["mimic"].empty());
+}
+
 // ---------------------------------------------------------------------------------------
 // Inertias as real descriptions carry them.
 
@@ -374,6 +414,10 @@ TEST(OtherTools, XacroIsRefusedWithWhatToDo) {
   const std::string message = loadError(xacro);
   EXPECT_NE(message.find("xacro"), std::string::npos) << message;
   EXPECT_NE(message.find("expand it first"), std::string::npos) << message;
+  // xacro's output keeps the namespace attribute (moveit_resources' panda.urdf does): it loads.
+  std::string expanded = test::sixAxisArmUrdf();
+  expanded.replace(expanded.find("<robot "), 7, R"(<robot xmlns:xacro="http://www.ros.org/wiki/xacro" )");
+  EXPECT_EQ(model::loadUrdf(expanded).dof, 6);
 }
 
 }  // namespace

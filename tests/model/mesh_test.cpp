@@ -812,6 +812,10 @@ TEST(PackagePath, FindsPackagesNestedInAWorkspace) {
   for (const Eigen::Vector3d& p : arm.mesh.vertices) reach = std::max(reach, p.x());
   EXPECT_NEAR(reach, 0.4, 1e-7);  // assimp reads single precision
 
+  // A package folder named on its own, as ROS_PACKAGE_PATH often does, resolves too.
+  const std::string package = tree.workspace + "/vendor_robots/demo_description";
+  EXPECT_TRUE(loadVisuals(text, urdfDirectory, packageSearchPath({package})).errors.empty());
+
   const VisualSet lost = loadVisuals(text, urdfDirectory, {});
   ASSERT_EQ(lost.errors.size(), 2u);
   for (const std::string& error : lost.errors)

@@ -34,6 +34,7 @@
 #include "engine/data.hpp"
 #include "engine/forward_kinematics.hpp"
 #include "model/catalog.hpp"
+#include "model/urdf_loader.hpp"
 #include "render/contact_sheet.hpp"
 #include "render/offscreen.hpp"
 #include "render/png.hpp"
@@ -412,6 +413,17 @@ TEST(Scene, TheDefaultCameraFramesTheDrawnPoses) {
       EXPECT_LE(extent(both, folded), 0.94 + 1e-6);
       EXPECT_LE(extent(both, stretched), 0.94 + 1e-6);
     }
+}
+
+// A robot without visuals is drawn as its link frames: the camera frames a box of a quarter of
+// the reach around them instead of closing in on a point.
+TEST(Scene, ARobotWithoutVisualsIsFramedFromADistance) {
+  const engine::Model model = model::loadUrdf(test::pendulumUrdf(1.0, 0.3, 0.2));
+  render::SceneOptions options;
+  options.frameAxes = true;
+  const render::Scene scene = render::buildScene(model, std::vector<render::PreparedVisual>{}, Eigen::VectorXd::Zero(1), options);
+  EXPECT_GT(scene.camera.distance, 0.5 * scene.reach.radius);
+  EXPECT_TRUE(std::isfinite(scene.camera.distance));
 }
 
 TEST(Scene, FrameAxesSensorAndGridAreOptional) {

@@ -100,6 +100,7 @@ async function openRobot(files) {
   }
   try {
     const urdf = await urdfFile.file.text();
+    while (state.busy) await new Promise((resolve) => setTimeout(resolve, 20)); // the last robot's result first
     const model = await api.describe({ urdf });
     const title = model.name || urdfFile.file.name.replace(/\.[^.]*$/, '');
     const id = `file:${urdfFile.file.name}`;
@@ -376,6 +377,10 @@ async function exportPng() {
 }
 
 async function copyLink() {
+  if (state.dropped?.id === state.modelId) {
+    setStatus('a link cannot carry your files: export JSON instead', 'error');
+    return;
+  }
   const request = state.request ?? editor.toRequest(state.modelId);
   history.replaceState(null, '', hashForRequest(request));
   try {
