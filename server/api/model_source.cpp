@@ -1,8 +1,6 @@
 #include "api/model_source.hpp"
 
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "api/json_fields.hpp"
 #include "api/urdf_cache.hpp"
@@ -49,13 +47,6 @@ bool isDefault(const model::LoadOptions& options) {
   return !options.chain && options.locked.empty() && !options.strictInertia;
 }
 
-std::string fileText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 std::shared_ptr<const engine::Model> robotOf(const json& request, const model::ModelCatalog& catalog, UrdfCache* urdfCache) {
   const json* modelField = member(request, "", "model");
   const json* urdfField = member(request, "", "urdf");
@@ -67,7 +58,11 @@ std::shared_ptr<const engine::Model> robotOf(const json& request, const model::M
   const std::string& id = readString(*modelField, "/model");
   if (const model::CatalogEntry* entry = catalog.find(id)) {
     if (isDefault(options)) return catalog.model(id);
-    return parseUrdf(fileText(entry->urdfPath), options, urdfCache, "/model");
+    try {
+      return parseUrdf(model::readUrdfFile(entry->urdfPath), options, urdfCache, "/model");
+    } catch (const model::ModelError& e) {
+      throw urdfError(e, "/model");
+    }
   }
   std::error_code ec;
   if ((id.ends_with(".urdf") || id.ends_with(".xacro")) && std::filesystem::is_regular_file(id, ec)) {

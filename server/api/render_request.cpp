@@ -1,8 +1,6 @@
 #include "api/render_request.hpp"
 
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 
 #include "api/energy_request.hpp"
 #include "api/json_fields.hpp"
@@ -51,11 +49,6 @@ render::CameraOptions readCamera(const json& camera) {
   return out;
 }
 
-std::string readText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 render::Scene sceneOf(const RenderRobot& robot, const RenderView& view, const Eigen::VectorXd& q) {
   try {
     return render::buildScene(*robot.model, robot.visuals, q, view.scene);
@@ -102,7 +95,7 @@ RenderRobot resolveRenderRobot(const json& request, const model::ModelCatalog& c
       return robot;
     }
     // A .urdf file (resolveModel accepted it): meshes resolve beside it, then in the models directory.
-    const model::VisualSet visuals = model::loadVisuals(readText(id), std::filesystem::absolute(id).parent_path().string(),
+    const model::VisualSet visuals = model::loadVisuals(model::readUrdfFile(id), std::filesystem::absolute(id).parent_path().string(),
                                                         catalog.meshSearchPath());
     checkVisualBudget(visuals, limits, "/model");
     robot.visuals = render::prepareVisuals(visuals);

@@ -6,7 +6,6 @@
 #include <fstream>
 #include <functional>
 #include <sstream>
-#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "model/urdf_loader.hpp"
@@ -54,9 +53,7 @@ void ModelCatalog::addRobot(const std::string& id, const std::string& urdfPath, 
 void ModelCatalog::add(CatalogEntry entry, const std::string& urdfDirectory, const std::vector<std::string>& searchPath) {
   auto model = std::make_shared<const engine::Model>(loadUrdfFile(entry.urdfPath));
   entry.dof = model->dof;
-  std::ifstream urdf(entry.urdfPath, std::ios::binary);
-  const std::string text((std::istreambuf_iterator<char>(urdf)), std::istreambuf_iterator<char>());
-  VisualSet visuals = loadVisuals(text, urdfDirectory, searchPath);
+  VisualSet visuals = loadVisuals(readUrdfFile(entry.urdfPath), urdfDirectory, searchPath);
   for (const Visual& v : visuals.visuals) {
     std::string bytes = exportGlb(v.mesh);
     std::ostringstream etag;

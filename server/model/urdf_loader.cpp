@@ -577,7 +577,7 @@ std::string robotName(const std::string& urdfText) {
   return name != nullptr ? name : "";
 }
 
-engine::Model loadUrdfFile(const std::string& path, const LoadOptions& options) {
+std::string readUrdfFile(const std::string& path) {
   if (path.ends_with(".xacro")) {
     fail(path + ": this is xacro, not URDF: expand it first (ros2 run xacro xacro " + path + " > robot.urdf)");
   }
@@ -590,8 +590,13 @@ engine::Model loadUrdfFile(const std::string& path, const LoadOptions& options) 
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) fail(path + ": cannot read the file");
+  return text.str();
+}
+
+engine::Model loadUrdfFile(const std::string& path, const LoadOptions& options) {
+  const std::string text = readUrdfFile(path);
   try {
-    return loadUrdf(text.str(), options);
+    return loadUrdf(text, options);
   } catch (const ModelError& e) {
     throw ModelError(path + ": " + e.what(), e.option());
   }

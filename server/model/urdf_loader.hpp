@@ -53,6 +53,9 @@ engine::Model loadUrdf(const std::string& urdfText, const LoadOptions& options =
 // The <robot name="…"> of URDF text; "" when there is none.
 std::string robotName(const std::string& urdfText);
 
+// The text of a .urdf file; a ModelError naming it if it cannot be read or is a .xacro.
+std::string readUrdfFile(const std::string& path);
+
 // Reads a .urdf file; errors name the file as well.
 engine::Model loadUrdfFile(const std::string& path, const LoadOptions& options = {});
 
