@@ -48,6 +48,7 @@ add_library(appell_engine
   server/engine/forward_kinematics.cpp
   server/engine/differential_matrix.cpp
   server/engine/evaluator.cpp
+  server/engine/forward_dynamics.cpp
   server/engine/evaluator_kernel.cpp)
 target_include_directories(appell_engine PUBLIC server)
 # The kernel: the machine's vectors, FMAs; the auto-vectorizers off, since the packing is

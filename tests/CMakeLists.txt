@@ -28,6 +28,7 @@ appell_test(engine_tests
   engine/routes_test.cpp
   engine/generalized_forces_test.cpp
   engine/evaluator_test.cpp
+  engine/forward_dynamics_test.cpp
   LIBS appell_engine appell_model)
 
 # Counts every heap allocation (operator new replaced, malloc wrapped at link time).

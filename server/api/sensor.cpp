@@ -17,7 +17,7 @@ class Readings {
   Readings(const SensorSpec& s, const engine::Model& model, const SampledTrajectory& trajectory)
       : model_(model),
         trajectory_(trajectory),
-        evaluator_(model, 0, 0, false, {{s.body, s.point, s.axis, s.gravity}}),
+        evaluator_(model, 0, 0, {.highestParts = false, .accelerometers = {{s.body, s.point, s.axis, s.gravity}}}),
         user_(model.dof, evaluator_.derivativeOrder() + 1),
         qk_(engine::kLanes, Eigen::MatrixXd(model.nq, evaluator_.derivativeOrder() + 1)) {}
 

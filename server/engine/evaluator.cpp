@@ -66,9 +66,13 @@ std::shared_ptr<const EvaluatorLayout> compileEvaluatorLayout(const Model& model
   return layout;
 }
 
-Evaluator::Evaluator(const Model& model, int maxEnergyOrder, int forceOrder, bool highestParts,
-                     const std::vector<Accelerometer>& accelerometers)
-    : nq_(model.nq), maxEnergyOrder_(maxEnergyOrder), forceOrder_(forceOrder), highestParts_(highestParts) {
+Evaluator::Evaluator(const Model& model, int maxEnergyOrder, int forceOrder, const EvaluatorOptions& options)
+    : nq_(model.nq),
+      maxEnergyOrder_(maxEnergyOrder),
+      forceOrder_(forceOrder),
+      highestParts_(options.highestParts),
+      massMatrix_(options.massMatrix) {
+  const std::vector<Accelerometer>& accelerometers = options.accelerometers;
   if (maxEnergyOrder < 0 || forceOrder < 0) throw std::invalid_argument("Evaluator: orders must be >= 0");
   for (const Accelerometer& a : accelerometers) {
     if (a.body < 0 || a.body >= nq_) throw std::invalid_argument("Evaluator: an accelerometer's body is not a moving body");
@@ -100,17 +104,18 @@ Evaluator::Evaluator(const Model& model, int maxEnergyOrder, int forceOrder, boo
 
   const int energies = maxEnergyOrder + 1, forces = forceOrder + 1;
   const int sensors = static_cast<int>(accelerometers.size());
-  one_ = std::make_unique<EvaluatorScratch<double>>(nq_, derivativeOrder_, energies, forces, sensors);
-  lanes_ = std::make_unique<EvaluatorScratch<Lanes>>(nq_, derivativeOrder_, energies, forces, sensors);
+  one_ = std::make_unique<EvaluatorScratch<double>>(nq_, derivativeOrder_, energies, forces, sensors, massMatrix_);
+  lanes_ = std::make_unique<EvaluatorScratch<Lanes>>(nq_, derivativeOrder_, energies, forces, sensors, massMatrix_);
   input_.resize(nq_ * (derivativeOrder_ + 1));
   inputLanes_.resize(nq_ * (derivativeOrder_ + 1));
   for (SampleResult& r : results_) {
     r.energy = Eigen::VectorXd::Zero(energies);
-    r.energyHighest = highestParts ? r.energy : Eigen::VectorXd();
+    r.energyHighest = highestParts_ ? r.energy : Eigen::VectorXd();
     r.bodyEnergy = Eigen::MatrixXd::Zero(nq_, energies);
     r.energyGradient = r.bodyEnergy;
     r.generalizedForce = Eigen::MatrixXd::Zero(nq_, forces);
     r.accelerometer = Eigen::VectorXd::Zero(sensors);
+    if (massMatrix_) r.massMatrix = Eigen::MatrixXd::Zero(nq_, nq_);
   }
 }
 
@@ -158,6 +163,9 @@ void Evaluator::store(const EvaluatorScratch<S>& s, int count) {
     for (int k = 0; k < forces; ++k)
       for (int i = 0; i < nq_; ++i) r.generalizedForce(i, k) = lane(s.force[i * forces + k], l);
     for (std::size_t k = 0; k < sensorOrder_.size(); ++k) r.accelerometer(sensorOrder_[k]) = lane(s.sensor[k], l);
+    if (massMatrix_)
+      for (int i = 0; i < nq_; ++i)
+        for (int j = 0; j < nq_; ++j) r.massMatrix(i, j) = lane(s.mass[i * nq_ + j], l);
   }
 }
 

@@ -38,6 +38,13 @@ struct Accelerometer {
   bool gravity = true;                         // read gravity too, as an accelerometer does
 };
 
+// What an evaluator computes besides the energies and generalized forces.
+struct EvaluatorOptions {
+  bool highestParts = true;                  // the parts of E^(p) that contain q^(p+1)
+  bool massMatrix = false;                   // M(q) (MATH.md §6; forward_dynamics.hpp)
+  std::vector<Accelerometer> accelerometers;  // their readings
+};
+
 // What one sample yields; matrices are nq × (orders + 1), in model order.
 struct SampleResult {
   Eigen::VectorXd energy;           // E^(p), p = 0..P (J/s^(2p))
@@ -46,16 +53,16 @@ struct SampleResult {
   Eigen::MatrixXd energyGradient;   // ∂E^(p)/∂q^(p+1)
   Eigen::MatrixXd generalizedForce; // column k = d^kQ/dt^k, k = 0..F
   Eigen::VectorXd accelerometer;    // per accelerometer: its reading, m/s²
+  Eigen::MatrixXd massMatrix;       // nq × nq: M_ij = Σ_k tr(A_ki J_k A_kjᵀ), kg·m² (if asked for)
 };
 
 class Evaluator {
  public:
   // Energies of orders 0..maxEnergyOrder and generalized forces with their derivatives
-  // up to forceOrder; the highest parts of the energies only with highestParts (else
-  // SampleResult::energyHighest is empty); the readings of `accelerometers`. Throws
-  // std::invalid_argument for negative orders, an unknown body or a zero axis.
-  Evaluator(const Model& model, int maxEnergyOrder, int forceOrder = 2, bool highestParts = true,
-            const std::vector<Accelerometer>& accelerometers = {});
+  // up to forceOrder, and what `options` asks for (SampleResult::energyHighest and
+  // massMatrix are empty when not asked for). Throws std::invalid_argument for negative
+  // orders, an accelerometer on an unknown body or with a zero axis.
+  Evaluator(const Model& model, int maxEnergyOrder, int forceOrder = 2, const EvaluatorOptions& options = {});
   ~Evaluator();
   Evaluator(const Evaluator&) = delete;
   Evaluator& operator=(const Evaluator&) = delete;
@@ -83,7 +90,7 @@ class Evaluator {
   void store(const EvaluatorScratch<S>& scratch, int count);
 
   int nq_, maxEnergyOrder_, forceOrder_, derivativeOrder_;
-  bool highestParts_;
+  bool highestParts_, massMatrix_;
   std::shared_ptr<const EvaluatorLayout> layout_;  // the model's
   double gravity_[3];                               // m/s², base frame
   std::vector<EvaluatorSensor> sensors_;            // by body, then in the order given

@@ -247,11 +247,47 @@ APPELL_STAGE void forceWrenches(const Body& b, const Vec3<S>* c, const Mat3<S>& 
   }
 }
 
+// The body's share of the composite inertia about the base origin (forward_dynamics.hpp): mass m,
+// first moment m c, second moment Σ_O = R diag(σ) Rᵀ + m c cᵀ and its trace Σσ + m |c|².
+template <class S>
+APPELL_STAGE CompositeInertia<S> bodyInertia(const Body& b, const Vec3<S>& c, const Mat3<S>& R) {
+  const Mat3<S> scaled = {{b.sigma[0] * R.col[0], b.sigma[1] * R.col[1], b.sigma[2] * R.col[2]}};
+  const Mat3<S> Rt = transpose(R);
+  const Vec3<S> mc = b.mass * c;
+  const Mat3<S> mcc = outer(mc, c);
+  CompositeInertia<S> out{S{} + b.mass, mc, {}, dot(mc, c) + (b.sigma[0] + b.sigma[1] + b.sigma[2])};
+  for (int j = 0; j < 3; ++j) out.second.col[j] = scaled * Rt.col[j] + mcc.col[j];
+  return out;
+}
+
+// Row j of M from the composite inertia I of j's subtree (forward_dynamics.hpp): the subtree moving
+// with Ŷ_j = (ω, v) has the momentum (L, p) = (h × v + tr(Σ_O) ω − Σ_O ω, m v − h × ω), and
+// M_jk = Ŷ_k · (L, p) for every k on the path from j to the base; then I joins its parent's.
+template <class S>
+APPELL_STAGE void massMatrixRow(EvaluatorScratch<S>& s, const EvaluatorLayout& layout, int j, int n, int derivatives) {
+  CompositeInertia<S>& I = s.composite[j];
+  const Twist<S>& Y = s.twist[j * derivatives];
+  const Twist<S> momentum = {cross(I.moment, Y.v) + I.trace * Y.w - I.second * Y.w,
+                             I.mass * Y.v - cross(I.moment, Y.w)};
+  for (int k = j; k >= 0; k = layout.bodies[k].parent) {
+    const S entry = pairing(s.twist[k * derivatives], momentum);
+    s.mass[j * n + k] = entry;
+    s.mass[k * n + j] = entry;
+  }
+  const int parent = layout.bodies[j].parent;
+  if (parent < 0) return;
+  CompositeInertia<S>& P = s.composite[parent];
+  P.mass += I.mass;
+  P.moment += I.moment;
+  for (int c = 0; c < 3; ++c) P.second.col[c] += I.second.col[c];
+  P.trace += I.trace;
+}
+
 // From the leaves: the wrenches of subtrees, paired with the joints' twists (MATH.md §9):
 // ∂E^(p)/∂q_j^(p+1) = Ŷ_j · Σ_subtree G_p and d^lQ_j/dt^l = Σ_a C(l,a) Ŷ_j^(a) · Σ_subtree W^(l−a).
 template <class S>
 APPELL_STAGE void backwardPass(EvaluatorScratch<S>& s, const EvaluatorLayout& layout, const S* q, int stride, int n,
-                               const Orders& o, bool withHighest, S* highest) {
+                               const Orders& o, bool withHighest, bool withMass, S* highest) {
   const auto& bin = kBinomial.c;
   for (int j = n - 1; j >= 0; --j) {
     const Twist<S>* Y = &s.twist[j * o.derivatives];
@@ -267,6 +303,7 @@ APPELL_STAGE void backwardPass(EvaluatorScratch<S>& s, const EvaluatorLayout& la
       for (int a = 0; a <= l; ++a) qf += bin[l][a] * pairing(Y[a], W[l - a]);
       s.force[j * o.forces + l] = qf;
     }
+    if (withMass) massMatrixRow(s, layout, j, n, o.derivatives);
     const int parent = layout.bodies[j].parent;
     if (parent < 0) continue;
     for (int p = 0; p < o.energies; ++p) addScaled(s.gradientWrench[parent * o.energies + p], 1.0, G[p]);
@@ -313,6 +350,7 @@ void Evaluator::run(const S* q, int stride) {
     energiesAndHighestParts(b, qi, stride, Y[0], c, R, Z, b.parent >= 0 ? &s.highestTwist[b.parent * o.energies] : nullptr,
                             o, highestParts_, &s.bodyEnergy[i * o.energies], energy, highest, G, U);
     forceWrenches(b, c, R, Z, G, g, o, &s.forceWrench[i * o.forces]);
+    if (massMatrix_) s.composite[i] = bodyInertia(b, c[0], R);
     // What the children (V, U) and the backward pass (Ŷ^(l) for l ≤ F, G) read.
     for (int l = 0; l < o.derivatives; ++l) {
       if (l < o.forces) s.twist[i * o.derivatives + l] = Y[l];
@@ -323,7 +361,7 @@ void Evaluator::run(const S* q, int stride) {
       s.gradientWrench[i * o.energies + k] = G[k];
     }
   }
-  backwardPass(s, *layout_, q, stride, n, o, highestParts_, highest);
+  backwardPass(s, *layout_, q, stride, n, o, highestParts_, massMatrix_, highest);
   for (int p = 0; p < o.energies; ++p) {
     s.energy[p] = energy[p];
     s.highest[p] = highest[p];

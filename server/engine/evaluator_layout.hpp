@@ -50,9 +50,18 @@ struct EvaluatorSensor {
   bool gravity;
 };
 
+// The mass, first and second moments of bodies about the base origin, base axes (forward_dynamics.hpp).
+template <class S>
+struct CompositeInertia {
+  S mass;          // kg
+  Vec3<S> moment;  // h = ∫ x dm, kg·m
+  Mat3<S> second;  // Σ_O = ∫ x xᵀ dm, kg·m²
+  S trace;         // tr Σ_O = ∫ |x|² dm, kg·m²
+};
+
 template <class S>
 struct EvaluatorScratch {
-  EvaluatorScratch(int nq, int order, int energies, int forces, int sensors)
+  EvaluatorScratch(int nq, int order, int energies, int forces, int sensors, bool massMatrix)
       : sinQ(nq),
         cosQ(nq),
         jointRotation(nq),
@@ -67,7 +76,9 @@ struct EvaluatorScratch {
         bodyEnergy(nq * energies),
         gradient(nq * energies),
         force(nq * forces),
-        sensor(sensors) {}
+        sensor(sensors),
+        composite(massMatrix ? nq : 0),
+        mass(massMatrix ? nq * nq : 0) {}
   // per body
   std::vector<S> sinQ, cosQ;            // sin q_i, cos q_i
   std::vector<Mat3<S>> jointRotation;  // H_i
@@ -80,6 +91,8 @@ struct EvaluatorScratch {
   // results
   std::vector<S> energy, highest, bodyEnergy, gradient, force;
   std::vector<S> sensor;  // per EvaluatorSensor of the evaluator
+  std::vector<CompositeInertia<S>> composite;  // per body: its own, then its subtree's after the pass
+  std::vector<S> mass;                          // M, nq × nq row-major
 };
 
 }  // namespace appell::engine

@@ -153,6 +153,16 @@ void toCoordinateForces(const Model& model, const Joints& perJoint, Coordinates&
   for (int c = 0; c < model.dof; ++c) out[c] = 0;
   for (int i = 0; i < model.nq; ++i) out[model.coordinate[i]] += model.multiplier[i] * perJoint[i];
 }
+// A joint-space matrix of the kinetic energy's form (the mass matrix) as that of the
+// coordinates: Sᵀ M S, with S_ic = multiplier[i] where coordinate[i] = c.
+template <class JointMatrix, class CoordinateMatrix>
+void toCoordinateMatrix(const Model& model, const JointMatrix& perJoint, CoordinateMatrix&& out) {
+  assert(static_cast<int>(out.rows()) == model.dof && static_cast<int>(perJoint.rows()) == model.nq);
+  out.setZero();
+  for (int i = 0; i < model.nq; ++i)
+    for (int j = 0; j < model.nq; ++j)
+      out(model.coordinate[i], model.coordinate[j]) += model.multiplier[i] * model.multiplier[j] * perJoint(i, j);
+}
 // A joint property (name, type, limits) per coordinate: its leader joint's.
 template <class Joints, class Coordinates>
 void toCoordinateOrder(const Model& model, const Joints& perJoint, Coordinates&& out) {

@@ -121,6 +121,16 @@ inline Mat3<S> skewTimesSkew(const Vec3<S>& a, const Vec3<S>& b) {
   m.col[2].z -= ab;
   return m;
 }
+// mᵀ
+template <class S>
+inline Mat3<S> transpose(const Mat3<S>& m) {
+  return {{{m.col[0].x, m.col[1].x, m.col[2].x}, {m.col[0].y, m.col[1].y, m.col[2].y}, {m.col[0].z, m.col[1].z, m.col[2].z}}};
+}
+// a bᵀ
+template <class S>
+inline Mat3<S> outer(const Vec3<S>& a, const Vec3<S>& b) {
+  return {{b.x * a, b.y * a, b.z * a}};
+}
 // Σ_j σ_j (e_j × a_j), a_j the columns of A: ∫ s × (A s) dm for the diagonal second moment σ.
 template <class S>
 inline Vec3<S> momentWithIdentity(const double (&sigma)[3], const Mat3<S>& a) {
@@ -204,6 +214,9 @@ inline Mat3<double> transpose(const Mat3<double>& m) {
            {__builtin_shufflevector(xy01, c2, 2, 3, 6, 7)}}};
 }
 inline Packed transposeTimes(const Mat3<double>& m, const Packed& v) { return transpose(m) * v; }
+inline Mat3<double> outer(const Packed& a, const Packed& b) {
+  return {{{spread<0>(b.p) * a.p}, {spread<1>(b.p) * a.p}, {spread<2>(b.p) * a.p}}};
+}
 inline Mat3<double> skew(const Packed& w) {
   return {{{shuffle<3, 2, 1>(w.p) * PackedRegister{0, 1, -1, 0}},
            {shuffle<2, 3, 0>(w.p) * PackedRegister{-1, 0, 1, 0}},

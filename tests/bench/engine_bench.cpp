@@ -78,7 +78,7 @@ const Robot& robot(const std::string& name) {
 // One sample per call; with highestParts also the parts of E^(p) that contain q^(p+1).
 void BM_FullEvaluation(benchmark::State& state, const std::string& name, bool highestParts) {
   const Robot& r = robot(name);
-  engine::Evaluator evaluator(r.model, kEnergyOrder, kForceOrder, highestParts);
+  engine::Evaluator evaluator(r.model, kEnergyOrder, kForceOrder, {.highestParts = highestParts});
   int s = 0;
   for (auto _ : state) {
     evaluator.evaluate(r.states[s++ % kStates]);
@@ -89,7 +89,7 @@ void BM_FullEvaluation(benchmark::State& state, const std::string& name, bool hi
 // kLanes samples per call, highest parts included (the path an energy request runs); time per sample.
 void BM_FullEvaluationBatch(benchmark::State& state, const std::string& name) {
   const Robot& r = robot(name);
-  engine::Evaluator evaluator(r.model, kEnergyOrder, kForceOrder, /*highestParts=*/true);
+  engine::Evaluator evaluator(r.model, kEnergyOrder, kForceOrder);
   int s = 0;
   for (auto _ : state) {
     evaluator.evaluateLanes(&r.states[s], engine::kLanes);

@@ -101,7 +101,7 @@ TEST_P(EvaluatorRoute, AccelerometersReadWhatTheRecursionGives) {
                                                       {last, randomVector(), randomVector(), false},
                                                       {last / 2, randomVector(), randomVector(), true}};
   for (const auto& [energyOrder, forceOrder] : {std::pair{0, 0}, std::pair{3, 2}}) {
-    engine::Evaluator evaluator(model, energyOrder, forceOrder, true, sensors);
+    engine::Evaluator evaluator(model, energyOrder, forceOrder, {.accelerometers = sensors});
     const int order = evaluator.derivativeOrder();
     std::vector<Eigen::MatrixXd> qk;
     for (int s = 0; s < engine::kLanes; ++s) qk.push_back(test::randomState(model.nq, order, rng, 1.5));
@@ -124,8 +124,8 @@ TEST_P(EvaluatorRoute, AccelerometersReadWhatTheRecursionGives) {
       }
     }
   }
-  EXPECT_THROW(engine::Evaluator(model, 0, 0, true, {{model.nq, {0, 0, 0}, {0, 0, 1}, true}}), std::invalid_argument);
-  EXPECT_THROW(engine::Evaluator(model, 0, 0, true, {{0, {0, 0, 0}, {0, 0, 0}, true}}), std::invalid_argument);
+  EXPECT_THROW(engine::Evaluator(model, 0, 0, {.accelerometers = {{model.nq, {0, 0, 0}, {0, 0, 1}, true}}}), std::invalid_argument);
+  EXPECT_THROW(engine::Evaluator(model, 0, 0, {.accelerometers = {{0, {0, 0, 0}, {0, 0, 0}, true}}}), std::invalid_argument);
 }
 
 INSTANTIATE_TEST_SUITE_P(Robots, EvaluatorRoute, ::testing::ValuesIn(robots()),

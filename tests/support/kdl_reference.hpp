@@ -1,5 +1,6 @@
-// Orocos KDL as the third-party reference: kdl_parser builds a chain from URDF text and
-// ChainIdSolver_RNE gives the inverse-dynamics torques.
+// Orocos KDL as the third-party reference: kdl_parser builds a chain from URDF text;
+// ChainIdSolver_RNE gives the inverse-dynamics torques, ChainDynParam the mass matrix and
+// ChainFdSolver_RNE the forward dynamics.
 #pragma once
 
 #include <Eigen/Core>
@@ -18,5 +19,14 @@ KdlTorques kdlInverseDynamics(const std::string& urdfText, const std::string& ro
                               const std::string& tip, const Eigen::VectorXd& q,
                               const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd,
                               const Eigen::Vector3d& gravity);
+
+// The joint-space mass matrix of the chain (ChainDynParam::JntToMass), chain order.
+Eigen::MatrixXd kdlMassMatrix(const std::string& urdfText, const std::string& root, const std::string& tip,
+                              const Eigen::VectorXd& q);
+
+// The accelerations that torques tau give the chain at (q, qd) (ChainFdSolver_RNE), chain order.
+Eigen::VectorXd kdlForwardDynamics(const std::string& urdfText, const std::string& root, const std::string& tip,
+                                   const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Eigen::VectorXd& tau,
+                                   const Eigen::Vector3d& gravity);
 
 }  // namespace appell::test
