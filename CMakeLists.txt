@@ -86,8 +86,10 @@ add_library(appell_trajectory
   server/trajectory/polynomial.cpp
   server/trajectory/spline.cpp
   server/trajectory/smoothing_spline.cpp
+  server/trajectory/simulation.cpp
   server/trajectory/validation.cpp)
-target_link_libraries(appell_trajectory PUBLIC appell_engine)
+find_package(Boost 1.74 REQUIRED)  # header-only: Boost.Odeint integrates the simulations
+target_link_libraries(appell_trajectory PUBLIC appell_engine PRIVATE Boost::headers)
 
 # The off-screen renderer: scene (no GL), OSMesa drawing, PNG through libpng. libOSMesa is
 # opened at the first render (dlopen, its own GL entry points: never also link -lGL), not

@@ -7,6 +7,7 @@ cd "$(dirname "$0")/.."
 packages=(
   cmake g++ make pkg-config
   libeigen3-dev                      # engine
+  libboost-dev                       # Boost.Odeint (header-only): simulations
   liburdfdom-dev libtinyxml2-dev libconsole-bridge-dev  # URDF models
   nlohmann-json3-dev libcpp-httplib-dev                 # JSON API and HTTP server
   libassimp-dev libosmesa6-dev libpng-dev               # meshes and off-screen renders

@@ -44,7 +44,8 @@ appell_test(mesh_tests model/mesh_test.cpp model/fanuc_model_test.cpp LIBS appel
 appell_test(trajectory_tests
   trajectory/polynomial_test.cpp
   trajectory/spline_test.cpp
-  LIBS appell_trajectory)
+  trajectory/simulation_test.cpp
+  LIBS appell_trajectory appell_model)
 
 appell_test(api_tests
   api/energy_request_test.cpp

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <fstream>
 #include <kdl/chain.hpp>
+#include <kdl/chainfdsolver_recursive_newton_euler.hpp>
 #include <kdl/chainidsolver_recursive_newton_euler.hpp>
 #include <kdl/tree.hpp>
 #include <kdl_parser/kdl_parser.hpp>
@@ -18,6 +19,7 @@
 
 #include "engine/reference/acceleration_energy.hpp"
 #include "engine/evaluator.hpp"
+#include "engine/forward_dynamics.hpp"
 #include "engine/reference/generalized_forces.hpp"
 #include "engine/reference/matrix_form.hpp"
 #include "engine/reference/trace_form.hpp"
@@ -78,7 +80,9 @@ const Robot& robot(const std::string& name) {
 // One sample per call; with highestParts also the parts of E^(p) that contain q^(p+1).
 void BM_FullEvaluation(benchmark::State& state, const std::string& name, bool highestParts) {
   const Robot& r = robot(name);
-  engine::Evaluator evaluator(r.model, kEnergyOrder, kForceOrder, {.highestParts = highestParts});
+  engine::EvaluatorOptions options;
+  options.highestParts = highestParts;
+  engine::Evaluator evaluator(r.model, kEnergyOrder, kForceOrder, options);
   int s = 0;
   for (auto _ : state) {
     evaluator.evaluate(r.states[s++ % kStates]);
@@ -164,6 +168,45 @@ void BM_KdlRne(benchmark::State& state, const std::string& name) {
   }
 }
 
+// One solve of u^(p+1) = M⁻¹(d^(p−1)τ/dt^(p−1) − b_p) (forward_dynamics.hpp) per iteration.
+void BM_ForwardDynamics(benchmark::State& state, const std::string& name, int order) {
+  const Robot& r = robot(name);
+  engine::ForwardDynamics dynamics(r.model, order);
+  int s = 0;
+  for (auto _ : state) {
+    const Eigen::MatrixXd& qk = r.states[s++ % kStates];
+    benchmark::DoNotOptimize(dynamics.solve(qk.leftCols(order + 1), qk.col(order + 1)).data());
+  }
+}
+
+// KDL's forward dynamics (ChainFdSolver_RNE: its mass matrix, RNE bias and an LDL solve), for comparison.
+void BM_KdlForwardDynamics(benchmark::State& state, const std::string& name) {
+  const Robot& r = robot(name);
+  KDL::Tree tree;
+  KDL::Chain chain;
+  if (!kdl_parser::treeFromString(r.urdf, tree) || !tree.getChain(r.root, r.tip, chain)) {
+    state.SkipWithError("kdl_parser could not build the chain");
+    return;
+  }
+  const Eigen::Vector3d& g = r.model.gravity;
+  KDL::ChainFdSolver_RNE solver(chain, KDL::Vector(g.x(), g.y(), g.z()));
+  const unsigned n = chain.getNrOfJoints();
+  const KDL::Wrenches external(chain.getNrOfSegments(), KDL::Wrench::Zero());
+  std::vector<KDL::JntArray> q(kStates, KDL::JntArray(n)), qd = q, tau = q;
+  for (int s = 0; s < kStates; ++s) {
+    q[s].data = r.states[s].col(0);
+    qd[s].data = r.states[s].col(1);
+    tau[s].data = r.states[s].col(2);
+  }
+  KDL::JntArray qdd(n);
+  int s = 0;
+  for (auto _ : state) {
+    solver.CartToJnt(q[s], qd[s], tau[s], external, qdd);
+    s = (s + 1) % kStates;
+    benchmark::DoNotOptimize(qdd.data.data());
+  }
+}
+
 const char* const kRobots[] = {"fanuc_lrmate200ic5h", "chain7", "chain15", "chain30", "chain60"};
 
 // Reference routes only where they finish: the tensor form grows as n⁶, the trace form as n⁴.
@@ -174,6 +217,10 @@ void registerBenchmarks() {
     benchmark::RegisterBenchmark(("BM_FullEvaluationWithHighest/" + name).c_str(), BM_FullEvaluation, name, true);
     benchmark::RegisterBenchmark(("BM_FullEvaluationBatch/" + name).c_str(), BM_FullEvaluationBatch, name);
     benchmark::RegisterBenchmark(("BM_WorldRecursion/" + name).c_str(), BM_WorldRecursion, name);
+    for (int order = 1; order <= 3; ++order)
+      benchmark::RegisterBenchmark(("BM_ForwardDynamics/" + std::to_string(order) + "/" + name).c_str(),
+                                   BM_ForwardDynamics, name, order);
+    benchmark::RegisterBenchmark(("BM_KdlForwardDynamics/" + name).c_str(), BM_KdlForwardDynamics, name);
     if (name == "fanuc_lrmate200ic5h" || name == "chain7") {
       benchmark::RegisterBenchmark(("BM_MatrixForm/" + name).c_str(), BM_MatrixForm, name)
           ->Unit(benchmark::kMicrosecond);
@@ -220,6 +267,19 @@ void printRatios(const std::map<std::string, double>& ns) {
         std::printf(" %18s", "-");
       else
         std::printf(" %9.0f (%5.2fx)", t, t / kdl);
+    }
+    std::printf("\n");
+  }
+  std::printf("\nforward dynamics, ns per solve and ratio to BM_KdlRne (one inverse-dynamics call), this run:\n");
+  std::printf("%-20s %8s %18s %18s %18s %18s\n", "robot", "KdlRne", "order 1", "order 2", "order 3", "KDL FdSolver");
+  for (const std::string name : kRobots) {
+    const double kdl = get("BM_KdlRne/" + name);
+    if (kdl <= 0) continue;
+    std::printf("%-20s %8.0f", name.c_str(), kdl);
+    for (const std::string route : {"BM_ForwardDynamics/1/", "BM_ForwardDynamics/2/", "BM_ForwardDynamics/3/",
+                                    "BM_KdlForwardDynamics/"}) {
+      const double t = get(route + name);
+      std::printf(" %9.0f (%5.2fx)", t, t / kdl);
     }
     std::printf("\n");
   }
