@@ -55,6 +55,7 @@ appell_test(api_tests
   api/bundled_models_test.cpp
   api/pinned_responses_test.cpp
   api/published_robots_test.cpp
+  api/simulation_test.cpp
   LIBS appell_api nlohmann_json::nlohmann_json)
 add_dependencies(api_tests appell)
 

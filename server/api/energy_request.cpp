@@ -54,6 +54,8 @@ json unitsOf(const std::vector<int>& orders) {
           {"energy_highest", energy},
           {"energy_by_link", energy},
           {"energy_gradient", gradient},
+          {"equation_terms", gradient},
+          {"mass_matrix", "kg·m² between revolute joints, kg·m between a revolute and a prismatic one, kg between prismatic ones"},
           {"generalized_force", {{"0", "N·m or N"}, {"1", "N·m/s or N/s"}, {"2", "N·m/s^2 or N/s^2"}}}};
 }
 
@@ -179,9 +181,10 @@ std::string joined(const std::vector<std::string>& names) {
 
 // request["outputs"]: the series to send, in seriesKeys order; absent: all of them.
 std::vector<std::string> readOutputs(const json& request, int maxOrder) {
-  const std::vector<std::string> valid = seriesKeys(maxOrder);
+  std::vector<std::string> valid = seriesKeys(maxOrder);
   const json* field = member(request, "", "outputs");
   if (field == nullptr) return valid;
+  for (const std::string& key : requestedOnlySeriesKeys()) valid.push_back(key);
   if (!field->is_array())
     throw ApiError(400, "invalid_field", "/outputs",
                    "expected an array of series names (" + joined(valid) + "), got " + std::string(field->type_name()));
@@ -197,7 +200,7 @@ std::vector<std::string> readOutputs(const json& request, int maxOrder) {
           hint = " (" + name + " needs an energy order >= " + std::to_string(k - 1) + " in \"orders\")";
       for (const char* always : {"joints", "joint_types", "links", "mimic", "time", "summary", "warnings", "units"})
         if (name == always) hint = " (" + name + " is always in the response)";
-      for (const char* asked : {"fit", "sensor", "tuning"})
+      for (const char* asked : {"fit", "sensor", "tuning", "simulation"})
         if (name == asked) hint = " (" + name + " is in the response when the request asks for it)";
       invalidValue(ptr, "expected one of " + joined(valid) + ", got \"" + name + "\"" + hint);
     }
@@ -225,7 +228,8 @@ int readPrecision(const json& request) {
 struct SeriesPart {
   std::string order;                     // "" for a series that is not keyed by order
   const Eigen::VectorXd* values = nullptr;  // one number per sample, or
-  const Eigen::MatrixXd* rows = nullptr;    // one array per sample
+  const Eigen::MatrixXd* rows = nullptr;    // one array per sample, or
+  const Eigen::MatrixXd* squares = nullptr; // one n × n matrix per sample: column j = sample j's, flattened
 };
 
 std::vector<SeriesPart> partsOf(const EnergyEvaluation& e, const std::string& key) {
@@ -244,6 +248,8 @@ std::vector<SeriesPart> partsOf(const EnergyEvaluation& e, const std::string& ke
   else if (key == "energy_gradient") perOrder(s.gradient, &SeriesPart::rows);
   else if (key == "generalized_force")
     for (int k = 0; k <= kForceOrder; ++k) parts.push_back({std::to_string(k), nullptr, &s.force[k]});
+  else if (key == "equation_terms") perOrder(s.equationTerms, &SeriesPart::rows);
+  else if (key == "mass_matrix") parts.push_back({"", nullptr, nullptr, &s.massMatrix});
   else
     for (std::size_t k = 0; k < s.motion.size(); ++k)
       if (derivativeKey(static_cast<int>(k)) == key) parts.push_back({"", nullptr, &s.motion[k]});
@@ -266,10 +272,31 @@ json rowsJson(const Eigen::MatrixXd& m, int digits) {
   return rows;
 }
 
+// Per sample, its n × n matrix as n rows (column j of `squares` holds sample j's, flattened).
+json squaresJson(const Eigen::MatrixXd& squares, int digits) {
+  const auto n = static_cast<Eigen::Index>(std::lround(std::sqrt(static_cast<double>(squares.rows()))));
+  json samples = json::array();
+  for (Eigen::Index j = 0; j < squares.cols(); ++j)
+    samples.push_back(rowsJson(squares.col(j).reshaped(n, n).transpose(), digits));
+  return samples;
+}
+
+void appendSquaresText(std::string& out, const Eigen::MatrixXd& squares, int digits) {
+  const auto n = static_cast<Eigen::Index>(std::lround(std::sqrt(static_cast<double>(squares.rows()))));
+  out += '[';
+  for (Eigen::Index j = 0; j < squares.cols(); ++j) {
+    if (j > 0) out += ',';
+    appendJsonRows(out, squares.col(j).reshaped(n, n).transpose(), digits);
+  }
+  out += ']';
+}
+
 json seriesJson(const EnergyEvaluation& e, const std::string& key) {
   const std::vector<SeriesPart> parts = partsOf(e, key);
   const auto partJson = [&](const SeriesPart& part) {
-    return part.values != nullptr ? valuesJson(*part.values, e.precision) : rowsJson(*part.rows, e.precision);
+    return part.values != nullptr ? valuesJson(*part.values, e.precision)
+           : part.rows != nullptr ? rowsJson(*part.rows, e.precision)
+                                  : squaresJson(*part.squares, e.precision);
   };
   if (parts.size() == 1 && parts[0].order.empty()) return partJson(parts[0]);
   json byOrder = json::object();
@@ -282,8 +309,10 @@ void appendSeriesText(std::string& out, const EnergyEvaluation& e, const std::st
   const auto appendPart = [&](const SeriesPart& part) {
     if (part.values != nullptr)
       appendJsonArray(out, std::span<const double>(part.values->data(), part.values->size()), e.precision);
-    else
+    else if (part.rows != nullptr)
       appendJsonRows(out, *part.rows, e.precision);
+    else
+      appendSquaresText(out, *part.squares, e.precision);
   };
   if (parts.size() == 1 && parts[0].order.empty()) return appendPart(parts[0]);
   // Keyed by order, in the key order of nlohmann::json's objects (a string sort).
@@ -304,7 +333,9 @@ std::size_t seriesTextBound(const EnergyEvaluation& e) {
   for (const std::string& key : e.outputs)
     for (const SeriesPart& part : partsOf(e, key))
       bound += part.values != nullptr ? jsonArrayBound(static_cast<std::size_t>(part.values->size()), 1)
-                                      : jsonArrayBound(static_cast<std::size_t>(part.rows->size()), part.rows->rows() + 1);
+               : part.rows != nullptr ? jsonArrayBound(static_cast<std::size_t>(part.rows->size()), part.rows->rows() + 1)
+                                      : jsonArrayBound(static_cast<std::size_t>(part.squares->size()),
+                                                       part.squares->cols() * (std::lround(std::sqrt(part.squares->rows())) + 1) + 1);
   return bound;
 }
 
@@ -318,11 +349,21 @@ std::vector<std::string> seriesKeys(int maxOrder) {
   return keys;
 }
 
+const std::vector<std::string>& requestedOnlySeriesKeys() {
+  static const std::vector<std::string> keys = {"mass_matrix", "equation_terms"};
+  return keys;
+}
+
 const std::vector<std::string_view>& energyRequestKeys() {
   static const std::vector<std::string_view> keys = {
       "preset", "model",   "urdf",   "chain",         "locked",  "strict_inertia", "gravity",
       "payload", "orders", "trajectory", "sensor", "tune_duration", "outputs", "precision"};
   return keys;
+}
+
+bool needsMassMatrix(const std::vector<std::string>& outputs) {
+  return std::any_of(outputs.begin(), outputs.end(),
+                     [](const std::string& key) { return key == "mass_matrix" || key == "equation_terms"; });
 }
 
 // The budget of a request, before it is computed: the series held in memory (8 bytes a
@@ -332,13 +373,18 @@ const std::vector<std::string_view>& energyRequestKeys() {
 void checkBudget(const EnergyRequest& r, const EnergyLimits& limits) {
   const double samples = static_cast<double>(r.trajectory.time.size());
   const double n = r.model->nq, energies = r.orders.back() + 1, motion = derivativeOrderFor(r.orders.back()) + 1;
-  const double held = 8 * samples * (n * (motion + 2 * energies + kForceOrder + 1) + 2 * energies);
+  const bool mass = needsMassMatrix(r.outputs);
+  const double dof = r.model->dof;
+  const double held = 8 * samples * (n * (motion + 2 * energies + kForceOrder + 1) + 2 * energies +
+                                      (mass ? dof * dof + energies * dof : 0));
   double sent = 1;  // time
   for (const std::string& key : r.outputs) {
     const double orders = static_cast<double>(r.orders.size());
     sent += key == "energy" || key == "energy_highest"          ? orders
             : key == "energy_by_link" || key == "energy_gradient" ? orders * n
             : key == "generalized_force"                          ? (kForceOrder + 1) * n
+            : key == "mass_matrix"                                ? dof * dof
+            : key == "equation_terms"                             ? orders * dof
                                                                   : n;  // q, qd, …
   }
   const double perNumber = r.precision == kShortestDigits ? 24 : r.precision + 8;
@@ -361,8 +407,13 @@ EnergyRequest readEnergyRequest(const json& request, std::shared_ptr<const engin
   r.outputs = readOutputs(request, r.orders.back());
   r.precision = readPrecision(request);
   const TrajectoryLimits trajectoryLimits{limits.maxSamples};
-  r.trajectory = readTrajectory(request, dof, trajectoryLimits);
-  if (const json* sensor = member(request, "", "sensor")) r.sensor = readSensor(*sensor, *r.model, trajectoryLimits);
+  r.trajectory = readTrajectory(request, *r.model, trajectoryLimits, derivativeOrderFor(r.orders.back()));
+  if (const json* sensor = member(request, "", "sensor")) {
+    if (r.trajectory.type == "simulation")
+      invalidValue("/sensor", "a simulated motion is known at its samples only: compare a sensor with a given motion "
+                              "(samples, waypoints or polynomial), e.g. the simulation's q as samples");
+    r.sensor = readSensor(*sensor, *r.model, trajectoryLimits);
+  }
   if (const json* tuning = member(request, "", "tune_duration")) r.tuneDuration = readDurationLimits(*tuning, dof);
   checkBudget(r, limits);
   return r;
@@ -392,7 +443,9 @@ EnergyEvaluation evaluateEnergy(const EnergyRequest& request) {
   json tuning;
   std::optional<SampledTrajectory> tuned;
   const SampledTrajectory& trajectory = trajectoryToEvaluate(request, tuned, tuning);
-  engine::Evaluator evaluator(model, maxOrder, kForceOrder);
+  engine::EvaluatorOptions options;
+  options.massMatrix = needsMassMatrix(e.outputs);
+  engine::Evaluator evaluator(model, maxOrder, kForceOrder, options);
   e.series = evaluateSeries(model, trajectory, evaluator, maxOrder);
   e.time = trajectory.time;
 
@@ -405,6 +458,7 @@ EnergyEvaluation evaluateEnergy(const EnergyRequest& request) {
   fixed["warnings"] = modelWarnings(model);
   for (json& w : limitWarnings(model, e.time, e.series.motion[0], e.series.motion[1])) fixed["warnings"].push_back(std::move(w));
   if (!trajectory.fit.is_null()) fixed["fit"] = trajectory.fit;
+  if (!trajectory.simulation.is_null()) fixed["simulation"] = trajectory.simulation;
   if (request.sensor) fixed["sensor"] = sensorResponse(*request.sensor, model, trajectory);
   if (!tuning.is_null()) fixed["tuning"] = std::move(tuning);
   fixed["units"] = unitsOf(e.orders);

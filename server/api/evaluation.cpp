@@ -54,6 +54,12 @@ Series evaluateSeries(const engine::Model& model, const SampledTrajectory& traje
   s.byLink = uninitialised<Eigen::MatrixXd>(maxOrder + 1, count, links);
   s.gradient = uninitialised<Eigen::MatrixXd>(maxOrder + 1, count, n);
   s.force = uninitialised<Eigen::MatrixXd>(kForceOrder + 1, count, n);
+  const bool withMass = evaluator.computesMassMatrix();
+  if (withMass) {
+    s.massMatrix.resize(n * n, count);
+    s.equationTerms = uninitialised<Eigen::MatrixXd>(maxOrder + 1, count, n);
+  }
+  Eigen::MatrixXd mass(n, n);
 
   // kLanes samples per engine call (SIMD lanes), the joints in model order.
   assert(evaluator.derivativeOrder() == order);
@@ -82,6 +88,12 @@ Series evaluateSeries(const engine::Model& model, const SampledTrajectory& traje
         engine::toCoordinateForces(model, r.energyGradient.col(p), s.gradient[p].row(j));
       }
       for (int k = 0; k <= kForceOrder; ++k) engine::toCoordinateForces(model, r.generalizedForce.col(k), s.force[k].row(j));
+      if (!withMass) continue;
+      // ∂E^(p)/∂q^(p+1) = M q^(p+1) + (the rest): the rest is the paper's V, D, H, K, N terms contracted.
+      engine::toCoordinateMatrix(model, r.massMatrix, mass);
+      s.massMatrix.col(j) = mass.reshaped();
+      for (int p = 0; p <= maxOrder; ++p)
+        s.equationTerms[p].row(j) = s.gradient[p].row(j) - (mass * s.motion[p + 1].row(j).transpose()).transpose();
     }
   }
   return s;

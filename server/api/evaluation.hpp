@@ -21,6 +21,9 @@ struct Series {
   std::vector<Eigen::MatrixXd> byLink;    // [p]: each moving link's share of E^(p)
   std::vector<Eigen::MatrixXd> gradient;  // [p]: ∂E^(p)/∂q^(p+1)
   std::vector<Eigen::MatrixXd> force;     // [k]: d^kQ/dt^k, k = 0..kForceOrder
+  // With an evaluator that computes M (EvaluatorOptions::massMatrix), else empty:
+  Eigen::MatrixXd massMatrix;                 // (dof · dof) × samples: column j = M of sample j (symmetric)
+  std::vector<Eigen::MatrixXd> equationTerms; // [p]: ∂E^(p)/∂q^(p+1) − M q^(p+1), the paper's other terms
 };
 
 // The highest time derivative of the motion a request up to energy order maxOrder needs.

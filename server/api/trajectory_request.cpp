@@ -5,6 +5,7 @@
 #include "api/csv_table.hpp"
 #include "api/json_fields.hpp"
 #include "trajectory/polynomial.hpp"
+#include "trajectory/simulation.hpp"
 #include "trajectory/smoothing_spline.hpp"
 #include "trajectory/spline.hpp"
 
@@ -65,7 +66,7 @@ std::vector<double> timesOver(const Sampling& sampling, double start, double end
 
 // The motion sampled by the request's rule.
 SampledTrajectory sampled(std::string type, std::shared_ptr<const trajectory::Trajectory> motion, Sampling sampling) {
-  SampledTrajectory out{std::move(type), std::move(motion), {}, std::move(sampling), std::nullopt, nullptr};
+  SampledTrajectory out{std::move(type), std::move(motion), {}, std::move(sampling), std::nullopt, nullptr, nullptr};
   out.time = timesOver(out.sampling, out.motion->startTime(), out.motion->endTime());
   return out;
 }
@@ -98,7 +99,7 @@ SampledTrajectory readState(const json& t, const std::string& ptr, int dof) {
   qk.col(0) = readVector(required(t, ptr, "q"), ptr + "/q", dof);
   for (int k = 1; k <= kMaxStateOrder; ++k)
     if (const json* v = member(t, ptr, derivativeKey(k))) qk.col(k) = readVector(*v, ptr + "/" + derivativeKey(k), dof);
-  return {"state", std::make_shared<trajectory::InstantState>(std::move(qk)), {0.0}, {}, std::nullopt, nullptr};
+  return {"state", std::make_shared<trajectory::InstantState>(std::move(qk)), {0.0}, {}, std::nullopt, nullptr, nullptr};
 }
 
 // `tuned`: duration tuning will choose the duration, so it may be left out (the search starts at 1 s).
@@ -119,7 +120,7 @@ SampledTrajectory readPolynomial(const json& t, const std::string& ptr, int dof,
   spec.goal.col(0) = readVector(required(t, ptr, "goal"), ptr + "/goal", dof);
   spec.start.rightCols(r - 1) = readEndDerivatives(t, ptr, "start", dof, r - 1);
   spec.goal.rightCols(r - 1) = readEndDerivatives(t, ptr, "goal", dof, r - 1);
-  SampledTrajectory out{"polynomial", nullptr, {}, readSampling(t, ptr, limits), std::move(spec), nullptr};
+  SampledTrajectory out{"polynomial", nullptr, {}, readSampling(t, ptr, limits), std::move(spec), nullptr, nullptr};
   return withDuration(out, duration);
 }
 
@@ -188,6 +189,127 @@ SampledTrajectory readSamples(const json& t, const std::string& ptr, int dof, co
   return out;
 }
 
+// The law that drives a simulation: {"constant": [...]}, {"polynomial": [[c0, c1, …] per
+// joint]} (in t, s) or {"times": [...], "values": [[…] per time]}, covering [0, duration].
+std::shared_ptr<const trajectory::Trajectory> readLaw(const json& value, const std::string& ptr, int dof, double duration,
+                                                     const TrajectoryLimits& limits) {
+  constexpr int kMaxLawDegree = 20;
+  const json& law = expectKeys(expectObject(value, ptr), ptr, {"constant", "polynomial", "times", "values"});
+  const int given = (law.contains("constant") ? 1 : 0) + (law.contains("polynomial") ? 1 : 0) + (law.contains("times") ? 1 : 0);
+  if (given != 1) invalidValue(ptr, "expected one of {\"constant\": […]}, {\"polynomial\": [[c0, c1, …], …]} or {\"times\": […], \"values\": […]}");
+  if (const json* constant = member(law, ptr, "constant"))
+    return std::make_shared<trajectory::TimePolynomial>(Eigen::MatrixXd(readVector(*constant, ptr + "/constant", dof)));
+  if (const json* polynomial = member(law, ptr, "polynomial")) {
+    const std::string field = ptr + "/polynomial";
+    if (!polynomial->is_array() || static_cast<int>(polynomial->size()) != dof)
+      invalidValue(field, "expected " + std::to_string(dof) + " coefficient arrays [c0, c1, …] (one per joint)");
+    std::vector<Eigen::VectorXd> rows;
+    int terms = 1;
+    for (int c = 0; c < dof; ++c) {
+      rows.push_back(readVector((*polynomial)[c], field + "/" + std::to_string(c)));
+      if (rows.back().size() < 1 || rows.back().size() > kMaxLawDegree + 1)
+        invalidValue(field + "/" + std::to_string(c), "expected 1.." + std::to_string(kMaxLawDegree + 1) + " coefficients");
+      terms = std::max<int>(terms, static_cast<int>(rows.back().size()));
+    }
+    Eigen::MatrixXd coefficients = Eigen::MatrixXd::Zero(dof, terms);
+    for (int c = 0; c < dof; ++c) coefficients.row(c).head(rows[c].size()) = rows[c].transpose();
+    return std::make_shared<trajectory::TimePolynomial>(std::move(coefficients));
+  }
+  const Eigen::VectorXd times = readTimes(readVector(required(law, ptr, "times"), ptr + "/times"), ptr + "/times", 2, limits.maxWaypoints);
+  if (times(0) > 0 || times(times.size() - 1) < duration)
+    invalidValue(ptr + "/times", "the law's times [" + json(times(0)).dump() + ", " + json(times(times.size() - 1)).dump() +
+                                     "] s must cover the simulation's [0, " + json(duration).dump() + "] s");
+  const Eigen::MatrixXd values = readPositions(required(law, ptr, "values"), ptr + "/values", dof, times.size());
+  try {
+    return trajectory::interpolatingLaw(times, values);
+  } catch (const std::invalid_argument& e) {
+    invalidTimes(ptr + "/times", e);
+  }
+}
+
+// The keys of a simulation's law, by order: d^(p−1)τ/dt^(p−1).
+constexpr const char* kLawKeys[] = {"generalized_force", "generalized_force_rate", "generalized_force_rate2"};
+
+SampledTrajectory readSimulation(const json& t, const std::string& ptr, const engine::Model& model,
+                                 const TrajectoryLimits& limits, int derivatives) {
+  expectKeys(t, ptr, {"type", "order", "duration", "samples", "at", "initial", "generalized_force", "generalized_force_rate",
+                      "generalized_force_rate2", "tolerance"});
+  const int dof = model.dof;
+  trajectory::SimulationSpec spec;
+  spec.order = readInteger(required(t, ptr, "order"), ptr + "/order");
+  const int p = spec.order;
+  if (p < 1 || p > 3) invalidValue(ptr + "/order", "expected 1, 2 or 3, got " + std::to_string(p));
+  spec.duration = readNumber(required(t, ptr, "duration"), ptr + "/duration");
+  if (!(spec.duration > 0)) invalidValue(ptr + "/duration", "expected a number > 0 (s), got " + json(spec.duration).dump());
+  if (const json* tolerance = member(t, ptr, "tolerance")) {
+    spec.tolerance = readNumber(*tolerance, ptr + "/tolerance");
+    if (!(spec.tolerance >= 1e-14 && spec.tolerance <= 0.1))
+      invalidValue(ptr + "/tolerance", "expected 1e-14..0.1 (the error allowed per step, absolute and relative), got " +
+                                           json(spec.tolerance).dump());
+  }
+  // initial: q, qd, then qdd (order ≥ 2) and qddd (order 3), all required.
+  const std::string initialPtr = ptr + "/initial";
+  const json& initial = expectObject(required(t, ptr, "initial"), initialPtr);
+  for (const auto& [key, value] : initial.items()) {
+    int k = 0;
+    while (k <= 3 && derivativeKey(k) != key) ++k;
+    if (k > 3) invalidValue(initialPtr + "/" + pointerToken(key), "unknown key; expected q, qd, qdd (order >= 2) or qddd (order 3)");
+    if (k > p)
+      invalidValue(initialPtr + "/" + key, "an order-" + std::to_string(p) + " simulation starts from " +
+                                               (p == 1 ? "q and qd" : "q, qd and qdd") + " only");
+  }
+  spec.initial.resize(dof, p + 1);
+  for (int k = 0; k <= p; ++k) {
+    const json* v = member(initial, initialPtr, derivativeKey(k));
+    if (v == nullptr)
+      invalidValue(initialPtr + "/" + derivativeKey(k), "required: an order-" + std::to_string(p) + " simulation starts from " +
+                                                            (p == 1 ? "q and qd" : p == 2 ? "q, qd and qdd" : "q, qd, qdd and qddd"));
+    spec.initial.col(k) = readVector(*v, initialPtr + "/" + derivativeKey(k), dof);
+  }
+  // The law of d^(p−1)τ/dt^(p−1); order 1 may leave it out (τ = 0).
+  for (int order = 1; order <= 3; ++order) {
+    const json* law = member(t, ptr, kLawKeys[order - 1]);
+    if (law == nullptr) continue;
+    if (order != p)
+      invalidValue(ptr + "/" + kLawKeys[order - 1], "an order-" + std::to_string(p) + " simulation is driven by \"" +
+                                                        kLawKeys[p - 1] + "\"");
+    spec.law = readLaw(*law, ptr + "/" + kLawKeys[p - 1], dof, spec.duration, limits);
+  }
+  if (!spec.law && p > 1)
+    invalidValue(ptr + "/" + kLawKeys[p - 1], "required for an order-" + std::to_string(p) + " simulation");
+  // Work per step grows with the robot (a Cholesky solve of M per evaluation): fewer steps for large ones.
+  spec.maxSteps = std::max(2'000, 100'000 * 10 / std::max(10, model.nq));
+
+  Sampling sampling = readSampling(t, ptr, limits);
+  const std::vector<double> times = timesOver(sampling, 0, spec.duration);
+  std::shared_ptr<const trajectory::SimulatedMotion> motion;
+  try {
+    motion = std::make_shared<trajectory::SimulatedMotion>(model, spec, times, derivatives);
+  } catch (const trajectory::SimulationError& e) {
+    std::vector<std::string> names(dof);
+    engine::toCoordinateOrder(model, model.jointNames, names);
+    const std::string joint = e.coordinate >= 0 ? " (joint " + names[e.coordinate] + ")" : "";
+    throw ApiError(422, "simulation_failed", ptr, std::string(e.what()) + joint);
+  }
+  SampledTrajectory out{"simulation", motion, times, std::move(sampling), std::nullopt, nullptr, nullptr};
+  const trajectory::SimulationReport& report = motion->report();
+  json events = json::array();
+  for (const trajectory::LimitEvent& event : report.events)
+    events.push_back({{"joint", model.jointNames[event.joint]}, {"kind", event.kind}, {"time", event.time}, {"limit", event.limit}});
+  out.simulation = {{"order", p},
+                    {"tolerance", spec.tolerance},
+                    {"steps", report.steps},
+                    {"rejected_steps", report.rejected},
+                    {"worst_error", report.worstError},
+                    {"energy_balance_residual", report.energyResidual},
+                    {"energy_scale", report.energyScale},
+                    {"limit_events", std::move(events)}};
+  const auto vector = [](const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); };
+  if (p >= 2) out.simulation["initial_generalized_force"] = vector(report.initialForce[0]);
+  if (p >= 3) out.simulation["initial_generalized_force_rate"] = vector(report.initialForce[1]);
+  return out;
+}
+
 }  // namespace
 
 std::string derivativeKey(int k) {
@@ -198,7 +320,9 @@ std::string derivativeKey(int k) {
   return key;
 }
 
-SampledTrajectory readTrajectory(const json& request, int dof, const TrajectoryLimits& limits) {
+SampledTrajectory readTrajectory(const json& request, const engine::Model& model, const TrajectoryLimits& limits,
+                                 int derivatives) {
+  const int dof = model.dof;
   const std::string ptr = "/trajectory";
   const json& t = expectObject(required(request, "", "trajectory"), ptr);
   const std::string& type = readString(required(t, ptr, "type"), ptr + "/type");
@@ -206,7 +330,8 @@ SampledTrajectory readTrajectory(const json& request, int dof, const TrajectoryL
   if (type == "polynomial") return readPolynomial(t, ptr, dof, limits, request.contains("tune_duration"));
   if (type == "waypoints") return readWaypoints(t, ptr, dof, limits);
   if (type == "samples") return readSamples(t, ptr, dof, limits);
-  invalidValue(ptr + "/type", "expected \"state\", \"polynomial\", \"waypoints\" or \"samples\", got \"" + type + "\"");
+  if (type == "simulation") return readSimulation(t, ptr, model, limits, derivatives);
+  invalidValue(ptr + "/type", "expected \"state\", \"polynomial\", \"waypoints\", \"samples\" or \"simulation\", got \"" + type + "\"");
 }
 
 SampledTrajectory withDuration(const SampledTrajectory& trajectory, double duration) {

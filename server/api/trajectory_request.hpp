@@ -1,5 +1,5 @@
-// The `trajectory` of a v1 request — state, polynomial, waypoints or samples — read once into
-// a typed motion (trajectory::Trajectory) with its evaluation times.
+// The `trajectory` of a v1 request — state, polynomial, waypoints, samples or simulation — read
+// once into a typed motion (trajectory::Trajectory) with its evaluation times.
 #pragma once
 
 #include <Eigen/Core>
@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/model.hpp"
 #include "trajectory/trajectory.hpp"
 
 namespace appell::api {
@@ -32,21 +33,24 @@ struct PolynomialSpec {
 };
 
 struct SampledTrajectory {
-  std::string type;                                       // "state", "polynomial", "waypoints", "samples"
+  std::string type;                                       // "state", "polynomial", "waypoints", "samples", "simulation"
   std::shared_ptr<const trajectory::Trajectory> motion;  // user joint order
   std::vector<double> time;                               // evaluation times, s
   Sampling sampling;                                      // how `time` was chosen
   std::optional<PolynomialSpec> polynomial;               // "polynomial" only
   nlohmann::json fit;                                     // "samples" only: residual RMS and smoothing per joint
+  nlohmann::json simulation;                              // "simulation" only: how the integration went
 };
 
 // JSON keys of q^(k): q, qd, qdd, qddd, qdddd, then q5, q6, …
 std::string derivativeKey(int k);
 
-// Reads request["trajectory"] for a robot of dof joints. Throws ApiError naming the field
+// Reads request["trajectory"] for `model` (its coordinates). Throws ApiError naming the field
 // (unknown keys included). With request["tune_duration"] a polynomial's duration may be
-// left out: tuning chooses it.
-SampledTrajectory readTrajectory(const nlohmann::json& request, int dof, const TrajectoryLimits& limits);
+// left out: tuning chooses it. A simulation is run here, keeping `derivatives` derivatives of
+// the motion at its samples (422 simulation_failed when it cannot finish).
+SampledTrajectory readTrajectory(const nlohmann::json& request, const engine::Model& model, const TrajectoryLimits& limits,
+                                 int derivatives);
 
 // The polynomial move of `trajectory` at another duration (s, > 0), sampled by the same rule:
 // what duration tuning evaluates. Explicit times must lie within the new duration.

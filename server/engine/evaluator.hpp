@@ -69,6 +69,7 @@ class Evaluator {
 
   // K: the highest derivative of q the inputs must carry, max(P + 1, F + 2).
   int derivativeOrder() const { return derivativeOrder_; }
+  bool computesMassMatrix() const { return massMatrix_; }
 
   // One sample: qk is nq × (K+1) in model order, column k = q^(k). Result in result(0).
   void evaluate(const Eigen::Ref<const Eigen::MatrixXd>& qk);

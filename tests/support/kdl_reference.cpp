@@ -49,6 +49,17 @@ Eigen::MatrixXd kdlMassMatrix(const std::string& urdfText, const std::string& ro
   return mass.data;
 }
 
+Eigen::VectorXd kdlCoriolis(const std::string& urdfText, const std::string& root, const std::string& tip,
+                            const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
+  const KDL::Chain chain = chainOf(urdfText, root, tip);
+  requireSize(chain, q);
+  requireSize(chain, qd);
+  KDL::ChainDynParam dynamics(chain, KDL::Vector::Zero());
+  KDL::JntArray coriolis(chain.getNrOfJoints());
+  if (dynamics.JntToCoriolis(toJnt(q), toJnt(qd), coriolis) < 0) throw std::runtime_error("KDL reference: JntToCoriolis failed");
+  return coriolis.data;
+}
+
 Eigen::VectorXd kdlForwardDynamics(const std::string& urdfText, const std::string& root, const std::string& tip,
                                    const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Eigen::VectorXd& tau,
                                    const Eigen::Vector3d& gravity) {

@@ -24,6 +24,10 @@ KdlTorques kdlInverseDynamics(const std::string& urdfText, const std::string& ro
 Eigen::MatrixXd kdlMassMatrix(const std::string& urdfText, const std::string& root, const std::string& tip,
                               const Eigen::VectorXd& q);
 
+// The Coriolis and centrifugal torques C(q, q̇) q̇ of the chain (ChainDynParam::JntToCoriolis), chain order.
+Eigen::VectorXd kdlCoriolis(const std::string& urdfText, const std::string& root, const std::string& tip,
+                            const Eigen::VectorXd& q, const Eigen::VectorXd& qd);
+
 // The accelerations that torques tau give the chain at (q, qd) (ChainFdSolver_RNE), chain order.
 Eigen::VectorXd kdlForwardDynamics(const std::string& urdfText, const std::string& root, const std::string& tip,
                                    const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Eigen::VectorXd& tau,
