@@ -54,8 +54,7 @@ json unitsOf(const std::vector<int>& orders) {
           {"energy_highest", energy},
           {"energy_by_link", energy},
           {"energy_gradient", gradient},
-          {"equation_terms", gradient},
-          {"mass_matrix", "kg·m² between revolute joints, kg·m between a revolute and a prismatic one, kg between prismatic ones"},
+
           {"generalized_force", {{"0", "N·m or N"}, {"1", "N·m/s or N/s"}, {"2", "N·m/s^2 or N/s^2"}}}};
 }
 
@@ -462,6 +461,10 @@ EnergyEvaluation evaluateEnergy(const EnergyRequest& request) {
   if (request.sensor) fixed["sensor"] = sensorResponse(*request.sensor, model, trajectory);
   if (!tuning.is_null()) fixed["tuning"] = std::move(tuning);
   fixed["units"] = unitsOf(e.orders);
+  if (options.massMatrix) {
+    fixed["units"]["equation_terms"] = fixed["units"]["energy_gradient"];
+    fixed["units"]["mass_matrix"] = "kg·m² between revolute joints, kg·m between a revolute and a prismatic one, kg between prismatic ones";
+  }
   // The series were checked sample by sample; sums over them (the summary's integrals) may still overflow.
   if (!allFinite(fixed))
     throw ApiError(422, "non_finite_result", "/trajectory", "a summary of the series is not finite: the motion is too large for double precision");

@@ -139,6 +139,42 @@ json schemas() {
         {"degree", {{"type", "integer"}, {"enum", {5, 7, 9}}}},
         {"smoothing", {{"type", "number"}, {"minimum", 0}, {"description", "omit to choose by cross-validation"}}},
         {"samples", {{"type", "integer"}, {"description", "evaluation points"}}}}}};
+  const json law = {
+      {"type", "object"},
+      {"description", "exactly one of constant, polynomial, or times with values"},
+      {"properties",
+       {{"constant", numberArray("one per joint")},
+        {"polynomial", {{"type", "array"}, {"items", numberArray("c0, c1, …: c0 + c1 t + c2 t² …, t in s")},
+                        {"description", "one coefficient array per joint"}}},
+        {"times", numberArray("s, increasing, covering [0, duration]")},
+        {"values", perSamplePerJoint("per time, per joint; interpolated by a C^8 spline that reproduces ramps")}}}};
+  const auto lawWith = [&law](const char* description) {
+    json described = law;
+    described["description"] = description;
+    return described;
+  };
+  s["SimulationTrajectory"] = {
+      {"type", "object"},
+      {"required", {"type", "order", "duration", "initial"}},
+      {"description",
+       "The equations of motion of order p integrated forward (Boost.Odeint, Dormand–Prince 5(4), dense output): "
+       "M(q) q^(p+1) + b_p = d^(p−1)τ/dt^(p−1), driven by a law of τ (order 1), dτ/dt (2) or d²τ/dt² (3)"},
+      {"properties",
+       {{"type", {{"type", "string"}, {"enum", {"simulation"}}}},
+        {"order", {{"type", "integer"}, {"enum", {1, 2, 3}}}},
+        {"duration", {{"type", "number"}, {"exclusiveMinimum", true}, {"minimum", 0}, {"description", "s"}}},
+        {"samples", {{"type", "integer"}, {"minimum", 2}, {"default", 101}}},
+        {"at", numberArray("s, within [0, duration]")},
+        {"initial", {{"type", "object"},
+                     {"required", {"q", "qd"}},
+                     {"properties", {{"q", numberArray("rad or m")}, {"qd", numberArray("per s")},
+                                     {"qdd", numberArray("per s², required for order >= 2")},
+                                     {"qddd", numberArray("per s³, required for order 3")}}}}},
+        {"generalized_force", lawWith("order 1: τ(t), N·m or N; omitted: τ = 0")},
+        {"generalized_force_rate", lawWith("order 2: dτ/dt, N·m/s or N/s")},
+        {"generalized_force_rate2", lawWith("order 3: d²τ/dt², N·m/s² or N/s²")},
+        {"tolerance", {{"type", "number"}, {"minimum", 1e-14}, {"maximum", 0.1}, {"default", 1e-9},
+                       {"description", "error allowed per step, absolute and relative"}}}}}};
   s["Payload"] = {{"type", "object"},
                   {"required", {"mass"}},
                   {"properties",
@@ -176,11 +212,13 @@ json schemas() {
                      {"uniqueItems", true},
                      {"items", {{"type", "string"},
                                 {"enum", {"q", "qd", "qdd", "qddd", "qdddd", "q5", "q6", "q7", "energy", "energy_highest",
-                                          "energy_by_link", "energy_gradient", "generalized_force"}}}},
+                                          "energy_by_link", "energy_gradient", "generalized_force", "mass_matrix",
+                                          "equation_terms"}}}},
                      {"description",
-                      "the series the response carries; default: all. q5, q6, q7 exist when orders reach 4, 5, 6. "
+                      "the series the response carries; default: all but mass_matrix and equation_terms, which are sent "
+                      "only when named. q5, q6, q7 exist when orders reach 4, 5, 6. "
                       "joints, joint_types, links, mimic, time, summary, warnings and units are always sent (the summary and "
-                      "warnings from every series), fit, sensor and tuning when the request asks for them. An unknown or "
+                      "warnings from every series), fit, sensor, tuning and simulation when the request asks for them. An unknown or "
                       "repeated name is a 422 naming /outputs/i"}}},
         {"precision", {{"type", "integer"}, {"minimum", 1}, {"maximum", 17},
                        {"description",
@@ -189,7 +227,8 @@ json schemas() {
         {"trajectory", {{"type", "object"},
                         {"required", {"type"}},
                         {"description", "a trajectory; the types are listed in anyOf"},
-                        {"anyOf", {ref("StateTrajectory"), ref("PolynomialTrajectory"), ref("WaypointsTrajectory"), ref("SamplesTrajectory")}}}}}}};
+                        {"anyOf", {ref("StateTrajectory"), ref("PolynomialTrajectory"), ref("WaypointsTrajectory"), ref("SamplesTrajectory"),
+                                   ref("SimulationTrajectory")}}}}}}};
   s["EnergyResponse"] = {
       {"type", "object"},
       {"required", {"joints", "joint_types", "links", "mimic", "time", "summary", "warnings", "units"}},
@@ -219,6 +258,14 @@ json schemas() {
         {"summary", {{"type", "object"}}},
         {"warnings", {{"type", "array"}, {"items", {{"type", "object"}}}, {"description", "joint limits exceeded, inertias that no rigid body has (inertia_not_physical)"}}},
         {"fit", {{"type", "object"}, {"description", "samples trajectories: residuals and smoothing per joint"}}},
+        {"mass_matrix", {{"type", "array"}, {"items", {{"type", "array"}, {"items", numberArray("per joint")}}},
+                         {"description", "outputs only: M(q) per sample (joints × joints), the paper's M_ij"}}},
+        {"equation_terms", byOrder(perSamplePerJoint("per sample, per joint"),
+                                   "outputs only: b_p with ∂E^(p)/∂q^(p+1) = M q^(p+1) + b_p (eq. 5, 22, 34 without M)")},
+        {"simulation", {{"type", "object"},
+                        {"description", "simulation trajectories: order, tolerance, steps, rejected_steps, worst_error (in "
+                                        "tolerances), energy_balance_residual and energy_scale (J), initial_generalized_force "
+                                        "(order >= 2), initial_generalized_force_rate (order 3), limit_events"}}},
         {"sensor", {{"type", "object"}}},
         {"tuning", {{"type", "object"}}},
         {"units", {{"type", "object"}}}}}};

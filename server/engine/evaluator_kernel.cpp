@@ -368,13 +368,16 @@ void Evaluator::run(const S* q, int stride) {
   }
 }
 
-// The orders of a full evaluation (E^(0..3), Q to d²Q/dt²) without accelerometers run unrolled.
+// The orders of a full evaluation (E^(0..3), Q to d²Q/dt²) and those of forward dynamics of
+// orders 1–3 (E^(0), d^(p−1)Q/dt^(p−1)) without accelerometers run unrolled.
 template <class S>
 void Evaluator::dispatch(const S* q, int stride) {
-  if (derivativeOrder_ == 4 && maxEnergyOrder_ == 3 && forceOrder_ == 2 && sensors_.empty())
-    run<S, 4, 3, 2>(q, stride);
-  else
-    run<S, 0, 0, 0>(q, stride);
+  const bool unrolled = sensors_.empty() && maxEnergyOrder_ == (forceOrder_ == 2 ? 3 : 0);
+  if (unrolled && derivativeOrder_ == 4 && maxEnergyOrder_ == 3) run<S, 4, 3, 2>(q, stride);
+  else if (unrolled && derivativeOrder_ == 2) run<S, 2, 0, 0>(q, stride);
+  else if (unrolled && derivativeOrder_ == 3) run<S, 3, 0, 1>(q, stride);
+  else if (unrolled && derivativeOrder_ == 4 && maxEnergyOrder_ == 0) run<S, 4, 0, 2>(q, stride);
+  else run<S, 0, 0, 0>(q, stride);
 }
 
 template void Evaluator::dispatch<double>(const double*, int);

@@ -13,6 +13,7 @@
 #include "api/request_memory.hpp"
 #include "api/trajectory_request.hpp"
 #include "support/bundled_catalog.hpp"
+#include "trajectory/simulation.hpp"
 
 namespace appell {
 namespace {
@@ -67,6 +68,27 @@ void tuneDuration(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(api::energyResponseText(request, test::bundledCatalog()));
 }
 
+// 1 s of the seed's FANUC (its payload included) at order 2, tolerance 1e-9, from rest held by
+// the gravity torque, every joint's torque rising at 2 N·m/s: the integration and 101 samples
+// with derivatives to q⁗ (what a response evaluates).
+void simulation(benchmark::State& state) {
+  const api::EnergyRequest request = api::readEnergyRequest(seedRequest(), test::bundledCatalog());
+  const engine::Model& model = *request.model;
+  trajectory::SimulationSpec spec;
+  spec.order = 2;
+  spec.duration = 1.0;
+  spec.initial = Eigen::MatrixXd::Zero(model.dof, 3);
+  spec.law = std::make_shared<trajectory::TimePolynomial>(Eigen::MatrixXd::Constant(model.dof, 1, 2.0));
+  std::vector<double> times;
+  for (int s = 0; s <= 100; ++s) times.push_back(s / 100.0);
+  int steps = 0;
+  for (auto _ : state) {
+    const trajectory::SimulatedMotion motion(model, spec, times, 4);
+    steps = motion.report().steps;
+  }
+  state.counters["steps"] = steps;
+}
+
 // The same response through a nlohmann::json tree and its dump().
 void treeEncoding(benchmark::State& state) {
   const api::EnergyEvaluation evaluation = seedEvaluation();
@@ -88,6 +110,7 @@ const bool kRegistered = [] {
   add("BM_SeedRequest10001/total/precision:6", [](benchmark::State& s) { total(s, 6); });
   add("BM_SeedRequest10001/tree_encoding", treeEncoding);
   add("BM_TuneDuration/negrean2015", tuneDuration);
+  add("BM_Simulation/negrean2015/order2/1s", simulation);
   return true;
 }();
 

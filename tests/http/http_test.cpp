@@ -551,7 +551,9 @@ TEST(HttpEndpoints, DescribeGivesTheDocumentOfUrdfTextWithoutReadingItsMeshes) {
 TEST(HttpEndpoints, OpenApiDescribesOutputsAndPrecision) {
   const json schemas = api::openapiDocument(http::version())["components"]["schemas"];
   const json& properties = schemas["EnergyRequest"]["properties"];
-  EXPECT_EQ(properties["outputs"]["items"]["enum"], json(api::seriesKeys(6)));
+  std::vector<std::string> outputs = api::seriesKeys(6);
+  for (const std::string& key : api::requestedOnlySeriesKeys()) outputs.push_back(key);
+  EXPECT_EQ(properties["outputs"]["items"]["enum"], json(outputs));
   EXPECT_EQ(properties["precision"]["minimum"], 1);
   EXPECT_EQ(properties["precision"]["maximum"], 17);
   json request = pendulumRequest();
@@ -1163,7 +1165,8 @@ TEST(HttpTransport, OneAccessLineForEachRequest) {
   ASSERT_TRUE(post(*c, "/api/v1/energy", "{"));
   const auto deadline = Clock::now() + 5s;
   // Each line is written after its response is sent, possibly by another worker thread: wait for all.
-  while (!(log.contains("GET /api/v1/nowhere 404") && log.contains("POST /api/v1/energy 400")) &&
+  while (!(log.contains("GET /api/v1/health 200") && log.contains("GET /api/v1/nowhere 404") &&
+           log.contains("POST /api/v1/energy 400")) &&
          Clock::now() < deadline)
     std::this_thread::sleep_for(5ms);
   const std::regex line(R"(appell: 127\.0\.0\.1 GET /api/v1/health 200 \d+ B \d+\.\d ms)");

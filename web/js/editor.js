@@ -1,5 +1,6 @@
 // The trajectory editor: joints table with pose sliders, start/goal or waypoints, duration,
-// degree, payload and accelerometer. It turns its fields into an energy request and back;
+// degree, a forward simulation (order, initial state, a law of the generalized force or its
+// rates), payload and accelerometer. It turns its fields into an energy request and back;
 // keys it has no field for (gravity, orders, inertia, end derivatives…) are kept from the
 // request it was last given.
 import { fmt, escapeHtml } from './format.js';
@@ -38,6 +39,43 @@ function num(input) {
   return Number.isFinite(exact) && round(exact, 4) === shown ? exact : shown;
 }
 
+// A simulation's law at order p: the generalized force (p = 1) or its (p − 1)-th time derivative.
+export const LAW_KEYS = { 1: 'generalized_force', 2: 'generalized_force_rate', 3: 'generalized_force_rate2' };
+const LAW_NAMES = { 1: 'torque/force τ', 2: 'its rate dτ/dt', 3: 'its second rate d²τ/dt²' };
+const LAW_UNITS = { 1: '', 2: '/s', 3: '/s²' };
+const STATE_KEYS = ['q', 'qd', 'qdd', 'qddd'];
+const STATE_NAMES = { q: 'q', qd: 'q̇', qdd: 'q̈', qddd: 'q⃛' };
+const STATE_UNITS = { q: '', qd: '/s', qdd: '/s²', qddd: '/s³' };
+const LAW_KINDS = [
+  ['constant', 'constant', 'one value for the whole duration'],
+  ['ramp', 'ramp', 'value at t = 0 and slope per s: sent as the polynomial [a, b]'],
+  ['polynomial', 'polynomial', 'coefficients c0, c1, c2 … of c0 + c1 t + c2 t² …, comma-separated'],
+];
+
+// "1, -2.5 0.3" -> [1, -2.5, 0.3]; a token that is no number is sent as it is, for the server to name.
+function parseList(text) {
+  return String(text ?? '')
+    .split(/[\s,;]+/)
+    .filter(Boolean)
+    .map((x) => (Number.isFinite(Number(x)) ? Number(x) : x));
+}
+
+const defaultLawRow = () => ({ kind: 'constant', value: 0, slope: 0, coeffs: '0' });
+
+// One joint's law row from the coefficients of a request's polynomial (or constant) law.
+function lawRow(coeffs) {
+  const c = Array.isArray(coeffs) ? coeffs : [coeffs ?? 0];
+  if (c.length <= 1) return { kind: 'constant', value: c[0] ?? 0, slope: 0, coeffs: String(c[0] ?? 0) };
+  if (c.length === 2) return { kind: 'ramp', value: c[0], slope: c[1], coeffs: c.join(', ') };
+  return { kind: 'polynomial', value: c[0], slope: c[1], coeffs: c.join(', ') };
+}
+
+function rowCoefficients(r) {
+  if (r.kind === 'constant') return [r.value];
+  if (r.kind === 'ramp') return [r.value, r.slope];
+  return parseList(r.coeffs);
+}
+
 export class Editor {
   constructor({ onPose, onChange }) {
     this.onPose = onPose;
@@ -51,6 +89,23 @@ export class Editor {
     $('traj-type').addEventListener('change', () => this.onTypeChange());
     $('wp-add').addEventListener('click', () => this.addWaypoint());
     $('wp-remove').addEventListener('click', () => this.removeWaypoint());
+    $('sim-order').addEventListener('change', () => {
+      this.ensureSim().order = Number($('sim-order').value);
+      this.renderSim();
+      this.changed();
+    });
+    $('sim-q-pose').addEventListener('click', () => {
+      this.ensureSim().initial.q = this.poseQ();
+      this.renderSim();
+      this.changed();
+    });
+    $('sim-zero-rates').addEventListener('click', () => {
+      const sim = this.ensureSim();
+      for (const k of STATE_KEYS.slice(1)) sim.initial[k] = sim.initial[k].map(() => 0);
+      this.renderSim();
+      this.changed();
+    });
+    for (const id of ['sim-duration', 'sim-tolerance']) $(id).addEventListener('input', () => this.changed());
     $('sensor-csv').addEventListener('change', (e) => this.loadCsv(e.target.files?.[0]));
     $('sensor-csv-clear').addEventListener('click', () => this.setMeasured(null));
     for (const id of ['payload-on', 'payload-link', 'payload-mass', 'sensor-on', 'sensor-link'])
@@ -125,6 +180,7 @@ export class Editor {
       const out = tr.querySelector('output');
       out.textContent = '0.000';
       slider.addEventListener('input', () => {
+        delete slider.dataset.exact; // dragged: the slider's own value
         out.textContent = Number(slider.value).toFixed(3);
         this.onPose?.(this.poseInputs.map((s) => Number(s.value)));
       });
@@ -192,12 +248,15 @@ export class Editor {
     }
     this.waypoints = null;
     this.renderWaypoints();
+    this.sim = null;
+    this.renderSim();
   }
 
   setPose(q) {
     (this.poseInputs ?? []).forEach((s, j) => {
       if (q[j] == null) return;
       s.value = String(q[j]);
+      s.dataset.exact = String(q[j]); // the slider snaps to its steps; the pose is kept as given
       s.nextElementSibling.textContent = Number(q[j]).toFixed(3);
     });
   }
@@ -268,19 +327,229 @@ export class Editor {
   onTypeChange() {
     const type = $('traj-type').value;
     if (type === 'waypoints' && !this.waypoints) this.waypoints = this.defaultWaypoints();
+    if (type === 'simulation') this.ensureSim();
     this.syncType();
     this.renderWaypoints();
+    this.renderSim();
     this.changed();
   }
 
   syncType() {
     const type = $('traj-type').value;
-    const other = !['polynomial', 'waypoints'].includes(type);
+    const other = !['polynomial', 'waypoints', 'simulation'].includes(type);
     $('poly-editor').hidden = type !== 'polynomial';
     $('waypoint-editor').hidden = type !== 'waypoints';
+    $('sim-editor').hidden = type !== 'simulation';
     $('degree-field').hidden = type !== 'polynomial';
     $('duration-field').hidden = type !== 'polynomial';
+    $('sim-order-field').hidden = type !== 'simulation';
+    $('sim-duration-field').hidden = type !== 'simulation';
     $('other-trajectory').hidden = !other;
+  }
+
+  // --- simulation ------------------------------------------------------------------------------
+  // this.sim: { order, initial: {q, qd, qdd, qddd} (per joint), laws: {1|2|3: [row per joint]},
+  // tables: {1|2|3: a tabulated law ({times, values}) loaded from a request, sent as it is} }.
+  // Each order keeps its own law (a torque is not a torque rate); the initial state is shared.
+
+  // q from the pose sliders: the pose they were given (the timeline's), or where they were
+  // dragged to (within each joint's range).
+  poseQ() {
+    return (this.poseInputs ?? []).map((s) => {
+      const exact = Number(s.dataset.exact);
+      if (s.dataset.exact != null && Number.isFinite(exact)) return exact;
+      return Math.min(Number(s.max), Math.max(Number(s.min), round(Number(s.value), 3)));
+    });
+  }
+
+  defaultSim() {
+    const zeros = () => this.model.joints.map(() => 0);
+    const laws = () => this.model.joints.map(defaultLawRow);
+    return { order: 1, initial: { q: this.poseQ(), qd: zeros(), qdd: zeros(), qddd: zeros() }, laws: { 1: laws(), 2: laws(), 3: laws() }, tables: {} };
+  }
+
+  ensureSim() {
+    if (!this.sim) this.sim = this.defaultSim();
+    return this.sim;
+  }
+
+  simFromRequest(tr) {
+    const sim = this.defaultSim();
+    const n = this.model.joints.length;
+    sim.order = [1, 2, 3].includes(tr.order) ? tr.order : 1;
+    for (const k of STATE_KEYS) {
+      const v = tr.initial?.[k];
+      if (Array.isArray(v)) sim.initial[k] = this.model.joints.map((_, j) => v[j] ?? 0);
+    }
+    for (const p of [1, 2, 3]) {
+      const law = tr[LAW_KEYS[p]];
+      if (!law) continue;
+      if (Array.isArray(law.constant)) sim.laws[p] = Array.from({ length: n }, (_, j) => lawRow([law.constant[j] ?? 0]));
+      else if (Array.isArray(law.polynomial)) sim.laws[p] = Array.from({ length: n }, (_, j) => lawRow(law.polynomial[j] ?? [0]));
+      else sim.tables[p] = clone(law);
+    }
+    return sim;
+  }
+
+  // The law of order p as the request sends it: all constant -> {constant}, else {polynomial}.
+  lawFor(p) {
+    const sim = this.ensureSim();
+    if (sim.tables[p]) return clone(sim.tables[p]);
+    const rows = sim.laws[p];
+    if (rows.every((r) => r.kind === 'constant')) return { constant: rows.map((r) => r.value) };
+    return { polynomial: rows.map(rowCoefficients) };
+  }
+
+  renderSim() {
+    const initial = $('sim-initial'), law = $('sim-law');
+    initial.replaceChildren();
+    law.replaceChildren();
+    if (!this.model || !this.sim) return;
+    const sim = this.sim;
+    const p = sim.order;
+    $('sim-order').value = String(p);
+    const types = this.model.joints.map((j) => j.type);
+    const base = [...new Set(types.map((t) => (t === 'prismatic' ? 'm' : 'rad')))].join('|');
+
+    // initial state: q, q̇ and, from order 2 on, q̈ (and q⃛ at order 3)
+    const keys = STATE_KEYS.slice(0, p + 1);
+    const head = document.createElement('tr');
+    head.innerHTML = `<th>joint</th>${keys.map((k) => `<th title="${k} at t = 0 [${base}${STATE_UNITS[k]}]">${STATE_NAMES[k]} <span class="muted">${base}${STATE_UNITS[k]}</span></th>`).join('')}`;
+    initial.append(head);
+    this.model.joints.forEach((jt, j) => {
+      const tr = document.createElement('tr');
+      const name = document.createElement('td');
+      name.className = 'jname';
+      name.textContent = jt.name;
+      name.title = jt.name;
+      tr.append(name);
+      for (const k of keys) {
+        const td = document.createElement('td');
+        const input = document.createElement('input');
+        input.type = 'number';
+        input.step = k === 'q' ? '0.01' : '0.1';
+        setNum(input, sim.initial[k][j]);
+        input.dataset.field = `/trajectory/initial/${k}/${j}`;
+        input.dataset.errorHost = '/trajectory/initial';
+        input.dataset.state = k;
+        input.setAttribute('aria-label', `initial ${k} ${jt.name}`);
+        input.addEventListener('input', () => {
+          sim.initial[k][j] = num(input);
+          this.changed();
+        });
+        td.append(input);
+        tr.append(td);
+      }
+      initial.append(tr);
+    });
+
+    // the law of d^(p−1)τ/dt^(p−1), per joint
+    const key = LAW_KEYS[p];
+    const lawField = $('sim-law-field');
+    lawField.dataset.field = `/trajectory/${key}`;
+    const unitOf = (t) => `${t === 'prismatic' ? 'N' : 'N·m'}${LAW_UNITS[p]}`;
+    const units = [...new Set(types.map(unitOf))].join(' or ');
+    $('sim-law-label').innerHTML = `law: ${LAW_NAMES[p]} <span class="muted">[${units}], t in s${p > 1 ? `; ${p === 2 ? 'τ(0)' : 'τ(0), dτ/dt(0)'} follow${p === 2 ? 's' : ''} from the initial state` : ''}</span>`;
+    const table = sim.tables[p];
+    const note = $('sim-law-table');
+    note.hidden = !table;
+    note.replaceChildren();
+    if (table) {
+      note.append(`A tabulated law from the request (${table.times?.length ?? 0} times), sent as it was loaded. `);
+      const edit = document.createElement('button');
+      edit.type = 'button';
+      edit.className = 'link-button';
+      edit.textContent = 'edit per joint instead';
+      edit.addEventListener('click', () => {
+        delete sim.tables[p];
+        this.renderSim();
+        this.changed();
+      });
+      note.append(edit);
+      return;
+    }
+    const rows = sim.laws[p];
+    const form = rows.every((r) => r.kind === 'constant') ? 'constant' : 'polynomial';
+    const pointer = (j, c) => (form === 'constant' ? `/trajectory/${key}/constant/${j}` : `/trajectory/${key}/polynomial/${j}${c == null ? '' : `/${c}`}`);
+    // the unit in the head when every joint has it, else on each row
+    const perRow = units.includes(' or ');
+    const lawHead = document.createElement('tr');
+    lawHead.innerHTML = `<th>joint</th><th>law</th><th>value <span class="muted">${perRow ? '' : escapeHtml(units)}</span></th>${perRow ? '<th></th>' : ''}`;
+    law.append(lawHead);
+    this.model.joints.forEach((jt, j) => {
+      const r = rows[j];
+      const tr = document.createElement('tr');
+      tr.dataset.joint = jt.name;
+      const name = document.createElement('td');
+      name.className = 'jname';
+      name.textContent = jt.name;
+      name.title = jt.name;
+      const kindCell = document.createElement('td');
+      const kind = document.createElement('select');
+      for (const [value, label, title] of LAW_KINDS) {
+        const o = new Option(label, value);
+        o.title = title;
+        kind.append(o);
+      }
+      kind.value = r.kind;
+      kind.setAttribute('aria-label', `law kind ${jt.name}`);
+      kind.addEventListener('change', () => {
+        // the values carry over: a constant c is the ramp (c, 0) and the polynomial "c"
+        if (kind.value === 'polynomial' && r.kind !== 'polynomial') r.coeffs = (r.kind === 'ramp' ? [r.value, r.slope] : [r.value]).join(', ');
+        if (r.kind === 'polynomial' && kind.value !== 'polynomial') {
+          const c = parseList(r.coeffs);
+          r.value = typeof c[0] === 'number' ? c[0] : 0;
+          r.slope = typeof c[1] === 'number' ? c[1] : 0;
+        }
+        r.kind = kind.value;
+        this.renderSim();
+        this.changed();
+      });
+      kindCell.append(kind);
+      const values = document.createElement('td');
+      values.className = 'law-values';
+      const numberInput = (prop, c, label, title) => {
+        const input = document.createElement('input');
+        input.type = 'number';
+        input.step = '0.1';
+        setNum(input, r[prop]);
+        input.dataset.field = pointer(j, c);
+        input.dataset.errorHost = `/trajectory/${key}`;
+        input.dataset.law = prop;
+        input.title = title;
+        input.setAttribute('aria-label', `${label} ${jt.name}`);
+        input.addEventListener('input', () => {
+          r[prop] = num(input);
+          this.changed();
+        });
+        return input;
+      };
+      if (r.kind === 'constant') values.append(numberInput('value', form === 'constant' ? null : 0, 'law value', 'the value for the whole duration'));
+      else if (r.kind === 'ramp')
+        values.append(numberInput('value', 0, 'law value at 0', 'the value at t = 0'), numberInput('slope', 1, 'law slope', 'the slope, per s'));
+      else {
+        const input = document.createElement('input');
+        input.type = 'text';
+        input.value = r.coeffs;
+        input.placeholder = 'c0, c1, c2 …';
+        input.title = 'c0 + c1 t + c2 t² …: the coefficients, comma-separated';
+        input.dataset.field = pointer(j);
+        input.dataset.errorHost = `/trajectory/${key}`;
+        input.dataset.law = 'coeffs';
+        input.setAttribute('aria-label', `law coefficients ${jt.name}`);
+        input.addEventListener('input', () => {
+          r.coeffs = input.value;
+          this.changed();
+        });
+        values.append(input);
+      }
+      const unit = document.createElement('td');
+      unit.className = 'unit muted';
+      unit.textContent = unitOf(jt.type);
+      tr.append(name, kindCell, values);
+      if (perRow) tr.append(unit);
+      law.append(tr);
+    });
   }
 
   // --- accelerometer measurement ------------------------------------------------------------
@@ -312,18 +581,18 @@ export class Editor {
     delete this.base.preset;
     const tr = request.trajectory ?? {};
     const typeSelect = $('traj-type');
-    const known = ['polynomial', 'waypoints'];
+    const known = ['polynomial', 'waypoints', 'simulation'];
     for (const o of [...typeSelect.options]) if (!known.includes(o.value)) o.remove();
     if (tr.type && !known.includes(tr.type)) {
       typeSelect.append(new Option(`${tr.type} (from the request)`, tr.type));
-      $('other-trajectory').textContent = `This request's trajectory is of type "${tr.type}"; it is sent as it was loaded (the editor edits polynomial and waypoint moves).`;
+      $('other-trajectory').textContent = `This request's trajectory is of type "${tr.type}"; it is sent as it was loaded (the editor edits polynomial and waypoint moves and simulations).`;
     }
     typeSelect.value = tr.type ?? 'polynomial';
     $('traj-degree').value = String(tr.degree ?? 5);
     setNum($('traj-duration'), tr.duration ?? (tr.times ? tr.times[tr.times.length - 1] : 1));
     $('traj-samples').value = String(tr.samples ?? 101);
     const n = this.model.joints.length;
-    const start = tr.start ?? tr.positions?.[0] ?? new Array(n).fill(0);
+    const start = tr.start ?? tr.positions?.[0] ?? tr.initial?.q ?? new Array(n).fill(0);
     const goal = tr.goal ?? tr.positions?.[tr.positions.length - 1] ?? start;
     this.startInputs.forEach((input, j) => {
       setNum(input, start[j] ?? 0);
@@ -334,8 +603,13 @@ export class Editor {
       input.previousElementSibling.value = input.value;
     });
     this.waypoints = tr.type === 'waypoints' ? { times: clone(tr.times) ?? [], positions: clone(tr.positions) ?? [] } : null;
+    const simulation = tr.type === 'simulation';
+    this.sim = simulation ? this.simFromRequest(tr) : null;
+    setNum($('sim-duration'), simulation ? tr.duration ?? 1 : 1);
+    $('sim-tolerance').value = simulation && tr.tolerance != null ? String(tr.tolerance) : '';
     this.syncType();
     this.renderWaypoints();
+    this.renderSim();
 
     const p = request.payload;
     $('payload-on').checked = !!p;
@@ -378,12 +652,23 @@ export class Editor {
       const keep = old.type === 'waypoints' ? old : {};
       const wp = this.waypoints ?? this.defaultWaypoints();
       req.trajectory = { ...keep, type, times: wp.times.slice(), positions: wp.positions.map((r) => r.slice()) };
+    } else if (type === 'simulation') {
+      const keep = old.type === 'simulation' ? clone(old) : {};
+      const sim = this.ensureSim();
+      const p = sim.order;
+      for (const k of Object.values(LAW_KEYS)) delete keep[k];
+      const initial = {};
+      for (const k of STATE_KEYS.slice(0, p + 1)) initial[k] = sim.initial[k].slice();
+      req.trajectory = { ...keep, type, order: p, duration: num($('sim-duration')), initial, [LAW_KEYS[p]]: this.lawFor(p) };
+      const tol = $('sim-tolerance').value.trim();
+      if (tol === '') delete req.trajectory.tolerance;
+      else req.trajectory.tolerance = Number.isFinite(Number(tol)) ? Number(tol) : tol;
     } else {
       req.trajectory = old; // loaded as it is
     }
     if (type !== old.type || !('at' in old)) {
       delete req.trajectory.at;
-      if (type === 'polynomial' || type === 'waypoints') req.trajectory.samples = samples;
+      if (['polynomial', 'waypoints', 'simulation'].includes(type)) req.trajectory.samples = samples;
     }
 
     if ($('payload-on').checked) {
@@ -434,14 +719,20 @@ export class Editor {
   showError(error) {
     this.clearErrors();
     const pointer = error.field ?? '';
+    // two fields may name one pointer (the durations of a polynomial and of a simulation, the
+    // latter's on its input): the one shown, else the first
+    const find = (selector) => {
+      const all = [...document.querySelectorAll(selector)];
+      return all.find((e) => !e.closest('[hidden]')) ?? all[0] ?? null;
+    };
     let target = null;
     for (let p = pointer; p; p = p.slice(0, p.lastIndexOf('/'))) {
-      target = document.querySelector(`[data-field="${CSS.escape(p)}"]`);
+      target = find(`[data-field="${CSS.escape(p)}"]`);
       if (target) break;
     }
     if (target) {
       const hostPointer = target.dataset.errorHost;
-      const host = hostPointer ? document.querySelector(`.field[data-field="${CSS.escape(hostPointer)}"]`) : target.closest('.field') ?? target;
+      const host = hostPointer ? find(`.field[data-field="${CSS.escape(hostPointer)}"]`) : target.closest('.field') ?? target;
       const input = target.matches('input, select') ? target : target.querySelector('input, select');
       input?.classList.add('invalid');
       const slot = host?.querySelector(':scope > .field-error');

@@ -53,6 +53,7 @@ function describe(request, { short = false } = {}) {
   let s;
   if (t.type === 'polynomial') s = short ? `deg ${t.degree} · ${t.duration} s` : `degree ${t.degree} · ${t.duration} s`;
   else if (t.type === 'waypoints') s = `${t.times?.length ?? 0} waypoints · ${t.times?.[t.times.length - 1]} s`;
+  else if (t.type === 'simulation') s = short ? `sim. order ${t.order} · ${t.duration} s` : `simulation of order ${t.order} · ${t.duration} s`;
   else s = t.type ?? 'trajectory';
   if (request?.payload && !short) s += ` · ${fmt(request.payload.mass, 3)} kg`;
   return s;
@@ -342,7 +343,8 @@ function updateLegend() {
 function baseName() {
   const r = state.current?.request;
   const t = r?.trajectory ?? {};
-  return `appell-${r?.model ?? 'result'}-${t.type === 'polynomial' ? `deg${t.degree}-T${t.duration}` : t.type ?? ''}`;
+  const kind = t.type === 'polynomial' ? `deg${t.degree}-T${t.duration}` : t.type === 'simulation' ? `sim${t.order}-T${t.duration}` : t.type ?? '';
+  return `appell-${r?.model ?? 'result'}-${kind}`;
 }
 
 async function exportPng() {

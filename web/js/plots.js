@@ -112,15 +112,22 @@ export class Plots {
       });
     }
 
-    // Joint positions and their derivatives.
+    // Joint positions and their derivatives; the previous positions dashed (same joints only).
+    const ghostQ = ghost?.result?.q && JSON.stringify(ghost.result.joints) === JSON.stringify(joints);
     for (const [key, sym, k, name] of DERIVATIVES) {
       if (!result[key]) continue;
+      const tables = [[time, ...joints.map((_, j) => column(result[key], j))]];
+      const series = joints.map((name, j) => ({ label: name, stroke: PALETTE[j % PALETTE.length], width: 1.5 }));
+      if (key === 'q' && ghostQ) {
+        tables.push([ghost.result.time, ...joints.map((_, j) => column(ghost.result.q, j))]);
+        series.push(...joints.map((name, j) => ({ label: `${name} (prev.)`, stroke: alpha(PALETTE[j % PALETTE.length], 0.6), width: 1.2, dash: [5, 4] })));
+      }
       this.addChart('motion-plots', {
         id: `motion-${key}`,
         title: `${sym} · ${name}`,
         yLabel: `${sym} [${prettyUnit(jointUnit(result.joint_types ?? [], k))}]`,
-        tables: [[time, ...joints.map((_, j) => column(result[key], j))]],
-        series: joints.map((name, j) => ({ label: name, stroke: PALETTE[j % PALETTE.length], width: 1.5 })),
+        tables,
+        series,
       });
     }
 
