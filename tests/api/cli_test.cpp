@@ -72,6 +72,22 @@ TEST(Cli, ModelGivenAsAUrdfPath) {
   EXPECT_EQ(json::parse(r.out)["energy"], api::energy(request(), test::bundledCatalog())["energy"]);
 }
 
+// A simulation through the CLI: the same document as the handler's; a blow-up is status 2.
+TEST(Cli, SimulatesAndAFailedSimulationExitsWithStatusTwo) {
+  json req = {{"urdf", test::sixAxisArmUrdf()},
+              {"trajectory", {{"type", "simulation"}, {"order", 2}, {"duration", 0.3}, {"samples", 7},
+                              {"initial", {{"q", {0, 0.2, 0, 0, 0, 0}}, {"qd", {0, 0, 0, 0, 0, 0}}, {"qdd", {0, 0, 0, 0, 0, 0}}}},
+                              {"generalized_force_rate", {{"constant", {1, 2, 0, 0, 0, 0}}}}}}};
+  const CliRun r = run("energy " + writeFile(req.dump(), "simulation.json"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(json::parse(r.out), api::energy(req, test::bundledCatalog()));
+  EXPECT_GT(json::parse(r.out)["simulation"]["steps"].get<int>(), 0);
+  req["trajectory"]["generalized_force_rate"]["constant"][0] = 1e305;
+  const CliRun failed = run("energy " + writeFile(req.dump(), "blowup.json"));
+  EXPECT_EQ(failed.status, 2);
+  EXPECT_EQ(json::parse(failed.out)["error"]["code"], "simulation_failed");
+}
+
 TEST(Cli, BadInputExitsWithStatusTwoAndAnErrorDocument) {
   struct Case {
     std::string arguments, code;
