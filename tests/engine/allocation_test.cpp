@@ -9,6 +9,7 @@
 #include <new>
 
 #include "engine/evaluator.hpp"
+#include "engine/forward_dynamics.hpp"
 #include "model/urdf_loader.hpp"
 #include "support/bundled_catalog.hpp"
 #include "support/checks.hpp"
@@ -83,6 +84,24 @@ TEST(Allocation, NoneWhileEvaluatingSamples) {
   expectNoAllocationPerSample(*test::bundledCatalog().model("fanuc_lrmate200ic5h"), 3);
   expectNoAllocationPerSample(model::loadUrdf(test::randomChainUrdf(15, 2)), 3);
   expectNoAllocationPerSample(model::loadUrdf(test::treeWithPrismaticUrdf()), 5);  // the general path
+}
+
+TEST(Allocation, NoneWhileSolvingForwardDynamics) {
+  for (const std::string& urdf : {test::randomChainUrdf(15, 2), test::gripperUrdf(true)}) {
+    const engine::Model model = model::loadUrdf(urdf);
+    std::mt19937 rng(4);
+    for (int order = 1; order <= 3; ++order) {
+      engine::ForwardDynamics dynamics(model, order);
+      const Eigen::MatrixXd u = test::randomState(model.dof, order, rng);
+      const Eigen::VectorXd force = test::randomState(model.dof, 0, rng);
+      dynamics.solve(u, force);  // warm
+      const long before = allocations.load();
+      double sum = 0;
+      for (int repeat = 0; repeat < 20; ++repeat) sum += dynamics.solve(u, force)(0);
+      EXPECT_EQ(allocations.load() - before, 0) << "order " << order;
+      EXPECT_TRUE(std::isfinite(sum));
+    }
+  }
 }
 
 }  // namespace

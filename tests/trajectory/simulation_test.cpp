@@ -95,12 +95,15 @@ TEST(Simulation, FreeMotionWithoutGravityKeepsItsKineticEnergy) {
 
 // Order 2 driven by τ̇(t), order 1 by τ(t) = τ(0) + ∫τ̇ and order 3 by τ̈ = d/dt τ̇, from the same
 // initial state (the initial jerk is the one order 2 gives): the same motion.
-TEST(Simulation, OrdersOneTwoAndThreeAgree) {
-  engine::Model model = model::loadUrdf(test::randomChainUrdf(5, 17));
+class OrdersAgree : public ::testing::TestWithParam<int> {};
+
+TEST_P(OrdersAgree, OnAChainAndOnATree) {
+  engine::Model model = model::loadUrdf(GetParam() == 0 ? test::randomChainUrdf(5, 17) : test::treeWithPrismaticUrdf());
   model.gravity = {0.5, 0, -9.81};
   const int n = model.dof;
   std::mt19937 rng(4);
-  const Eigen::MatrixXd start = test::randomState(n, 2, rng, 0.5);  // q, q̇, q̈ at 0
+  Eigen::MatrixXd start = test::randomState(n, 2, rng, 0.5);  // q, q̇, q̈ at 0
+  start.col(0) *= 0.2;  // within the tree's prismatic limits
   const Eigen::MatrixXd rate = test::randomState(n, 1, rng, 4.0);   // τ̇(t) = a + b t
   // τ(0) from the initial state, by order 2's own report; then τ(t) = τ(0) + a t + b t²/2.
   const double T = 0.8;
@@ -122,6 +125,8 @@ TEST(Simulation, OrdersOneTwoAndThreeAgree) {
     EXPECT_TRUE(test::relativelyNear(c.col(3), b.col(3), 1e-6)) << "t = " << t;
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Robots, OrdersAgree, ::testing::Values(0, 1));
 
 TEST(Simulation, AValuesLawReproducesARamp) {
   Eigen::VectorXd times(4);
