@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <stdexcept>
+#include <type_traits>
 
 #include "engine/evaluator_layout.hpp"
 #include "engine/spatial.hpp"
@@ -163,9 +164,12 @@ void Evaluator::store(const EvaluatorScratch<S>& s, int count) {
     for (int k = 0; k < forces; ++k)
       for (int i = 0; i < nq_; ++i) r.generalizedForce(i, k) = lane(s.force[i * forces + k], l);
     for (std::size_t k = 0; k < sensorOrder_.size(); ++k) r.accelerometer(sensorOrder_[k]) = lane(s.sensor[k], l);
-    if (massMatrix_)
-      for (int i = 0; i < nq_; ++i)
-        for (int j = 0; j < nq_; ++j) r.massMatrix(i, j) = lane(s.mass[i * nq_ + j], l);
+    if (massMatrix_) {
+      if constexpr (std::is_same_v<S, double>) r.massMatrix = Eigen::Map<const Eigen::MatrixXd>(s.mass.data(), nq_, nq_);
+      else
+        for (int i = 0; i < nq_; ++i)
+          for (int j = 0; j < nq_; ++j) r.massMatrix(i, j) = lane(s.mass[i * nq_ + j], l);
+    }
   }
 }
 

@@ -62,17 +62,20 @@ class ForwardDynamics {
   // (N·m/s^(p−1) or N/s^(p−1)). Returns u^(p+1). Allocates nothing. Throws SingularMassMatrix.
   const Eigen::VectorXd& solve(const Eigen::Ref<const Eigen::MatrixXd>& u, const Eigen::Ref<const Eigen::VectorXd>& force);
 
-  // Of the last solve, in the coordinates: M (kg·m² or kg) and b_p.
-  const Eigen::MatrixXd& massMatrix() const { return mass_; }
-  const Eigen::VectorXd& bias() const { return bias_; }
+  // Of the last solve, in the coordinates: M (kg·m² or kg) and b_p, folded anew at each call
+  // (for inspection: they allocate).
+  Eigen::MatrixXd massMatrix() const;
+  Eigen::VectorXd bias() const;
 
  private:
   const Model& model_;
   int order_;
+  bool reordering_;              // no mimics: the coordinates are the joints in another order
   Evaluator evaluator_;          // E^(0) and d^(p−1)Q/dt^(p−1) with M
   Eigen::MatrixXd joints_;       // nq × (p + 2): q^(0..p), then q^(p+1) = 0
-  Eigen::MatrixXd mass_;         // dof × dof
-  Eigen::VectorXd bias_, highest_;
+  Eigen::MatrixXd mass_;         // with mimics: M of the coordinates
+  Eigen::VectorXd rhs_;          // τ^(p−1) − b_p, of the joints (reordering_) or of the coordinates
+  Eigen::VectorXd highest_;      // u^(p+1)
   Eigen::LLT<Eigen::MatrixXd> cholesky_;
 };
 
