@@ -130,6 +130,7 @@ target_link_libraries(appell_api PUBLIC appell_render)
 # cpp-httplib is Debian's prebuilt library: its pkg-config defines must be used as they are.
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 add_library(appell_http
+  server/http/connections.cpp
   server/http/handlers.cpp
   server/http/server.cpp)
 target_compile_definitions(appell_http PRIVATE APPELL_VERSION="${PROJECT_VERSION}")

@@ -5,12 +5,11 @@
 #   scripts/bench_server.sh [--binary PATH] [--duration S] [--threads N] [--connections N] [-- SERVE FLAGS…]
 #
 # Defaults: build/appell (or $APPELL_BINARY), 10 s, 2 wrk threads, 32 connections; the server
-# runs with --quiet (no access log) and its default thread pool unless flags after -- say
-# otherwise (e.g. -- --threads 64). Prints wrk's requests/s and latency percentiles, and the
+# runs with --quiet (no access log) and its defaults unless flags after -- say
+# otherwise (e.g. -- --threads 4). Prints wrk's requests/s and latency percentiles, and the
 # server's CPU time per request.
 #
-# Each open keep-alive connection holds one server thread: with more connections than threads
-# the others wait for a free thread, which shows in p90/p99 (-- --threads 64 removes that wait).
+# Each open connection has a server thread of its own; --threads caps the requests computed at once.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

@@ -57,7 +57,13 @@ const char* const kServeUsage =
     "  --package-path DIR    package://NAME/... meshes resolve as DIR/NAME/... (and in every folder\n"
     "                        of DIR that holds ROS packages), for --robot files and for requests'\n"
     "                        inline URDF; repeatable. --robot files also search ROS_PACKAGE_PATH\n"
-    "  --threads N           worker threads (default max(16, 4 x cores)); each open connection holds one\n"
+    "  --threads N           requests computed at once (default max(16, 4 x cores))\n"
+    "  --max-connections N   open connections, each with a thread of its own (default 1024); later\n"
+    "                        ones wait for one to close\n"
+    "  --max-client-connections N  open connections per client address (default 64; 0: no cap):\n"
+    "                        beyond it the newest that wait for their request are closed\n"
+    "  --request-deadline S  seconds a request's head and body may take to arrive (default 10); stop\n"
+    "                        closes connections that wait for a request at once\n"
     "  --cors ORIGIN         allow cross-origin requests from ORIGIN (or *)\n"
     "  --max-body BYTES      request body limit (default 2097152 = 2 MiB) -> 413\n"
     "  --max-urdf BYTES      inline URDF limit (default 1048576 = 1 MiB) -> 413\n"
@@ -151,6 +157,13 @@ std::string parseServeFlags(const std::vector<std::string>& args, ServeFlags& fl
         if (!parseSeconds(value, t)) return name + ": expected seconds in 0.001..3600, got \"" + value + "\"";
       } else if (name == "--keep-alive") {
         flags.server.keepAliveSeconds = static_cast<int>(integer(0, 3600));
+      } else if (name == "--max-connections") {
+        flags.server.maxConnections = static_cast<int>(integer(1, 100'000));
+      } else if (name == "--max-client-connections") {
+        flags.server.maxConnectionsPerClient = static_cast<int>(integer(0, 100'000));
+      } else if (name == "--request-deadline") {
+        if (!parseSeconds(value, flags.server.requestDeadline))
+          return name + ": expected seconds in 0.001..3600, got \"" + value + "\"";
       } else {
         return "unknown flag \"" + name + "\"";
       }

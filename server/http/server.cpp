@@ -17,7 +17,10 @@
 #include <iostream>
 #include <mutex>
 #include <regex>
+#include <semaphore>
 #include <thread>
+
+#include "http/connections.hpp"
 
 namespace appell::http {
 namespace {
@@ -181,6 +184,9 @@ struct Server::Impl {
   std::vector<std::regex> patterns;  // one per route
   bool web = false;
 
+  std::unique_ptr<ConnectionWatchdog> watchdog;  // made when the port is bound
+  std::unique_ptr<std::counting_semaphore<4096>> computing;  // ServerOptions::threads slots
+
   std::mutex lifecycle;
   bool stopRequested = false, listenCalled = false;
   std::atomic<bool> listenReturned{false};
@@ -293,6 +299,12 @@ struct Server::Impl {
               res);
         return res.set_header("Connection", "close");
       }
+      if (watchdog) watchdog->answering(req.remote_addr, req.remote_port);
+      computing->acquire();
+      struct Release {
+        std::counting_semaphore<4096>& slots;
+        ~Release() { slots.release(); }
+      } release{*computing};
       apply(handle(context, contentType, body), res);
       sendUncompressedIfLarge(req, res);
     });
@@ -319,6 +331,7 @@ struct Server::Impl {
     tRequestStart = std::chrono::steady_clock::now();
     touch();
     tRequestStartSet = true;
+    if (watchdog && req.method != "POST") watchdog->answering(req.remote_addr, req.remote_port);  // POST: once its body is read
     dropBrotli(req);
     const bool api = req.path == "/api" || req.path.rfind("/api/", 0) == 0;
     if (const std::optional<Reply> problem = headerProblem(req)) {
@@ -360,8 +373,9 @@ struct Server::Impl {
   }
 
   void configure() {
-    const int threads = std::max(1, options.threads);
-    server.new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
+    computing = std::make_unique<std::counting_semaphore<4096>>(std::clamp(options.threads, 1, 4096));
+    const int connections = std::max(1, options.maxConnections);
+    server.new_task_queue = [connections] { return new ConnectionThreads(connections); };
     // httplib's default sets SO_REUSEPORT, which lets a second server bind a port in use.
     server.set_socket_options([](socket_t sock) {
       int yes = 1;
@@ -425,6 +439,7 @@ struct Server::Impl {
     });
     server.set_logger([this](const Request& req, const Response& res) {
       touch();
+      if (watchdog) watchdog->answered(req.remote_addr, req.remote_port);
       double ms = 0;
       if (tRequestStartSet)
         ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - tRequestStart).count();
@@ -457,6 +472,8 @@ int Server::bind(const std::string& host, int port) {
     return -1;
   }
   ::listen(impl_->server.listeningSocket(), SOMAXCONN);  // raise httplib's backlog of 5
+  impl_->watchdog = std::make_unique<ConnectionWatchdog>(bound, impl_->options.requestDeadline,
+                                                         impl_->options.maxConnectionsPerClient);
   return bound;
 }
 
@@ -484,6 +501,7 @@ void Server::stop() {
   // httplib's stop() does nothing before the accept loop runs: wait for it.
   while (!impl_->server.is_running() && !impl_->listenReturned) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   if (!impl_->listenReturned) impl_->server.stop();
+  if (impl_->watchdog) impl_->watchdog->closeIdle();  // slow clients must not hold the stop up
 }
 
 bool Server::isRunning() const { return impl_->server.is_running(); }

@@ -15,12 +15,15 @@
 
 namespace appell::http {
 
-// max(16, 4 × hardware threads): every keep-alive connection holds a worker while it is open.
+// max(16, 4 × hardware threads): requests computed at once.
 int defaultThreadCount();
 
 struct ServerOptions {
   Limits limits;                                // per-request limits (handlers.hpp)
-  int threads = defaultThreadCount();           // worker threads
+  int threads = defaultThreadCount();           // requests computed (or rendered) at once
+  int maxConnections = 1024;                    // open connections, each with a thread of its own; later ones wait
+  int maxConnectionsPerClient = 64;             // open per client address, beyond which the newest idle ones close; 0: no cap
+  std::chrono::milliseconds requestDeadline{10000};  // for a request's head and body to arrive
   std::string webDirectory;                     // static files served at /; "" = API only
   std::string corsOrigin;                       // "" = no CORS headers; else the allowed origin ("*" allowed)
   std::chrono::milliseconds readTimeout{5000};  // per read of a request (line, headers, body chunk)

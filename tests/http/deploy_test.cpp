@@ -56,7 +56,8 @@ TEST(Deploy, NginxInFrontOfTwoInstancesSharesTheLoadAndHoldsSlowClients) {
   std::vector<std::string> ports;
   for (int k = 0; k < 2; ++k) {
     instances.push_back(std::make_unique<test::ServeProcess>(
-        std::vector<std::string>{"--port", "0", "--models", APPELL_SOURCE_DIR "/models", "--web", APPELL_SOURCE_DIR "/web"}));
+        std::vector<std::string>{"--port", "0", "--models", APPELL_SOURCE_DIR "/models", "--web", APPELL_SOURCE_DIR "/web",
+                                 "--max-client-connections", "0"}));
     ports.push_back(instances.back()->waitFor(std::regex(R"(appell: serving http://127\.0\.0\.1:(\d+)/)"), 60s));
     ASSERT_FALSE(ports.back().empty()) << instances.back()->err;
   }

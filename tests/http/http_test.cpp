@@ -230,12 +230,16 @@ TEST(ServeFlags, DefaultsAndEveryFlag) {
   EXPECT_EQ(flags.server.limits.maxUrdfBytes, 1024u * 1024);
   EXPECT_EQ(flags.server.readTimeout, 5s);
   EXPECT_EQ(flags.server.keepAliveSeconds, 2);
+  EXPECT_EQ(flags.server.maxConnections, 1024);
+  EXPECT_EQ(flags.server.maxConnectionsPerClient, 64);
+  EXPECT_EQ(flags.server.requestDeadline, 10s);
 
   app::ServeFlags set;
   ASSERT_EQ(app::parseServeFlags({"--host", "0.0.0.0", "--port=0", "--models", "/m", "--web", "/w", "--threads", "3",
                                    "--cors", "*", "--max-body", "1000", "--max-urdf=500", "--max-samples", "50", "--max-response", "2048",
                                    "--max-joints", "7", "--max-depth", "9", "--urdf-cache", "4", "--read-timeout",
-                                   "0.25", "--write-timeout", "3", "--keep-alive", "1", "--quiet"},
+                                   "0.25", "--write-timeout", "3", "--keep-alive", "1", "--quiet", "--max-connections", "50",
+                                   "--max-client-connections", "0", "--request-deadline", "2.5"},
                                   set),
             "");
   EXPECT_EQ(set.host, "0.0.0.0");
@@ -254,11 +258,15 @@ TEST(ServeFlags, DefaultsAndEveryFlag) {
   EXPECT_EQ(set.server.readTimeout, 250ms);
   EXPECT_EQ(set.server.writeTimeout, 3s);
   EXPECT_EQ(set.server.keepAliveSeconds, 1);
+  EXPECT_EQ(set.server.maxConnections, 50);
+  EXPECT_EQ(set.server.maxConnectionsPerClient, 0);
+  EXPECT_EQ(set.server.requestDeadline, 2500ms);
   EXPECT_TRUE(set.quiet);
 
   for (const std::vector<std::string>& bad :
        {std::vector<std::string>{"--port", "http"}, {"--port", "70000"}, {"--port"}, {"--threads", "0"},
-        {"--bogus", "1"}, {"stray"}, {"--read-timeout", "-1"}, {"--max-body", "1k"}, {"--quiet=yes"}}) {
+        {"--bogus", "1"}, {"stray"}, {"--read-timeout", "-1"}, {"--max-body", "1k"}, {"--quiet=yes"},
+        {"--max-connections", "0"}, {"--request-deadline", "0"}}) {
     app::ServeFlags f;
     EXPECT_NE(app::parseServeFlags(bad, f), "") << bad[0];
   }
@@ -983,6 +991,120 @@ TEST(HttpTimeouts, AnIdleKeepAliveConnectionIsClosed) {
   EXPECT_TRUE(closed);
   EXPECT_GE(elapsed, 900ms);
   EXPECT_LT(elapsed, 4s);
+}
+
+// Clients that send their request head one byte at a time, each byte within the read timeout
+// (what a per-read timeout alone never ends), from one thread until stopped or closed.
+class TricklingClients {
+ public:
+  TricklingClients(int port, int count) {
+    for (int i = 0; i < count; ++i) {
+      const int fd = connectTo(port);
+      if (fd < 0) continue;
+      sendAll(fd, "GET /api/v1/health HTTP/1.1\r\nHost: x\r\nX-Slow: ");
+      fds_.push_back(fd);
+    }
+    thread_ = std::thread([this] {
+      while (!stop_) {
+        for (const int fd : fds_) ::send(fd, "a", 1, MSG_NOSIGNAL | MSG_DONTWAIT);
+        std::this_thread::sleep_for(200ms);
+      }
+    });
+  }
+  ~TricklingClients() {
+    stop_ = true;
+    thread_.join();
+    for (const int fd : fds_) ::close(fd);
+  }
+  int opened() const { return static_cast<int>(fds_.size()); }
+  // How many the server has closed (a read gives end of file or an error), waiting up to `limit`.
+  int closedWithin(std::chrono::milliseconds limit) const {
+    const auto deadline = Clock::now() + limit;
+    int closed = 0;
+    std::vector<bool> done(fds_.size(), false);
+    while (Clock::now() < deadline && closed < opened()) {
+      for (std::size_t i = 0; i < fds_.size(); ++i) {
+        if (done[i]) continue;
+        pollfd p{fds_[i], POLLIN, 0};
+        char buffer[4096];
+        if (::poll(&p, 1, 0) > 0 && ::recv(fds_[i], buffer, sizeof buffer, MSG_DONTWAIT) <= 0) done[i] = true, ++closed;
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+    return closed;
+  }
+
+ private:
+  std::vector<int> fds_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+// 200 connections trickling their heads hold 200 sleeping threads, not the workers: a normal
+// client is answered at once, and the deadline for a request's head closes them all.
+TEST(HttpTimeouts, TwoHundredTricklingClientsDelayNoOneAndMeetTheDeadline) {
+  http::ServerOptions options = testOptions();
+  options.threads = 4;
+  options.maxConnectionsPerClient = 0;  // all of them come from 127.0.0.1
+  options.requestDeadline = 3s;
+  LiveServer server(options);
+  TricklingClients slow(server.port(), 200);
+  ASSERT_EQ(slow.opened(), 200);
+  const auto start = Clock::now();
+  std::this_thread::sleep_for(300ms);
+  auto c = server.client();
+  for (int i = 0; i < 10; ++i) {
+    const auto t0 = Clock::now();
+    const auto r = i % 2 == 0 ? c->Get("/api/v1/health") : post(*c, "/api/v1/energy", armRequest().dump());
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, 200);
+    EXPECT_LT(Clock::now() - t0, 1s) << "request " << i << " waited for the trickling clients";
+  }
+  EXPECT_EQ(slow.closedWithin(6s), 200);
+  EXPECT_GE(Clock::now() - start, 2900ms);  // not before their deadline
+  expectHealthy(server);
+}
+
+// Beyond the cap per client address the newest connections that wait for their request close;
+// the oldest keep their place.
+TEST(HttpTimeouts, ConnectionsPerClientAddressAreCapped) {
+  http::ServerOptions options = testOptions();
+  options.maxConnectionsPerClient = 8;
+  LiveServer server(options);
+  TricklingClients slow(server.port(), 20);
+  ASSERT_EQ(slow.opened(), 20);
+  EXPECT_EQ(slow.closedWithin(2s), 12);
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(slow.closedWithin(100ms), 12);  // the other 8 stay
+}
+
+// The deadline is for a request to arrive, not for its answer: a long computation is not cut.
+TEST(HttpTimeouts, TheDeadlineDoesNotCutAnAnswer) {
+  http::ServerOptions options = testOptions();
+  options.requestDeadline = 200ms;
+  LiveServer server(options);
+  auto c = server.client();
+  const json request = {{"preset", api::presetList()[0]["id"]}, {"trajectory", {{"samples", 20'000}}}};
+  const auto t0 = Clock::now();
+  const auto r = post(*c, "/api/v1/energy", request.dump());
+  ASSERT_TRUE(r) << httplib::to_string(r.error());
+  EXPECT_EQ(r->status, 200);
+  EXPECT_GT(Clock::now() - t0, 300ms) << "the request was too quick to test the deadline";
+  EXPECT_EQ(json::parse(r->body)["time"].size(), 20'000u);
+}
+
+// Stop ends at once whatever the clients do: the trickling heads are closed, not waited for.
+TEST(HttpTimeouts, StopEndsWithinTheDeadlineWhateverTheClientsDo) {
+  http::ServerOptions options = testOptions();
+  options.maxConnectionsPerClient = 0;
+  options.requestDeadline = 5s;
+  auto server = std::make_unique<LiveServer>(options);
+  TricklingClients slow(server->port(), 50);
+  std::this_thread::sleep_for(300ms);
+  const auto t0 = Clock::now();
+  server.reset();  // stop() and join
+  EXPECT_LT(Clock::now() - t0, 2s);
+  EXPECT_EQ(slow.closedWithin(1s), 50);
 }
 
 TEST(HttpTimeouts, StopFinishesTheRequestsInFlight) {
