@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <map>
 #include <set>
 #include <span>
@@ -15,6 +16,21 @@
 #include "trajectory/validation.hpp"
 
 namespace appell::api {
+
+// How one series of the response is laid out: a samples × joints matrix (q^(k)), or an object
+// keyed by order ("0", "1", …) of per-sample vectors or samples × joints matrices.
+struct SeriesPart {
+  std::string order;                     // "" for a series that is not keyed by order
+  const Eigen::VectorXd* values = nullptr;  // one number per sample, or
+  const Eigen::MatrixXd* rows = nullptr;    // one array per sample, or
+  const Eigen::MatrixXd* squares = nullptr; // one n × n matrix per sample: column j = sample j's, flattened
+};
+
+struct EnergyTextStream::Step {
+  std::string text;  // literal text, or
+  SeriesPart part;   // an array over the samples
+};
+
 namespace {
 
 std::vector<int> readOrders(const json& request, const EnergyLimits& limits) {
@@ -222,14 +238,6 @@ int readPrecision(const json& request) {
   return digits;
 }
 
-// How one series of the response is laid out: a samples × joints matrix (q^(k)), or an object
-// keyed by order ("0", "1", …) of per-sample vectors or samples × joints matrices.
-struct SeriesPart {
-  std::string order;                     // "" for a series that is not keyed by order
-  const Eigen::VectorXd* values = nullptr;  // one number per sample, or
-  const Eigen::MatrixXd* rows = nullptr;    // one array per sample, or
-  const Eigen::MatrixXd* squares = nullptr; // one n × n matrix per sample: column j = sample j's, flattened
-};
 
 std::vector<SeriesPart> partsOf(const EnergyEvaluation& e, const std::string& key) {
   const Series& s = e.series;
@@ -280,16 +288,6 @@ json squaresJson(const Eigen::MatrixXd& squares, int digits) {
   return samples;
 }
 
-void appendSquaresText(std::string& out, const Eigen::MatrixXd& squares, int digits) {
-  const auto n = static_cast<Eigen::Index>(std::lround(std::sqrt(static_cast<double>(squares.rows()))));
-  out += '[';
-  for (Eigen::Index j = 0; j < squares.cols(); ++j) {
-    if (j > 0) out += ',';
-    appendJsonRows(out, squares.col(j).reshaped(n, n).transpose(), digits);
-  }
-  out += ']';
-}
-
 json seriesJson(const EnergyEvaluation& e, const std::string& key) {
   const std::vector<SeriesPart> parts = partsOf(e, key);
   const auto partJson = [&](const SeriesPart& part) {
@@ -303,39 +301,44 @@ json seriesJson(const EnergyEvaluation& e, const std::string& key) {
   return byOrder;
 }
 
-void appendSeriesText(std::string& out, const EnergyEvaluation& e, const std::string& key) {
-  const std::vector<SeriesPart> parts = partsOf(e, key);
-  const auto appendPart = [&](const SeriesPart& part) {
-    if (part.values != nullptr)
-      appendJsonArray(out, std::span<const double>(part.values->data(), part.values->size()), e.precision);
-    else if (part.rows != nullptr)
-      appendJsonRows(out, *part.rows, e.precision);
-    else
-      appendSquaresText(out, *part.squares, e.precision);
-  };
-  if (parts.size() == 1 && parts[0].order.empty()) return appendPart(parts[0]);
-  // Keyed by order, in the key order of nlohmann::json's objects (a string sort).
-  std::map<std::string, const SeriesPart*> sorted;
-  for (const SeriesPart& part : parts) sorted.emplace(part.order, &part);
-  out += '{';
-  for (auto it = sorted.begin(); it != sorted.end(); ++it) {
-    if (it != sorted.begin()) out += ',';
-    out += '"' + it->first + "\":";
-    appendPart(*it->second);
-  }
-  out += '}';
+// The numbers of one sample of a series part: 1 (values), a row's width, or n × n.
+std::size_t numbersPerSample(const SeriesPart& part) {
+  return part.values != nullptr ? 1 : part.rows != nullptr ? static_cast<std::size_t>(part.rows->cols())
+                                                           : static_cast<std::size_t>(part.squares->rows());
 }
 
-// Room the series' text needs at most.
-std::size_t seriesTextBound(const EnergyEvaluation& e) {
-  std::size_t bound = jsonArrayBound(e.time.size(), 1);
-  for (const std::string& key : e.outputs)
-    for (const SeriesPart& part : partsOf(e, key))
-      bound += part.values != nullptr ? jsonArrayBound(static_cast<std::size_t>(part.values->size()), 1)
-               : part.rows != nullptr ? jsonArrayBound(static_cast<std::size_t>(part.rows->size()), part.rows->rows() + 1)
-                                      : jsonArrayBound(static_cast<std::size_t>(part.squares->size()),
-                                                       part.squares->cols() * (std::lround(std::sqrt(part.squares->rows())) + 1) + 1);
-  return bound;
+// Samples [from, to) of a part's array as its elements (a comma before each but the first of all).
+void appendSamples(std::string& out, const SeriesPart& part, std::size_t from, std::size_t to, int digits) {
+  const std::size_t width = numbersPerSample(part);
+  const std::size_t start = out.size();
+  out.resize(start + (to - from) * (width * kMaxJsonNumberChars + 2 * width + 4));
+  char* at = out.data() + start;
+  const auto row = [&](auto value, std::size_t count) {
+    *at++ = '[';
+    for (std::size_t c = 0; c < count; ++c) {
+      if (c > 0) *at++ = ',';
+      at = writeJsonNumber(at, value(c), digits);
+    }
+    *at++ = ']';
+  };
+  for (std::size_t j = from; j < to; ++j) {
+    if (j > 0) *at++ = ',';
+    const auto sample = static_cast<Eigen::Index>(j);
+    if (part.values != nullptr) {
+      at = writeJsonNumber(at, (*part.values)(sample), digits);
+    } else if (part.rows != nullptr) {
+      row([&](std::size_t c) { return (*part.rows)(sample, static_cast<Eigen::Index>(c)); }, width);
+    } else {  // column j holds sample j's n × n matrix (symmetric), as n rows
+      const auto n = static_cast<std::size_t>(std::lround(std::sqrt(static_cast<double>(width))));
+      *at++ = '[';
+      for (std::size_t r = 0; r < n; ++r) {
+        if (r > 0) *at++ = ',';
+        row([&](std::size_t c) { return (*part.squares)(static_cast<Eigen::Index>(r * n + c), sample); }, n);
+      }
+      *at++ = ']';
+    }
+  }
+  out.resize(static_cast<std::size_t>(at - out.data()));
 }
 
 }  // namespace
@@ -432,7 +435,7 @@ const SampledTrajectory& trajectoryToEvaluate(const EnergyRequest& request, std:
   return tuned.emplace(tuneDuration(request.trajectory, *request.tuneDuration, *request.model, tuning));
 }
 
-EnergyEvaluation evaluateEnergy(const EnergyRequest& request) {
+EnergyEvaluation evaluateEnergy(const EnergyRequest& request, const ClientGone& clientGone) {
   const engine::Model& model = *request.model;
   EnergyEvaluation e;
   e.orders = request.orders;
@@ -445,7 +448,7 @@ EnergyEvaluation evaluateEnergy(const EnergyRequest& request) {
   engine::EvaluatorOptions options;
   options.massMatrix = needsMassMatrix(e.outputs);
   engine::Evaluator evaluator(model, maxOrder, kForceOrder, options);
-  e.series = evaluateSeries(model, trajectory, evaluator, maxOrder);
+  e.series = evaluateSeries(model, trajectory, evaluator, maxOrder, clientGone);
   e.time = trajectory.time;
 
   json& fixed = e.fixed;
@@ -478,28 +481,85 @@ json energyDocument(const EnergyEvaluation& e) {
   return response;
 }
 
-std::string energyText(const EnergyEvaluation& e) {
-  // The members in key order, as nlohmann::json (a sorted map) writes them.
-  std::map<std::string, std::function<void(std::string&)>> members;
-  std::size_t fixedSize = 0;
-  for (const auto& [key, value] : e.fixed.items()) {
-    std::string text = jsonText(value);
-    fixedSize += key.size() + text.size() + 4;
-    members.emplace(key, [text = std::move(text)](std::string& out) { out += text; });
+// The members in key order, as nlohmann::json (a sorted map) writes them: literal text, and the
+// series' arrays, written a block of samples at a time.
+EnergyTextStream::EnergyTextStream(std::shared_ptr<const EnergyEvaluation> evaluation) : e_(std::move(evaluation)) {
+  const EnergyEvaluation& e = *e_;
+  std::map<std::string, std::vector<Step>> members;
+  for (const auto& [key, value] : e.fixed.items()) members[key].push_back({jsonText(value), {}});
+  time_ = Eigen::Map<const Eigen::VectorXd>(e.time.data(), static_cast<Eigen::Index>(e.time.size()));
+  SeriesPart time{"", &time_};
+  members["time"].push_back({"", time});
+  for (const std::string& key : e.outputs) {
+    std::vector<SeriesPart> parts = partsOf(e, key);
+    std::vector<Step>& steps = members[key];
+    if (parts.size() == 1 && parts[0].order.empty()) {
+      steps.push_back({"", parts[0]});
+      continue;
+    }
+    std::sort(parts.begin(), parts.end(), [](const SeriesPart& a, const SeriesPart& b) { return a.order < b.order; });
+    for (std::size_t i = 0; i < parts.size(); ++i) steps.push_back({(i == 0 ? "{\"" : ",\"") + parts[i].order + "\":", parts[i]});
+    steps.push_back({"}", {}});
+    if (parts.empty()) steps.front().text = "{}";
   }
-  members.emplace("time", [&e](std::string& out) { appendJsonArray(out, std::span<const double>(e.time), kShortestDigits); });
-  for (const std::string& key : e.outputs)
-    members.emplace(key, [&e, &key](std::string& out) { appendSeriesText(out, e, key); });
+  steps_.push_back({"{", {}});
+  for (auto& [key, steps] : members) {
+    steps_.push_back({(steps_.size() > 1 ? ",\"" : "\"") + key + "\":", {}});
+    for (Step& step : steps) {
+      if (step.part.values == nullptr && step.part.rows == nullptr && step.part.squares == nullptr) {
+        steps_.push_back({std::move(step.text), {}});
+      } else {
+        if (!step.text.empty()) steps_.push_back({std::move(step.text), {}});
+        steps_.push_back({"", step.part});
+      }
+    }
+  }
+  steps_.push_back({"}", {}});
+}
 
-  std::string out;
-  out.reserve(fixedSize + seriesTextBound(e) + 64 * members.size());
-  out += '{';
-  for (auto it = members.begin(); it != members.end(); ++it) {
-    if (it != members.begin()) out += ',';
-    out += '"' + it->first + "\":";
-    it->second(out);
+EnergyTextStream::~EnergyTextStream() = default;
+
+bool EnergyTextStream::next(std::string& out, std::size_t bytes) {
+  const std::size_t start = out.size();
+  const std::size_t samples = e_->time.size();
+  while (step_ < steps_.size() && out.size() - start < bytes) {
+    const Step& step = steps_[step_];
+    if (step.part.values == nullptr && step.part.rows == nullptr && step.part.squares == nullptr) {
+      out += step.text;
+      ++step_;
+      continue;
+    }
+    if (sample_ == 0) out += '[';
+    const std::size_t perSample = numbersPerSample(step.part) * 20 + 2;
+    const std::size_t block = std::max<std::size_t>(1, (bytes - std::min(bytes, out.size() - start)) / perSample);
+    const std::size_t to = std::min(samples, sample_ + block);
+    appendSamples(out, step.part, sample_, to, step.part.values == &time_ ? kShortestDigits : e_->precision);
+    sample_ = to;
+    if (sample_ == samples) {
+      out += ']';
+      sample_ = 0;
+      ++step_;
+    }
   }
-  out += '}';
+  return out.size() > start;
+}
+
+std::size_t EnergyTextStream::bound() const {
+  std::size_t bound = 0;
+  for (const Step& step : steps_)
+    bound += step.text.size() + (step.part.values == nullptr && step.part.rows == nullptr && step.part.squares == nullptr
+                                     ? 0
+                                     : e_->time.size() * (numbersPerSample(step.part) * (kMaxJsonNumberChars + 2) + 4) + 2);
+  return bound;
+}
+
+std::string energyText(const EnergyEvaluation& evaluation) {
+  // The stream over a copy-free view: the evaluation outlives it here.
+  EnergyTextStream stream(std::shared_ptr<const EnergyEvaluation>(&evaluation, [](const EnergyEvaluation*) {}));
+  std::string out;
+  out.reserve(stream.bound());
+  while (stream.next(out, std::numeric_limits<std::size_t>::max())) {
+  }
   return out;
 }
 

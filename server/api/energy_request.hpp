@@ -76,13 +76,37 @@ std::vector<std::string> seriesKeys(int maxOrder);
 const std::vector<std::string>& requestedOnlySeriesKeys();
 
 // Evaluates a request. Throws ApiError for bad input; the results are finite.
-EnergyEvaluation evaluateEnergy(const EnergyRequest& request);
+EnergyEvaluation evaluateEnergy(const EnergyRequest& request, const ClientGone& clientGone = {});
 
 // The response as a JSON tree; with a precision, its series numbers are the rounded ones the text holds.
 nlohmann::json energyDocument(const EnergyEvaluation& evaluation);
 // The response as compact JSON text, written directly: it parses to exactly energyDocument().
 // Invalid UTF-8 in names from the request is replaced (U+FFFD), never thrown.
 std::string energyText(const EnergyEvaluation& evaluation);
+
+struct SeriesPart;  // energy_request.cpp: one series (or one order of it) over the samples
+
+// The same text in pieces, for a response streamed as it is written (a piece holds whole
+// blocks of samples): what energyText concatenates.
+class EnergyTextStream {
+ public:
+  explicit EnergyTextStream(std::shared_ptr<const EnergyEvaluation> evaluation);
+  ~EnergyTextStream();
+  EnergyTextStream(const EnergyTextStream&) = delete;
+  EnergyTextStream& operator=(const EnergyTextStream&) = delete;
+  // Appends the next piece, about `bytes` long (at least one sample of a series); false, with
+  // nothing appended, once the text is complete.
+  bool next(std::string& out, std::size_t bytes = std::size_t{1} << 20);
+  // The most the whole text can take (bytes).
+  std::size_t bound() const;
+
+ private:
+  struct Step;
+  std::shared_ptr<const EnergyEvaluation> e_;
+  Eigen::VectorXd time_;
+  std::vector<Step> steps_;
+  std::size_t step_ = 0, sample_ = 0;
+};
 
 // readEnergyRequest, evaluateEnergy, then energyDocument.
 nlohmann::json energy(const nlohmann::json& request, const model::ModelCatalog& catalog,

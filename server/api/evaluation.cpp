@@ -43,7 +43,7 @@ std::vector<Matrix> uninitialised(int number, int rows, int columns = 0) {
 int derivativeOrderFor(int maxOrder) { return std::max(maxOrder + 1, kForceOrder + 2); }
 
 Series evaluateSeries(const engine::Model& model, const SampledTrajectory& trajectory, engine::Evaluator& evaluator,
-                      int maxOrder) {
+                      int maxOrder, const ClientGone& clientGone) {
   const int n = model.dof, links = model.nq;
   const int count = static_cast<int>(trajectory.time.size());
   const int order = derivativeOrderFor(maxOrder);  // K
@@ -65,7 +65,10 @@ Series evaluateSeries(const engine::Model& model, const SampledTrajectory& traje
   assert(evaluator.derivativeOrder() == order);
   std::vector<Eigen::MatrixXd> qk(engine::kLanes, Eigen::MatrixXd(links, order + 1));
   Eigen::MatrixXd user(n, order + 1);  // one sample of the coordinates
+  constexpr int kSamplesBetweenChecks = 4096;
   for (int first = 0; first < count; first += engine::kLanes) {
+    if (clientGone && first % kSamplesBetweenChecks == 0 && first > 0 && clientGone())
+      throw ApiError(499, "client_gone", "", "the client closed its connection before the response was ready");
     const int lanes = std::min(engine::kLanes, count - first);
     for (int l = 0; l < lanes; ++l) {
       const int j = first + l;

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
 #include <vector>
 
 #include "api/trajectory_request.hpp"
@@ -29,10 +30,14 @@ struct Series {
 // The highest time derivative of the motion a request up to energy order maxOrder needs.
 int derivativeOrderFor(int maxOrder);
 
+// True once whoever asked has gone (an HTTP client that closed its connection): work stops.
+using ClientGone = std::function<bool()>;
+
 // Every series of `trajectory` at its evaluation times, by `evaluator` (built for `model` with
 // energy orders up to maxOrder and forces up to kForceOrder; reused across calls). Throws
-// ApiError 422 (non_finite_result, naming /gravity or /trajectory) if a result is not finite.
+// ApiError 422 (non_finite_result, naming /gravity or /trajectory) if a result is not finite,
+// and ApiError 499 (client_gone) when clientGone says so between blocks of samples.
 Series evaluateSeries(const engine::Model& model, const SampledTrajectory& trajectory, engine::Evaluator& evaluator,
-                      int maxOrder);
+                      int maxOrder, const ClientGone& clientGone = {});
 
 }  // namespace appell::api

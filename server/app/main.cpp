@@ -118,7 +118,12 @@ int energyCommand(const std::vector<std::string>& args) {
   }
   try {
     const nlohmann::json request = appell::api::parseJsonBody(text, appell::api::kMaxJsonDepth);
-    std::cout << appell::api::energyResponseText(request, catalog()) << '\n';
+    // Written as it is encoded: the whole text is never in memory.
+    const auto evaluation = std::make_shared<const appell::api::EnergyEvaluation>(
+        appell::api::evaluateEnergy(appell::api::readEnergyRequest(request, catalog())));
+    appell::api::EnergyTextStream response(evaluation);
+    for (std::string piece; response.next(piece); piece.clear()) std::cout << piece;
+    std::cout << '\n';
   } catch (const appell::api::ApiError& e) {
     return fail(e);
   }

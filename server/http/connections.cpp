@@ -3,6 +3,7 @@
 #include <arpa/inet.h>
 #include <dirent.h>
 #include <netinet/in.h>
+#include <poll.h>
 #include <sys/socket.h>
 
 #include <algorithm>
@@ -116,6 +117,28 @@ void ConnectionWatchdog::closeIdle() {
   wake_.notify_all();
 }
 
+bool ConnectionWatchdog::hasLeft(const std::string& address, int port) {
+  std::lock_guard lock(mutex_);
+  const auto found = left_.find(peerKey(address, port));
+  return found != left_.end() && found->second;
+}
+
+namespace {
+// The client has closed its end: end of file is waiting (or the connection was reset).
+bool clientClosed(int fd) {
+  pollfd p{fd, POLLIN | POLLRDHUP, 0};
+  if (::poll(&p, 1, 0) <= 0) return false;
+  if (p.revents & (POLLRDHUP | POLLHUP | POLLERR)) return true;
+  char byte;
+  return ::recv(fd, &byte, 1, MSG_PEEK | MSG_DONTWAIT) == 0;
+}
+}  // namespace
+
+int ConnectionWatchdog::answeringNow() {
+  std::lock_guard lock(mutex_);
+  return static_cast<int>(std::count_if(answering_.begin(), answering_.end(), [](const auto& entry) { return entry.second; }));
+}
+
 void ConnectionWatchdog::run() {
   std::unique_lock lock(mutex_);
   while (!stop_) {
@@ -146,6 +169,9 @@ void ConnectionWatchdog::scan(Clock::time_point now) {
   for (const auto& [fd, c] : connections_) ++open[c.peer];
   std::erase_if(answering_, [&](const auto& entry) { return !open.count(entry.first); });
   std::erase_if(answeredAt_, [&](const auto& entry) { return !open.count(entry.first); });
+  std::erase_if(left_, [&](const auto& entry) { return !open.count(entry.first); });
+  for (const auto& [fd, c] : connections_)
+    if (c.answering && clientClosed(fd)) left_[c.peer] = true;
 
   std::vector<int> close;
   std::map<std::string, std::vector<std::pair<Clock::time_point, int>>> byAddress;

@@ -52,6 +52,11 @@ class ConnectionWatchdog {
   void answered(const std::string& address, int port);
   // From now on every connection that is not being answered is closed at once.
   void closeIdle();
+  // Requests being answered now (read, their response not yet all sent).
+  int answeringNow();
+  // True once the client at address:port, being answered, has closed its connection (seen
+  // within a scan, 100 ms).
+  bool hasLeft(const std::string& address, int port);
 
  private:
   struct Connection {
@@ -72,6 +77,7 @@ class ConnectionWatchdog {
   std::map<int, Connection> connections_;   // by socket
   std::map<std::string, bool> answering_;   // by peer: true while answered, false once sent
   std::map<std::string, Clock::time_point> answeredAt_;  // by peer: when its last response went out
+  std::map<std::string, bool> left_;        // by peer: closed by the client while answered
   std::thread thread_;
 };
 

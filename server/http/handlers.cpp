@@ -18,7 +18,7 @@ namespace {
 using nlohmann::json;
 
 
-Reply jsonReply(const json& value, int status = 200) { return {status, "application/json", api::jsonText(value), {}}; }
+Reply jsonReply(const json& value, int status = 200) { return {status, "application/json", api::jsonText(value), {}, nullptr}; }
 
 std::string trim(std::string s) {
   const auto notSpace = [](unsigned char c) { return !std::isspace(c); };
@@ -143,11 +143,23 @@ json readPostedRequest(const Context& context, const std::string& contentType, c
 
 }  // namespace
 
-Reply postEnergy(const Context& context, const std::string& contentType, const std::string& body) {
+Reply postEnergy(const Context& context, const std::string& contentType, const std::string& body,
+                 const api::ClientGone& clientGone) {
   try {
     if (body.size() > context.limits.maxBodyBytes) return bodyTooLarge(context.limits.maxBodyBytes);
     const json request = readPostedRequest(context, contentType, body);
-    return {200, "application/json", api::energyResponseText(request, context.catalog, context.limits.energy, &context.urdfCache()), {}};
+    const auto evaluation = std::make_shared<const api::EnergyEvaluation>(
+        api::evaluateEnergy(api::readEnergyRequest(request, context.catalog, context.limits.energy, &context.urdfCache()),
+                            clientGone));
+    const auto text = std::make_shared<api::EnergyTextStream>(evaluation);
+    Reply reply{200, "application/json", "", {}, nullptr};
+    if (text->bound() > kStreamedAbove) {  // sent as it is written: the text is never whole in memory
+      reply.stream = [text](std::string& out) { return text->next(out); };
+      return reply;
+    }
+    while (text->next(reply.body)) {
+    }
+    return reply;
   } catch (const api::ApiError& e) {
     return errorReply(e);
   }
@@ -157,7 +169,7 @@ Reply postRender(const Context& context, const std::string& contentType, const s
   try {
     if (body.size() > context.limits.maxBodyBytes) return bodyTooLarge(context.limits.maxBodyBytes);
     const json request = readPostedRequest(context, contentType, body);
-    return {200, "image/png", api::renderPng(request, context.catalog), {}};
+    return {200, "image/png", api::renderPng(request, context.catalog), {}, nullptr};
   } catch (const api::ApiError& e) {
     return errorReply(e);
   }
@@ -178,7 +190,7 @@ Reply listPresets() { return jsonReply(api::presetList()); }
 
 Reply openapi() {
   static const std::string document = api::jsonText(api::openapiDocument(version()));
-  return {200, "application/json", document, {}};
+  return {200, "application/json", document, {}, nullptr};
 }
 
 bool isJsonContentType(const std::string& contentType) {

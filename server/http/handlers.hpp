@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <exception>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -27,11 +28,17 @@ struct Limits {
 };
 
 // One answer: status, body and its media type, extra headers.
+// Energy responses longer than this (at most, by their bound) are streamed: sent in chunks as
+// they are written, and no longer written once the client has gone.
+inline constexpr std::size_t kStreamedAbove = std::size_t{1} << 20;
+
 struct Reply {
   int status = 200;
   std::string contentType = "application/json";
   std::string body;
   std::vector<std::pair<std::string, std::string>> headers;
+  // Instead of body, for long ones: appends the next piece of it, false once it is complete.
+  std::function<bool(std::string&)> stream;
 };
 
 // What the handlers share: the catalogue (immutable), the limits and the URDF cache
@@ -66,7 +73,9 @@ Reply getMesh(const Context& context, const std::string& id, const std::string& 
 // preset, then refuses what only HTTP must refuse — a "model" that is not a bundled id (404;
 // the CLI also reads .urdf paths, a server must not), an inline URDF above the limit (413),
 // more joints than the limit (422) — and answers api::energyResponseText.
-Reply postEnergy(const Context& context, const std::string& contentType, const std::string& body);
+// clientGone: true once the client has closed its connection (the computation then stops).
+Reply postEnergy(const Context& context, const std::string& contentType, const std::string& body,
+                 const api::ClientGone& clientGone = {});
 // POST /api/v1/render: one pose as image/png (api::renderPng).
 Reply postRender(const Context& context, const std::string& contentType, const std::string& body);
 // GET /api/v1/presets: api::presetList.

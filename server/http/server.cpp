@@ -45,11 +45,28 @@ class HttplibServer : public httplib::Server {
 // (set when the headers have been read: the pre-routing handler; httplib has no earlier hook).
 thread_local std::chrono::steady_clock::time_point tRequestStart;
 thread_local bool tRequestStartSet = false;
+thread_local std::size_t tStreamedBytes = 0;  // of the streamed body being sent, for the access log
 
-// The body is moved, not copied: an energy response can be tens of megabytes.
+// The body is moved, not copied: an energy response can be tens of megabytes. A streamed one is
+// written in pieces as httplib sends them, and stops when the client can no longer be written to.
 void apply(Reply reply, Response& res) {
   res.status = reply.status;
   for (const auto& [key, value] : reply.headers) res.set_header(key.c_str(), value);
+  if (reply.stream) {
+    tStreamedBytes = 0;
+    res.set_chunked_content_provider(
+        reply.contentType, [stream = std::move(reply.stream), piece = std::string()](std::size_t, httplib::DataSink& sink) mutable {
+          if (!sink.is_writable()) return false;  // the client has gone: write no more
+          piece.clear();
+          if (!stream(piece)) {
+            sink.done();
+            return true;
+          }
+          tStreamedBytes += piece.size();
+          return sink.write(piece.data(), piece.size());
+        });
+    return;
+  }
   if (!reply.body.empty() || !reply.contentType.empty()) {
     // What Response::set_content does, without its copy.
     res.body = std::move(reply.body);
@@ -154,7 +171,8 @@ void dropBrotli(const Request& constRequest) {
 // "outputs" make a response smaller). Like dropBrotli, this edits httplib's own Request.
 constexpr std::size_t kLargestCompressedBody = std::size_t{1} << 20;
 void sendUncompressedIfLarge(const Request& req, const Response& res) {
-  if (res.body.size() > kLargestCompressedBody) const_cast<Request&>(req).headers.erase("Accept-Encoding");
+  if (res.body.size() > kLargestCompressedBody || res.is_chunked_content_provider_)
+    const_cast<Request&>(req).headers.erase("Accept-Encoding");
 }
 
 // The error document for a status httplib chose itself (no route, malformed request, …).
@@ -262,14 +280,14 @@ struct Server::Impl {
   // The POST routes (energy, render) read their own body: the limit then holds for chunked bodies too (httplib
   // 0.11.4 checks its payload limit against Content-Length only), a wrong media type is refused
   // before the body is read, and httplib's 8 KiB cap on form-encoded bodies never applies.
-  using PostHandler = Reply (*)(const Context&, const std::string&, const std::string&);
-  void postJsonRoute(const std::string& pattern, PostHandler handle) {
+  using PostHandler = std::function<Reply(const Context&, const std::string&, const std::string&, const api::ClientGone&)>;
+  void postJsonRoute(const std::string& pattern, const PostHandler& handle) {
     add("POST", pattern, pattern);
     server.Post(pattern, [this, handle](const Request& req, Response& res, const httplib::ContentReader& reader) {
       const std::string contentType = req.get_header_value("Content-Type");
       const std::size_t limit = context.limits.maxBodyBytes;
       if (!isJsonContentType(contentType)) {
-        apply(handle(context, contentType, ""), res);
+        apply(handle(context, contentType, "", {}), res);
         return closeIfBodyUnread(req, res);
       }
       // A body above the limit is still read and dropped up to kDrainFactor × the limit: a
@@ -305,7 +323,10 @@ struct Server::Impl {
         std::counting_semaphore<4096>& slots;
         ~Release() { slots.release(); }
       } release{*computing};
-      apply(handle(context, contentType, body), res);
+      const api::ClientGone clientGone = [this, address = req.remote_addr, port = req.remote_port] {
+        return watchdog && watchdog->hasLeft(address, port);
+      };
+      apply(handle(context, contentType, body, clientGone), res);
       sendUncompressedIfLarge(req, res);
     });
   }
@@ -319,8 +340,10 @@ struct Server::Impl {
       return getMesh(context, req.matches[1], req.matches[2], req.get_header_value("If-None-Match"));
     });
     postJsonRoute("/api/v1/energy", postEnergy);
-    postJsonRoute("/api/v1/render", postRender);
-    postJsonRoute("/api/v1/describe", postDescribe);
+    postJsonRoute("/api/v1/render", [](const Context& c, const std::string& type, const std::string& body,
+                                       const api::ClientGone&) { return postRender(c, type, body); });
+    postJsonRoute("/api/v1/describe", [](const Context& c, const std::string& type, const std::string& body,
+                                         const api::ClientGone&) { return postDescribe(c, type, body); });
     get("/api/v1/presets", "/api/v1/presets", [](const Request&) { return listPresets(); });
     get("/api/v1/openapi.json", "/api/v1/openapi\\.json", [](const Request&) { return openapi(); });
   }
@@ -446,7 +469,8 @@ struct Server::Impl {
       tRequestStartSet = false;
       if (!options.accessLog) return;
       char line[160];
-      std::snprintf(line, sizeof line, " %d %zu B %.1f ms", res.status, res.body.size(), ms);
+      const std::size_t bytes = res.body.empty() ? std::exchange(tStreamedBytes, 0) : res.body.size();
+      std::snprintf(line, sizeof line, " %d %zu B %.1f ms", res.status, bytes, ms);
       options.accessLog("appell: " + (req.remote_addr.empty() ? "-" : req.remote_addr) + " " +
                         (req.method.empty() ? "-" : req.method) + " " + (req.path.empty() ? "-" : printable(req.path)) + line);
     });
@@ -500,8 +524,16 @@ void Server::stop() {
   }
   // httplib's stop() does nothing before the accept loop runs: wait for it.
   while (!impl_->server.is_running() && !impl_->listenReturned) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  // Slow clients must not hold the stop up: close every connection that waits for a request.
+  // The answers in flight are finished first (httplib would cut a streamed one), for up to
+  // the request deadline.
+  if (impl_->watchdog) {
+    impl_->watchdog->closeIdle();
+    const auto until = std::chrono::steady_clock::now() + impl_->options.requestDeadline;
+    while (impl_->watchdog->answeringNow() > 0 && std::chrono::steady_clock::now() < until && !impl_->listenReturned)
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
   if (!impl_->listenReturned) impl_->server.stop();
-  if (impl_->watchdog) impl_->watchdog->closeIdle();  // slow clients must not hold the stop up
 }
 
 bool Server::isRunning() const { return impl_->server.is_running(); }

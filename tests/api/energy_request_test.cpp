@@ -548,5 +548,21 @@ TEST(JsonText, NumbersReadAsDoublesWithTheDigitsAsked) {
     EXPECT_EQ(json::parse(spelled(x, api::kShortestDigits)).get<double>(), x) << x;
 }
 
+// A client that has gone stops the evaluation between blocks of samples.
+TEST(EnergyRequest, StopsWhenTheClientHasGone) {
+  const api::EnergyRequest request =
+      api::readEnergyRequest(json{{"preset", "negrean2015"}, {"trajectory", {{"samples", 10'001}}}}, bundledCatalog());
+  int asked = 0;
+  try {
+    api::evaluateEnergy(request, [&asked] { return ++asked >= 2; });
+    FAIL() << "no error";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.status, 499);
+    EXPECT_EQ(e.code, "client_gone");
+  }
+  EXPECT_EQ(asked, 2);
+  EXPECT_EQ(api::evaluateEnergy(request, [] { return false; }).time.size(), 10'001u);
+}
+
 }  // namespace
 }  // namespace appell

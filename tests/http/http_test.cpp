@@ -35,6 +35,7 @@
 #include "http/handlers.hpp"
 #include "api/json_body.hpp"
 #include "app/serve_command.hpp"
+#include "http/connections.hpp"
 #include "http/server.hpp"
 #include "support/live_server.hpp"
 #include "support/robots.hpp"
@@ -1081,16 +1082,84 @@ TEST(HttpTimeouts, ConnectionsPerClientAddressAreCapped) {
 // The deadline is for a request to arrive, not for its answer: a long computation is not cut.
 TEST(HttpTimeouts, TheDeadlineDoesNotCutAnAnswer) {
   http::ServerOptions options = testOptions();
-  options.requestDeadline = 200ms;
+  options.requestDeadline = 50ms;  // the watchdog looks every 100 ms
   LiveServer server(options);
   auto c = server.client();
-  const json request = {{"preset", api::presetList()[0]["id"]}, {"trajectory", {{"samples", 20'000}}}};
+  const json request = {{"preset", api::presetList()[0]["id"]}, {"trajectory", {{"samples", 80'000}}}};
   const auto t0 = Clock::now();
   const auto r = post(*c, "/api/v1/energy", request.dump());
   ASSERT_TRUE(r) << httplib::to_string(r.error());
   EXPECT_EQ(r->status, 200);
-  EXPECT_GT(Clock::now() - t0, 300ms) << "the request was too quick to test the deadline";
-  EXPECT_EQ(json::parse(r->body)["time"].size(), 20'000u);
+  EXPECT_GT(Clock::now() - t0, 250ms) << "the request was too quick to test the deadline";
+  EXPECT_EQ(json::parse(r->body)["time"].size(), 80'000u);
+}
+
+// A streamed response stops being written when its client goes: the access log counts the
+// bytes that were sent, a small part of the 135 MB.
+TEST(HttpTimeouts, AStreamedResponseStopsWhenItsClientLeaves) {
+  LogLines log;
+  http::ServerOptions options = testOptions();
+  options.accessLog = log.sink();
+  LiveServer server(options);
+  const int fd = connectTo(server.port());
+  ASSERT_GE(fd, 0);
+  const std::string body = json{{"preset", "negrean2015"}, {"trajectory", {{"samples", 100'000}}}}.dump();
+  sendAll(fd, "POST /api/v1/energy HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: " +
+                  std::to_string(body.size()) + "\r\n\r\n" + body);
+  std::string head;
+  char buffer[65536];
+  while (head.size() < 100'000) {  // the first pieces arrive
+    const ssize_t n = ::recv(fd, buffer, sizeof buffer, 0);
+    ASSERT_GT(n, 0);
+    head.append(buffer, static_cast<std::size_t>(n));
+  }
+  EXPECT_EQ(head.rfind("HTTP/1.1 200", 0), 0u);
+  EXPECT_NE(head.find("Transfer-Encoding: chunked"), std::string::npos);
+  ::close(fd);
+  const auto deadline = Clock::now() + 30s;
+  while (!log.contains("POST /api/v1/energy 200") && Clock::now() < deadline) std::this_thread::sleep_for(10ms);
+  std::lock_guard lock(log.mutex);
+  ASSERT_FALSE(log.lines.empty());
+  const std::smatch bytes = [&] {
+    std::smatch m;
+    std::regex_search(log.lines.back(), m, std::regex(R"(POST /api/v1/energy 200 (\d+) B)"));
+    return m;
+  }();
+  ASSERT_EQ(bytes.size(), 2u) << log.lines.back();
+  EXPECT_LT(std::stoull(bytes[1].str()), 50'000'000ull) << log.lines.back();
+}
+
+// The watchdog sees a client close its connection while its request is answered (what stops
+// the computation: evaluateSeries asks between blocks of samples).
+TEST(HttpTimeouts, TheWatchdogSeesAClientThatLeftWhileAnswered) {
+  const int listener = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::bind(listener, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+  ASSERT_EQ(::listen(listener, 4), 0);
+  socklen_t length = sizeof address;
+  ::getsockname(listener, reinterpret_cast<sockaddr*>(&address), &length);
+  const int port = ntohs(address.sin_port);
+  http::ConnectionWatchdog watchdog(port, 10s, 0);
+  const int leaving = connectTo(port), staying = connectTo(port);
+  const int accepted[2] = {::accept(listener, nullptr, nullptr), ::accept(listener, nullptr, nullptr)};
+  int ports[2];
+  for (int i = 0; i < 2; ++i) {
+    sockaddr_in local{};
+    socklen_t size = sizeof local;
+    ::getsockname(i == 0 ? leaving : staying, reinterpret_cast<sockaddr*>(&local), &size);
+    ports[i] = ntohs(local.sin_port);
+    watchdog.answering("127.0.0.1", ports[i]);
+  }
+  std::this_thread::sleep_for(250ms);
+  EXPECT_FALSE(watchdog.hasLeft("127.0.0.1", ports[0]));
+  ::close(leaving);
+  const auto deadline = Clock::now() + 3s;
+  while (!watchdog.hasLeft("127.0.0.1", ports[0]) && Clock::now() < deadline) std::this_thread::sleep_for(20ms);
+  EXPECT_TRUE(watchdog.hasLeft("127.0.0.1", ports[0]));
+  EXPECT_FALSE(watchdog.hasLeft("127.0.0.1", ports[1]));
+  for (const int fd : {staying, accepted[0], accepted[1], listener}) ::close(fd);
 }
 
 // Stop ends at once whatever the clients do: the trickling heads are closed, not waited for.
@@ -1303,6 +1372,39 @@ TEST(HttpTransport, OneAccessLineForEachRequest) {
 }
 
 // --- `appell serve` -----------------------------------------------------------------------
+
+// kB of a /proc/PID/status line ("VmRSS", "VmHWM").
+long statusKb(pid_t pid, const std::string& key) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind(key + ":", 0) == 0) return std::stol(line.substr(key.size() + 1));
+  return -1;
+}
+
+// A 100,000-sample request with every output (135 MB of text, 70 MB of series) is streamed:
+// the server's peak memory grows by its series and a piece of text, far below the budget.
+TEST(ServeCommand, AHundredThousandSampleResponseStaysWithinTheMemoryBudget) {
+  ServeProcess process({"--port", "0", "--models", APPELL_SOURCE_DIR "/models", "--quiet"});
+  const std::string port = process.waitFor(std::regex(R"(appell: serving http://127\.0\.0\.1:(\d+)/)"), 60s);
+  ASSERT_FALSE(port.empty()) << process.err;
+  const long before = statusKb(process.pid, "VmRSS");
+  ASSERT_GT(before, 0);
+  httplib::Client c("127.0.0.1", std::stoi(port));
+  c.set_read_timeout(120);
+  std::size_t received = 0;
+  const auto r = c.Post("/api/v1/energy", json{{"preset", "negrean2015"}, {"trajectory", {{"samples", 100'000}}}}.dump(),
+                        "application/json");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+  received = r->body.size();
+  EXPECT_GT(received, 100'000'000u);
+  EXPECT_EQ(json::parse(r->body)["time"].size(), 100'000u);
+  const double grownMb = (statusKb(process.pid, "VmHWM") - before) / 1024.0;
+  EXPECT_LT(grownMb, 256.0) << "above the default --max-response";
+  EXPECT_LT(grownMb, 128.0) << "the response text was held whole";
+  ASSERT_EQ(::kill(process.pid, SIGTERM), 0);
+  EXPECT_EQ(process.wait(20s), 0);
+}
 
 // `appell serve ARGS` as a child process with its standard error on a pipe.
 TEST(ServeCommand, ServesUntilSigtermAndExitsZero) {
