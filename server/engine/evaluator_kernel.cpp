@@ -372,7 +372,7 @@ void Evaluator::run(const S* q, int stride) {
 // orders 1–3 (E^(0), d^(p−1)Q/dt^(p−1)) without accelerometers run unrolled.
 template <class S>
 void Evaluator::dispatch(const S* q, int stride) {
-  const bool unrolled = sensors_.empty() && maxEnergyOrder_ == (forceOrder_ == 2 ? 3 : 0);
+  const bool unrolled = sensors_.empty() && (maxEnergyOrder_ == 0 || (maxEnergyOrder_ == 3 && forceOrder_ == 2));
   if (unrolled && derivativeOrder_ == 4 && maxEnergyOrder_ == 3) run<S, 4, 3, 2>(q, stride);
   else if (unrolled && derivativeOrder_ == 2) run<S, 2, 0, 0>(q, stride);
   else if (unrolled && derivativeOrder_ == 3) run<S, 3, 0, 1>(q, stride);

@@ -1,6 +1,7 @@
 #include "http/connections.hpp"
 
 #include <arpa/inet.h>
+#include <netdb.h>
 #include <dirent.h>
 #include <netinet/in.h>
 #include <poll.h>
@@ -9,6 +10,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <optional>
+#include <system_error>
 #include <vector>
 
 namespace appell::http {
@@ -32,11 +34,10 @@ std::optional<Peer> acceptedPeer(int fd, int port) {
   if (::getsockname(fd, reinterpret_cast<sockaddr*>(&local), &length) != 0 || portOf(local) != port) return std::nullopt;
   length = sizeof remote;
   if (::getpeername(fd, reinterpret_cast<sockaddr*>(&remote), &length) != 0) return std::nullopt;  // the listener
-  char text[INET6_ADDRSTRLEN] = "";
-  if (remote.ss_family == AF_INET)
-    ::inet_ntop(AF_INET, &reinterpret_cast<const sockaddr_in&>(remote).sin_addr, text, sizeof text);
-  else
-    ::inet_ntop(AF_INET6, &reinterpret_cast<const sockaddr_in6&>(remote).sin6_addr, text, sizeof text);
+  // As httplib writes Request::remote_addr (numeric, IPv6 with its scope).
+  char text[NI_MAXHOST] = "";
+  if (::getnameinfo(reinterpret_cast<const sockaddr*>(&remote), length, text, sizeof text, nullptr, 0, NI_NUMERICHOST) != 0)
+    return std::nullopt;
   return Peer{text, portOf(remote)};
 }
 
@@ -55,34 +56,33 @@ std::vector<int> openDescriptors() {
 
 }  // namespace
 
+// At the cap the accept loop waits here: later connections wait in the kernel's backlog, unread
+// (and unseen by the watchdog, whose deadline starts when they are accepted).
 void ConnectionThreads::enqueue(std::function<void()> task) {
-  std::lock_guard lock(mutex_);
-  if (running_ >= maxThreads_) {
-    waiting_.push_back(std::move(task));
-    return;
+  {
+    std::unique_lock lock(mutex_);
+    ended_.wait(lock, [this] { return running_ < maxThreads_; });
+    ++running_;
   }
-  ++running_;
-  std::thread([this, task = std::move(task)]() mutable { serve(std::move(task)); }).detach();
-}
-
-// Runs the connection, then the waiting ones, on this thread.
-void ConnectionThreads::serve(std::function<void()> task) {
-  for (;;) {
-    task();
-    std::lock_guard lock(mutex_);
-    if (waiting_.empty()) {
+  try {
+    std::thread([this, task]() {
+      task();
+      std::lock_guard lock(mutex_);
       --running_;
       ended_.notify_all();
-      return;
+    }).detach();
+  } catch (const std::system_error&) {  // no thread to be had: serve it on this one
+    {
+      std::lock_guard lock(mutex_);
+      --running_;
     }
-    task = std::move(waiting_.front());
-    waiting_.pop_front();
+    task();
   }
 }
 
 void ConnectionThreads::shutdown() {
   std::unique_lock lock(mutex_);
-  ended_.wait(lock, [this] { return running_ == 0 && waiting_.empty(); });
+  ended_.wait(lock, [this] { return running_ == 0; });
 }
 
 ConnectionWatchdog::ConnectionWatchdog(int port, std::chrono::milliseconds deadline, int maxPerClient)

@@ -12,7 +12,6 @@
 
 #include <chrono>
 #include <condition_variable>
-#include <deque>
 #include <functional>
 #include <map>
 #include <mutex>
@@ -29,10 +28,8 @@ class ConnectionThreads final : public httplib::TaskQueue {
   void shutdown() override;  // returns when every connection has ended
 
  private:
-  void serve(std::function<void()> task);
   std::mutex mutex_;
   std::condition_variable ended_;
-  std::deque<std::function<void()>> waiting_;
   int maxThreads_, running_ = 0;
 };
 

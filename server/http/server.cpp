@@ -318,15 +318,20 @@ struct Server::Impl {
         return res.set_header("Connection", "close");
       }
       if (watchdog) watchdog->answering(req.remote_addr, req.remote_port);
+      // A compute slot, held until the reply is written: a streamed one keeps its series meanwhile.
       computing->acquire();
-      struct Release {
-        std::counting_semaphore<4096>& slots;
-        ~Release() { slots.release(); }
-      } release{*computing};
+      const std::shared_ptr<void> slot(nullptr, [this](void*) { computing->release(); });
       const api::ClientGone clientGone = [this, address = req.remote_addr, port = req.remote_port] {
         return watchdog && watchdog->hasLeft(address, port);
       };
-      apply(handle(context, contentType, body, clientGone), res);
+      Reply reply = handle(context, contentType, body, clientGone);
+      if (reply.stream && req.version == "HTTP/1.0") {  // no chunks for HTTP/1.0: the body whole
+        while (reply.stream(reply.body)) {
+        }
+        reply.stream = nullptr;
+      }
+      if (reply.stream) reply.stream = [slot, piece = std::move(reply.stream)](std::string& out) { return piece(out); };
+      apply(std::move(reply), res);
       sendUncompressedIfLarge(req, res);
     });
   }

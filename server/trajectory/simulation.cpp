@@ -232,7 +232,9 @@ SimulatedMotion::SimulatedMotion(const engine::Model& model, const SimulationSpe
   std::size_t next = 0;
   const auto emitUpTo = [&](double t, bool last) {
     for (; next < times_.size() && (times_[next] <= t || last); ++next) {
-      if (times_[next] == stepper.current_time()) states[next] = stepper.current_state();
+      // At or before the start (times within rounding of it) the state is the initial one.
+      if (times_[next] <= 0) states[next] = x0;
+      else if (times_[next] == stepper.current_time()) states[next] = stepper.current_state();
       else {
         states[next].resize(x0.size());
         stepper.calc_state(times_[next], states[next]);

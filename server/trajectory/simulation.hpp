@@ -82,7 +82,7 @@ class SimulationError : public std::runtime_error {
 class SimulatedMotion final : public Trajectory {
  public:
   // Integrates `spec` for `model` and keeps u^(0..derivatives) at `times` (each within
-  // [0, duration], any order). Throws std::invalid_argument for a bad spec (sizes, order,
+  // [0, duration] up to rounding, any order; before 0 the initial state). Throws std::invalid_argument for a bad spec (sizes, order,
   // tolerance ≤ 0, a law that does not cover the duration) and SimulationError.
   SimulatedMotion(const engine::Model& model, const SimulationSpec& spec, std::vector<double> times, int derivatives);
 

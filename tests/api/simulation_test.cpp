@@ -176,6 +176,17 @@ TEST(SimulationRequest, ABlowUpSaysWhenAndWhichJoint) {
   }
 }
 
+// Explicit times may lie within rounding outside [0, duration]: before the start is the start.
+TEST(SimulationRequest, TimesWithinRoundingOfTheStartAreTheInitialState) {
+  json request = simulation(1, {{"q", kStart["q"]}, {"qd", kStart["qd"]}}, "generalized_force", {{"constant", {0, 0, 0, 0, 0}}});
+  request["trajectory"].erase("samples");
+  request["trajectory"]["at"] = {-5e-10, 0.3, 0.6 + 5e-10};
+  const json response = run(request);
+  ASSERT_FALSE(response.contains("error")) << response.dump();
+  EXPECT_EQ(response["q"][0], kStart["q"]);
+  EXPECT_EQ(response["time"].size(), 3u);
+}
+
 TEST(SimulationRequest, AValuesLawThatIsARampDrivesLikeThePolynomialRamp) {
   json ramp = json::array(), values = json::array();
   for (int c = 0; c < 5; ++c) ramp.push_back({kRate[c][0]});
