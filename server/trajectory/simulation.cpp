@@ -243,6 +243,7 @@ SimulatedMotion::SimulatedMotion(const engine::Model& model, const SimulationSpe
   };
   checkLimits(0, 0, x0);
   emitUpTo(0, false);
+  State inside(x0.size());
   while (end - stepper.current_time() > 1e-12 * end) {
     const double t = stepper.current_time();
     if (t + stepper.current_time_step() > end) stepper.initialize(stepper.current_state(), t, end - t);
@@ -259,7 +260,14 @@ SimulatedMotion::SimulatedMotion(const engine::Model& model, const SimulationSpe
     ++report_.steps;
     report_.worstError = std::max(report_.worstError, record.last);
     blownUp(stepper.current_state(), stepper.current_time());
-    checkLimits(stepper.previous_time(), stepper.current_time(), stepper.current_state());
+    // Limits at four points of the step's dense output: a joint that leaves and comes back
+    // within one step is caught unless it does so within a quarter of it.
+    const double before = stepper.previous_time(), after = stepper.current_time();
+    for (int quarter = 1; quarter <= 4; ++quarter) {
+      const double at = quarter == 4 ? after : before + (after - before) * quarter / 4;
+      if (quarter < 4) stepper.calc_state(at, inside);
+      checkLimits(before + (after - before) * (quarter - 1) / 4, at, quarter < 4 ? inside : stepper.current_state());
+    }
     emitUpTo(stepper.current_time(), false);
   }
   emitUpTo(end, true);

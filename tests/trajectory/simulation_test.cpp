@@ -156,6 +156,25 @@ TEST(Simulation, ABlowUpIsAnErrorWithItsTime) {
   }
 }
 
+// Released at 1 rad the pendulum passes the bottom at 3.8 rad/s, above its 3 rad/s limit: the
+// event is the first time its speed reaches 3 rad/s, before the bottom (a quarter period).
+TEST(Simulation, ASpeedLimitEventIsWhereTheSpeedReachesTheLimit) {
+  const double g = 9.81;
+  const engine::Model model = pendulum({g, 0, 0});
+  ASSERT_EQ(model.limits[0].velocity, 3.0);
+  Eigen::MatrixXd initial(1, 2);
+  initial << 1.0, 0;
+  const SimulatedMotion motion(model, spec(1, 1.0, initial, nullptr, 1e-9), {0.0, 1.0}, 2);
+  const trajectory::LimitEvent* speed = nullptr;
+  for (const trajectory::LimitEvent& e : motion.report().events)
+    if (e.kind == "velocity_limit") speed = &e;
+  ASSERT_NE(speed, nullptr);
+  const double quarterPeriod = std::sqrt(kIzz / (kMass * g * kRadius)) * std::comp_ellint_1(std::sin(0.5));
+  EXPECT_LT(speed->time, quarterPeriod);
+  const SimulatedMotion at(model, spec(1, 1.0, initial, nullptr, 1e-11), {speed->time}, 1);
+  EXPECT_NEAR(std::abs(at.derivatives(speed->time, 1)(0, 1)), 3.0, 1e-6);
+}
+
 TEST(Simulation, LimitEventsGiveTheFirstCrossing) {
   const engine::Model model = pendulum({0, 0, 0});  // limits of pendulumUrdf: see robots.cpp
   Eigen::MatrixXd initial(1, 2);
