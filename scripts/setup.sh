@@ -28,12 +28,12 @@ if ((${#missing[@]})); then
   DEBIAN_FRONTEND=noninteractive $sudo apt-get -o DPkg::Lock::Timeout=600 install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-# The front end's npm packages (three, uplot; playwright-core and pngjs for its tests), as
+# The front end's npm packages (three, uplot, cbor-x; playwright-core and pngjs for its tests), as
 # pinned in web/package-lock.json; again only when the lock file changed.
 if command -v npm >/dev/null; then
   if [ ! -f web/node_modules/.package-lock.json ] || [ web/package-lock.json -nt web/node_modules/.package-lock.json ]; then
     echo "setup: npm ci in web/"
-    (cd web && npm ci --no-audit --no-fund --loglevel=error)
+    (cd web && npm ci --omit=optional --no-audit --no-fund --loglevel=error)  # cbor-x's native helper is optional: the page decodes in JS
   fi
 else
   echo "setup: npm not found: web/ and its browser tests need Node.js >= 20 with npm" >&2

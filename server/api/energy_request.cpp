@@ -1,7 +1,9 @@
 #include "api/energy_request.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <map>
@@ -561,6 +563,55 @@ std::string energyText(const EnergyEvaluation& evaluation) {
   while (stream.next(out, std::numeric_limits<std::size_t>::max())) {
   }
   return out;
+}
+
+std::vector<std::uint8_t> energyCbor(const EnergyEvaluation& e, std::size_t maxBytes) {
+  static_assert(std::endian::native == std::endian::little, "typed arrays are written little endian");
+  constexpr std::uint64_t kFloat64LittleEndian = 86;  // RFC 8746
+  const std::size_t samples = e.time.size();
+  const Eigen::VectorXd time = Eigen::Map<const Eigen::VectorXd>(e.time.data(), static_cast<Eigen::Index>(samples));
+  const auto typedArray = [&](const SeriesPart& part) {
+    const std::size_t width = numbersPerSample(part);
+    std::vector<std::uint8_t> bytes(samples * width * sizeof(double));
+    auto* at = bytes.data();
+    const auto put = [&at](double v) {
+      std::memcpy(at, &v, sizeof v);
+      at += sizeof v;
+    };
+    for (std::size_t j = 0; j < samples; ++j) {
+      const auto s = static_cast<Eigen::Index>(j);
+      for (std::size_t c = 0; c < width; ++c) {
+        const auto k = static_cast<Eigen::Index>(c);
+        put(part.values != nullptr ? (*part.values)(s) : part.rows != nullptr ? (*part.rows)(s, k) : (*part.squares)(k, s));
+      }
+    }
+    return json::binary(std::move(bytes), kFloat64LittleEndian);
+  };
+  // The arrays are built, then encoded: twice their size besides the series.
+  std::size_t numbers = samples;
+  for (const std::string& key : e.outputs)
+    for (const SeriesPart& part : partsOf(e, key)) numbers += samples * numbersPerSample(part);
+  if (2 * 8 * static_cast<double>(numbers) > static_cast<double>(maxBytes))
+    throw ApiError(413, "response_too_large", "/trajectory/samples",
+                   "the CBOR response would take about " + trajectory::formatNumber(16e-6 * static_cast<double>(numbers), 3) +
+                       " MB to make, above this server's " + trajectory::formatNumber(1e-6 * static_cast<double>(maxBytes), 3) +
+                       " MB; ask for fewer \"samples\", fewer \"outputs\" or fewer \"orders\"");
+  json document = e.fixed;
+  document["units"]["encoding"] =
+      "CBOR: every series is one RFC 8746 typed array (tag 86, float64 little endian) of its numbers sample by sample "
+      "([sample][joint]; mass_matrix [sample][row][column]); precision does not apply";
+  document["time"] = typedArray(SeriesPart{"", &time});
+  for (const std::string& key : e.outputs) {
+    const std::vector<SeriesPart> parts = partsOf(e, key);
+    if (parts.size() == 1 && parts[0].order.empty()) {
+      document[key] = typedArray(parts[0]);
+      continue;
+    }
+    json byOrder = json::object();
+    for (const SeriesPart& part : parts) byOrder[part.order] = typedArray(part);
+    document[key] = std::move(byOrder);
+  }
+  return json::to_cbor(document);
 }
 
 json energy(const json& request, const model::ModelCatalog& catalog, const EnergyLimits& limits, UrdfCache* urdfCache) {

@@ -4,6 +4,7 @@
 
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -107,6 +108,12 @@ class EnergyTextStream {
   std::vector<Step> steps_;
   std::size_t step_ = 0, sample_ = 0;
 };
+
+// The response as CBOR (RFC 8949): the same document, every series one typed array (RFC 8746
+// tag 86: float64, little endian) of its numbers sample by sample ([sample][joint], for
+// mass_matrix [sample][row][column]); "precision" does not apply (units.encoding says so).
+// Throws ApiError 413 when the arrays and their encoding would take more than maxBytes.
+std::vector<std::uint8_t> energyCbor(const EnergyEvaluation& evaluation, std::size_t maxBytes);
 
 // readEnergyRequest, evaluateEnergy, then energyDocument.
 nlohmann::json energy(const nlohmann::json& request, const model::ModelCatalog& catalog,

@@ -302,10 +302,19 @@ json paths() {
        "The request and response of `appell energy`. Content-Type must be application/json (a missing Content-Type "
        "is read as JSON); curl: -H 'Content-Type: application/json' --data-binary @request.json. Responses up to "
        "1 MiB are gzip-compressed when the client accepts gzip; larger ones are sent as they are, since compressing "
-       "them takes longer than sending them on most links (\"precision\" and \"outputs\" make them smaller)."},
+       "them takes longer than sending them on most links (\"precision\" and \"outputs\" make them smaller), and "
+       "streamed (chunked) as they are written. With Accept: application/cbor the answer is CBOR (RFC 8949): the "
+       "same document, every series one typed array (RFC 8746 tag 86, float64 little endian) of its numbers sample "
+       "by sample; \"precision\" does not apply (units.encoding says so)."},
       {"requestBody", {{"required", true}, {"content", jsonContent(ref("EnergyRequest"))}}},
       {"responses",
-       withCommonErrors({{"200", okJson("The energies", ref("EnergyResponse"))},
+       withCommonErrors({{"200", [] {
+                           json ok = okJson("The energies", ref("EnergyResponse"));
+                           ok["content"]["application/cbor"] = {
+                               {"schema", {{"type", "string"}, {"format", "binary"},
+                                           {"description", "EnergyResponse as CBOR, series as typed float64 arrays"}}}};
+                           return ok;
+                         }()},
                          {"400", errorResponse("Malformed JSON, invalid UTF-8, nesting deeper than 64, wrong types, missing fields, unknown keys (unknown_field, with the nearest known key)")},
                          {"404", errorResponse("Unknown model or preset")},
                          {"413", errorResponse("Body larger than the limit (2 MiB by default) or inline URDF larger than 1 MiB")},

@@ -27,8 +27,9 @@ const char* const kUsage =
     "usage: appell <command> [arguments]\n"
     "\n"
     "commands:\n"
-    "  energy [FILE|-]   read a v1 energy request (JSON) from FILE or standard input and\n"
-    "                    write the response (JSON) to standard output\n"
+    "  energy [--format json|cbor] [FILE|-]\n"
+    "                    read a v1 energy request (JSON) from FILE or standard input and\n"
+    "                    write the response (JSON, or CBOR with typed arrays) to standard output\n"
     "  energy --jsonl [--jobs N] [FILE|-]\n"
     "                    one request per line in, one response per line out, in order, on\n"
     "                    every core (appell energy --help)\n"
@@ -101,7 +102,22 @@ int presetsCommand() {
   return 0;
 }
 
-int energyCommand(const std::vector<std::string>& args) {
+int energyCommand(std::vector<std::string> args) {
+  // --format json|cbor (or --format=…): the response's encoding.
+  bool cbor = false;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] != "--format" && !args[i].starts_with("--format=")) continue;
+    const bool joined = args[i] != "--format";
+    if (!joined && i + 1 >= args.size()) return fail({400, "usage", "", "--format needs json or cbor"});
+    const std::string format = joined ? args[i].substr(9) : args[i + 1];
+    if (format != "json" && format != "cbor")
+      return fail({400, "usage", "", "--format: expected json or cbor, got \"" + format + "\""});
+    cbor = format == "cbor";
+    args.erase(args.begin() + static_cast<std::ptrdiff_t>(i), args.begin() + static_cast<std::ptrdiff_t>(i + (joined ? 1 : 2)));
+    break;
+  }
+  if (cbor && std::any_of(args.begin(), args.end(), [](const std::string& a) { return a.starts_with("--"); }))
+    return fail({400, "usage", "", "--format cbor answers one request; --jsonl lines are JSON"});
   // Flags (--jsonl, --jobs, --help) select the batch mode and its usage.
   for (const std::string& arg : args)
     if (arg.rfind("--", 0) == 0)
@@ -121,6 +137,11 @@ int energyCommand(const std::vector<std::string>& args) {
     // Written as it is encoded: the whole text is never in memory.
     const auto evaluation = std::make_shared<const appell::api::EnergyEvaluation>(
         appell::api::evaluateEnergy(appell::api::readEnergyRequest(request, catalog())));
+    if (cbor) {
+      const std::vector<std::uint8_t> bytes = appell::api::energyCbor(*evaluation, appell::api::EnergyLimits{}.maxResponseBytes);
+      std::cout.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+      return 0;
+    }
     appell::api::EnergyTextStream response(evaluation);
     for (std::string piece; response.next(piece); piece.clear()) std::cout << piece;
     std::cout << '\n';

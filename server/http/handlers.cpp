@@ -144,15 +144,20 @@ json readPostedRequest(const Context& context, const std::string& contentType, c
 }  // namespace
 
 Reply postEnergy(const Context& context, const std::string& contentType, const std::string& body,
-                 const api::ClientGone& clientGone) {
+                 const api::ClientGone& clientGone, const std::string& accept) {
   try {
     if (body.size() > context.limits.maxBodyBytes) return bodyTooLarge(context.limits.maxBodyBytes);
     const json request = readPostedRequest(context, contentType, body);
     const auto evaluation = std::make_shared<const api::EnergyEvaluation>(
         api::evaluateEnergy(api::readEnergyRequest(request, context.catalog, context.limits.energy, &context.urdfCache()),
                             clientGone));
+    const std::vector<std::pair<std::string, std::string>> vary = {{"Vary", "Accept"}};  // JSON or CBOR by Accept
+    if (lower(accept).find("application/cbor") != std::string::npos) {
+      const std::vector<std::uint8_t> cbor = api::energyCbor(*evaluation, context.limits.energy.maxResponseBytes);
+      return {200, "application/cbor", std::string(cbor.begin(), cbor.end()), vary, nullptr};
+    }
     const auto text = std::make_shared<api::EnergyTextStream>(evaluation);
-    Reply reply{200, "application/json", "", {}, nullptr};
+    Reply reply{200, "application/json", "", vary, nullptr};
     if (text->bound() > kStreamedAbove) {  // sent as it is written: the text is never whole in memory
       reply.stream = [text](std::string& out) { return text->next(out); };
       return reply;

@@ -112,7 +112,7 @@ std::string printable(const std::string& text) {
 // Request httplib hands its handlers is its own non-const local, so changing it is defined.
 // What keeps a request for a static file from being served, as a reply; nullopt if nothing.
 // Only the page's own files are served: index.html, favicon.svg, css/, js/, and the modules it
-// imports under /vendor/ (three's build and examples/jsm, uPlot's dist) — not node_modules/,
+// imports under /vendor/ (three's build and examples/jsm, uPlot's dist, cbor-x's decode.js) — not node_modules/,
 // package files or dot files. A NUL in the path (%00) and more than one byte range are refused.
 // What is wrong with a request's head, as a reply: more than 100 header lines or 64 KiB of
 // them (431), a Content-Length that is not a decimal count of bytes (400).
@@ -138,7 +138,7 @@ std::optional<Reply> staticRequestProblem(const Request& req) {
   if (path.find('\0') != std::string::npos) return errorReply(400, "invalid_path", "the path holds a NUL byte");
   if (path.find("/.") != std::string::npos) return errorReply(404, "not_found", "no file " + path);
   static const char* const kServed[] = {"/css/", "/js/", "/vendor/three/build/", "/vendor/three/examples/jsm/", "/vendor/uplot/"};
-  bool served = path == "/" || path == "/index.html" || path == "/favicon.svg";
+  bool served = path == "/" || path == "/index.html" || path == "/favicon.svg" || path == "/vendor/cbor-x/decode.js";
   for (const char* prefix : kServed) served = served || path.rfind(prefix, 0) == 0;
   if (!served) return errorReply(404, "not_found", "no file " + path);
   if (req.get_header_value("Range").find(',') != std::string::npos)
@@ -280,14 +280,16 @@ struct Server::Impl {
   // The POST routes (energy, render) read their own body: the limit then holds for chunked bodies too (httplib
   // 0.11.4 checks its payload limit against Content-Length only), a wrong media type is refused
   // before the body is read, and httplib's 8 KiB cap on form-encoded bodies never applies.
-  using PostHandler = std::function<Reply(const Context&, const std::string&, const std::string&, const api::ClientGone&)>;
+  // (context, Content-Type, body, whether the client has gone, Accept)
+  using PostHandler = std::function<Reply(const Context&, const std::string&, const std::string&, const api::ClientGone&,
+                                          const std::string&)>;
   void postJsonRoute(const std::string& pattern, const PostHandler& handle) {
     add("POST", pattern, pattern);
     server.Post(pattern, [this, handle](const Request& req, Response& res, const httplib::ContentReader& reader) {
       const std::string contentType = req.get_header_value("Content-Type");
       const std::size_t limit = context.limits.maxBodyBytes;
       if (!isJsonContentType(contentType)) {
-        apply(handle(context, contentType, "", {}), res);
+        apply(handle(context, contentType, "", {}, ""), res);
         return closeIfBodyUnread(req, res);
       }
       // A body above the limit is still read and dropped up to kDrainFactor × the limit: a
@@ -324,7 +326,7 @@ struct Server::Impl {
       const api::ClientGone clientGone = [this, address = req.remote_addr, port = req.remote_port] {
         return watchdog && watchdog->hasLeft(address, port);
       };
-      Reply reply = handle(context, contentType, body, clientGone);
+      Reply reply = handle(context, contentType, body, clientGone, req.get_header_value("Accept"));
       if (reply.stream && req.version == "HTTP/1.0") {  // no chunks for HTTP/1.0: the body whole
         while (reply.stream(reply.body)) {
         }
@@ -346,9 +348,9 @@ struct Server::Impl {
     });
     postJsonRoute("/api/v1/energy", postEnergy);
     postJsonRoute("/api/v1/render", [](const Context& c, const std::string& type, const std::string& body,
-                                       const api::ClientGone&) { return postRender(c, type, body); });
+                                       const api::ClientGone&, const std::string&) { return postRender(c, type, body); });
     postJsonRoute("/api/v1/describe", [](const Context& c, const std::string& type, const std::string& body,
-                                         const api::ClientGone&) { return postDescribe(c, type, body); });
+                                         const api::ClientGone&, const std::string&) { return postDescribe(c, type, body); });
     get("/api/v1/presets", "/api/v1/presets", [](const Request&) { return listPresets(); });
     get("/api/v1/openapi.json", "/api/v1/openapi\\.json", [](const Request&) { return openapi(); });
   }
@@ -437,6 +439,7 @@ struct Server::Impl {
       // The page's modules (staticRequestProblem says which of their files are served).
       server.set_mount_point("/vendor/three/", options.webDirectory + "/node_modules/three/", {{"Cache-Control", "no-cache"}});
       server.set_mount_point("/vendor/uplot/", options.webDirectory + "/node_modules/uplot/dist/", {{"Cache-Control", "no-cache"}});
+      server.set_mount_point("/vendor/cbor-x/", options.webDirectory + "/node_modules/cbor-x/", {{"Cache-Control", "no-cache"}});
     }
 
     server.set_pre_routing_handler([this](const Request& req, Response& res) { return preRoute(req, res); });

@@ -88,6 +88,16 @@ TEST(Cli, SimulatesAndAFailedSimulationExitsWithStatusTwo) {
   EXPECT_EQ(json::parse(failed.out)["error"]["code"], "simulation_failed");
 }
 
+TEST(Cli, EnergyAsCbor) {
+  const CliRun r = run("energy --format cbor " + writeFile(request().dump(), "cbor.json"));
+  ASSERT_EQ(r.status, 0);
+  const json document = json::from_cbor(r.out, true, true, json::cbor_tag_handler_t::store);
+  EXPECT_EQ(document["joints"], api::energy(request(), test::bundledCatalog())["joints"]);
+  EXPECT_EQ(document["time"].get_binary().size(), 11u * 8);
+  EXPECT_EQ(run("energy --format xml " + writeFile(request().dump(), "xml.json")).status, 2);
+  EXPECT_EQ(run("energy --format cbor --jsonl " + writeFile(request().dump(), "jsonl.json")).status, 2);
+}
+
 TEST(Cli, BadInputExitsWithStatusTwoAndAnErrorDocument) {
   struct Case {
     std::string arguments, code;

@@ -5,6 +5,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <map>
 #include <set>
 
@@ -562,6 +563,44 @@ TEST(EnergyRequest, StopsWhenTheClientHasGone) {
   }
   EXPECT_EQ(asked, 2);
   EXPECT_EQ(api::evaluateEnergy(request, [] { return false; }).time.size(), 10'001u);
+}
+
+// The doubles of a CBOR typed array (RFC 8746 tag 86: float64, little endian).
+std::vector<double> float64s(const json& value) {
+  EXPECT_TRUE(value.is_binary());
+  EXPECT_EQ(value.get_binary().subtype(), 86);
+  const auto& bytes = value.get_binary();
+  std::vector<double> out(bytes.size() / 8);
+  std::memcpy(out.data(), bytes.data(), out.size() * 8);
+  return out;
+}
+
+// CBOR holds the same document, every series one typed array sample by sample.
+TEST(EnergyRequest, CborIsTheSameDocumentWithTypedArrays) {
+  json request = {{"preset", "negrean2015"}, {"trajectory", {{"samples", 7}}}};
+  request["outputs"] = {"q", "energy", "generalized_force", "mass_matrix"};
+  const api::EnergyEvaluation evaluation = api::evaluateEnergy(api::readEnergyRequest(request, bundledCatalog()));
+  const json expected = api::energyDocument(evaluation);
+  const json cbor = json::from_cbor(api::energyCbor(evaluation, std::size_t(1) << 30), true, true, json::cbor_tag_handler_t::store);
+  EXPECT_EQ(cbor["summary"], expected["summary"]);
+  EXPECT_EQ(cbor["joints"], expected["joints"]);
+  EXPECT_TRUE(cbor["units"]["encoding"].is_string());
+  EXPECT_EQ(float64s(cbor["time"]), expected["time"].get<std::vector<double>>());
+  EXPECT_EQ(float64s(cbor["energy"]["2"]), expected["energy"]["2"].get<std::vector<double>>());
+  std::vector<double> q, force, mass;
+  for (const json& sample : expected["q"]) for (const json& x : sample) q.push_back(x);
+  for (const json& sample : expected["generalized_force"]["1"]) for (const json& x : sample) force.push_back(x);
+  for (const json& sample : expected["mass_matrix"]) for (const json& row : sample) for (const json& x : row) mass.push_back(x);
+  EXPECT_EQ(float64s(cbor["q"]), q);
+  EXPECT_EQ(float64s(cbor["generalized_force"]["1"]), force);
+  EXPECT_EQ(float64s(cbor["mass_matrix"]), mass);
+  EXPECT_EQ(mass.size(), 7u * 25u);
+  try {
+    api::energyCbor(evaluation, 1000);
+    FAIL() << "no error";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.status, 413);
+  }
 }
 
 }  // namespace

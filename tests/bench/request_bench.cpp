@@ -61,6 +61,18 @@ void total(benchmark::State& state, int precision) {
   state.counters["MB"] = static_cast<double>(bytes) / 1e6;
 }
 
+// The same response as CBOR with typed arrays (what Accept: application/cbor answers).
+void cborEncoding(benchmark::State& state) {
+  const api::EnergyEvaluation evaluation = seedEvaluation();
+  std::size_t bytes = 0;
+  for (auto _ : state) {
+    const std::vector<std::uint8_t> cbor = api::energyCbor(evaluation, std::size_t(1) << 30);
+    bytes = cbor.size();
+    benchmark::DoNotOptimize(cbor.data());
+  }
+  state.counters["MB"] = static_cast<double>(bytes) / 1e6;
+}
+
 // The seed's preset at the shortest duration joint 3's speed limit allows, request to text:
 // about 40 trial durations of 201 samples each, then the response.
 void tuneDuration(benchmark::State& state) {
@@ -109,6 +121,7 @@ const bool kRegistered = [] {
   add("BM_SeedRequest10001/encoding/precision:6", [](benchmark::State& s) { encoding(s, 6); });
   add("BM_SeedRequest10001/total/precision:6", [](benchmark::State& s) { total(s, 6); });
   add("BM_SeedRequest10001/tree_encoding", treeEncoding);
+  add("BM_SeedRequest10001/cbor_encoding", cborEncoding);
   add("BM_TuneDuration/negrean2015", tuneDuration);
   add("BM_Simulation/negrean2015/order2/1s", simulation);
   return true;

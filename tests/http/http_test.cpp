@@ -410,6 +410,21 @@ TEST(HttpEndpoints, EnergyOutputsAndPrecision) {
 
 // The seed's move at 10,001 samples with every series: the text the server writes parses to
 // the document, number for number.
+TEST(HttpEndpoints, EnergyAsCborWhenAccepted) {
+  auto c = shared().client();
+  const json request = {{"preset", "negrean2015"}, {"trajectory", {{"samples", 10'001}}}};
+  const auto r = c->Post("/api/v1/energy", {{"Accept", "application/cbor"}}, request.dump(), "application/json");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+  EXPECT_EQ(r->get_header_value("Content-Type"), "application/cbor");
+  const json document = json::from_cbor(r->body, true, true, json::cbor_tag_handler_t::store);
+  ASSERT_TRUE(document["time"].is_binary());
+  EXPECT_EQ(document["time"].get_binary().subtype(), 86);
+  EXPECT_EQ(document["time"].get_binary().size(), 10'001u * 8);
+  EXPECT_EQ(document["qd"].get_binary().size(), 10'001u * 5 * 8);
+  EXPECT_LT(r->body.size(), 10'001u * 8 * 120);  // 8 bytes a number, against about 17 in JSON
+}
+
 TEST(HttpEndpoints, TheSeedAtTenThousandAndOneSamples) {
   auto c = shared().client();
   const json request = {{"preset", "negrean2015"}, {"trajectory", {{"samples", 10'001}}}};

@@ -58,7 +58,8 @@ test('simulate, order 2: a constant torque rate on joint_2 moves the arm as t³;
   await page.fill('[aria-label="law value joint_2"]', '20');
   await computeAndWait(page);
 
-  const { request, result, error } = await page.evaluate(() => ({ request: window.appell.state.request, result: window.appell.state.current.result, error: window.appell.state.error }));
+  // (the page keeps CBOR's typed arrays: resultDocument() is its result as the JSON document)
+  const { request, result, error } = await page.evaluate(() => ({ request: window.appell.state.request, result: window.appell.resultDocument(), error: window.appell.state.error }));
   assert.equal(error, null);
   assert.deepEqual(request.trajectory, {
     type: 'simulation',

@@ -272,7 +272,7 @@ test('a URDF opened with its mesh folder is drawn in its colours and computes as
     arm: window.appell.meshesOf('arm'),
     base: window.appell.meshesOf('base_link'),
     request: window.appell.state.request,
-    energy: window.appell.state.current?.result?.energy,
+    energy: window.appell.resultDocument()?.energy, // the JSON document of the page's (CBOR) result
     option: document.querySelector('#model-select').selectedOptions[0].textContent,
   }));
   assert.equal(shown.error, null);

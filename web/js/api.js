@@ -1,4 +1,6 @@
 // The REST API of `appell serve` (README.md: the request/response contract).
+import { energyFromCbor } from './series.js';
+
 const BASE = '/api/v1';
 
 export class ApiError extends Error {
@@ -11,17 +13,43 @@ export class ApiError extends Error {
   }
 }
 
-async function call(path, options = {}) {
-  let res;
+async function send(path, options) {
   try {
-    res = await fetch(BASE + path, options);
+    return await fetch(BASE + path, options);
   } catch (err) {
     throw new ApiError(0, { error: { code: 'network', message: `cannot reach the server (${err.message})` } });
   }
+}
+
+async function call(path, options = {}) {
+  const res = await send(path, options);
+  return read(res);
+}
+
+async function read(res) {
   const type = res.headers.get('content-type') ?? '';
   const body = type.includes('json') ? await res.json().catch(() => null) : await res.blob();
   if (!res.ok) throw new ApiError(res.status, type.includes('json') ? body : null);
   return body;
+}
+
+// POST /energy asks for CBOR (series as float64 typed arrays, see series.js) and takes JSON
+// too: errors are JSON documents, and a server that has no CBOR answers JSON. An answer that
+// does not decode is asked for again as JSON.
+async function energy(request) {
+  const body = JSON.stringify(request);
+  const post = (accept) => ({ method: 'POST', headers: { 'Content-Type': 'application/json', Accept: accept }, body });
+  const res = await send('/energy', post('application/cbor, application/json;q=0.9'));
+  if (!(res.headers.get('content-type') ?? '').includes('cbor')) return read(res);
+  let doc = null;
+  try {
+    doc = energyFromCbor(await res.arrayBuffer());
+  } catch (err) {
+    console.warn(`the CBOR answer of /energy does not decode (${err.message}): asking for JSON`);
+  }
+  if (!res.ok) throw new ApiError(res.status, doc);
+  if (doc?.error) throw new ApiError(res.status, doc);
+  return doc ?? call('/energy', post('application/json'));
 }
 
 export const api = {
@@ -29,8 +57,7 @@ export const api = {
   model: (id) => call(`/models/${encodeURIComponent(id)}`),
   presets: () => call('/presets'),
   openapi: () => call('/openapi.json'),
-  energy: (request) =>
-    call('/energy', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(request) }),
+  energy,
   describe: (request) =>
     call('/describe', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(request) }),
   render: (request) =>

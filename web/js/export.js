@@ -41,7 +41,8 @@ export function download(name, blob) {
   setTimeout(() => URL.revokeObjectURL(a.href), 1000);
 }
 
-const csvCell = (v) => (v == null ? '' : typeof v === 'number' ? String(v) : `"${String(v).replace(/"/g, '""')}"`);
+// (a series from CBOR holds NaN where JSON has null: both an empty cell)
+const csvCell = (v) => (v == null || (typeof v === 'number' && !Number.isFinite(v)) ? '' : typeof v === 'number' ? String(v) : `"${String(v).replace(/"/g, '""')}"`);
 
 // One row per sample: time, q and derivatives per joint, energies, the highest-derivative
 // parts, forces and their rates per joint, the accelerometer reading; units in the header.

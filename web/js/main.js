@@ -7,6 +7,7 @@ import { Plots } from './plots.js';
 import { renderSummary, readSummary } from './summary.js';
 import { requestFromHash, hashForRequest, download, resultToCsv } from './export.js';
 import { fmt, escapeHtml } from './format.js';
+import { plainDocument, encodingOf } from './series.js';
 
 const $ = (id) => document.getElementById(id);
 const SCRUB_STEPS = 10000;
@@ -209,7 +210,7 @@ async function compute() {
     state.error = null;
     showResult();
     setStatus(`✓ ${result.time.length} samples`, 'ok');
-    $('status').title = `computed in ${Math.round(state.lastComputeMs)} ms`;
+    $('status').title = `computed in ${Math.round(state.lastComputeMs)} ms (${encodingOf(result).toUpperCase()})`;
   } catch (err) {
     const error = err instanceof ApiError ? { code: err.code, message: err.message, field: err.field } : { code: 'client', message: String(err), field: '' };
     state.error = error;
@@ -259,13 +260,13 @@ function span() {
   return t?.length ? [t[0], t[t.length - 1]] : [0, 0];
 }
 
-// q at time t, linear between samples.
+// q at time t, linear between samples (a plain Array: a sample of q may be a Float64Array view).
 function qAt(t) {
   const r = state.current?.result;
   if (!r) return null;
   const ts = r.time;
-  if (t <= ts[0]) return r.q[0].slice();
-  if (t >= ts[ts.length - 1]) return r.q[ts.length - 1].slice();
+  if (t <= ts[0]) return Array.from(r.q[0]);
+  if (t >= ts[ts.length - 1]) return Array.from(r.q[ts.length - 1]);
   let lo = 0, hi = ts.length - 1;
   while (hi - lo > 1) {
     const mid = (lo + hi) >> 1;
@@ -273,7 +274,7 @@ function qAt(t) {
     else hi = mid;
   }
   const a = (t - ts[lo]) / (ts[hi] - ts[lo] || 1);
-  return r.q[lo].map((v, j) => v + a * (r.q[hi][j] - v));
+  return Array.from(r.q[lo], (v, j) => v + a * (r.q[hi][j] - v));
 }
 
 function setTime(t, { pause: doPause = false, fromScrub = false } = {}) {
@@ -474,7 +475,7 @@ function wire() {
   });
   $('export-csv').addEventListener('click', () => download(`${baseName()}.csv`, new Blob([resultToCsv(state.current.result)], { type: 'text/csv' })));
   $('export-json').addEventListener('click', () =>
-    download(`${baseName()}.json`, new Blob([JSON.stringify({ request: state.current.request, response: state.current.result }, null, 1)], { type: 'application/json' })),
+    download(`${baseName()}.json`, new Blob([JSON.stringify({ request: state.current.request, response: plainDocument(state.current.result) }, null, 1)], { type: 'application/json' })),
   );
   $('export-png').addEventListener('click', () => exportPng());
   $('copy-link').addEventListener('click', () => copyLink());
@@ -537,6 +538,11 @@ window.appell = {
   armJointAngle: (name) => view.jointAngle(name),
   cursorTimes: () => plots.cursorTimes(),
   summary: () => readSummary($('summary')),
+  // the current (or previous) result as its JSON document, and how it came (cbor or json)
+  resultDocument: (which = 'current') => plainDocument(state[which]?.result),
+  resultEncoding: (which = 'current') => encodingOf(state[which]?.result),
+  // what a chart plots: its uPlot data series `series` (0: time) at index i
+  plotted: (chart, series, i) => plots.charts.find((c) => c.id === chart)?.u.data[series]?.[i],
   timeShown: () => Number($('time-now').textContent),
   setTime: (t) => setTime(t, { pause: true }),
   pause,

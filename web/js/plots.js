@@ -3,6 +3,7 @@
 // moves the timeline (and so the arm and every other cursor).
 import uPlot from 'uplot';
 import { fmt, tick, prettyUnit, orderLabel, ORDER_NAMES, unitFor } from './format.js';
+import { column } from './series.js';
 
 export const PALETTE = ['#1f77b4', '#e8710a', '#2ca02c', '#d62728', '#9467bd', '#8c564b', '#e377c2', '#7f7f7f', '#bcbd22', '#17becf'];
 const ORDER_COLORS = ['#2b6cb0', '#2f855a', '#c05621', '#9b2c2c', '#6b46c1', '#b83280', '#4a5568'];
@@ -14,8 +15,6 @@ function alpha(hex, a) {
   const n = parseInt(hex.slice(1), 16);
   return `rgba(${(n >> 16) & 255},${(n >> 8) & 255},${n & 255},${a})`;
 }
-
-const column = (rows, j) => rows.map((r) => r[j]);
 
 function jointUnit(types, k) {
   const base = [...new Set(types.map((t) => (t === 'prismatic' ? 'm' : 'rad')))].join(' | ');
@@ -165,13 +164,16 @@ export class Plots {
     const rows = result.energy_by_link[p];
     const links = result.links;
     const percent = this.shareMode === 'percent';
+    const n = rows.length;
     const raw = links.map((_, j) => column(rows, j));
-    const totals = rows.map((r) => r.reduce((a, b) => a + b, 0));
+    const totals = new Float64Array(n);
+    for (const col of raw) for (let i = 0; i < n; i++) totals[i] += col[i];
     const cum = [];
-    let acc = rows.map(() => 0);
+    let acc = new Float64Array(n);
     raw.forEach((col) => {
-      acc = acc.map((a, i) => a + (percent ? (totals[i] > 0 ? (100 * col[i]) / totals[i] : 0) : col[i]));
-      cum.push(acc);
+      const next = new Float64Array(n);
+      for (let i = 0; i < n; i++) next[i] = acc[i] + (percent ? (totals[i] > 0 ? (100 * col[i]) / totals[i] : 0) : col[i]);
+      cum.push((acc = next));
     });
     const series = links.map((name, j) => ({
       label: name,
@@ -250,7 +252,8 @@ export class Plots {
 
     const log = !!this.logScale[spec.id];
     let data = spec.tables.length > 1 ? uPlot.join(spec.tables) : spec.tables[0];
-    if (log) data = [data[0], ...data.slice(1).map((s) => s.map((v) => (v != null && v > 0 ? v : null)))];
+    // (Array.from: a series may be a Float64Array, which cannot hold the gaps)
+    if (log) data = [data[0], ...data.slice(1).map((s) => Array.from(s, (v) => (v != null && v > 0 ? v : null)))];
     const width = Math.max(200, body.clientWidth || host.clientWidth || 400);
     const opts = {
       width,
