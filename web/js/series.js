@@ -16,7 +16,7 @@ const ENCODING = Symbol('encoding');
 
 // Series holding one value per sample, or [sample][…]; keyed by order ("0", "1", …) for those
 // in ORDERED.
-const TOP = ['time', 'q', 'qd', 'qdd', 'qddd', 'qdddd', 'mass_matrix'];
+const TOP = ['time', 'q', 'qd', 'qdd', 'qddd', 'qdddd', 'q5', 'q6', 'q7', 'mass_matrix'];
 const ORDERED = ['energy', 'energy_highest', 'energy_by_link', 'energy_gradient', 'generalized_force', 'equation_terms'];
 const ONE_PER_SAMPLE = new Set(['time', 'energy', 'energy_highest']);
 
