@@ -141,7 +141,10 @@ void BM_TraceForm(benchmark::State& state, const std::string& name) {
   });
 }
 
-void BM_KdlRne(benchmark::State& state, const std::string& name) {
+// One CartToJnt of a KDL chain solver per iteration, on the states' columns 0, 1, 2: (q, q̇, q̈)
+// for ChainIdSolver_RNE, (q, q̇, τ) for ChainFdSolver_RNE (the two take the same arguments).
+template <class Solver>
+void timeKdlSolver(benchmark::State& state, const std::string& name) {
   const Robot& r = robot(name);
   KDL::Tree tree;
   KDL::Chain chain;
@@ -150,23 +153,26 @@ void BM_KdlRne(benchmark::State& state, const std::string& name) {
     return;
   }
   const Eigen::Vector3d& g = r.model.gravity;
-  KDL::ChainIdSolver_RNE solver(chain, KDL::Vector(g.x(), g.y(), g.z()));
+  Solver solver(chain, KDL::Vector(g.x(), g.y(), g.z()));
   const unsigned n = chain.getNrOfJoints();
   const KDL::Wrenches external(chain.getNrOfSegments(), KDL::Wrench::Zero());
-  std::vector<KDL::JntArray> q(kStates, KDL::JntArray(n)), qd = q, qdd = q;
+  std::vector<KDL::JntArray> q(kStates, KDL::JntArray(n)), qd = q, third = q;
   for (int s = 0; s < kStates; ++s) {
     q[s].data = r.states[s].col(0);
     qd[s].data = r.states[s].col(1);
-    qdd[s].data = r.states[s].col(2);
+    third[s].data = r.states[s].col(2);
   }
-  KDL::JntArray tau(n);
+  KDL::JntArray out(n);
   int s = 0;
   for (auto _ : state) {
-    solver.CartToJnt(q[s], qd[s], qdd[s], external, tau);
+    solver.CartToJnt(q[s], qd[s], third[s], external, out);
     s = (s + 1) % kStates;
-    benchmark::DoNotOptimize(tau.data.data());
+    benchmark::DoNotOptimize(out.data.data());
   }
 }
+
+// KDL's inverse dynamics: the baseline of every ratio.
+void BM_KdlRne(benchmark::State& state, const std::string& name) { timeKdlSolver<KDL::ChainIdSolver_RNE>(state, name); }
 
 // One solve of u^(p+1) = M⁻¹(d^(p−1)τ/dt^(p−1) − b_p) (forward_dynamics.hpp) per iteration.
 void BM_ForwardDynamics(benchmark::State& state, const std::string& name, int order) {
@@ -181,30 +187,7 @@ void BM_ForwardDynamics(benchmark::State& state, const std::string& name, int or
 
 // KDL's forward dynamics (ChainFdSolver_RNE: its mass matrix, RNE bias and an LDL solve), for comparison.
 void BM_KdlForwardDynamics(benchmark::State& state, const std::string& name) {
-  const Robot& r = robot(name);
-  KDL::Tree tree;
-  KDL::Chain chain;
-  if (!kdl_parser::treeFromString(r.urdf, tree) || !tree.getChain(r.root, r.tip, chain)) {
-    state.SkipWithError("kdl_parser could not build the chain");
-    return;
-  }
-  const Eigen::Vector3d& g = r.model.gravity;
-  KDL::ChainFdSolver_RNE solver(chain, KDL::Vector(g.x(), g.y(), g.z()));
-  const unsigned n = chain.getNrOfJoints();
-  const KDL::Wrenches external(chain.getNrOfSegments(), KDL::Wrench::Zero());
-  std::vector<KDL::JntArray> q(kStates, KDL::JntArray(n)), qd = q, tau = q;
-  for (int s = 0; s < kStates; ++s) {
-    q[s].data = r.states[s].col(0);
-    qd[s].data = r.states[s].col(1);
-    tau[s].data = r.states[s].col(2);
-  }
-  KDL::JntArray qdd(n);
-  int s = 0;
-  for (auto _ : state) {
-    solver.CartToJnt(q[s], qd[s], tau[s], external, qdd);
-    s = (s + 1) % kStates;
-    benchmark::DoNotOptimize(qdd.data.data());
-  }
+  timeKdlSolver<KDL::ChainFdSolver_RNE>(state, name);
 }
 
 const char* const kRobots[] = {"fanuc_lrmate200ic5h", "chain7", "chain15", "chain30", "chain60"};
