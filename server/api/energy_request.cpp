@@ -26,7 +26,14 @@ struct SeriesPart {
   const Eigen::VectorXd* values = nullptr;  // one number per sample, or
   const Eigen::MatrixXd* rows = nullptr;    // one array per sample, or
   const Eigen::MatrixXd* squares = nullptr; // one n × n matrix per sample: column j = sample j's, flattened
+
+  bool holdsSeries() const { return values != nullptr || rows != nullptr || squares != nullptr; }
 };
+
+// n of the n × n matrices of `squares` (n² rows).
+static std::size_t squareSide(const Eigen::MatrixXd& squares) {
+  return static_cast<std::size_t>(std::lround(std::sqrt(static_cast<double>(squares.rows()))));
+}
 
 struct EnergyTextStream::Step {
   std::string text;  // literal text, or
@@ -283,7 +290,7 @@ json rowsJson(const Eigen::MatrixXd& m, int digits) {
 
 // Per sample, its n × n matrix as n rows (column j of `squares` holds sample j's, flattened).
 json squaresJson(const Eigen::MatrixXd& squares, int digits) {
-  const auto n = static_cast<Eigen::Index>(std::lround(std::sqrt(static_cast<double>(squares.rows()))));
+  const auto n = static_cast<Eigen::Index>(squareSide(squares));
   json samples = json::array();
   for (Eigen::Index j = 0; j < squares.cols(); ++j)
     samples.push_back(rowsJson(squares.col(j).reshaped(n, n).transpose(), digits));
@@ -331,7 +338,7 @@ void appendSamples(std::string& out, const SeriesPart& part, std::size_t from, s
     } else if (part.rows != nullptr) {
       row([&](std::size_t c) { return (*part.rows)(sample, static_cast<Eigen::Index>(c)); }, width);
     } else {  // column j holds sample j's n × n matrix (symmetric), as n rows
-      const auto n = static_cast<std::size_t>(std::lround(std::sqrt(static_cast<double>(width))));
+      const std::size_t n = squareSide(*part.squares);
       *at++ = '[';
       for (std::size_t r = 0; r < n; ++r) {
         if (r > 0) *at++ = ',';
@@ -508,7 +515,7 @@ EnergyTextStream::EnergyTextStream(std::shared_ptr<const EnergyEvaluation> evalu
   for (auto& [key, steps] : members) {
     steps_.push_back({(steps_.size() > 1 ? ",\"" : "\"") + key + "\":", {}});
     for (Step& step : steps) {
-      if (step.part.values == nullptr && step.part.rows == nullptr && step.part.squares == nullptr) {
+      if (!step.part.holdsSeries()) {
         steps_.push_back({std::move(step.text), {}});
       } else {
         if (!step.text.empty()) steps_.push_back({std::move(step.text), {}});
@@ -526,7 +533,7 @@ bool EnergyTextStream::next(std::string& out, std::size_t bytes) {
   const std::size_t samples = e_->time.size();
   while (step_ < steps_.size() && out.size() - start < bytes) {
     const Step& step = steps_[step_];
-    if (step.part.values == nullptr && step.part.rows == nullptr && step.part.squares == nullptr) {
+    if (!step.part.holdsSeries()) {
       out += step.text;
       ++step_;
       continue;
@@ -549,7 +556,7 @@ bool EnergyTextStream::next(std::string& out, std::size_t bytes) {
 std::size_t EnergyTextStream::bound() const {
   std::size_t bound = 0;
   for (const Step& step : steps_)
-    bound += step.text.size() + (step.part.values == nullptr && step.part.rows == nullptr && step.part.squares == nullptr
+    bound += step.text.size() + (!step.part.holdsSeries()
                                      ? 0
                                      : e_->time.size() * (numbersPerSample(step.part) * (kMaxJsonNumberChars + 2) + 4) + 2);
   return bound;
