@@ -87,9 +87,12 @@ add_library(appell_trajectory
   server/trajectory/spline.cpp
   server/trajectory/smoothing_spline.cpp
   server/trajectory/simulation.cpp
+  server/trajectory/bspline.cpp
+  server/trajectory/optimization.cpp
   server/trajectory/validation.cpp)
 find_package(Boost 1.74 REQUIRED)  # header-only: Boost.Odeint integrates the simulations
-target_link_libraries(appell_trajectory PUBLIC appell_engine PRIVATE Boost::headers)
+find_package(NLopt 2.7 REQUIRED)   # SLSQP and L-BFGS: motion design
+target_link_libraries(appell_trajectory PUBLIC appell_engine PRIVATE Boost::headers NLopt::nlopt)
 
 # The off-screen renderer: scene (no GL), OSMesa drawing, PNG through libpng. libOSMesa is
 # opened at the first render (dlopen, its own GL entry points: never also link -lGL), not
@@ -118,6 +121,7 @@ add_library(appell_api
   server/api/evaluation.cpp
   server/api/sensor.cpp
   server/api/duration_tuning.cpp
+  server/api/motion_design.cpp
   server/api/energy_request.cpp
   server/api/request_memory.cpp)
 target_link_libraries(appell_api PUBLIC appell_engine appell_model appell_trajectory nlohmann_json::nlohmann_json)

@@ -25,10 +25,8 @@ std::vector<std::optional<double>> readPerJoint(const json& field, const std::st
 
 }  // namespace
 
-DurationLimits readDurationLimits(const json& field, int dof) {
-  const std::string ptr = "/tune_duration";
-  expectKeys(field, ptr, {"velocity", "generalized_force", "generalized_force_rate", "energy"});
-  DurationLimits l;
+trajectory::MotionLimits readMotionLimits(const json& field, const std::string& ptr, int dof) {
+  trajectory::MotionLimits l;
   if (const json* v = member(field, ptr, "velocity")) {
     if (!v->is_boolean()) throw ApiError(400, "invalid_field", ptr + "/velocity", "expected true or false");
     l.velocity = v->get<bool>();
@@ -36,6 +34,14 @@ DurationLimits readDurationLimits(const json& field, int dof) {
   if (const json* f = member(field, ptr, "generalized_force")) l.force = readPerJoint(*f, ptr + "/generalized_force", dof);
   if (const json* f = member(field, ptr, "generalized_force_rate"))
     l.forceRate = readPerJoint(*f, ptr + "/generalized_force_rate", dof);
+  return l;
+}
+
+DurationLimits readDurationLimits(const json& field, int dof) {
+  const std::string ptr = "/tune_duration";
+  expectKeys(field, ptr, {"velocity", "generalized_force", "generalized_force_rate", "energy"});
+  DurationLimits l;
+  l.motion = readMotionLimits(field, ptr, dof);
   if (const json* e = member(field, ptr, "energy")) {
     expectObject(*e, ptr + "/energy");
     for (const auto& [key, value] : e->items()) {
@@ -46,7 +52,7 @@ DurationLimits readDurationLimits(const json& field, int dof) {
       l.energy.emplace_back(key[0] - '0', x);
     }
   }
-  if (!l.velocity && l.force.empty() && l.forceRate.empty() && l.energy.empty())
+  if (!l.motion.any() && l.energy.empty())
     invalidValue(ptr, "name at least one limit (velocity, generalized_force, generalized_force_rate, energy)");
   return l;
 }
@@ -76,15 +82,15 @@ Worst worstRatio(const SampledTrajectory& trajectory, const engine::Model& model
   engine::toCoordinateOrder(model, model.limits, jointLimits);
   for (int u = 0; u < model.dof; ++u) {
     const double speed = jointLimits[u].velocity;
-    if (limits.velocity && std::isfinite(speed))
+    if (limits.motion.velocity && std::isfinite(speed))
       consider(s.motion[1].col(u).cwiseAbs().maxCoeff(), speed, {{"kind", "velocity"}, {"joint", names[u]}});
-    if (!limits.force.empty() && limits.force[u])
-      consider(s.force[0].col(u).cwiseAbs().maxCoeff(), *limits.force[u], {{"kind", "generalized_force"}, {"joint", names[u]}});
-    if (!limits.forceRate.empty() && limits.forceRate[u])
-      consider(s.force[1].col(u).cwiseAbs().maxCoeff(), *limits.forceRate[u],
+    if (!limits.motion.force.empty() && limits.motion.force[u])
+      consider(s.force[0].col(u).cwiseAbs().maxCoeff(), *limits.motion.force[u], {{"kind", "generalized_force"}, {"joint", names[u]}});
+    if (!limits.motion.forceRate.empty() && limits.motion.forceRate[u])
+      consider(s.force[1].col(u).cwiseAbs().maxCoeff(), *limits.motion.forceRate[u],
                {{"kind", "generalized_force_rate"}, {"joint", names[u]}});
   }
-  if (limits.velocity)  // a mimic joint moves |m| times as fast as its leader
+  if (limits.motion.velocity)  // a mimic joint moves |m| times as fast as its leader
     for (const engine::MimicJoint& m : engine::mimicJoints(model))
       if (std::isfinite(m.limits.velocity))
         consider(std::abs(m.multiplier) * s.motion[1].col(m.coordinate).cwiseAbs().maxCoeff(), m.limits.velocity,

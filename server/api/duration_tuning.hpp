@@ -8,17 +8,22 @@
 
 #include "api/trajectory_request.hpp"
 #include "engine/model.hpp"
+#include "trajectory/optimization.hpp"
 
 namespace appell::api {
 
 struct DurationLimits {
-  bool velocity = false;                                 // the model's speed limits
-  std::vector<std::optional<double>> force, forceRate;  // per user joint (N·m or N, per s); empty: none
-  std::vector<std::pair<int, double>> energy;            // (order p, maximum of E^(p))
+  trajectory::MotionLimits motion;            // speed and generalized-force limits
+  std::vector<std::pair<int, double>> energy;  // (order p, maximum of E^(p))
 };
 
-// request["tune_duration"] = {"velocity": true, "generalized_force": [per joint, null = none],
-// "generalized_force_rate": [...], "energy": {"p": max E^(p)}}. Throws ApiError naming the field.
+// The members "velocity": true, "generalized_force": [per joint, null = none] and
+// "generalized_force_rate": [...] of `field` (at JSON pointer `ptr`; its other keys are the
+// caller's to check). Throws ApiError naming the field.
+trajectory::MotionLimits readMotionLimits(const nlohmann::json& field, const std::string& ptr, int dof);
+
+// request["tune_duration"] = the motion limits and "energy": {"p": max E^(p)}. Throws ApiError
+// naming the field.
 DurationLimits readDurationLimits(const nlohmann::json& field, int dof);
 
 // The polynomial `trajectory` at the shortest duration that keeps within `limits`, sampled by

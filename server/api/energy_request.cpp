@@ -14,6 +14,7 @@
 #include "api/json_text.hpp"
 #include "api/model_document.hpp"
 #include "api/model_source.hpp"
+#include "api/motion_design.hpp"
 #include "api/presets.hpp"
 #include "trajectory/validation.hpp"
 
@@ -425,7 +426,11 @@ EnergyRequest readEnergyRequest(const json& request, std::shared_ptr<const engin
                               "(samples, waypoints or polynomial), e.g. the simulation's q as samples");
     r.sensor = readSensor(*sensor, *r.model, trajectoryLimits);
   }
-  if (const json* tuning = member(request, "", "tune_duration")) r.tuneDuration = readDurationLimits(*tuning, dof);
+  if (const json* tuning = member(request, "", "tune_duration")) {
+    if (r.trajectory.optimize)
+      invalidValue("/tune_duration", "give either \"tune_duration\" or \"trajectory.optimize\": an optimized move keeps its duration");
+    r.tuneDuration = readDurationLimits(*tuning, dof);
+  }
   checkBudget(r, limits);
   return r;
 }
@@ -438,10 +443,14 @@ EnergyRequest readEnergyRequest(const json& request, const model::ModelCatalog& 
   return readEnergyRequest(request, resolveModel(request, catalog, urdfCache), limits);
 }
 
-const SampledTrajectory& trajectoryToEvaluate(const EnergyRequest& request, std::optional<SampledTrajectory>& tuned,
-                                              json& tuning) {
-  if (!request.tuneDuration) return request.trajectory;
-  return tuned.emplace(tuneDuration(request.trajectory, *request.tuneDuration, *request.model, tuning));
+const SampledTrajectory& trajectoryToEvaluate(const EnergyRequest& request, std::optional<SampledTrajectory>& designed,
+                                              json& design, const ClientGone& clientGone) {
+  design = json::object();
+  if (request.trajectory.optimize)
+    return designed.emplace(optimizedTrajectory(request.trajectory, *request.model, design["optimization"], clientGone));
+  if (request.tuneDuration)
+    return designed.emplace(tuneDuration(request.trajectory, *request.tuneDuration, *request.model, design["tuning"]));
+  return request.trajectory;
 }
 
 EnergyEvaluation evaluateEnergy(const EnergyRequest& request, const ClientGone& clientGone) {
@@ -451,9 +460,9 @@ EnergyEvaluation evaluateEnergy(const EnergyRequest& request, const ClientGone& 
   e.outputs = request.outputs;
   e.precision = request.precision;
   const int maxOrder = e.orders.back();
-  json tuning;
-  std::optional<SampledTrajectory> tuned;
-  const SampledTrajectory& trajectory = trajectoryToEvaluate(request, tuned, tuning);
+  json design;
+  std::optional<SampledTrajectory> designed;
+  const SampledTrajectory& trajectory = trajectoryToEvaluate(request, designed, design, clientGone);
   engine::EvaluatorOptions options;
   options.massMatrix = needsMassMatrix(e.outputs);
   engine::Evaluator evaluator(model, maxOrder, kForceOrder, options);
@@ -471,7 +480,7 @@ EnergyEvaluation evaluateEnergy(const EnergyRequest& request, const ClientGone& 
   if (!trajectory.fit.is_null()) fixed["fit"] = trajectory.fit;
   if (!trajectory.simulation.is_null()) fixed["simulation"] = trajectory.simulation;
   if (request.sensor) fixed["sensor"] = sensorResponse(*request.sensor, model, trajectory);
-  if (!tuning.is_null()) fixed["tuning"] = std::move(tuning);
+  fixed.update(design);  // "tuning" or "optimization"
   fixed["units"] = unitsOf(e.orders);
   if (options.massMatrix) {
     fixed["units"]["equation_terms"] = fixed["units"]["energy_gradient"];

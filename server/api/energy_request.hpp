@@ -52,11 +52,12 @@ EnergyRequest readEnergyRequest(const nlohmann::json& request, std::shared_ptr<c
 EnergyRequest readEnergyRequest(const nlohmann::json& request, const model::ModelCatalog& catalog,
                                 const EnergyLimits& limits = {}, UrdfCache* urdfCache = nullptr);
 
-// The trajectory to evaluate: the request's own, or with "tune_duration" the move at the tuned
-// duration, kept in `tuned` (then `tuning` receives the response's "tuning" object). The
-// result refers to `request` or `tuned`, which must outlive it.
-const SampledTrajectory& trajectoryToEvaluate(const EnergyRequest& request, std::optional<SampledTrajectory>& tuned,
-                                              nlohmann::json& tuning);
+// The trajectory to evaluate: the request's own; with "tune_duration" the move at the tuned
+// duration, or with "trajectory.optimize" the optimized move, kept in `designed`. `design`
+// receives the response's members that say how ({"tuning": …} or {"optimization": …}, else {}).
+// The result refers to `request` or `designed`, which must outlive it.
+const SampledTrajectory& trajectoryToEvaluate(const EnergyRequest& request, std::optional<SampledTrajectory>& designed,
+                                              nlohmann::json& design, const ClientGone& clientGone = {});
 
 // A request read and evaluated: everything its response holds, before encoding.
 struct EnergyEvaluation {
@@ -66,7 +67,7 @@ struct EnergyEvaluation {
   std::vector<double> time;          // s, one per sample
   Series series;
   // The keys that are always present (joints, joint_types, links, summary, warnings, units)
-  // and those the request asked for (fit, sensor, tuning); not time and not the series.
+  // and those the request asked for (fit, simulation, sensor, tuning, optimization); not time and not the series.
   nlohmann::json fixed;
 };
 

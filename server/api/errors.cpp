@@ -4,7 +4,9 @@ namespace appell::api {
 
 nlohmann::json errorBody(const ApiError& error) {
   const nlohmann::json field = error.field.empty() ? nlohmann::json(nullptr) : nlohmann::json(error.field);
-  return {{"error", {{"code", error.code}, {"message", error.what()}, {"field", field}}}};
+  nlohmann::json body = {{"code", error.code}, {"message", error.what()}, {"field", field}};
+  if (error.details.is_object()) body.update(error.details);
+  return {{"error", std::move(body)}};
 }
 
 std::string jsonText(const nlohmann::json& value) {

@@ -16,9 +16,11 @@ class ApiError : public std::runtime_error {
   int status;        // 400 malformed, 404 unknown, 413 too large, 422 impossible values
   std::string code;  // e.g. "invalid_json", "invalid_field", "unknown_model", "invalid_urdf"
   std::string field; // JSON pointer, "" when the request as a whole is at fault
+  nlohmann::json details;  // what the error body carries besides (null: nothing)
 };
 
 // {"error": {"code", "message", "field"}}; field is null when the request as a whole is at fault.
+// Details, when there are any, are members of "error" too.
 nlohmann::json errorBody(const ApiError& error);
 
 // A document as compact text; bytes that are not UTF-8 (names and messages may quote the

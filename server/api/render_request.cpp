@@ -188,10 +188,10 @@ void renderTrajectory(const json& rawRequest, int frames, const RenderRobot& rob
     invalidValue("/frames", "expected 1.." + std::to_string(limits.maxFrames) + " frames, got " + std::to_string(frames));
   const json request = expandPreset(expectObject(rawRequest, ""));
   RenderView view = readRenderView(request, *robot.model, limits);
-  json tuning;
+  json design;
   const EnergyRequest move = readEnergyRequest(request, robot.model);
-  std::optional<SampledTrajectory> tuned;
-  const SampledTrajectory& trajectory = trajectoryToEvaluate(move, tuned, tuning);
+  std::optional<SampledTrajectory> designed;
+  const SampledTrajectory& trajectory = trajectoryToEvaluate(move, designed, design);
   const double start = trajectory.motion->startTime(), end = trajectory.motion->endTime();
   std::vector<double> times(frames);
   std::vector<Eigen::VectorXd> poses(frames, Eigen::VectorXd(robot.model->dof));

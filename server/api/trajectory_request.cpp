@@ -4,6 +4,8 @@
 
 #include "api/csv_table.hpp"
 #include "api/json_fields.hpp"
+#include "api/motion_design.hpp"
+#include "trajectory/bspline.hpp"
 #include "trajectory/polynomial.hpp"
 #include "trajectory/simulation.hpp"
 #include "trajectory/smoothing_spline.hpp"
@@ -66,7 +68,7 @@ std::vector<double> timesOver(const Sampling& sampling, double start, double end
 
 // The motion sampled by the request's rule.
 SampledTrajectory sampled(std::string type, std::shared_ptr<const trajectory::Trajectory> motion, Sampling sampling) {
-  SampledTrajectory out{std::move(type), std::move(motion), {}, std::move(sampling), std::nullopt, nullptr, nullptr};
+  SampledTrajectory out{std::move(type), std::move(motion), {}, std::move(sampling), std::nullopt, nullptr, nullptr, std::nullopt};
   out.time = timesOver(out.sampling, out.motion->startTime(), out.motion->endTime());
   return out;
 }
@@ -99,19 +101,20 @@ SampledTrajectory readState(const json& t, const std::string& ptr, int dof) {
   qk.col(0) = readVector(required(t, ptr, "q"), ptr + "/q", dof);
   for (int k = 1; k <= kMaxStateOrder; ++k)
     if (const json* v = member(t, ptr, derivativeKey(k))) qk.col(k) = readVector(*v, ptr + "/" + derivativeKey(k), dof);
-  return {"state", std::make_shared<trajectory::InstantState>(std::move(qk)), {0.0}, {}, std::nullopt, nullptr, nullptr};
+  return {"state", std::make_shared<trajectory::InstantState>(std::move(qk)), {0.0}, {}, std::nullopt, nullptr, nullptr, std::nullopt};
 }
 
 // `tuned`: duration tuning will choose the duration, so it may be left out (the search starts at 1 s).
 SampledTrajectory readPolynomial(const json& t, const std::string& ptr, int dof, const TrajectoryLimits& limits, bool tuned) {
   expectKeys(t, ptr, {"type", "degree", "duration", "start", "goal", "start_qd", "start_qdd", "start_qddd", "start_qdddd",
-                      "goal_qd", "goal_qdd", "goal_qddd", "goal_qdddd", "samples", "at"});
+                      "goal_qd", "goal_qdd", "goal_qddd", "goal_qdddd", "samples", "at", "optimize"});
   PolynomialSpec spec;
   spec.degree = readInteger(required(t, ptr, "degree"), ptr + "/degree");
   if (spec.degree != 5 && spec.degree != 7 && spec.degree != 9)
     invalidValue(ptr + "/degree", "expected 5, 7 or 9, got " + std::to_string(spec.degree));
   const json* durationField = tuned ? member(t, ptr, "duration") : &required(t, ptr, "duration");
   const double duration = durationField != nullptr ? readNumber(*durationField, ptr + "/duration") : 1.0;
+  const int degree = spec.degree;
   if (!(duration > 0)) invalidValue(ptr + "/duration", "expected a number > 0 (s), got " + json(duration).dump());
   const int r = (spec.degree + 1) / 2;  // conditions per end: q and derivatives 1..r−1
   spec.start.resize(dof, r);
@@ -120,8 +123,11 @@ SampledTrajectory readPolynomial(const json& t, const std::string& ptr, int dof,
   spec.goal.col(0) = readVector(required(t, ptr, "goal"), ptr + "/goal", dof);
   spec.start.rightCols(r - 1) = readEndDerivatives(t, ptr, "start", dof, r - 1);
   spec.goal.rightCols(r - 1) = readEndDerivatives(t, ptr, "goal", dof, r - 1);
-  SampledTrajectory out{"polynomial", nullptr, {}, readSampling(t, ptr, limits), std::move(spec), nullptr, nullptr};
-  return withDuration(out, duration);
+  SampledTrajectory out{"polynomial", nullptr, {}, readSampling(t, ptr, limits), std::move(spec), nullptr, nullptr, std::nullopt};
+  out = withDuration(out, duration);
+  if (const json* optimize = member(t, ptr, "optimize"))  // the move fixes derivatives up to r − 1 at its ends
+    out.optimize = readOptimize(*optimize, ptr + "/optimize", dof, r - 1, r - 1, {degree, {}}, {});
+  return out;
 }
 
 // A trajectory's own message under the request's field, without its own "times: " prefix.
@@ -133,18 +139,57 @@ SampledTrajectory readPolynomial(const json& t, const std::string& ptr, int dof,
 
 SampledTrajectory readWaypoints(const json& t, const std::string& ptr, int dof, const TrajectoryLimits& limits) {
   expectKeys(t, ptr, {"type", "times", "positions", "start_qd", "start_qdd", "start_qddd", "start_qdddd", "goal_qd",
-                      "goal_qdd", "goal_qddd", "goal_qdddd", "samples", "at"});
+                      "goal_qdd", "goal_qddd", "goal_qdddd", "samples", "at", "optimize"});
   const Eigen::VectorXd times =
       readTimes(readVector(required(t, ptr, "times"), ptr + "/times"), ptr + "/times", 2, limits.maxWaypoints);
   const Eigen::MatrixXd positions = readPositions(required(t, ptr, "positions"), ptr + "/positions", dof, times.size());
   const Eigen::MatrixXd start = readEndDerivatives(t, ptr, "start", dof, kMaxEndOrder);
   const Eigen::MatrixXd goal = readEndDerivatives(t, ptr, "goal", dof, kMaxEndOrder);
   const Sampling sampling = readSampling(t, ptr, limits);
+  SampledTrajectory out;
   try {
-    return sampled("waypoints", std::make_shared<trajectory::WaypointSpline>(times, positions, start, goal), sampling);
+    out = sampled("waypoints", std::make_shared<trajectory::WaypointSpline>(times, positions, start, goal), sampling);
   } catch (const std::invalid_argument& e) {
     invalidTimes(ptr + "/times", e);
   }
+  if (const json* optimize = member(t, ptr, "optimize")) {
+    // Degree-9 pieces, C^8 at the inside waypoints, whose values the design keeps.
+    trajectory::PiecewiseShape shape{9, {}};
+    std::vector<double> vias;
+    for (Eigen::Index i = 1; i + 1 < times.size(); ++i) {
+      shape.breakpoints.push_back({times(i), 8});
+      vias.push_back(times(i));
+    }
+    if (times(0) != 0) invalidValue(ptr + "/times", "an optimized move starts at t = 0: shift the times");
+    out.optimize = readOptimize(*optimize, ptr + "/optimize", dof, kMaxEndOrder, kMaxEndOrder, std::move(shape), std::move(vias));
+  }
+  return out;
+}
+
+SampledTrajectory readBSpline(const json& t, const std::string& ptr, int dof, const TrajectoryLimits& limits) {
+  expectKeys(t, ptr, {"type", "degree", "knots", "control_points", "samples", "at", "optimize"});
+  const int degree = readInteger(required(t, ptr, "degree"), ptr + "/degree");
+  if (degree < 5 || degree > 9) invalidValue(ptr + "/degree", "expected 5..9, got " + std::to_string(degree));
+  const Eigen::VectorXd knots = readVector(required(t, ptr, "knots"), ptr + "/knots");
+  const int count = static_cast<int>(knots.size()) - degree - 1;
+  if (count < degree + 1 || count > limits.maxWaypoints)
+    invalidValue(ptr + "/knots", "expected " + std::to_string(2 * degree + 2) + ".." + std::to_string(limits.maxWaypoints + degree + 1) +
+                                     " knots (clamped: the first and last " + std::to_string(degree + 1) + " repeated), got " +
+                                     std::to_string(knots.size()));
+  if (knots(0) != 0) invalidValue(ptr + "/knots/0", "the first knot is the start time, 0 s; got " + json(knots(0)).dump());
+  Eigen::MatrixXd points = readPositions(required(t, ptr, "control_points"), ptr + "/control_points", dof, count);
+  std::shared_ptr<trajectory::BSpline> spline;
+  try {
+    spline = std::make_shared<trajectory::BSpline>(degree, std::vector<double>(knots.data(), knots.data() + knots.size()),
+                                                   std::move(points));
+  } catch (const std::invalid_argument& e) {
+    const std::string message = e.what();
+    invalidValue(ptr + (message.rfind("knots: ", 0) == 0 ? "/knots" : "/control_points"), message.substr(message.find(": ") + 2));
+  }
+  SampledTrajectory out = sampled("bspline", spline, readSampling(t, ptr, limits));
+  if (const json* optimize = member(t, ptr, "optimize"))
+    out.optimize = readOptimize(*optimize, ptr + "/optimize", dof, 2, std::min(4, degree - 1), {degree, spline->breakpoints()}, {});
+  return out;
 }
 
 SampledTrajectory readSamples(const json& t, const std::string& ptr, int dof, const TrajectoryLimits& limits) {
@@ -291,7 +336,7 @@ SampledTrajectory readSimulation(const json& t, const std::string& ptr, const en
     const std::string joint = e.coordinate >= 0 ? " (joint " + names[e.coordinate] + ")" : "";
     throw ApiError(422, "simulation_failed", ptr, std::string(e.what()) + joint);
   }
-  SampledTrajectory out{"simulation", motion, times, std::move(sampling), std::nullopt, nullptr, nullptr};
+  SampledTrajectory out{"simulation", motion, times, std::move(sampling), std::nullopt, nullptr, nullptr, std::nullopt};
   const trajectory::SimulationReport& report = motion->report();
   json events = json::array();
   for (const trajectory::LimitEvent& event : report.events)
@@ -329,9 +374,11 @@ SampledTrajectory readTrajectory(const json& request, const engine::Model& model
   if (type == "state") return readState(t, ptr, dof);
   if (type == "polynomial") return readPolynomial(t, ptr, dof, limits, request.contains("tune_duration"));
   if (type == "waypoints") return readWaypoints(t, ptr, dof, limits);
+  if (type == "bspline") return readBSpline(t, ptr, dof, limits);
   if (type == "samples") return readSamples(t, ptr, dof, limits);
   if (type == "simulation") return readSimulation(t, ptr, model, limits, derivatives);
-  invalidValue(ptr + "/type", "expected \"state\", \"polynomial\", \"waypoints\", \"samples\" or \"simulation\", got \"" + type + "\"");
+  invalidValue(ptr + "/type", "expected \"state\", \"polynomial\", \"waypoints\", \"bspline\", \"samples\" or \"simulation\", got \"" +
+                                  type + "\"");
 }
 
 SampledTrajectory withDuration(const SampledTrajectory& trajectory, double duration) {

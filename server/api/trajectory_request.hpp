@@ -1,4 +1,4 @@
-// The `trajectory` of a v1 request — state, polynomial, waypoints, samples or simulation — read
+// The `trajectory` of a v1 request — state, polynomial, waypoints, bspline, samples or simulation — read
 // once into a typed motion (trajectory::Trajectory) with its evaluation times.
 #pragma once
 
@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "engine/model.hpp"
+#include "trajectory/optimization.hpp"
 #include "trajectory/trajectory.hpp"
 
 namespace appell::api {
@@ -32,14 +33,22 @@ struct PolynomialSpec {
   Eigen::MatrixXd start, goal;  // user joint order, n × (degree + 1)/2: column k = q^(k) at that end
 };
 
+// A trajectory's "optimize" key, read: motion design runs when the request is evaluated.
+struct OptimizeRequest {
+  std::string objective;  // its name: energy_1, energy_2, energy_3, torque_change, torque
+  trajectory::OptimizationSpec spec;
+  trajectory::PiecewiseShape shape;  // of the given move
+};
+
 struct SampledTrajectory {
-  std::string type;                                       // "state", "polynomial", "waypoints", "samples", "simulation"
+  std::string type;                                       // "state", "polynomial", "waypoints", "bspline", "samples", "simulation"
   std::shared_ptr<const trajectory::Trajectory> motion;  // user joint order
   std::vector<double> time;                               // evaluation times, s
   Sampling sampling;                                      // how `time` was chosen
   std::optional<PolynomialSpec> polynomial;               // "polynomial" only
   nlohmann::json fit;                                     // "samples" only: residual RMS and smoothing per joint
   nlohmann::json simulation;                              // "simulation" only: how the integration went
+  std::optional<OptimizeRequest> optimize;                // "polynomial", "waypoints", "bspline": the move to design from this one
 };
 
 // JSON keys of q^(k): q, qd, qdd, qddd, qdddd, then q5, q6, …

@@ -1,0 +1,608 @@
+#include "trajectory/optimization.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/QR>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <nlopt.hpp>
+#include <stdexcept>
+
+#include "engine/evaluator.hpp"
+#include "trajectory/validation.hpp"
+
+namespace appell::trajectory {
+namespace {
+
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+constexpr double kLimitMargin = 1e-6;  // limits imposed at (1 − margin)·limit
+constexpr double kFeasibility = 1e-6;  // a limit counts as met up to (1 + this)·limit
+constexpr double kActive = 1e-4;       // a limit counts as active from (1 − this)·limit
+constexpr int kCheckPointsPerInterval = 32;
+constexpr int kExchangeRounds = 10;
+constexpr int kMaxCorrectionControlPoints = 256;
+
+// Gauss–Legendre nodes and weights on [0, 1] (Golub–Welsch: the nodes are the eigenvalues of
+// the symmetric Jacobi matrix of the Legendre polynomials, the weights the squared first
+// components of its unit eigenvectors).
+void gaussLegendre(int n, std::vector<double>& nodes, std::vector<double>& weights) {
+  Eigen::MatrixXd jacobi = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 1; i < n; ++i) jacobi(i, i - 1) = jacobi(i - 1, i) = i / std::sqrt(4.0 * i * i - 1);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(jacobi);
+  nodes.resize(n);
+  weights.resize(n);
+  for (int i = 0; i < n; ++i) {
+    nodes[i] = (1 + solver.eigenvalues()(i)) / 2;
+    weights[i] = solver.eigenvectors()(0, i) * solver.eigenvectors()(0, i);  // 2 v² on [−1, 1], halved
+  }
+}
+
+// One limit on the move: |multiplier · value| ≤ limit, value = q̇, Q or dQ/dt of a coordinate.
+struct LimitEntry {
+  enum class Source { kSpeed, kForce, kForceRate } source;
+  int coordinate;
+  double multiplier;
+  double limit;
+  std::string joint, kind;
+};
+
+// A time where the move is evaluated: its base derivatives and how Δ's variables enter them.
+struct Point {
+  double time, weight;  // weight: the quadrature's (0: a constrained time only)
+  Eigen::MatrixXd base; // dof × (K + 1): q₀^(k)(t)
+  Eigen::MatrixXd phi;  // (K + 1) × f: Δ_u^(k)(t) = Σ_a phi(k, a) z_{u,a}
+};
+
+// The engine's integrand and generalized forces over many samples, kLanes at a time.
+class Sampler {
+ public:
+  Sampler(const engine::Model& model, const MotionObjective& objective, int forceOrder)
+      : model_(model), objective_(objective),
+        evaluator_(model, objective.kind == MotionObjective::Kind::kEnergy ? objective.order : 0, forceOrder, options()),
+        forceOrder_(forceOrder), qk_(engine::kLanes, Eigen::MatrixXd(model.nq, evaluator_.derivativeOrder() + 1)),
+        user_(model.dof, evaluator_.derivativeOrder() + 1), force_(model.dof) {}
+
+  int derivativeOrder() const { return evaluator_.derivativeOrder(); }
+  // Per sample: f, then d^oQ_u/dt^o at row 1 + o·dof + u, o = 0 … forceOrder.
+  int outputs() const { return 1 + model_.dof * (forceOrder_ + 1); }
+
+  // out (outputs × count): the outputs of sample i, its user-order derivatives set by input(i, U).
+  template <class Input>
+  void run(int count, const Input& input, Eigen::MatrixXd& out) {
+    out.resize(outputs(), count);
+    const int order = derivativeOrder();
+    for (int first = 0; first < count; first += engine::kLanes) {
+      const int lanes = std::min(engine::kLanes, count - first);
+      for (int l = 0; l < lanes; ++l) {
+        input(first + l, user_);
+        for (int k = 0; k <= order; ++k) engine::toJointValues(model_, user_.col(k), k, qk_[l].col(k));
+      }
+      evaluator_.evaluateLanes(qk_.data(), lanes);
+      for (int l = 0; l < lanes; ++l) {
+        const engine::SampleResult& r = evaluator_.result(l);
+        auto column = out.col(first + l);
+        for (int o = 0; o <= forceOrder_; ++o) {
+          engine::toCoordinateForces(model_, r.generalizedForce.col(o), force_);
+          column.segment(1 + o * model_.dof, model_.dof) = force_;
+        }
+        switch (objective_.kind) {
+          case MotionObjective::Kind::kEnergy: column(0) = r.energy(objective_.order); break;
+          case MotionObjective::Kind::kTorque: column(0) = column.segment(1, model_.dof).squaredNorm(); break;
+          case MotionObjective::Kind::kTorqueChange: column(0) = column.segment(1 + model_.dof, model_.dof).squaredNorm(); break;
+        }
+      }
+    }
+  }
+
+ private:
+  static engine::EvaluatorOptions options() {
+    engine::EvaluatorOptions o;
+    o.highestParts = false;
+    return o;
+  }
+  const engine::Model& model_;
+  MotionObjective objective_;
+  engine::Evaluator evaluator_;
+  int forceOrder_;
+  std::vector<Eigen::MatrixXd> qk_;
+  Eigen::MatrixXd user_;
+  Eigen::VectorXd force_;
+};
+
+// The distinct times of `knots` from `from` on (clamped: the inside ones and the end).
+std::vector<double> distinctKnots(const std::vector<double>& knots) {
+  std::vector<double> out;
+  for (double t : knots)
+    if (out.empty() || t > out.back()) out.push_back(t);
+  return out;
+}
+
+class Problem {
+ public:
+  Problem(const engine::Model& model, const Trajectory& base, const PiecewiseShape& shape, const OptimizationSpec& spec,
+          const StopRequested& stop)
+      : model_(model), base_(base), spec_(spec), stop_(stop), dof_(model.dof),
+        sampler_(model, spec.objective, forceOrderFor(spec)) {
+    duration_ = base.endTime();
+    const int hold = spec.hold;
+    if (hold < 1 || hold > 4) throw std::invalid_argument("hold: expected 1..4, got " + std::to_string(hold));
+    if (spec.knots < 0 || spec.knots > 32) throw std::invalid_argument("knots: expected 0..32, got " + std::to_string(spec.knots));
+    degree_ = std::max({7, shape.degree, 2 * hold + 1});
+    buildCorrection(shape);
+    buildLimits();
+    const int order = sampler_.derivativeOrder();
+    fdOrders_ = std::min(order, std::max(spec.objective.highestDerivative(),
+                                         !spec.limits.forceRate.empty() ? 3 : !spec.limits.force.empty() ? 2 : 0));
+    // Quadrature: D − k + 3 Gauss–Legendre nodes on each knot interval.
+    std::vector<double> nodes, weights;
+    gaussLegendre(degree_ - spec.objective.highestDerivative() + 3, nodes, weights);
+    const std::vector<double> breaks = distinctKnots(correction_->knots());
+    for (std::size_t i = 0; i + 1 < breaks.size(); ++i) {
+      const double a = breaks[i], h = breaks[i + 1] - a;
+      for (std::size_t j = 0; j < nodes.size(); ++j) addPoint(a + h * nodes[j], h * weights[j]);
+    }
+    quadraturePoints_ = static_cast<int>(points_.size());
+    if (!limits_.empty())
+      for (double t : breaks) addPoint(t, 0);  // the knots and both ends are constrained too
+    // Steps of the central differences per derivative order, from the given move's scale.
+    steps_.resize(fdOrders_ + 1);
+    for (int k = 0; k <= fdOrders_; ++k) {
+      double scale = 0;
+      for (const Point& p : points_) scale = std::max(scale, p.base.col(k).cwiseAbs().maxCoeff());
+      if (!(scale > 0)) scale = std::pow(duration_, -k);
+      steps_[k] = 6e-6 * scale;
+    }
+  }
+
+  int variables() const { return dof_ * free_; }
+  bool limited() const { return !limits_.empty(); }
+  int constraints() const { return 2 * static_cast<int>(limits_.size()) * static_cast<int>(points_.size()); }
+
+  // J and, with `gradient`, ∂J/∂z; the constraint values c (≤ 0 within the limits) and their
+  // gradients (row-major, constraints × variables) when asked for. Cached per z.
+  double objective(const double* z, double* gradient) {
+    update(z, gradient != nullptr);
+    if (gradient) std::copy(gradientJ_.data(), gradientJ_.data() + variables(), gradient);
+    return J_ / scale_;
+  }
+  void constraintValues(const double* z, double* values, double* gradient) {
+    update(z, gradient != nullptr);
+    std::copy(c_.data(), c_.data() + c_.size(), values);
+    if (gradient) std::copy(gradientC_.data(), gradientC_.data() + gradientC_.size(), gradient);
+  }
+
+  double startObjective() {
+    const std::vector<double> zero(variables(), 0.0);
+    update(zero.data(), false);
+    scale_ = J_ > 0 && std::isfinite(J_) ? J_ : 1;
+    return J_;
+  }
+
+  // Adds the check-grid times where a limit exceeds its imposed bound, and the peaks there;
+  // false when there are none.
+  bool addViolatedTimes(const Eigen::VectorXd& z) {
+    std::vector<double> over;
+    const std::vector<Peak> peaks = limitPeaks(z, &over);
+    const std::size_t before = points_.size();
+    for (double t : over) addTime(t);
+    for (const Peak& p : peaks)
+      if (p.ratio > 1 - kLimitMargin / 2) addTime(p.time);
+    cached_ = false;
+    return points_.size() > before;
+  }
+
+  struct Peak {
+    int limit;
+    double time, ratio, value;  // ratio = |value| / limit
+  };
+  // The local maxima of each limit's ratio on the check grid (kCheckPointsPerInterval points
+  // per knot interval and the end); those within 10⁻³ of the limit refined by golden-section
+  // search between the grid neighbours. With `over`, the grid times where a ratio exceeds
+  // the imposed bound.
+  std::vector<Peak> limitPeaks(const Eigen::VectorXd& z, std::vector<double>* over = nullptr) {
+    const std::vector<double> breaks = distinctKnots(correction_->knots());
+    std::vector<double> grid;
+    for (std::size_t i = 0; i + 1 < breaks.size(); ++i)
+      for (int j = 0; j < kCheckPointsPerInterval; ++j)
+        grid.push_back(breaks[i] + (breaks[i + 1] - breaks[i]) * j / kCheckPointsPerInterval);
+    grid.push_back(breaks.back());
+    const Eigen::MatrixXd values = limitValues(z, grid);
+    const int count = static_cast<int>(grid.size());
+    std::vector<Peak> peaks;
+    for (int e = 0; e < static_cast<int>(limits_.size()); ++e) {
+      const auto ratio = [&](int i) { return std::abs(values(e, i)) / limits_[e].limit; };
+      for (int i = 0; i < count; ++i) {
+        const double r = ratio(i);
+        if (over && r > 1 - kLimitMargin / 2) over->push_back(grid[i]);
+        if ((i > 0 && ratio(i - 1) > r) || (i + 1 < count && ratio(i + 1) >= r)) continue;
+        Peak peak{e, grid[i], r, values(e, i)};
+        if (r > 1 - 1e-3) refine(z, peak, grid[std::max(i - 1, 0)], grid[std::min(i + 1, count - 1)]);
+        peaks.push_back(peak);
+      }
+    }
+    return peaks;
+  }
+
+  // The largest value of each limit over the move (from limitPeaks), as LimitValues, with its ratio.
+  std::vector<LimitValue> largestValues(const Eigen::VectorXd& z, std::vector<double>& ratios) {
+    std::vector<LimitValue> out(limits_.size());
+    ratios.assign(limits_.size(), -1);
+    for (const Peak& p : limitPeaks(z))
+      if (p.ratio > ratios[p.limit]) {
+        ratios[p.limit] = p.ratio;
+        const LimitEntry& e = limits_[p.limit];
+        out[p.limit] = {e.kind, e.joint, p.time, p.value, e.limit};
+      }
+    return out;
+  }
+
+  // The move q₀ + Δ(z) as one B-spline: Δ's knots hold q₀ exactly (its breakpoints are among
+  // them, at the degree's multiplicity), so q₀'s control points are found by least squares on
+  // D + 1 nodes per interval, exact to rounding (or taken as they are from a B-spline on the same knots).
+  std::shared_ptr<const BSpline> motion(const Eigen::VectorXd& z) const {
+    const Eigen::MatrixXd correction = (basis_ * zMatrix(z.data()).transpose()).transpose();  // dof × m
+    return std::make_shared<BSpline>(degree_, correction_->knots(), baseControlPoints() + correction);
+  }
+
+  // J of any move over [0, T] by this quadrature.
+  double integral(const Trajectory& motion) {
+    Eigen::MatrixXd out;
+    sampler_.run(quadraturePoints_, [&](int i, Eigen::MatrixXd& u) { motion.derivativesInto(points_[i].time, u.cols() - 1, u); }, out);
+    double J = 0;
+    for (int g = 0; g < quadraturePoints_; ++g) J += points_[g].weight * out(0, g);
+    return J;
+  }
+
+  // Steps: evaluations that lowered J within the limits. The best such z is kept.
+  int iterations = 0, evaluations = 0;
+  bool limitsMetOnce = false;
+  double bestJ = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd best;
+  void resetBest() { bestJ = std::numeric_limits<double>::infinity(); best.resize(0); }
+
+ private:
+  const engine::Model& model_;
+  const Trajectory& base_;
+  const OptimizationSpec& spec_;
+  const StopRequested& stop_;
+  int dof_, degree_ = 7, free_ = 0, fdOrders_ = 0, quadraturePoints_ = 0;
+  double duration_ = 1, scale_ = 1;
+  Sampler sampler_;
+  std::shared_ptr<BSpline> correction_;  // Δ's knots (its control points unused)
+  Eigen::MatrixXd basis_;                // m × f: B
+  std::vector<LimitEntry> limits_;
+  std::vector<Point> points_;
+  std::vector<double> steps_;
+  // The cache of update().
+  bool cached_ = false, cachedGradient_ = false;
+  Eigen::VectorXd z_, gradientJ_, c_;
+  RowMatrix gradientC_;
+  double J_ = 0;
+
+  static int forceOrderFor(const OptimizationSpec& spec) {
+    const bool rate = spec.objective.kind == MotionObjective::Kind::kTorqueChange || !spec.limits.forceRate.empty();
+    return rate ? 1 : 0;
+  }
+
+  Eigen::Map<const RowMatrix> zMatrix(const double* z) const {
+    return {z, dof_, free_};  // row u: joint u's variables
+  }
+
+  // Δ's knots (K even ones and q₀'s breakpoints, merged) and the basis B of its control points
+  // that vanish with H derivatives at the ends and at the via times.
+  void buildCorrection(const PiecewiseShape& shape) {
+    const double T = duration_;
+    std::vector<std::pair<double, int>> inside;  // time, multiplicity
+    for (int i = 1; i <= spec_.knots; ++i) inside.emplace_back(T * i / (spec_.knots + 1), 1);
+    for (const Breakpoint& b : shape.breakpoints)
+      inside.emplace_back(b.time, std::clamp(degree_ - b.continuity, 1, degree_));
+    std::sort(inside.begin(), inside.end());
+    std::vector<double> knots;
+    for (std::size_t i = 0; i < inside.size();) {
+      std::size_t j = i;
+      int multiplicity = 0;
+      while (j < inside.size() && inside[j].first - inside[i].first <= 1e-12 * T) multiplicity = std::max(multiplicity, inside[j++].second);
+      if (inside[i].first > 1e-12 * T && inside[i].first < T * (1 - 1e-12)) knots.insert(knots.end(), multiplicity, inside[i].first);
+      i = j;
+    }
+    const int m = static_cast<int>(knots.size()) + degree_ + 1;
+    if (m > kMaxCorrectionControlPoints)
+      throw std::invalid_argument("knots: the correction would have " + std::to_string(m) + " control points per joint (at most " +
+                                  std::to_string(kMaxCorrectionControlPoints) + "): fewer knots or waypoints");
+    correction_ = std::make_shared<BSpline>(degree_, BSpline::clampedKnots(degree_, 0, T, knots), Eigen::MatrixXd::Zero(1, m));
+    // Conditions on Δ's control points, one row each, scaled to unit length.
+    const int hold = spec_.hold;
+    Eigen::MatrixXd conditions(2 * (hold + 1) + static_cast<int>(spec_.viaTimes.size()), m);
+    Eigen::MatrixXd basis(hold + 1, m);
+    correction_->basisInto(0, hold, basis);
+    conditions.topRows(hold + 1) = basis;
+    correction_->basisInto(T, hold, basis);
+    conditions.middleRows(hold + 1, hold + 1) = basis;
+    Eigen::MatrixXd value(1, m);
+    for (std::size_t v = 0; v < spec_.viaTimes.size(); ++v) {
+      correction_->basisInto(spec_.viaTimes[v], 0, value);
+      conditions.row(2 * (hold + 1) + v) = value;
+    }
+    for (Eigen::Index r = 0; r < conditions.rows(); ++r) conditions.row(r).normalize();
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(conditions, Eigen::ComputeFullV);
+    svd.setThreshold(1e-10);
+    free_ = m - static_cast<int>(svd.rank());
+    if (free_ <= 0)
+      throw std::invalid_argument("knots: with " + std::to_string(spec_.knots) + " knots, hold " + std::to_string(hold) +
+                                  (spec_.viaTimes.empty() ? "" : " and " + std::to_string(spec_.viaTimes.size()) + " via points") +
+                                  " the move cannot change: give more knots");
+    basis_ = svd.matrixV().rightCols(free_);
+  }
+
+  void buildLimits() {
+    const MotionLimits& l = spec_.limits;
+    std::vector<std::string> names(dof_);
+    std::vector<engine::JointLimits> jointLimits(dof_);
+    engine::toCoordinateOrder(model_, model_.jointNames, names);
+    engine::toCoordinateOrder(model_, model_.limits, jointLimits);
+    if (!l.force.empty() && static_cast<int>(l.force.size()) != dof_)
+      throw std::invalid_argument("limits: generalized_force needs " + std::to_string(dof_) + " values");
+    if (!l.forceRate.empty() && static_cast<int>(l.forceRate.size()) != dof_)
+      throw std::invalid_argument("limits: generalized_force_rate needs " + std::to_string(dof_) + " values");
+    using Source = LimitEntry::Source;
+    for (int u = 0; u < dof_; ++u) {
+      if (l.velocity && std::isfinite(jointLimits[u].velocity))
+        limits_.push_back({Source::kSpeed, u, 1, jointLimits[u].velocity, names[u], "velocity"});
+      if (!l.force.empty() && l.force[u]) limits_.push_back({Source::kForce, u, 1, *l.force[u], names[u], "generalized_force"});
+      if (!l.forceRate.empty() && l.forceRate[u])
+        limits_.push_back({Source::kForceRate, u, 1, *l.forceRate[u], names[u], "generalized_force_rate"});
+    }
+    if (l.velocity)  // a mimic joint moves |m| times as fast as its leader
+      for (const engine::MimicJoint& mimic : engine::mimicJoints(model_))
+        if (std::isfinite(mimic.limits.velocity))
+          limits_.push_back({Source::kSpeed, mimic.coordinate, mimic.multiplier, mimic.limits.velocity, mimic.joint, "velocity"});
+  }
+
+  // A constrained time, unless one is there already.
+  void addTime(double t) {
+    const bool known =
+        std::any_of(points_.begin(), points_.end(), [&](const Point& p) { return std::abs(p.time - t) <= 1e-9 * duration_; });
+    if (!known) addPoint(t, 0);
+  }
+
+  void addPoint(double t, double weight) {
+    const int order = sampler_.derivativeOrder();
+    Point p{t, weight, base_.derivatives(t, order), {}};
+    Eigen::MatrixXd basis(order + 1, basis_.rows());
+    correction_->basisInto(t, order, basis);
+    p.phi = basis * basis_;
+    points_.push_back(std::move(p));
+  }
+
+  // q^(k) at point p for the variables z.
+  void motionAt(const Point& p, const double* z, Eigen::MatrixXd& u) const { u = p.base + zMatrix(z) * p.phi.transpose(); }
+
+  double limitValue(const LimitEntry& e, const Eigen::MatrixXd& u, const Eigen::Ref<const Eigen::VectorXd>& out) const {
+    switch (e.source) {
+      case LimitEntry::Source::kSpeed: return e.multiplier * u(e.coordinate, 1);
+      case LimitEntry::Source::kForce: return out(1 + e.coordinate);
+      case LimitEntry::Source::kForceRate: return out(1 + dof_ + e.coordinate);
+    }
+    return 0;
+  }
+
+  void update(const double* z, bool withGradient) {
+    const int n = variables();
+    if (cached_ && (cachedGradient_ || !withGradient) && std::equal(z, z + n, z_.data())) return;
+    if (stop_ && stop_()) throw nlopt::forced_stop();
+    ++evaluations;
+    z_ = Eigen::Map<const Eigen::VectorXd>(z, n);
+    const int count = static_cast<int>(points_.size());
+    const int inputs = dof_ * (fdOrders_ + 1), perPoint = withGradient ? 1 + 2 * inputs : 1;
+    std::vector<Eigen::MatrixXd> motion(count);
+    for (int g = 0; g < count; ++g) motionAt(points_[g], z, motion[g]);
+    Eigen::MatrixXd out;
+    sampler_.run(count * perPoint, [&](int i, Eigen::MatrixXd& u) {
+      const int g = i / perPoint, r = i % perPoint;
+      u = motion[g];
+      if (r == 0) return;
+      const int input = (r - 1) / 2, k = input / dof_, joint = input % dof_;
+      u(joint, k) += (r % 2 == 1 ? 1 : -1) * steps_[k];
+    }, out);
+
+    // J and its gradient: Σ_g w_g f_g, Σ_g w_g (∂f/∂U_g) Φ_g.
+    J_ = 0;
+    RowMatrix gradient = RowMatrix::Zero(dof_, free_);  // the layout of z
+    Eigen::MatrixXd partial(dof_, fdOrders_ + 1);
+    // The partial derivatives of output o at point g with respect to U_g (dof × orders).
+    const auto partialOf = [&](int g, int o, Eigen::MatrixXd& d) {
+      for (int k = 0; k <= fdOrders_; ++k)
+        for (int u = 0; u < dof_; ++u) {
+          const int column = g * perPoint + 1 + 2 * (k * dof_ + u);
+          d(u, k) = (out(o, column) - out(o, column + 1)) / (2 * steps_[k]);
+        }
+    };
+    for (int g = 0; g < quadraturePoints_; ++g) {
+      J_ += points_[g].weight * out(0, g * perPoint);
+      if (!withGradient) continue;
+      partialOf(g, 0, partial);
+      gradient += points_[g].weight * partial * points_[g].phi.topRows(fdOrders_ + 1);
+    }
+    if (!std::isfinite(J_)) J_ = std::numeric_limits<double>::max();
+    gradientJ_ = Eigen::Map<const Eigen::VectorXd>(gradient.data(), n) / scale_;
+
+    // Constraints: ±value/limit − (1 − margin) ≤ 0 for each limit at each constrained time.
+    const int limits = static_cast<int>(limits_.size());
+    c_.resize(2 * limits * count);
+    if (withGradient) gradientC_.setZero(c_.size(), n);
+    double worst = -1;
+    for (int g = 0; g < count; ++g)
+      for (int e = 0; e < limits; ++e) {
+        const LimitEntry& entry = limits_[e];
+        const double value = limitValue(entry, motion[g], out.col(g * perPoint)) / entry.limit;
+        const int row = 2 * (g * limits + e);
+        c_(row) = value - (1 - kLimitMargin);
+        c_(row + 1) = -value - (1 - kLimitMargin);
+        worst = std::max(worst, std::abs(value) - 1);
+        if (!withGradient) continue;
+        RowMatrix d = RowMatrix::Zero(dof_, free_);
+        if (entry.source == LimitEntry::Source::kSpeed) {
+          d.row(entry.coordinate) = entry.multiplier * points_[g].phi.row(1);
+        } else {
+          partialOf(g, 1 + (entry.source == LimitEntry::Source::kForceRate ? dof_ : 0) + entry.coordinate, partial);
+          d = partial * points_[g].phi.topRows(fdOrders_ + 1);
+        }
+        const Eigen::Map<const Eigen::RowVectorXd> flat(d.data(), n);
+        gradientC_.row(row) = flat / entry.limit;
+        gradientC_.row(row + 1) = -flat / entry.limit;
+      }
+    cached_ = true;
+    cachedGradient_ = withGradient;
+    if (worst <= kFeasibility) {
+      limitsMetOnce = true;
+      if (J_ < bestJ) {
+        bestJ = J_;
+        best = z_;
+        ++iterations;
+      }
+    }
+  }
+
+  // The value of every limit (rows) at each of `times` (columns) for the variables z.
+  Eigen::MatrixXd limitValues(const Eigen::VectorXd& z, const std::vector<double>& times) {
+    const int order = sampler_.derivativeOrder();
+    Eigen::MatrixXd basis(order + 1, basis_.rows());
+    std::vector<Eigen::MatrixXd> motion(times.size());
+    for (std::size_t i = 0; i < times.size(); ++i) {
+      correction_->basisInto(times[i], order, basis);
+      motion[i] = base_.derivatives(times[i], order) + zMatrix(z.data()) * (basis * basis_).transpose();
+    }
+    Eigen::MatrixXd out, values(limits_.size(), times.size());
+    sampler_.run(static_cast<int>(times.size()), [&](int i, Eigen::MatrixXd& u) { u = motion[i]; }, out);
+    for (std::size_t e = 0; e < limits_.size(); ++e)
+      for (std::size_t i = 0; i < times.size(); ++i) values(e, i) = limitValue(limits_[e], motion[i], out.col(i));
+    return values;
+  }
+
+  // Golden-section search for the largest ratio of peak.limit in [a, b] (to 10⁻⁹ of b − a).
+  void refine(const Eigen::VectorXd& z, Peak& peak, double a, double b) {
+    const double golden = (std::sqrt(5.0) - 1) / 2;
+    const auto at = [&](double t) {
+      const double value = limitValues(z, {t})(peak.limit, 0);
+      if (std::abs(value) / limits_[peak.limit].limit > peak.ratio) peak = {peak.limit, t, std::abs(value) / limits_[peak.limit].limit, value};
+      return std::abs(value);
+    };
+    double x1 = b - golden * (b - a), x2 = a + golden * (b - a), f1 = at(x1), f2 = at(x2);
+    for (int i = 0; i < 44; ++i) {
+      if (f1 < f2) {
+        a = x1, x1 = x2, f1 = f2, x2 = a + golden * (b - a), f2 = at(x2);
+      } else {
+        b = x2, x2 = x1, f2 = f1, x1 = b - golden * (b - a), f1 = at(x1);
+      }
+    }
+  }
+
+  Eigen::MatrixXd baseControlPoints() const {
+    if (const auto* spline = dynamic_cast<const BSpline*>(&base_))
+      if (spline->degree() == degree_ && spline->knots() == correction_->knots()) return spline->controlPoints();
+    const std::vector<double> breaks = distinctKnots(correction_->knots());
+    std::vector<double> nodes, weights;
+    gaussLegendre(degree_ + 1, nodes, weights);
+    const int m = static_cast<int>(basis_.rows()), rows = static_cast<int>((breaks.size() - 1) * nodes.size());
+    Eigen::MatrixXd collocation(rows, m), values(rows, dof_), basis(1, m), q(dof_, 1);
+    int row = 0;
+    for (std::size_t i = 0; i + 1 < breaks.size(); ++i)
+      for (double s : nodes) {
+        const double t = breaks[i] + (breaks[i + 1] - breaks[i]) * s;
+        correction_->basisInto(t, 0, basis);
+        base_.derivativesInto(t, 0, q);
+        collocation.row(row) = basis;
+        values.row(row++) = q.col(0).transpose();
+      }
+    return collocation.colPivHouseholderQr().solve(values).transpose();
+  }
+};
+
+double objectiveCallback(unsigned, const double* z, double* gradient, void* data) {
+  return static_cast<Problem*>(data)->objective(z, gradient);
+}
+
+void constraintCallback(unsigned, double* values, unsigned, const double* z, double* gradient, void* data) {
+  static_cast<Problem*>(data)->constraintValues(z, values, gradient);
+}
+
+}  // namespace
+
+OptimizedMotion optimizeMotion(const engine::Model& model, const Trajectory& base, const PiecewiseShape& shape,
+                               const OptimizationSpec& spec, const StopRequested& stop) {
+  const auto started = std::chrono::steady_clock::now();
+  const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(); };
+  const double T = base.endTime();
+  for (std::size_t v = 0; v < spec.viaTimes.size(); ++v)
+    if (!(spec.viaTimes[v] > 0 && spec.viaTimes[v] < T))
+      throw std::invalid_argument("via times: " + formatNumber(spec.viaTimes[v]) + " s is not inside the move");
+  Problem problem(model, base, shape, spec, stop);
+  OptimizationReport report;
+  report.variables = problem.variables();
+  report.objectiveStart = problem.startObjective();
+  if (!std::isfinite(report.objectiveStart))
+    throw std::invalid_argument("objective: not finite for the given move (it is too large for double precision)");
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(problem.variables());
+  bool converged = spec.maxEvaluations == 0;
+  if (spec.maxEvaluations > 0) {
+    for (int round = 0; round < kExchangeRounds; ++round) {
+      const int remaining = spec.maxEvaluations - problem.evaluations;
+      const double time = spec.maxSeconds - seconds();
+      if (remaining <= 0 || time <= 0) break;
+      nlopt::opt opt(problem.limited() ? nlopt::LD_SLSQP : nlopt::LD_LBFGS, problem.variables());
+      opt.set_min_objective(objectiveCallback, &problem);
+      if (problem.limited())
+        opt.add_inequality_mconstraint(constraintCallback, &problem, std::vector<double>(problem.constraints(), 1e-10));
+      opt.set_ftol_rel(spec.tolerance);
+      opt.set_maxeval(remaining);
+      opt.set_maxtime(time);
+      problem.resetBest();
+      std::vector<double> x(z.data(), z.data() + z.size());
+      double value = 0;
+      nlopt::result result = nlopt::FAILURE;
+      try {
+        result = opt.optimize(x, value);
+      } catch (const nlopt::forced_stop&) {
+        if (stop && stop()) throw OptimizationStopped("stopped: whoever asked has gone");
+        throw;
+      } catch (const nlopt::roundoff_limited&) {
+        result = nlopt::FTOL_REACHED;  // no further progress possible in double precision
+      } catch (const std::runtime_error&) {
+        result = nlopt::FAILURE;  // kept: the best move seen so far
+      }
+      converged = result == nlopt::FTOL_REACHED || result == nlopt::XTOL_REACHED || result == nlopt::SUCCESS ||
+                  result == nlopt::STOPVAL_REACHED;
+      // The best move that met the limits (all of them, for L-BFGS); else where the optimizer ended.
+      z = problem.best.size() ? problem.best : Eigen::Map<const Eigen::VectorXd>(x.data(), x.size()).eval();
+      if (!problem.limited() || !problem.addViolatedTimes(z)) break;
+    }
+  }
+  OptimizedMotion out;
+  out.motion = problem.motion(z);
+  report.objectiveEnd = spec.maxEvaluations == 0 ? report.objectiveStart : problem.integral(*out.motion);
+  report.evaluations = problem.evaluations;
+  report.iterations = spec.maxEvaluations == 0 ? 0 : problem.iterations;
+  report.limitsMetOnce = problem.limitsMetOnce;
+  report.status = converged && spec.maxEvaluations > 0 ? "converged" : "iteration_limit";
+  if (problem.limited()) {
+    std::vector<double> ratios;
+    const std::vector<LimitValue> peaks = problem.largestValues(z, ratios);
+    double worst = 0;
+    for (std::size_t e = 0; e < peaks.size(); ++e) {
+      if (ratios[e] >= 1 - kActive) report.activeLimits.push_back(peaks[e]);
+      if (ratios[e] > 1 + kFeasibility && ratios[e] > worst) {
+        worst = ratios[e];
+        report.worstViolation = peaks[e];
+      }
+    }
+    if (report.worstViolation) report.status = "infeasible";
+  }
+  report.seconds = seconds();
+  out.report = std::move(report);
+  return out;
+}
+
+}  // namespace appell::trajectory

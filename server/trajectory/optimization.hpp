@@ -1,0 +1,112 @@
+// Motion design: the move between fixed ends that minimizes a dynamic smoothness objective,
+// within speed and generalized-force limits.
+//
+// The move is q(t) = q₀(t) + Δ(t): q₀ the given move (a piecewise polynomial of degree ≤ 9),
+// Δ one clamped B-spline per joint of degree D = max(7, deg q₀, 2H + 1) whose knots are K
+// evenly spaced ones and q₀'s own breakpoints. Δ and its first H derivatives vanish at both
+// ends (and Δ at via times), so start, goal, their first H derivatives, the vias and the
+// duration stay as given: Δ's control points are c = B z per joint, B an orthonormal basis of
+// the control points that meet those conditions, and z the optimizer's variables.
+//
+// Objectives (J = ∫₀ᵀ f dt): f = E^(p) (energy_p, p = 1, 2, 3), |dQ/dt|² (torque_change: the
+// minimum torque-change model of Uno, Kawato and Suzuki, Biol. Cybern. 61, 1989) or |Q|²
+// (torque); Q includes gravity and the payload, the energies do not depend on them.
+// J is summed by Gauss–Legendre quadrature on each of Δ's knot intervals with D − k + 3 nodes
+// (k the highest derivative in f): exact for the square of a degree-D spline's k-th
+// derivative, which is what f is to leading order.
+//
+// Gradient: q is linear in z, so with U_g = (q, q̇, …)(t_g) at node g and Φ_g(k, ·) = the k-th
+// derivatives of Δ's basis at t_g times B,  ∂J/∂z_u = Σ_g w_g Σ_k ∂f/∂q_u^(k)(t_g) Φ_g(k, ·).
+// The partial derivatives ∂f/∂q^(k) at each node come from central differences of the engine's
+// f with steps h_k = 6·10⁻⁶ · max_{g,u} |q_u^(k)(t_g)| (roundoff ~ε/h, truncation ~h²); the
+// rest is exact. The same holds for the limited generalized forces.
+//
+// Optimizer: NLopt (Johnson, "The NLopt nonlinear-optimization package"): L-BFGS without limits;
+// SLSQP with limits, each |value| ≤ (1 − 10⁻⁶)·limit imposed at the quadrature nodes, the knots
+// and the ends. After a solve the limits are checked on 32 points per knot interval; where one
+// is exceeded those points and its local maximum (refined by a parabola) join the constrained
+// times and the solve resumes (an exchange method for the semi-infinite constraint), up to 10 rounds.
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/model.hpp"
+#include "trajectory/bspline.hpp"
+#include "trajectory/trajectory.hpp"
+
+namespace appell::trajectory {
+
+struct MotionObjective {
+  enum class Kind { kEnergy, kTorqueChange, kTorque } kind = Kind::kEnergy;
+  int order = 2;  // p of energy_p
+
+  // The highest derivative of q the integrand contains.
+  int highestDerivative() const { return kind == Kind::kEnergy ? order + 1 : kind == Kind::kTorqueChange ? 3 : 2; }
+};
+
+// Limits per coordinate (the model's joints that mimic none, in the URDF's order).
+struct MotionLimits {
+  bool velocity = false;                                 // the model's speed limits (mimic joints too)
+  std::vector<std::optional<double>> force, forceRate;  // |Q_u| ≤, |dQ_u/dt| ≤ (N·m or N, per s); empty: none
+  bool any() const { return velocity || !force.empty() || !forceRate.empty(); }
+};
+
+// The given move's shape: what the correction's knots and degree must respect.
+struct PiecewiseShape {
+  int degree = 5;                       // of each piece
+  std::vector<Breakpoint> breakpoints;  // inside the move
+};
+
+struct OptimizationSpec {
+  MotionObjective objective;
+  int knots = 4;                 // K: evenly spaced inside knots of the correction
+  int hold = 2;                  // H: derivatives of the ends held (1 … 4)
+  std::vector<double> viaTimes;  // inside times where the move keeps its value (s)
+  MotionLimits limits;
+  int maxEvaluations = 500;      // of J and its gradient; 0: J of the given move only
+  double tolerance = 1e-8;       // relative change of J at which the optimizer stops
+  double maxSeconds = 60;
+};
+
+// A limit's value at one time.
+struct LimitValue {
+  std::string kind;   // "velocity", "generalized_force", "generalized_force_rate"
+  std::string joint;  // its name
+  double time = 0, value = 0, limit = 0;
+};
+
+struct OptimizationReport {
+  double objectiveStart = 0, objectiveEnd = 0;
+  int iterations = 0;   // evaluations that lowered J while within the limits (steps taken)
+  int evaluations = 0;  // of J (with or without its gradient)
+  int variables = 0;    // dof × free control points per joint
+  double seconds = 0;
+  std::string status;   // "converged", "iteration_limit", "infeasible"
+  bool limitsMetOnce = false;              // some evaluated move met every limit at its constrained times
+  std::vector<LimitValue> activeLimits;    // limits reached within 10⁻⁴ at the end, one per limit (its largest)
+  std::optional<LimitValue> worstViolation;  // "infeasible": the limit exceeded most
+};
+
+struct OptimizedMotion {
+  std::shared_ptr<const BSpline> motion;  // the move, exactly q₀ + Δ, in user joint order
+  OptimizationReport report;
+};
+
+// True once whoever asked has gone: the optimizer stops (OptimizationStopped).
+using StopRequested = std::function<bool()>;
+struct OptimizationStopped : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Optimizes `base` (dof = model.dof, over [0, T]) for `model`. Throws std::invalid_argument
+// naming the spec's field ("knots: …", "hold: …", "limits: …") when the correction has no
+// freedom or the request does not fit the move.
+OptimizedMotion optimizeMotion(const engine::Model& model, const Trajectory& base, const PiecewiseShape& shape,
+                               const OptimizationSpec& spec, const StopRequested& stop = {});
+
+}  // namespace appell::trajectory
