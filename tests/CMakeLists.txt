@@ -45,6 +45,8 @@ appell_test(trajectory_tests
   trajectory/polynomial_test.cpp
   trajectory/spline_test.cpp
   trajectory/simulation_test.cpp
+  trajectory/bspline_test.cpp
+  trajectory/optimization_test.cpp
   LIBS appell_trajectory appell_model)
 
 appell_test(api_tests

@@ -158,6 +158,12 @@ class Problem {
   }
 
   int variables() const { return dof_ * free_; }
+  // The size of the move: the largest distance of a joint from its start (rad or m; 1 if none).
+  double variableScale() const {
+    double scale = 0;
+    for (const Point& p : points_) scale = std::max(scale, (p.base.col(0) - points_.front().base.col(0)).cwiseAbs().maxCoeff());
+    return scale > 0 ? scale : 1;
+  }
   bool limited() const { return !limits_.empty(); }
   int constraints() const { return 2 * static_cast<int>(limits_.size()) * static_cast<int>(points_.size()); }
 
@@ -181,13 +187,10 @@ class Problem {
     return J_;
   }
 
-  // Adds the check-grid times where a limit exceeds its imposed bound, and the peaks there;
-  // false when there are none.
+  // Adds the times of the peaks where a limit exceeds its imposed bound; false when there are none.
   bool addViolatedTimes(const Eigen::VectorXd& z) {
-    std::vector<double> over;
-    const std::vector<Peak> peaks = limitPeaks(z, &over);
+    const std::vector<Peak> peaks = limitPeaks(z);
     const std::size_t before = points_.size();
-    for (double t : over) addTime(t);
     for (const Peak& p : peaks)
       if (p.ratio > 1 - kLimitMargin / 2) addTime(p.time);
     cached_ = false;
@@ -200,9 +203,8 @@ class Problem {
   };
   // The local maxima of each limit's ratio on the check grid (kCheckPointsPerInterval points
   // per knot interval and the end); those within 10⁻³ of the limit refined by golden-section
-  // search between the grid neighbours. With `over`, the grid times where a ratio exceeds
-  // the imposed bound.
-  std::vector<Peak> limitPeaks(const Eigen::VectorXd& z, std::vector<double>* over = nullptr) {
+  // search between the grid neighbours.
+  std::vector<Peak> limitPeaks(const Eigen::VectorXd& z) {
     const std::vector<double> breaks = distinctKnots(correction_->knots());
     std::vector<double> grid;
     for (std::size_t i = 0; i + 1 < breaks.size(); ++i)
@@ -216,7 +218,6 @@ class Problem {
       const auto ratio = [&](int i) { return std::abs(values(e, i)) / limits_[e].limit; };
       for (int i = 0; i < count; ++i) {
         const double r = ratio(i);
-        if (over && r > 1 - kLimitMargin / 2) over->push_back(grid[i]);
         if ((i > 0 && ratio(i - 1) > r) || (i + 1 < count && ratio(i + 1) >= r)) continue;
         Peak peak{e, grid[i], r, values(e, i)};
         if (r > 1 - 1e-3) refine(z, peak, grid[std::max(i - 1, 0)], grid[std::min(i + 1, count - 1)]);
@@ -267,7 +268,7 @@ class Problem {
   const engine::Model& model_;
   const Trajectory& base_;
   const OptimizationSpec& spec_;
-  const StopRequested& stop_;
+  StopRequested stop_;
   int dof_, degree_ = 7, free_ = 0, fdOrders_ = 0, quadraturePoints_ = 0;
   double duration_ = 1, scale_ = 1;
   Sampler sampler_;
@@ -313,28 +314,32 @@ class Problem {
       throw std::invalid_argument("knots: the correction would have " + std::to_string(m) + " control points per joint (at most " +
                                   std::to_string(kMaxCorrectionControlPoints) + "): fewer knots or waypoints");
     correction_ = std::make_shared<BSpline>(degree_, BSpline::clampedKnots(degree_, 0, T, knots), Eigen::MatrixXd::Zero(1, m));
-    // Conditions on Δ's control points, one row each, scaled to unit length.
-    const int hold = spec_.hold;
-    Eigen::MatrixXd conditions(2 * (hold + 1) + static_cast<int>(spec_.viaTimes.size()), m);
-    Eigen::MatrixXd basis(hold + 1, m);
-    correction_->basisInto(0, hold, basis);
-    conditions.topRows(hold + 1) = basis;
-    correction_->basisInto(T, hold, basis);
-    conditions.middleRows(hold + 1, hold + 1) = basis;
-    Eigen::MatrixXd value(1, m);
+    // Clamped, Δ^(k)(0) depends on the first k + 1 control points only (and Δ^(k)(T) on the last
+    // k + 1), triangularly: holding H derivatives at the ends is zeroing the first and last H + 1.
+    // The via conditions on the others, one row each scaled to unit length, leave the null space B.
+    const int hold = spec_.hold, inner = m - 2 * (hold + 1);
+    if (inner <= 0) throw std::invalid_argument(noFreedom());
+    Eigen::MatrixXd vias(spec_.viaTimes.size(), inner), value(1, m);
     for (std::size_t v = 0; v < spec_.viaTimes.size(); ++v) {
       correction_->basisInto(spec_.viaTimes[v], 0, value);
-      conditions.row(2 * (hold + 1) + v) = value;
+      vias.row(v) = value.middleCols(hold + 1, inner).normalized();
     }
-    for (Eigen::Index r = 0; r < conditions.rows(); ++r) conditions.row(r).normalize();
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(conditions, Eigen::ComputeFullV);
-    svd.setThreshold(1e-10);
-    free_ = m - static_cast<int>(svd.rank());
-    if (free_ <= 0)
-      throw std::invalid_argument("knots: with " + std::to_string(spec_.knots) + " knots, hold " + std::to_string(hold) +
-                                  (spec_.viaTimes.empty() ? "" : " and " + std::to_string(spec_.viaTimes.size()) + " via points") +
-                                  " the move cannot change: give more knots");
-    basis_ = svd.matrixV().rightCols(free_);
+    Eigen::MatrixXd innerBasis = Eigen::MatrixXd::Identity(inner, inner);
+    if (vias.rows() > 0) {
+      Eigen::JacobiSVD<Eigen::MatrixXd> svd(vias, Eigen::ComputeFullV);
+      svd.setThreshold(1e-10);
+      innerBasis = svd.matrixV().rightCols(inner - svd.rank());
+    }
+    free_ = static_cast<int>(innerBasis.cols());
+    if (free_ <= 0) throw std::invalid_argument(noFreedom());
+    basis_ = Eigen::MatrixXd::Zero(m, free_);
+    basis_.middleRows(hold + 1, inner) = innerBasis;
+  }
+
+  std::string noFreedom() const {
+    return "knots: with " + std::to_string(spec_.knots) + " knots, hold " + std::to_string(spec_.hold) +
+           (spec_.viaTimes.empty() ? "" : " and " + std::to_string(spec_.viaTimes.size()) + " via points") +
+           " the move cannot change: give more knots";
   }
 
   void buildLimits() {
@@ -456,8 +461,9 @@ class Problem {
       }
     cached_ = true;
     cachedGradient_ = withGradient;
-    if (worst <= kFeasibility) {
-      limitsMetOnce = true;
+    if (worst <= kFeasibility) limitsMetOnce = true;
+    // A step counts when it meets the imposed bounds (as SLSQP's iterates do, to its tolerance).
+    if (c_.size() == 0 || c_.maxCoeff() <= 1e-9) {
       if (J_ < bestJ) {
         bestJ = J_;
         best = z_;
@@ -521,12 +527,29 @@ class Problem {
   }
 };
 
-double objectiveCallback(unsigned, const double* z, double* gradient, void* data) {
-  return static_cast<Problem*>(data)->objective(z, gradient);
+// What NLopt works on: y = z / scale, so that the variables are of order one whatever the
+// size of the move (L-BFGS's first step and SLSQP's tolerances assume that).
+struct ScaledProblem {
+  Problem& problem;
+  double scale;
+  std::vector<double> z;
+};
+
+double objectiveCallback(unsigned n, const double* y, double* gradient, void* data) {
+  auto& s = *static_cast<ScaledProblem*>(data);
+  for (unsigned i = 0; i < n; ++i) s.z[i] = s.scale * y[i];
+  const double J = s.problem.objective(s.z.data(), gradient);
+  if (gradient)
+    for (unsigned i = 0; i < n; ++i) gradient[i] *= s.scale;
+  return J;
 }
 
-void constraintCallback(unsigned, double* values, unsigned, const double* z, double* gradient, void* data) {
-  static_cast<Problem*>(data)->constraintValues(z, values, gradient);
+void constraintCallback(unsigned m, double* values, unsigned n, const double* y, double* gradient, void* data) {
+  auto& s = *static_cast<ScaledProblem*>(data);
+  for (unsigned i = 0; i < n; ++i) s.z[i] = s.scale * y[i];
+  s.problem.constraintValues(s.z.data(), values, gradient);
+  if (gradient)
+    for (std::size_t i = 0; i < std::size_t{m} * n; ++i) gradient[i] *= s.scale;
 }
 
 }  // namespace
@@ -553,14 +576,16 @@ OptimizedMotion optimizeMotion(const engine::Model& model, const Trajectory& bas
       const double time = spec.maxSeconds - seconds();
       if (remaining <= 0 || time <= 0) break;
       nlopt::opt opt(problem.limited() ? nlopt::LD_SLSQP : nlopt::LD_LBFGS, problem.variables());
-      opt.set_min_objective(objectiveCallback, &problem);
+      ScaledProblem scaled{problem, problem.variableScale(), std::vector<double>(problem.variables())};
+      opt.set_min_objective(objectiveCallback, &scaled);
       if (problem.limited())
-        opt.add_inequality_mconstraint(constraintCallback, &problem, std::vector<double>(problem.constraints(), 1e-10));
+        opt.add_inequality_mconstraint(constraintCallback, &scaled, std::vector<double>(problem.constraints(), 1e-10));
       opt.set_ftol_rel(spec.tolerance);
       opt.set_maxeval(remaining);
       opt.set_maxtime(time);
       problem.resetBest();
-      std::vector<double> x(z.data(), z.data() + z.size());
+      std::vector<double> x(z.size());
+      for (Eigen::Index i = 0; i < z.size(); ++i) x[i] = z(i) / scaled.scale;
       double value = 0;
       nlopt::result result = nlopt::FAILURE;
       try {
@@ -576,7 +601,7 @@ OptimizedMotion optimizeMotion(const engine::Model& model, const Trajectory& bas
       converged = result == nlopt::FTOL_REACHED || result == nlopt::XTOL_REACHED || result == nlopt::SUCCESS ||
                   result == nlopt::STOPVAL_REACHED;
       // The best move that met the limits (all of them, for L-BFGS); else where the optimizer ended.
-      z = problem.best.size() ? problem.best : Eigen::Map<const Eigen::VectorXd>(x.data(), x.size()).eval();
+      z = problem.best.size() ? problem.best : (scaled.scale * Eigen::Map<const Eigen::VectorXd>(x.data(), x.size())).eval();
       if (!problem.limited() || !problem.addViolatedTimes(z)) break;
     }
   }
@@ -602,6 +627,22 @@ OptimizedMotion optimizeMotion(const engine::Model& model, const Trajectory& bas
   }
   report.seconds = seconds();
   out.report = std::move(report);
+  return out;
+}
+
+DesignEvaluation evaluateDesign(const engine::Model& model, const Trajectory& base, const PiecewiseShape& shape,
+                                const OptimizationSpec& spec, const Eigen::VectorXd& z) {
+  Problem problem(model, base, shape, spec, {});
+  if (z.size() != problem.variables())
+    throw std::invalid_argument("z: expected " + std::to_string(problem.variables()) + " variables, got " + std::to_string(z.size()));
+  DesignEvaluation out;
+  out.gradient.resize(z.size());
+  out.objective = problem.objective(z.data(), out.gradient.data());
+  out.constraints.resize(problem.constraints());
+  RowMatrix gradients(problem.constraints(), z.size());
+  problem.constraintValues(z.data(), out.constraints.data(), gradients.data());
+  out.constraintGradients = gradients;
+  out.motion = problem.motion(z);
   return out;
 }
 

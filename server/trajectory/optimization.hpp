@@ -23,9 +23,10 @@
 //
 // Optimizer: NLopt (Johnson, "The NLopt nonlinear-optimization package"): L-BFGS without limits;
 // SLSQP with limits, each |value| ≤ (1 − 10⁻⁶)·limit imposed at the quadrature nodes, the knots
-// and the ends. After a solve the limits are checked on 32 points per knot interval; where one
-// is exceeded those points and its local maximum (refined by a parabola) join the constrained
-// times and the solve resumes (an exchange method for the semi-infinite constraint), up to 10 rounds.
+// and the ends. After a solve each limit's local maxima on 32 points per knot interval are
+// refined by golden-section search; those above the imposed bound join the constrained times
+// and the solve resumes (an exchange method for the semi-infinite constraint), up to 10 rounds.
+// A limit counts as met up to (1 + 10⁻⁶)·limit, and as active from (1 − 10⁻⁴)·limit.
 #pragma once
 
 #include <Eigen/Core>
@@ -108,5 +109,17 @@ struct OptimizationStopped : std::runtime_error {
 // freedom or the request does not fit the move.
 OptimizedMotion optimizeMotion(const engine::Model& model, const Trajectory& base, const PiecewiseShape& shape,
                                const OptimizationSpec& spec, const StopRequested& stop = {});
+
+// What the optimizer sees at the variables z (z.size() = the report's `variables`): J and
+// its gradient by the scheme above, the constraint values (≤ 0 within the limits: two per
+// limit and constrained time) and their gradients (a row each), and the move q₀ + Δ(z).
+struct DesignEvaluation {
+  double objective = 0;
+  Eigen::VectorXd gradient, constraints;
+  Eigen::MatrixXd constraintGradients;
+  std::shared_ptr<const BSpline> motion;
+};
+DesignEvaluation evaluateDesign(const engine::Model& model, const Trajectory& base, const PiecewiseShape& shape,
+                                const OptimizationSpec& spec, const Eigen::VectorXd& z);
 
 }  // namespace appell::trajectory
