@@ -58,6 +58,7 @@ appell_test(api_tests
   api/pinned_responses_test.cpp
   api/published_robots_test.cpp
   api/simulation_test.cpp
+  api/motion_design_test.cpp
   LIBS appell_api nlohmann_json::nlohmann_json)
 add_dependencies(api_tests appell)
 

@@ -59,7 +59,7 @@ json schemas() {
           {"required", {"code", "message", "field"}},
           {"properties",
            {{"code", {{"type", "string"}, {"description", "stable code, e.g. invalid_json, invalid_field, invalid_value, "
-                                                          "unknown_model, unknown_mesh, unknown_preset, invalid_urdf, "
+                                                          "unknown_model, unknown_mesh, unknown_preset, invalid_urdf, simulation_failed, infeasible_limits, "
                                                           "payload_too_large, unsupported_media_type, not_found, "
                                                           "method_not_allowed, too_many_joints, internal"}}},
             {"message", {{"type", "string"}, {"description", "what was expected, naming the field"}}},
@@ -117,7 +117,8 @@ json schemas() {
         {"start", numberArray("rad or m, one per joint")},
         {"goal", numberArray("rad or m, one per joint")},
         {"samples", {{"type", "integer"}, {"minimum", 2}, {"default", 101},
-                     {"description", "points uniformly in [0, T]; at most the server's sample limit (100,000 by default)"}}}}}};
+                     {"description", "points uniformly in [0, T]; at most the server's sample limit (100,000 by default)"}}},
+        {"optimize", ref("Optimize")}}}};
   s["WaypointsTrajectory"] = {
       {"type", "object"},
       {"required", {"type", "times", "positions"}},
@@ -126,7 +127,44 @@ json schemas() {
        {{"type", {{"type", "string"}, {"enum", {"waypoints"}}}},
         {"times", numberArray("s, increasing")},
         {"positions", perSamplePerJoint("per waypoint, per joint: rad or m")},
-        {"samples", {{"type", "integer"}, {"description", "evaluation points"}}}}}};
+        {"samples", {{"type", "integer"}, {"description", "evaluation points"}}},
+        {"optimize", ref("Optimize")}}}};
+  s["Optimize"] = {
+      {"type", "object"},
+      {"description",
+       "Motion design: the move q0 + Δ that minimizes the objective, Δ a clamped B-spline per joint (degree max(7, the "
+       "move's, 2·hold + 1); knots: K even ones and the move's own breakpoints) that vanishes with its first `hold` "
+       "derivatives at both ends (and at a waypoint trajectory's inside waypoints). NLopt: L-BFGS, or SLSQP with limits. "
+       "The response is the optimized move, plus `optimization`; 422 infeasible_limits when no move tried met the limits"},
+      {"properties",
+       {{"objective", {{"type", "string"}, {"enum", {"energy_2", "energy_1", "energy_3", "torque_change", "torque"}},
+                       {"default", "energy_2"},
+                       {"description", "∫E^(p) dt, ∫|dQ/dt|² dt (Uno, Kawato, Suzuki 1989) or ∫|Q|² dt (Gauss–Legendre per knot interval)"}}},
+        {"knots", {{"type", "integer"}, {"minimum", 0}, {"maximum", 32}, {"default", 4}}},
+        {"hold", {{"type", "integer"}, {"minimum", 1}, {"maximum", 4},
+                  {"description", "end derivatives kept; default and most: what the move fixes (polynomial (degree − 1)/2, "
+                                  "waypoints 4; bspline default 2, at most min(4, degree − 1))"}}},
+        {"limits", {{"type", "object"},
+                    {"properties",
+                     {{"velocity", {{"type", "boolean"}, {"description", "the model's speed limits, mimic joints too"}}},
+                      {"generalized_force", {{"type", "array"}, {"description", "per joint: |Q| ≤ limit (N·m or N), null for none"}}},
+                      {"generalized_force_rate", {{"type", "array"}, {"description", "per joint: |dQ/dt| ≤ limit, null for none"}}}}}}},
+        {"max_iterations", {{"type", "integer"}, {"minimum", 0}, {"maximum", 10000}, {"default", 500},
+                            {"description", "evaluations of the objective; 0: the objective of the given move, unchanged"}}},
+        {"tolerance", {{"type", "number"}, {"minimum", 1e-15}, {"maximum", 0.01}, {"default", 1e-8},
+                       {"description", "relative change of the objective at which to stop"}}}}}};
+  s["BsplineTrajectory"] = {
+      {"type", "object"},
+      {"required", {"type", "degree", "knots", "control_points"}},
+      {"description", "A clamped B-spline per joint, q = Σ N_i,d(t) P_i, exact derivatives to the degree"},
+      {"properties",
+       {{"type", {{"type", "string"}, {"enum", {"bspline"}}}},
+        {"degree", {{"type", "integer"}, {"minimum", 5}, {"maximum", 9}}},
+        {"knots", numberArray("s, non-decreasing; the first and last degree + 1 equal (0 and the duration); inside ones at most degree times")},
+        {"control_points", perSamplePerJoint("knots − degree − 1 of them, per joint: rad or m")},
+        {"samples", {{"type", "integer"}, {"minimum", 2}, {"default", 101}}},
+        {"at", numberArray("s, within the knots")},
+        {"optimize", ref("Optimize")}}}};
   s["SamplesTrajectory"] = {
       {"type", "object"},
       {"required", {"type"}},
@@ -218,7 +256,7 @@ json schemas() {
                       "the series the response carries; default: all but mass_matrix and equation_terms, which are sent "
                       "only when named. q5, q6, q7 exist when orders reach 4, 5, 6. "
                       "joints, joint_types, links, mimic, time, summary, warnings and units are always sent (the summary and "
-                      "warnings from every series), fit, sensor, tuning and simulation when the request asks for them. An unknown or "
+                      "warnings from every series), fit, sensor, tuning, simulation and optimization when the request asks for them. An unknown or "
                       "repeated name is a 422 naming /outputs/i"}}},
         {"precision", {{"type", "integer"}, {"minimum", 1}, {"maximum", 17},
                        {"description",
@@ -227,8 +265,8 @@ json schemas() {
         {"trajectory", {{"type", "object"},
                         {"required", {"type"}},
                         {"description", "a trajectory; the types are listed in anyOf"},
-                        {"anyOf", {ref("StateTrajectory"), ref("PolynomialTrajectory"), ref("WaypointsTrajectory"), ref("SamplesTrajectory"),
-                                   ref("SimulationTrajectory")}}}}}}};
+                        {"anyOf", {ref("StateTrajectory"), ref("PolynomialTrajectory"), ref("WaypointsTrajectory"),
+                                   ref("BsplineTrajectory"), ref("SamplesTrajectory"), ref("SimulationTrajectory")}}}}}}};
   s["EnergyResponse"] = {
       {"type", "object"},
       {"required", {"joints", "joint_types", "links", "mimic", "time", "summary", "warnings", "units"}},
@@ -268,6 +306,12 @@ json schemas() {
                                         "(order >= 2), initial_generalized_force_rate (order 3), limit_events"}}},
         {"sensor", {{"type", "object"}}},
         {"tuning", {{"type", "object"}}},
+        {"optimization", {{"type", "object"},
+                          {"description", "trajectory.optimize: objective, objective_units, objective_start, objective_end, "
+                                          "reduction_percent, iterations (steps that lowered it within the limits), evaluations, "
+                                          "variables, seconds, status (converged, iteration_limit, infeasible), active_limits "
+                                          "[{kind, joint, time, value, limit}], worst_violation (infeasible), trajectory (the "
+                                          "move as a bspline request trajectory)"}}},
         {"units", {{"type", "object"}}}}}};
   return s;
 }

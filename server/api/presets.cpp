@@ -45,6 +45,17 @@ json presets() {
                                                 : "Degree 9 also starts and ends with zero snap, so E^(3) starts from zero too."},
                     {"request", negreanRequest(degree)}});
   }
+  json gentlest = negreanRequest(5);
+  gentlest["trajectory"]["duration"] = 1.0;
+  gentlest["trajectory"]["optimize"] = {{"objective", "energy_2"}};
+  list.push_back({{"id", "negrean2015_gentlest"},
+                  {"title", "The seed's move at 1.0 s with the least jerk energy"},
+                  {"description",
+                   "The seed's move (joint 3 from 0 to π, the same payload) at 1.0 s, optimized for ∫E^(2) dt: the "
+                   "degree-5 polynomial plus a degree-7 B-spline correction with 4 knots that keeps position, velocity "
+                   "and acceleration at both ends. All five joints may take part; the response's optimization object "
+                   "gives the reduction and the move as a replayable bspline."},
+                  {"request", gentlest}});
   return list;
 }
 

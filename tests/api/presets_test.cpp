@@ -61,7 +61,7 @@ TEST(Presets, UnknownPresetIsNotFound) {
     EXPECT_EQ(e.status, 404);
     EXPECT_EQ(e.field, "/preset");
   }
-  EXPECT_EQ(api::presetList().size(), 3u);
+  EXPECT_EQ(api::presetList().size(), 4u);
 }
 
 }  // namespace

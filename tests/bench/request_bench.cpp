@@ -1,5 +1,5 @@
 // Google Benchmark of one v1 energy request: the seed's experiment at 10,001 samples with
-// every series (and one request with duration tuning). engine: the evaluation alone (evaluateSeries); encoding: the response text
+// every series (and one request with duration tuning, a simulation, motion design). engine: the evaluation alone (evaluateSeries); encoding: the response text
 // of an evaluated request (energyText); total: request to text (energyResponseText), as
 // `appell energy` and POST /api/v1/energy answer it. The tree route (a nlohmann::json
 // document, then dump) is kept for comparison.
@@ -13,6 +13,7 @@
 #include "api/request_memory.hpp"
 #include "api/trajectory_request.hpp"
 #include "support/bundled_catalog.hpp"
+#include "trajectory/optimization.hpp"
 #include "trajectory/simulation.hpp"
 
 namespace appell {
@@ -101,6 +102,23 @@ void simulation(benchmark::State& state) {
   state.counters["steps"] = steps;
 }
 
+// Motion design of the seed's move at 1.0 s (its payload included; negrean2015_gentlest): ∫E^(2)
+// by L-BFGS, 5 joints × 6 free control points (a degree-7 correction, 4 knots), to 1e-8
+// relative; `limits`: also within the speed limits and |Q| ≤ 40, 20 N·m on joints 2, 3 (SLSQP).
+void optimize(benchmark::State& state, bool limits) {
+  json request = {{"preset", "negrean2015_gentlest"}};
+  if (limits)
+    request["trajectory"]["optimize"]["limits"] = {{"velocity", true}, {"generalized_force", {nullptr, 40, 20, nullptr, nullptr}}};
+  const api::EnergyRequest read = api::readEnergyRequest(request, test::bundledCatalog());
+  const api::OptimizeRequest& design = read.trajectory.optimize.value();
+  trajectory::OptimizationReport report;
+  for (auto _ : state)
+    report = trajectory::optimizeMotion(*read.model, *read.trajectory.motion, design.shape, design.spec).report;
+  state.counters["evaluations"] = report.evaluations;
+  state.counters["iterations"] = report.iterations;
+  state.counters["reduction_percent"] = 100 * (1 - report.objectiveEnd / report.objectiveStart);
+}
+
 // The same response through a nlohmann::json tree and its dump().
 void treeEncoding(benchmark::State& state) {
   const api::EnergyEvaluation evaluation = seedEvaluation();
@@ -124,6 +142,8 @@ const bool kRegistered = [] {
   add("BM_SeedRequest10001/cbor_encoding", cborEncoding);
   add("BM_TuneDuration/negrean2015", tuneDuration);
   add("BM_Simulation/negrean2015/order2/1s", simulation);
+  add("BM_Optimize/energy_2/fanuc_lrmate200ic5h/K4", [](benchmark::State& s) { optimize(s, false); });
+  add("BM_Optimize/energy_2/fanuc_lrmate200ic5h/K4/limits", [](benchmark::State& s) { optimize(s, true); });
   return true;
 }();
 

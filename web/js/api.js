@@ -10,6 +10,8 @@ export class ApiError extends Error {
     this.status = status;
     this.code = e.code ?? 'http_error';
     this.field = e.field ?? '';
+    // an optimization that met no limit (422 infeasible_limits) reports its search
+    this.optimization = e.optimization ?? null;
   }
 }
 

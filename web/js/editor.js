@@ -579,21 +579,27 @@ export class Editor {
   setFromRequest(request) {
     this.base = clone(request) ?? {};
     delete this.base.preset;
+    // the motion design's options are the Motion design panel's (optimize.js), not the move's
+    if (this.base.trajectory && typeof this.base.trajectory === 'object') delete this.base.trajectory.optimize;
     const tr = request.trajectory ?? {};
     const typeSelect = $('traj-type');
     const known = ['polynomial', 'waypoints', 'simulation'];
     for (const o of [...typeSelect.options]) if (!known.includes(o.value)) o.remove();
+    const bspline = tr.type === 'bspline';
     if (tr.type && !known.includes(tr.type)) {
-      typeSelect.append(new Option(`${tr.type} (from the request)`, tr.type));
-      $('other-trajectory').textContent = `This request's trajectory is of type "${tr.type}"; it is sent as it was loaded (the editor edits polynomial and waypoint moves and simulations).`;
+      typeSelect.append(new Option(bspline ? 'B-spline (from the request)' : `${tr.type} (from the request)`, tr.type));
+      $('other-trajectory').textContent = bspline
+        ? `This move is a B-spline of degree ${tr.degree} with ${tr.control_points?.length ?? 0} control points over ${tr.knots?.[tr.knots.length - 1] ?? '?'} s (an optimized move): it is sent as it was loaded, since the editor does not edit control points. Optimize refines it further; JSON and Copy link keep it; choose polynomial or waypoints to edit a move from its start and goal again.`
+        : `This request's trajectory is of type "${tr.type}"; it is sent as it was loaded (the editor edits polynomial and waypoint moves and simulations).`;
     }
     typeSelect.value = tr.type ?? 'polynomial';
-    $('traj-degree').value = String(tr.degree ?? 5);
-    setNum($('traj-duration'), tr.duration ?? (tr.times ? tr.times[tr.times.length - 1] : 1));
+    if (!bspline) $('traj-degree').value = String(tr.degree ?? 5); // a B-spline's degree is no polynomial's
+    setNum($('traj-duration'), tr.duration ?? (tr.times ? tr.times[tr.times.length - 1] : bspline && tr.knots?.length ? tr.knots[tr.knots.length - 1] : 1));
     $('traj-samples').value = String(tr.samples ?? 101);
     const n = this.model.joints.length;
-    const start = tr.start ?? tr.positions?.[0] ?? tr.initial?.q ?? new Array(n).fill(0);
-    const goal = tr.goal ?? tr.positions?.[tr.positions.length - 1] ?? start;
+    // (a clamped B-spline starts at its first control point and ends at its last)
+    const start = tr.start ?? tr.positions?.[0] ?? tr.initial?.q ?? tr.control_points?.[0] ?? new Array(n).fill(0);
+    const goal = tr.goal ?? tr.positions?.[tr.positions.length - 1] ?? tr.control_points?.[tr.control_points.length - 1] ?? start;
     this.startInputs.forEach((input, j) => {
       setNum(input, start[j] ?? 0);
       input.previousElementSibling.value = input.value;
@@ -668,8 +674,9 @@ export class Editor {
     }
     if (type !== old.type || !('at' in old)) {
       delete req.trajectory.at;
-      if (['polynomial', 'waypoints', 'simulation'].includes(type)) req.trajectory.samples = samples;
+      if (['polynomial', 'waypoints', 'simulation', 'bspline'].includes(type)) req.trajectory.samples = samples;
     }
+    delete req.trajectory.optimize; // added by Optimize only (main.js)
 
     if ($('payload-on').checked) {
       req.payload = {

@@ -8,6 +8,7 @@ import { renderSummary, readSummary } from './summary.js';
 import { requestFromHash, hashForRequest, download, resultToCsv } from './export.js';
 import { fmt, escapeHtml } from './format.js';
 import { plainDocument, encodingOf } from './series.js';
+import { OptimizePanel, objectiveName, unavailableReason } from './optimize.js';
 
 const $ = (id) => document.getElementById(id);
 const SCRUB_STEPS = 10000;
@@ -20,8 +21,8 @@ const state = {
   modelId: null,
   model: null,
   request: null, // the last request sent
-  current: null, // { request, result, label }
-  ghost: null, // the previous one, when comparing
+  current: null, // { request, result, label }; an optimized one also { optimization, baseline }
+  ghost: null, // the previous one, when comparing (after Optimize: the move as it was, role 'baseline')
   error: null,
   time: 0,
   playing: false,
@@ -46,6 +47,7 @@ const editor = new Editor({
     syncMarkers();
   },
 });
+const optimizer = new OptimizePanel({ onChange: () => ($('preset-select').value = '') });
 
 // --- describing a request --------------------------------------------------------------------
 
@@ -55,7 +57,12 @@ function describe(request, { short = false } = {}) {
   if (t.type === 'polynomial') s = short ? `deg ${t.degree} · ${t.duration} s` : `degree ${t.degree} · ${t.duration} s`;
   else if (t.type === 'waypoints') s = `${t.times?.length ?? 0} waypoints · ${t.times?.[t.times.length - 1]} s`;
   else if (t.type === 'simulation') s = short ? `sim. order ${t.order} · ${t.duration} s` : `simulation of order ${t.order} · ${t.duration} s`;
+  else if (t.type === 'bspline') s = short ? `B-spline deg ${t.degree} · ${t.knots?.[t.knots.length - 1]} s` : `B-spline of degree ${t.degree} · ${t.control_points?.length ?? 0} points · ${t.knots?.[t.knots.length - 1]} s`;
   else s = t.type ?? 'trajectory';
+  if (t.optimize) {
+    const o = t.optimize;
+    s = short ? `opt. ${objectiveName(o.objective)} · ${s}` : `optimized for ${objectiveName(o.objective)} dt (${o.knots ?? 4} knots${o.limits ? ', limits' : ''}) · ${s}`;
+  }
   if (request?.payload && !short) s += ` · ${fmt(request.payload.mass, 3)} kg`;
   return s;
 }
@@ -78,6 +85,7 @@ async function loadModel(id) {
   state.modelId = id;
   $('model-select').value = id;
   editor.setModel(model);
+  optimizer.setModel(model);
   await view.setModel(model, dropped?.files ?? []);
   $('viewer-loading').hidden = true;
   state.manualPose = null;
@@ -174,6 +182,7 @@ async function applyRequest(request) {
     await loadModel(id);
   }
   editor.setFromRequest(request);
+  optimizer.setFromRequest(request);
   syncMarkers();
 }
 
@@ -189,54 +198,124 @@ function syncMarkers() {
   view.setPayload(editor.payload());
   view.setSensor(editor.sensor());
   updateLegend();
+  syncOptimize();
+}
+
+// Optimize is there for the moves the server designs (polynomial, waypoints, B-spline); for
+// the others its button is disabled and says why, and the panel shows the reason.
+function syncOptimize() {
+  const reason = optimizer.syncType($('traj-type').value);
+  const b = $('optimize');
+  b.dataset.unavailable = reason ? 'true' : 'false';
+  b.disabled = state.busy || !!reason;
+  b.title = reason
+    ? `Optimize is not available: ${reason}`
+    : 'Optimize (Ctrl+Shift+Enter): the server reshapes the editor\'s move (start, goal and duration kept) to lower the objective chosen under Motion design; the move as it was stays as the ghost';
 }
 
 // --- compute -----------------------------------------------------------------------------------
 
-async function compute() {
+const sameRequest = (a, b) => JSON.stringify(a) === JSON.stringify(b);
+
+// The request without its motion design: the move as the editor has it.
+function plainRequest(request) {
+  const out = JSON.parse(JSON.stringify(request));
+  if (out.trajectory) delete out.trajectory.optimize;
+  return out;
+}
+
+// Compute: the editor's request. Optimize ({optimize: true}): the same request with the Motion
+// design panel's trajectory.optimize; the response is the optimized move, and the move as it
+// was (this request without optimize: the one shown, or computed alongside) becomes the ghost
+// when comparing. {ghost}: the ghost to keep instead of the previous result.
+async function compute({ optimize = false, ghost } = {}) {
   if (state.busy) return;
   const request = editor.toRequest(state.modelId);
+  if (optimize) {
+    const reason = unavailableReason(request.trajectory?.type);
+    if (reason) {
+      setStatus(`Optimize is not available: ${reason}`, 'error');
+      return;
+    }
+    request.trajectory.optimize = optimizer.spec();
+  }
   state.request = request;
   if (!state.dropped || state.dropped.id !== state.modelId) history.replaceState(null, '', hashForRequest(request));
   editor.clearErrors();
-  setBusy(true);
+  setBusy(true, optimize);
   const t0 = performance.now();
   try {
-    const result = await api.energy(withRobot(request));
+    const compare = $('compare').checked;
+    let baseline = null;
+    let result;
+    if (optimize) {
+      const plain = plainRequest(request);
+      const known = [state.current, state.current?.baseline, state.ghost].find((e) => e && !e.optimization && sameRequest(e.request, plain));
+      const [optimized, base] = await Promise.all([
+        api.energy(withRobot(request)),
+        known || !compare ? known ?? null : api.energy(withRobot(plain)).then((r) => ({ request: plain, result: r, label: describe(plain), short: describe(plain, { short: true }) })),
+      ]);
+      result = optimized;
+      baseline = base;
+    } else {
+      result = await api.energy(withRobot(request));
+    }
     state.lastComputeMs = performance.now() - t0;
-    if ($('compare').checked && state.current && state.current.request.model === request.model) state.ghost = state.current;
-    else if (!$('compare').checked) state.ghost = null;
+    if (!compare) state.ghost = null;
+    else if (baseline) state.ghost = { ...baseline, role: 'baseline' };
+    else if (ghost !== undefined) state.ghost = ghost;
+    else if (state.current && state.current.request.model === request.model) state.ghost = { ...state.current, role: 'previous' };
     state.current = { request, result, label: describe(request), short: describe(request, { short: true }) };
+    if (result.optimization) {
+      state.current.optimization = result.optimization;
+      state.current.baseline = baseline ?? (state.ghost?.role === 'baseline' ? state.ghost : null);
+    }
     state.error = null;
     showResult();
-    setStatus(`✓ ${result.time.length} samples`, 'ok');
+    const o = result.optimization;
+    if (o) setStatus(`✓ ${objectiveName(o.objective)} ${o.reduction_percent >= 0 ? '−' : '+'}${fmt(Math.abs(o.reduction_percent), 3)} % · ${String(o.status).replace(/_/g, ' ')}`, o.status === 'converged' ? 'ok' : '');
+    else setStatus(`✓ ${result.time.length} samples`, 'ok');
     $('status').title = `computed in ${Math.round(state.lastComputeMs)} ms (${encodingOf(result).toUpperCase()})`;
   } catch (err) {
     const error = err instanceof ApiError ? { code: err.code, message: err.message, field: err.field } : { code: 'client', message: String(err), field: '' };
+    if (err instanceof ApiError && err.optimization) error.optimization = err.optimization;
     state.error = error;
     editor.showError(error);
+    if (error.optimization) {
+      const types = Object.fromEntries((state.model?.joints ?? []).map((j) => [j.name, j.type]));
+      optimizer.showInfeasible(error.optimization, types);
+    }
+    if (/^\/trajectory\/optimize\/limits\/generalized_force/.test(error.field ?? '')) $('opt-torque-limits').open = true;
     setStatus(error.field ? `error at ${error.field}` : 'error', 'error');
   } finally {
     setBusy(false);
   }
 }
 
-function setBusy(on) {
+function setBusy(on, optimizing = false) {
   state.busy = on;
-  const b = $('compute');
-  b.disabled = on;
-  b.classList.toggle('busy', on);
-  b.querySelector('.label').textContent = on ? 'Computing…' : 'Compute';
+  for (const [id, label, busyLabel] of [['compute', 'Compute', 'Computing…'], ['optimize', 'Optimize', 'Optimizing…']]) {
+    const b = $(id);
+    b.disabled = on || (id === 'optimize' && b.dataset.unavailable === 'true');
+    const mine = on && (id === 'optimize') === optimizing;
+    b.classList.toggle('busy', mine);
+    b.querySelector('.label').textContent = mine ? busyLabel : label;
+  }
   document.body.classList.toggle('busy', on);
   $('plots').setAttribute('aria-busy', String(on));
-  if (on) setStatus('computing…');
+  if (on) setStatus(optimizing ? 'optimizing…' : 'computing…');
+}
+
+function ghostLabel(ghost) {
+  if (!ghost) return '';
+  return ghost.role === 'baseline' ? `as it was: ${ghost.label}` : ghost.label;
 }
 
 function showResult() {
   const cur = state.current;
   const result = cur?.result;
-  plots.render(result, state.ghost && { result: state.ghost.result, label: `prev. ${state.ghost.short}` }, cur?.short);
-  renderSummary($('summary'), result, state.ghost, { current: cur?.label, ghost: state.ghost?.label });
+  plots.render(result, state.ghost && { result: state.ghost.result, label: `${state.ghost.role === 'baseline' ? 'not opt.' : 'prev.'} ${state.ghost.short}` }, cur?.short);
+  renderSummary($('summary'), result, state.ghost, { current: cur?.label, ghost: ghostLabel(state.ghost) });
   $('clear-ghost').disabled = !state.ghost;
   $('export-csv').disabled = !result;
   $('export-json').disabled = !result;
@@ -345,7 +424,50 @@ function baseName() {
   const r = state.current?.request;
   const t = r?.trajectory ?? {};
   const kind = t.type === 'polynomial' ? `deg${t.degree}-T${t.duration}` : t.type === 'simulation' ? `sim${t.order}-T${t.duration}` : t.type ?? '';
-  return `appell-${r?.model ?? 'result'}-${kind}`;
+  return `appell-${r?.model ?? 'result'}-${kind}${t.optimize ? `-opt-${t.optimize.objective ?? 'energy_2'}` : ''}`;
+}
+
+// --- the optimized move ----------------------------------------------------------------------
+
+// The request of the optimized move: the request sent, its trajectory the optimization's
+// B-spline (plain arrays, whatever the encoding of the answer).
+function optimizedRequest() {
+  const cur = state.current;
+  const t = cur?.optimization?.trajectory;
+  if (!t) return null;
+  const request = plainRequest(cur.request);
+  request.trajectory = plainDocument(t);
+  return request;
+}
+
+// "use as the move": the B-spline becomes the editor's trajectory and is computed; the move
+// the optimization started from stays the ghost.
+function useOptimized() {
+  const request = optimizedRequest();
+  if (!request || state.busy) return;
+  const baseline = state.current.baseline;
+  // (the same model: no await before compute, which marks the page busy at once)
+  editor.setFromRequest(request);
+  $('preset-select').value = '';
+  syncMarkers();
+  return compute({ ghost: baseline ? { ...baseline, role: 'baseline' } : undefined });
+}
+
+async function copyOptimized() {
+  const request = optimizedRequest();
+  if (!request) return;
+  try {
+    await navigator.clipboard.writeText(JSON.stringify(request.trajectory, null, 1));
+    setStatus('B-spline JSON copied', 'ok');
+  } catch {
+    setStatus('the clipboard is not available: download it instead', 'error');
+  }
+}
+
+function downloadOptimized() {
+  const request = optimizedRequest();
+  if (!request) return;
+  download(`${baseName()}-bspline.json`, new Blob([JSON.stringify(request, null, 1)], { type: 'application/json' }));
 }
 
 async function exportPng() {
@@ -398,6 +520,13 @@ async function copyLink() {
 
 function wire() {
   $('compute').addEventListener('click', () => compute());
+  $('optimize').addEventListener('click', () => compute({ optimize: true }));
+  $('summary').addEventListener('click', (e) => {
+    const action = e.target.closest('[data-action]')?.dataset.action;
+    if (action === 'use-optimized') useOptimized();
+    else if (action === 'copy-optimized') copyOptimized();
+    else if (action === 'download-optimized') downloadOptimized();
+  });
   $('open-urdf').addEventListener('click', () => $('urdf-files').click());
   $('open-urdf-folder').addEventListener('click', () => $('urdf-folder').click());
   for (const input of [$('urdf-files'), $('urdf-folder')])
@@ -483,7 +612,7 @@ function wire() {
   document.addEventListener('keydown', (e) => {
     if ((e.ctrlKey || e.metaKey) && e.key === 'Enter') {
       e.preventDefault();
-      compute();
+      compute({ optimize: e.shiftKey && $('optimize').dataset.unavailable !== 'true' });
       return;
     }
     if (e.key !== ' ' && e.code !== 'Space') return;
@@ -497,7 +626,7 @@ function wire() {
     const request = requestFromHash(location.hash);
     if (request && JSON.stringify(request) !== JSON.stringify(state.request)) {
       await applyRequest(request);
-      await compute();
+      await compute({ optimize: !!request.trajectory?.optimize });
     }
   });
 }
@@ -523,7 +652,8 @@ async function start() {
       await loadModel(models[0].id);
       editor.setFromRequest(defaultRequest(state.model));
     }
-    await compute();
+    // a link to an optimized move reopens as that optimization
+    await compute({ optimize: !!fromHash?.trajectory?.optimize });
   } catch (err) {
     setStatus(`cannot start: ${err.message}`, 'error');
     if (err instanceof ApiError && err.field) editor.showError({ message: err.message, field: err.field });
@@ -538,6 +668,10 @@ window.appell = {
   armJointAngle: (name) => view.jointAngle(name),
   cursorTimes: () => plots.cursorTimes(),
   summary: () => readSummary($('summary')),
+  // the summary's optimization report as shown (exact numbers from its data attributes)
+  optimization: () => readSummary($('summary')).optimization ?? null,
+  optimizedRequest,
+  useOptimized,
   // the current (or previous) result as its JSON document, and how it came (cbor or json)
   resultDocument: (which = 'current') => plainDocument(state[which]?.result),
   resultEncoding: (which = 'current') => encodingOf(state[which]?.result),

@@ -2,6 +2,7 @@
 // peaks beside them), generalized-force peaks per joint, the limit warnings and, for a
 // simulation, its integrator's report (steps, error, energy balance, initial forces, limits).
 import { fmt, prettyUnit, orderLabel, ORDER_NAMES, escapeHtml, unitFor } from './format.js';
+import { objectiveName, objectiveUnits, limitKindName, limitUnit } from './optimize.js';
 
 export function renderSummary(host, result, ghost, labels) {
   if (!result) {
@@ -76,10 +77,57 @@ export function renderSummary(host, result, ghost, labels) {
 
   host.innerHTML = `
     <div class="summary-head"><h2>Summary</h2><span class="muted">${escapeHtml(labels?.current ?? '')}${g ? ` · <span class="ghost-swatch"></span> ${escapeHtml(labels?.ghost ?? '')}` : ''}</span></div>
+    ${optimizationReport(result)}
     ${energyTable}
     <div class="warn-box">${warningList}${extra.join('')}</div>
     ${simulationReport(result, ghost?.result, labels)}
     ${forceTable}`;
+}
+
+// An optimization's report (the response's "optimization"): the objective's reduction, from
+// what to what, how the search ended, the limits it runs along, and the optimized move (a
+// B-spline request) to use, copy or download. Exact numbers are in data-value attributes.
+const STATUS_TEXT = {
+  converged: ['ok', '✓ converged'],
+  iteration_limit: ['warn', '⚠ stopped at the iteration limit'],
+  infeasible: ['warn', '⚠ no move tried met the limits'],
+};
+
+function optimizationReport(result) {
+  const o = result.optimization;
+  if (!o) return '';
+  const types = Object.fromEntries((result.joints ?? []).map((name, j) => [name, result.joint_types?.[j]]));
+  const name = objectiveName(o.objective);
+  const units = prettyUnit(objectiveUnits(o.objective_units, result.joint_types));
+  const r = o.reduction_percent;
+  // a reduction is a change of −r %
+  const change = r == null ? '—' : r === 0 ? '±0 %' : `${r > 0 ? '−' : '+'}${fmt(Math.abs(r), 3)} %`;
+  const num = (key, v, digits = 4) => `<span class="num" data-opt="${key}" data-value="${v ?? ''}" title="${v ?? ''}">${v == null ? '—' : Number.isInteger(v) ? String(v) : fmt(v, digits)}</span>`;
+  const [statusClass, statusText] = STATUS_TEXT[o.status] ?? ['warn', String(o.status ?? '')];
+  const active = o.active_limits ?? [];
+  const limitItem = (l, cls) => {
+    const unit = limitUnit(l.kind, types[l.joint]);
+    return `<li class="${cls}" data-joint="${escapeHtml(l.joint ?? '')}" data-kind="${escapeHtml(l.kind ?? '')}" data-value="${l.value ?? ''}" data-limit="${l.limit ?? ''}" data-time="${l.time ?? ''}">${escapeHtml(l.joint ?? '')}: ${escapeHtml(limitKindName(l.kind))} ${fmt(Math.abs(l.value))} of ${fmt(l.limit)} ${escapeHtml(unit)} at t = ${fmt(l.time)} s</li>`;
+  };
+  const limits = active.length
+    ? `<ul class="active-limits"><li class="muted">active limits:</li>${active.map((l) => limitItem(l, 'active-limit')).join('')}</ul>`
+    : '<p class="muted active-limits">no limit is active at the optimum</p>';
+  const worst = o.worst_violation ? `<ul class="active-limits"><li class="muted">worst violation:</li>${limitItem(o.worst_violation, 'worst-violation')}</ul>` : '';
+  const t = o.trajectory;
+  const spline = t ? `B-spline of degree ${t.degree}, ${t.control_points?.length ?? 0} control points` : '';
+  return `<div class="optimization-report" data-status="${escapeHtml(o.status ?? '')}" data-objective="${escapeHtml(o.objective ?? '')}">
+    <div class="opt-head">
+      <span class="opt-title">${escapeHtml(name)}: <span class="opt-reduction" data-opt="reduction_percent" data-value="${r ?? ''}" title="reduction ${r ?? ''} %">${change}</span></span>
+      <span class="opt-status ${statusClass}" data-opt="status">${escapeHtml(statusText)}</span>
+    </div>
+    <div class="opt-line">${escapeHtml(name)} dt ${num('objective_start', o.objective_start)} → ${num('objective_end', o.objective_end)} <span class="unit">${escapeHtml(units)}</span></div>
+    <div class="opt-line muted">${num('iterations', o.iterations)} iterations · ${num('evaluations', o.evaluations)} evaluations · ${num('variables', o.variables)} variables · ${num('seconds', o.seconds, 3)} s</div>
+    ${limits}${worst}
+    ${t ? `<div class="opt-line opt-actions"><span class="muted">${escapeHtml(spline)}:</span>
+      <button type="button" class="link-button" data-action="use-optimized" title="Make the optimized B-spline the editor's move (sent as it is; its control points are not editable)">use as the move</button>
+      <button type="button" class="link-button" data-action="copy-optimized" title="Copy the trajectory object of the optimized move (JSON)">copy JSON</button>
+      <button type="button" class="link-button" data-action="download-optimized" title="Download the request of the optimized move (JSON)">download</button></div>` : ''}
+  </div>`;
 }
 
 // A simulation's report (the response's "simulation"), the previous one's beside it.
@@ -155,6 +203,16 @@ export function readSummary(host) {
   for (const td of host.querySelectorAll('[data-ghost-peak]')) (out.ghost[td.dataset.ghostPeak] ??= {}).peak = Number(td.textContent);
   for (const td of host.querySelectorAll('[data-ghost-peak-time]')) (out.ghost[td.dataset.ghostPeakTime] ??= {}).peak_time = Number(td.textContent);
   for (const li of host.querySelectorAll('.warning')) out.warnings.push(li.textContent.replace('⚠', '').trim());
+  const opt = host.querySelector('.optimization-report');
+  if (opt) {
+    out.optimization = { status: opt.dataset.status, objective: opt.dataset.objective, text: opt.querySelector('.opt-title').textContent.trim() };
+    for (const el of opt.querySelectorAll('[data-opt]')) if (el.dataset.value != null) out.optimization[el.dataset.opt] = el.dataset.value === '' ? null : Number(el.dataset.value);
+    out.optimization.statusText = opt.querySelector('.opt-status').textContent.trim();
+    const limit = (li) => ({ joint: li.dataset.joint, kind: li.dataset.kind, value: Number(li.dataset.value), limit: Number(li.dataset.limit), time: Number(li.dataset.time), text: li.textContent.trim() });
+    out.optimization.activeLimits = [...opt.querySelectorAll('.active-limit')].map(limit);
+    const worst = opt.querySelector('.worst-violation');
+    if (worst) out.optimization.worstViolation = limit(worst);
+  }
   if (host.querySelector('.simulation-report')) {
     out.simulation = {};
     out.ghostSimulation = {};

@@ -1,0 +1,217 @@
+// Motion design over the API: the "bspline" trajectory type, "optimize" on polynomial,
+// waypoints and bspline moves, the negrean2015_gentlest preset, replay of the returned move,
+// limits at denser samples, the 422 of impossible limits, bad input by its field, the CLI.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <numbers>
+
+#include "api/energy_request.hpp"
+#include "api/errors.hpp"
+#include "api/presets.hpp"
+#include "support/bundled_catalog.hpp"
+#include "support/checks.hpp"
+#include "support/robots.hpp"
+
+namespace appell {
+namespace {
+
+using nlohmann::json;
+using test::bundledCatalog;
+
+json run(const json& request) { return api::energy(request, bundledCatalog()); }
+
+// The seed's move at 1.0 s (FANUC joint 3 from 0 to π, degree 5), without the payload.
+json seedMove(json optimize = nullptr) {
+  json t = {{"type", "polynomial"}, {"degree", 5}, {"duration", 1.0}, {"start", {0, 0, 0, 0, 0}},
+            {"goal", {0, 0, std::numbers::pi, 0, 0}}, {"samples", 101}};
+  if (!optimize.is_null()) t["optimize"] = std::move(optimize);
+  return {{"model", "fanuc_lrmate200ic5h"}, {"orders", {2}}, {"trajectory", t}};
+}
+
+double maxAbs(const json& rows, int column) {
+  double m = 0;
+  for (const json& row : rows) m = std::max(m, std::abs(row[column].get<double>()));
+  return m;
+}
+
+TEST(MotionDesignRequest, TheGentlestSeedMoveHalvesTheJerkEnergyAndReplaysExactly) {
+  const json gentlest = run({{"preset", "negrean2015_gentlest"}});
+  const json& o = gentlest["optimization"];
+  EXPECT_EQ(o["status"], "converged");
+  EXPECT_EQ(o["objective"], "energy_2");
+  EXPECT_GT(o["reduction_percent"].get<double>(), 50);
+  EXPECT_NEAR(o["reduction_percent"].get<double>(),
+              100 * (1 - o["objective_end"].get<double>() / o["objective_start"].get<double>()), 1e-9);
+  // objective_start is ∫E^(2) of the seed's move at 1.0 s: the trapezoid over 2001 samples agrees.
+  json seed = run({{"preset", "negrean2015"}, {"orders", {2}}, {"trajectory", {{"duration", 1.0}, {"samples", 2001}}}});
+  EXPECT_NEAR(seed["summary"]["energy"]["2"]["integral"].get<double>(), o["objective_start"].get<double>(),
+              1e-5 * o["objective_start"].get<double>());
+  // The returned bspline, evaluated without changing it, gives the same objective and the same series.
+  json replay = api::expandPreset({{"preset", "negrean2015"}});  // the seed's robot and payload
+  replay["trajectory"] = o["trajectory"];
+  replay["trajectory"]["optimize"] = {{"objective", "energy_2"}, {"max_iterations", 0}};
+  const json again = run(replay);
+  EXPECT_EQ(again["optimization"]["iterations"], 0);
+  EXPECT_NEAR(again["optimization"]["objective_start"].get<double>(), o["objective_end"].get<double>(),
+              1e-12 * o["objective_end"].get<double>());
+  EXPECT_EQ(again["optimization"]["objective_end"], again["optimization"]["objective_start"]);
+  EXPECT_EQ(again["optimization"]["trajectory"]["control_points"], o["trajectory"]["control_points"]);
+  replay["trajectory"].erase("optimize");
+  const json plain = run(replay);
+  EXPECT_EQ(plain["time"], gentlest["time"]);
+  EXPECT_EQ(plain["qddd"], gentlest["qddd"]);
+  EXPECT_EQ(plain["energy"], gentlest["energy"]);
+  EXPECT_FALSE(plain.contains("optimization"));
+}
+
+// σ(s) = 10s³ − 15s⁴ + 6s⁵ is the Bernstein sum B₃ + B₄ + B₅ of degree 5: the Bézier curve with
+// control points (q₀, q₀, q₀, q₁, q₁, q₁) is the seed's polynomial.
+TEST(MotionDesignRequest, ABezierBsplineIsThePolynomialItEquals) {
+  const json polynomial = run(seedMove());
+  const json zero = {0, 0, 0, 0, 0}, goal = {0, 0, std::numbers::pi, 0, 0};
+  json request = seedMove();
+  request["trajectory"] = {{"type", "bspline"}, {"degree", 5}, {"knots", {0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1}},
+                           {"control_points", {zero, zero, zero, goal, goal, goal}}, {"samples", 101}};
+  const json spline = run(request);
+  for (const char* key : {"q", "qd", "qdd", "qddd"})
+    for (int s = 0; s < 101; s += 10)
+      EXPECT_TRUE(test::relativelyNear(spline[key][s][2].get<double>(), polynomial[key][s][2].get<double>(), 1e-12)) << key << " " << s;
+  for (int s = 0; s < 101; s += 10)
+    EXPECT_TRUE(test::relativelyNear(spline["energy"]["2"][s].get<double>(), polynomial["energy"]["2"][s].get<double>(), 1e-11));
+}
+
+TEST(MotionDesignRequest, SpeedAndTorqueLimitsHoldAtTenTimesDenserSamples) {
+  const json limits = {{"velocity", true}, {"generalized_force", {nullptr, 11.0, 9.0, nullptr, nullptr}}};
+  const json response = run(seedMove({{"objective", "energy_2"}, {"limits", limits}}));
+  const json& o = response["optimization"];
+  EXPECT_EQ(o["status"], "converged");
+  ASSERT_FALSE(o["active_limits"].empty());
+  for (const json& l : o["active_limits"]) EXPECT_LE(std::abs(l["value"].get<double>()), l["limit"].get<double>());
+  json dense = seedMove();
+  dense["trajectory"] = o["trajectory"];
+  dense["trajectory"]["samples"] = 1001;
+  const json replayed = run(dense);
+  const engine::Model& fanuc = *bundledCatalog().model("fanuc_lrmate200ic5h");
+  ASSERT_EQ(fanuc.dof, fanuc.nq);  // no mimics: joints and coordinates alike
+  for (int c = 0; c < 5; ++c) EXPECT_LE(maxAbs(replayed["qd"], c), fanuc.limits[c].velocity) << c;
+  EXPECT_LE(maxAbs(replayed["generalized_force"]["0"], 1), 11.0);
+  EXPECT_LE(maxAbs(replayed["generalized_force"]["0"], 2), 9.0);
+  EXPECT_LT(o["objective_end"].get<double>(), o["objective_start"].get<double>());
+}
+
+TEST(MotionDesignRequest, AWaypointMoveKeepsItsWaypoints) {
+  json request = seedMove();
+  request["trajectory"] = {{"type", "waypoints"},
+                           {"times", {0, 0.5, 1.0}},
+                           {"positions", {{0, 0, 0, 0, 0}, {0, 0.2, 1.2, 0, 0}, {0, 0, std::numbers::pi, 0, 0}}},
+                           {"at", {0, 0.25, 0.5, 0.75, 1.0}},
+                           {"optimize", {{"objective", "torque_change"}, {"knots", 2}}}};
+  const json response = run(request);
+  EXPECT_EQ(response["optimization"]["status"], "converged");
+  EXPECT_LT(response["optimization"]["objective_end"].get<double>(), response["optimization"]["objective_start"].get<double>());
+  EXPECT_TRUE(test::relativelyNear(response["q"][2][1].get<double>(), 0.2, 1e-12));
+  EXPECT_TRUE(test::relativelyNear(response["q"][2][2].get<double>(), 1.2, 1e-12));
+  EXPECT_EQ(response["optimization"]["trajectory"]["at"], request["trajectory"]["at"]);
+  EXPECT_EQ(response["optimization"]["trajectory"]["degree"], 9);
+}
+
+TEST(MotionDesignRequest, ImpossibleLimitsAre422WithTheWorstViolation) {
+  try {
+    run(seedMove({{"limits", {{"generalized_force", {nullptr, 5.0, nullptr, nullptr, nullptr}}}}}));
+    FAIL() << "no error";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.status, 422);
+    EXPECT_EQ(e.code, "infeasible_limits");
+    EXPECT_EQ(e.field, "/trajectory/optimize/limits");
+    EXPECT_NE(std::string(e.what()).find("joint_2"), std::string::npos) << e.what();
+    const json body = api::errorBody(e)["error"];
+    EXPECT_EQ(body["optimization"]["status"], "infeasible");
+    EXPECT_EQ(body["optimization"]["worst_violation"]["joint"], "joint_2");
+    EXPECT_EQ(body["optimization"]["worst_violation"]["kind"], "generalized_force");
+    EXPECT_GT(std::abs(body["optimization"]["worst_violation"]["value"].get<double>()), 5.0);
+  }
+}
+
+struct BadDesign {
+  const char* name;
+  json patch;  // merged into the request
+  const char* field;
+};
+
+class MotionDesignErrors : public ::testing::TestWithParam<BadDesign> {};
+
+TEST_P(MotionDesignErrors, NameTheField) {
+  json request = seedMove({{"objective", "energy_2"}});
+  request.merge_patch(GetParam().patch);
+  try {
+    run(request);
+    FAIL() << "no error";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.field, GetParam().field) << e.what();
+    EXPECT_GE(e.status, 400);
+    EXPECT_LT(e.status, 500);
+  }
+}
+
+const json kBezierKnots = {0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1};
+const json kZero = {0, 0, 0, 0, 0};
+
+INSTANTIATE_TEST_SUITE_P(
+    Requests, MotionDesignErrors,
+    ::testing::Values(
+        BadDesign{"NegativeKnots", {{"trajectory", {{"optimize", {{"knots", -1}}}}}}, "/trajectory/optimize/knots"},
+        BadDesign{"TooManyKnots", {{"trajectory", {{"optimize", {{"knots", 33}}}}}}, "/trajectory/optimize/knots"},
+        BadDesign{"UnknownObjective", {{"trajectory", {{"optimize", {{"objective", "jerk"}}}}}}, "/trajectory/optimize/objective"},
+        BadDesign{"LimitsOfTheWrongSize", {{"trajectory", {{"optimize", {{"limits", {{"generalized_force", {1, 2}}}}}}}}},
+                  "/trajectory/optimize/limits/generalized_force"},
+        BadDesign{"UnknownLimit", {{"trajectory", {{"optimize", {{"limits", {{"energy", {{"2", 1}}}}}}}}}}, "/trajectory/optimize/limits/energy"},
+        BadDesign{"HoldAboveWhatTheMoveFixes", {{"trajectory", {{"optimize", {{"hold", 3}}}}}}, "/trajectory/optimize/hold"},
+        BadDesign{"NoFreedom", {{"trajectory", {{"degree", 9}, {"optimize", {{"hold", 4}, {"knots", 0}}}}}}, "/trajectory/optimize/knots"},
+        BadDesign{"NegativeIterations", {{"trajectory", {{"optimize", {{"max_iterations", -1}}}}}}, "/trajectory/optimize/max_iterations"},
+        BadDesign{"ZeroTolerance", {{"trajectory", {{"optimize", {{"tolerance", 0}}}}}}, "/trajectory/optimize/tolerance"},
+        BadDesign{"UnknownKey", {{"trajectory", {{"optimize", {{"method", "slsqp"}}}}}}, "/trajectory/optimize/method"},
+        BadDesign{"WithDurationTuning", {{"tune_duration", {{"velocity", true}}}}, "/tune_duration"},
+        BadDesign{"OnAState", {{"trajectory", {{"type", "state"}, {"q", {0, 0, 0, 0, 0}}, {"degree", nullptr}, {"duration", nullptr},
+                                               {"start", nullptr}, {"goal", nullptr}, {"samples", nullptr}}}},
+                  "/trajectory/optimize"},
+        BadDesign{"BsplineDegree", {{"trajectory", {{"type", "bspline"}, {"degree", 4}, {"start", nullptr}, {"goal", nullptr},
+                                                    {"duration", nullptr}}}},
+                  "/trajectory/degree"},
+        BadDesign{"BsplineNotClamped", {{"trajectory", {{"type", "bspline"}, {"knots", {0, 0, 0, 0, 0, 0.5, 1, 1, 1, 1, 1, 1}},
+                                                        {"control_points", json::array({kZero, kZero, kZero, kZero, kZero, kZero})},
+                                                        {"start", nullptr}, {"goal", nullptr}, {"duration", nullptr}}}},
+                  "/trajectory/knots"},
+        BadDesign{"BsplineFirstKnot", {{"trajectory", {{"type", "bspline"}, {"knots", {1, 1, 1, 1, 1, 1, 2, 2, 2, 2, 2, 2}},
+                                                       {"start", nullptr}, {"goal", nullptr}, {"duration", nullptr}}}},
+                  "/trajectory/knots/0"},
+        BadDesign{"BsplinePoints", {{"trajectory", {{"type", "bspline"}, {"knots", kBezierKnots},
+                                                    {"control_points", json::array({json::array({0, 0, 0, 0, 0})})},
+                                                    {"start", nullptr}, {"goal", nullptr}, {"duration", nullptr}}}},
+                  "/trajectory/control_points"}),
+    [](const ::testing::TestParamInfo<BadDesign>& info) { return info.param.name; });
+
+// The CLI: a designed move on standard output, exit 2 and the field for bad input.
+TEST(MotionDesignRequest, TheCliDesignsAndRefusesByExitStatus) {
+  const std::string dir = ::testing::TempDir();
+  const auto runCli = [&](const json& request, std::string& out) {
+    const std::string in = dir + "/design_request.json", output = dir + "/design_response.json";
+    std::ofstream(in) << request.dump();
+    const int status = std::system((std::string(APPELL_BINARY) + " energy " + in + " > " + output + " 2>&1").c_str());
+    std::ifstream file(output);
+    out.assign(std::istreambuf_iterator<char>(file), {});
+    return WEXITSTATUS(status);
+  };
+  std::string out;
+  EXPECT_EQ(runCli({{"preset", "negrean2015_gentlest"}, {"orders", {2}}}, out), 0);
+  const json response = json::parse(out);
+  EXPECT_EQ(response["optimization"]["status"], "converged");
+  EXPECT_EQ(response["optimization"]["trajectory"]["type"], "bspline");
+  EXPECT_EQ(runCli(seedMove({{"knots", 40}}), out), 2);
+  EXPECT_NE(out.find("/trajectory/optimize/knots"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace appell
