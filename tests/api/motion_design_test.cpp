@@ -11,6 +11,7 @@
 #include "api/energy_request.hpp"
 #include "api/errors.hpp"
 #include "api/presets.hpp"
+#include "support/api_checks.hpp"
 #include "support/bundled_catalog.hpp"
 #include "support/checks.hpp"
 #include "support/robots.hpp"
@@ -146,14 +147,7 @@ class MotionDesignErrors : public ::testing::TestWithParam<BadDesign> {};
 TEST_P(MotionDesignErrors, NameTheField) {
   json request = seedMove({{"objective", "energy_2"}});
   request.merge_patch(GetParam().patch);
-  try {
-    run(request);
-    FAIL() << "no error";
-  } catch (const api::ApiError& e) {
-    EXPECT_EQ(e.field, GetParam().field) << e.what();
-    EXPECT_GE(e.status, 400);
-    EXPECT_LT(e.status, 500);
-  }
+  EXPECT_TRUE(test::refusedAt([&] { run(request); }, GetParam().field));
 }
 
 const json kBezierKnots = {0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1};

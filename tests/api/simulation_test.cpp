@@ -9,6 +9,7 @@
 #include "api/energy_request.hpp"
 #include "api/errors.hpp"
 #include "model/urdf_loader.hpp"
+#include "support/api_checks.hpp"
 #include "support/bundled_catalog.hpp"
 #include "support/checks.hpp"
 #include "support/kdl_reference.hpp"
@@ -139,14 +140,7 @@ class SimulationErrors : public ::testing::TestWithParam<BadSimulation> {};
 TEST_P(SimulationErrors, NameTheField) {
   json request = simulation(2, kStart, "generalized_force_rate", {{"constant", {0, 0, 0, 0, 0}}});
   request["trajectory"].merge_patch(GetParam().patch);
-  try {
-    run(request);
-    FAIL() << "no error";
-  } catch (const api::ApiError& e) {
-    EXPECT_EQ(e.field, GetParam().field) << e.what();
-    EXPECT_GE(e.status, 400);
-    EXPECT_LT(e.status, 500);
-  }
+  EXPECT_TRUE(test::refusedAt([&] { run(request); }, GetParam().field));
 }
 
 INSTANTIATE_TEST_SUITE_P(

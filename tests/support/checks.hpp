@@ -6,6 +6,8 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <random>
+#include <stdexcept>
+#include <string>
 #include <type_traits>
 
 namespace appell::test {
@@ -64,6 +66,17 @@ auto centralSecondDerivative(F f, double h) {
   using Value = std::decay_t<decltype(f(0.0))>;
   Value d = (-f(2 * h) + 16 * f(h) - 30 * f(0.0) + 16 * f(-h) - f(-2 * h)) / (12 * h * h);
   return d;
+}
+
+// The message of the std::invalid_argument that f throws ("" if it throws none).
+template <class F>
+std::string invalidArgument(F f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
 }
 
 }  // namespace appell::test

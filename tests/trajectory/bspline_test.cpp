@@ -46,7 +46,6 @@ TEST(BSpline, ReproducesAPolynomialOfItsDegreeWithEveryDerivative) {
     const double T = 1.3;
     // Inside knots of multiplicity 1, 2 and 3: the polynomial lies in the space all the same.
     const std::vector<double> knots = BSpline::clampedKnots(degree, 0, T, {0.2, 0.5, 0.5, 0.9, 0.9, 0.9, 1.1});
-    const int m = static_cast<int>(knots.size()) - degree - 1;
     Eigen::MatrixXd a(2, degree + 1);  // two joints' coefficients
     for (int i = 0; i < a.size(); ++i) a.data()[i] = u(rng);
     std::vector<double> times;
@@ -126,25 +125,14 @@ TEST(BSpline, AKnotOfMultiplicityMuLeavesDerivativesUpToDegreeMinusMuContinuous)
   EXPECT_EQ(breaks[2].continuity, 4);
 }
 
-// The message of the std::invalid_argument that f throws ("" if it throws none).
-template <class F>
-std::string invalidArgument(F f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
-}
-
 TEST(BSpline, BadInputNamesItsArgument) {
   const Eigen::MatrixXd six = Eigen::MatrixXd::Zero(1, 6);
-  EXPECT_EQ(invalidArgument([&] { BSpline(0, BSpline::clampedKnots(5, 0, 1, {}), six); }).rfind("degree:", 0), 0u);
-  EXPECT_EQ(invalidArgument([&] { BSpline(5, {0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1}, six); }).rfind("knots:", 0), 0u);  // not clamped
-  EXPECT_EQ(invalidArgument([&] { BSpline(5, {0, 0, 0, 0, 0, 0, 2, 1, 1, 1, 1, 1, 1}, Eigen::MatrixXd::Zero(1, 7)); }).rfind("knots:", 0), 0u);
-  EXPECT_EQ(invalidArgument([&] { BSpline(5, BSpline::clampedKnots(5, 0, 1, {0.5, 0.5, 0.5, 0.5, 0.5, 0.5}), Eigen::MatrixXd::Zero(1, 12)); })
+  EXPECT_EQ(test::invalidArgument([&] { BSpline(0, BSpline::clampedKnots(5, 0, 1, {}), six); }).rfind("degree:", 0), 0u);
+  EXPECT_EQ(test::invalidArgument([&] { BSpline(5, {0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1}, six); }).rfind("knots:", 0), 0u);  // not clamped
+  EXPECT_EQ(test::invalidArgument([&] { BSpline(5, {0, 0, 0, 0, 0, 0, 2, 1, 1, 1, 1, 1, 1}, Eigen::MatrixXd::Zero(1, 7)); }).rfind("knots:", 0), 0u);
+  EXPECT_EQ(test::invalidArgument([&] { BSpline(5, BSpline::clampedKnots(5, 0, 1, {0.5, 0.5, 0.5, 0.5, 0.5, 0.5}), Eigen::MatrixXd::Zero(1, 12)); })
                 .rfind("knots:", 0), 0u);  // multiplicity above the degree
-  EXPECT_EQ(invalidArgument([&] { BSpline(5, BSpline::clampedKnots(5, 0, 1, {}), Eigen::MatrixXd::Zero(1, 5)); }).rfind("control points:", 0), 0u);
+  EXPECT_EQ(test::invalidArgument([&] { BSpline(5, BSpline::clampedKnots(5, 0, 1, {}), Eigen::MatrixXd::Zero(1, 5)); }).rfind("control points:", 0), 0u);
   const BSpline spline(5, BSpline::clampedKnots(5, 0, 1, {}), six);
   EXPECT_THROW(spline.derivatives(1.1, 0), std::out_of_range);
   EXPECT_NO_THROW(spline.derivatives(1 + 1e-12, 0));

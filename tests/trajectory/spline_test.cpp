@@ -20,17 +20,6 @@ using trajectory::SmoothingOptions;
 using trajectory::SmoothingSpline;
 using trajectory::WaypointSpline;
 
-// The message of the std::invalid_argument that f throws ("" if it throws none).
-template <class F>
-std::string invalidArgument(F f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
-}
-
 // max over [a, b] (2001 points) of |q^(k)| per order k = 0 … maxOrder, at least 1: the scale
 // against which errors of q^(k) are judged.
 template <class Curve>
@@ -186,28 +175,28 @@ TEST(WaypointSpline, HandlesHundredsOfWaypoints) {
 TEST(WaypointSpline, RejectsBadInputWithFieldNamedMessages) {
   const Eigen::MatrixXd p = Eigen::MatrixXd::Zero(2, 5);
   const Eigen::VectorXd repeated = (Eigen::VectorXd(5) << 0, 0.5, 1, 1, 2).finished();
-  EXPECT_EQ(invalidArgument([&] { WaypointSpline(repeated, p); }),
+  EXPECT_EQ(test::invalidArgument([&] { WaypointSpline(repeated, p); }),
             "times: expected strictly increasing values, got t[3] = 1 <= t[2] = 1");
-  EXPECT_EQ(invalidArgument([&] { WaypointSpline(Eigen::VectorXd::Zero(1), Eigen::MatrixXd::Zero(2, 1)); }),
+  EXPECT_EQ(test::invalidArgument([&] { WaypointSpline(Eigen::VectorXd::Zero(1), Eigen::MatrixXd::Zero(2, 1)); }),
             "times: expected at least 2 values, got 1");
   const Eigen::VectorXd times = Eigen::VectorXd::LinSpaced(5, 0, 2);
   Eigen::VectorXd nan = times;
   nan(2) = std::nan("");
-  EXPECT_EQ(invalidArgument([&] { WaypointSpline(nan, p); }).rfind("times: expected finite values, got t[2] = ", 0), 0u);
-  EXPECT_EQ(invalidArgument([&] { WaypointSpline(times, Eigen::MatrixXd::Zero(2, 4)); }),
+  EXPECT_EQ(test::invalidArgument([&] { WaypointSpline(nan, p); }).rfind("times: expected finite values, got t[2] = ", 0), 0u);
+  EXPECT_EQ(test::invalidArgument([&] { WaypointSpline(times, Eigen::MatrixXd::Zero(2, 4)); }),
             "positions: expected n × (m+1) with n >= 1 joints and m+1 = 5 columns (one per time), got 2 × 4");
-  EXPECT_NE(invalidArgument([&] { WaypointSpline(times, Eigen::MatrixXd::Zero(0, 5)); }), "");
+  EXPECT_NE(test::invalidArgument([&] { WaypointSpline(times, Eigen::MatrixXd::Zero(0, 5)); }), "");
   Eigen::MatrixXd inf = p;
   inf(1, 2) = INFINITY;
-  EXPECT_EQ(invalidArgument([&] { WaypointSpline(times, inf); }), "positions: expected finite values, got positions(1, 2) = inf");
-  EXPECT_EQ(invalidArgument([&] { WaypointSpline(times, p, Eigen::MatrixXd::Zero(2, 5), Eigen::MatrixXd()); }),
+  EXPECT_EQ(test::invalidArgument([&] { WaypointSpline(times, inf); }), "positions: expected finite values, got positions(1, 2) = inf");
+  EXPECT_EQ(test::invalidArgument([&] { WaypointSpline(times, p, Eigen::MatrixXd::Zero(2, 5), Eigen::MatrixXd()); }),
             "startDerivatives: expected n × r with n = 2 joints and r <= 4 (columns: orders 1..4), got 2 × 5");
-  EXPECT_EQ(invalidArgument([&] { WaypointSpline(times, p, Eigen::MatrixXd(), Eigen::MatrixXd::Zero(3, 2)); })
+  EXPECT_EQ(test::invalidArgument([&] { WaypointSpline(times, p, Eigen::MatrixXd(), Eigen::MatrixXd::Zero(3, 2)); })
                 .rfind("endDerivatives: expected n × r with n = 2 joints", 0),
             0u);
   Eigen::MatrixXd nanEnd = Eigen::MatrixXd::Zero(2, 1);
   nanEnd(0, 0) = std::nan("");
-  EXPECT_EQ(invalidArgument([&] { WaypointSpline(times, p, nanEnd, Eigen::MatrixXd()); })
+  EXPECT_EQ(test::invalidArgument([&] { WaypointSpline(times, p, nanEnd, Eigen::MatrixXd()); })
                 .rfind("startDerivatives: expected finite values", 0),
             0u);
 
@@ -481,33 +470,33 @@ TEST(SmoothingSpline, RejectsBadInputWithFieldNamedMessages) {
   const Eigen::MatrixXd y = Eigen::MatrixXd::Zero(2, 20);
   Eigen::VectorXd repeated = t;
   repeated(4) = repeated(3);
-  EXPECT_EQ(invalidArgument([&] { SmoothingSpline(repeated, y); }).rfind("times: expected strictly increasing values, got t[4] = ", 0), 0u);
-  EXPECT_EQ(invalidArgument([&] { SmoothingSpline(t.head(7), y.leftCols(7)); }),
+  EXPECT_EQ(test::invalidArgument([&] { SmoothingSpline(repeated, y); }).rfind("times: expected strictly increasing values, got t[4] = ", 0), 0u);
+  EXPECT_EQ(test::invalidArgument([&] { SmoothingSpline(t.head(7), y.leftCols(7)); }),
             "times: expected at least 8 samples (penalty order 8), got 7");
   Eigen::VectorXd nan = t;
   nan(0) = std::nan("");
-  EXPECT_EQ(invalidArgument([&] { SmoothingSpline(nan, y); }).rfind("times: expected finite values, got t[0] = ", 0), 0u);
-  EXPECT_EQ(invalidArgument([&] { SmoothingSpline(t, Eigen::MatrixXd::Zero(2, 19)); }),
+  EXPECT_EQ(test::invalidArgument([&] { SmoothingSpline(nan, y); }).rfind("times: expected finite values, got t[0] = ", 0), 0u);
+  EXPECT_EQ(test::invalidArgument([&] { SmoothingSpline(t, Eigen::MatrixXd::Zero(2, 19)); }),
             "values: expected n × N with n >= 1 joints and N = 20 columns (one per time), got 2 × 19");
   Eigen::MatrixXd inf = y;
   inf(1, 3) = -INFINITY;
-  EXPECT_EQ(invalidArgument([&] { SmoothingSpline(t, inf); }), "values: expected finite values, got values(1, 3) = -inf");
+  EXPECT_EQ(test::invalidArgument([&] { SmoothingSpline(t, inf); }), "values: expected finite values, got values(1, 3) = -inf");
   SmoothingOptions options;
   options.degree = 6;
-  EXPECT_EQ(invalidArgument([&] { SmoothingSpline(t, y, options); }), "degree: expected 5, 7 or 9, got 6");
+  EXPECT_EQ(test::invalidArgument([&] { SmoothingSpline(t, y, options); }), "degree: expected 5, 7 or 9, got 6");
   options = SmoothingOptions();
   options.penaltyOrder = 8;
-  EXPECT_EQ(invalidArgument([&] { SmoothingSpline(t, y, options); }),
+  EXPECT_EQ(test::invalidArgument([&] { SmoothingSpline(t, y, options); }),
             "penaltyOrder: expected 0 (degree + 1) or 1..7, got 8");
   options = SmoothingOptions();
   options.smoothing = std::nan("");
-  EXPECT_EQ(invalidArgument([&] { SmoothingSpline(t, y, options); }).rfind("smoothing: expected a finite number", 0), 0u);
+  EXPECT_EQ(test::invalidArgument([&] { SmoothingSpline(t, y, options); }).rfind("smoothing: expected a finite number", 0), 0u);
   options = SmoothingOptions();
   options.weights = Eigen::VectorXd::Ones(19);
-  EXPECT_EQ(invalidArgument([&] { SmoothingSpline(t, y, options); }), "weights: expected N = 20 values, got 19");
+  EXPECT_EQ(test::invalidArgument([&] { SmoothingSpline(t, y, options); }), "weights: expected N = 20 values, got 19");
   options.weights = Eigen::VectorXd::Ones(20);
   options.weights(5) = 0;
-  EXPECT_EQ(invalidArgument([&] { SmoothingSpline(t, y, options); }), "weights: expected finite values > 0, got w[5] = 0");
+  EXPECT_EQ(test::invalidArgument([&] { SmoothingSpline(t, y, options); }), "weights: expected finite values > 0, got w[5] = 0");
 
   // Cross-validation needs more than 1.4 (d + 1) samples: 11.2 for the default septic.
   const auto samplesOf = [](int n) {
@@ -515,7 +504,7 @@ TEST(SmoothingSpline, RejectsBadInputWithFieldNamedMessages) {
     return std::pair<Eigen::VectorXd, Eigen::MatrixXd>(times, times.array().square().matrix().transpose());
   };
   const auto [t11, y11] = samplesOf(11);
-  EXPECT_EQ(invalidArgument([&] { SmoothingSpline(t11, y11); }),
+  EXPECT_EQ(test::invalidArgument([&] { SmoothingSpline(t11, y11); }),
             "11 samples are too few for cross-validation to choose the smoothing of a degree-7 fit (it needs more than "
             "1.4 (degree + 1) = 11.2); give more samples, a lower degree or a smoothing");
   const auto [t12, y12] = samplesOf(12);

@@ -3,7 +3,7 @@
 // rates), payload and accelerometer. It turns its fields into an energy request and back;
 // keys it has no field for (gravity, orders, inertia, end derivatives…) are kept from the
 // request it was last given.
-import { fmt, escapeHtml } from './format.js';
+import { fmt, escapeHtml, jointNameCell } from './format.js';
 
 const clone = (x) => (x === undefined ? undefined : JSON.parse(JSON.stringify(x)));
 const $ = (id) => document.getElementById(id);
@@ -201,11 +201,7 @@ export class Editor {
       const r = jointRange(j);
       const row = document.createElement('div');
       row.className = 'sg-row';
-      const name = document.createElement('span');
-      name.className = 'jname';
-      name.textContent = j.name;
-      name.title = `${j.name} [${r.unit}]`;
-      row.append(name);
+      row.append(jointNameCell(j.name, 'span', `${j.name} [${r.unit}]`));
       for (const which of ['start', 'goal']) {
         const cell = document.createElement('span');
         cell.className = 'sg-cell';
@@ -418,11 +414,7 @@ export class Editor {
     initial.append(head);
     this.model.joints.forEach((jt, j) => {
       const tr = document.createElement('tr');
-      const name = document.createElement('td');
-      name.className = 'jname';
-      name.textContent = jt.name;
-      name.title = jt.name;
-      tr.append(name);
+      tr.append(jointNameCell(jt.name));
       for (const k of keys) {
         const td = document.createElement('td');
         const input = document.createElement('input');
@@ -480,10 +472,7 @@ export class Editor {
       const r = rows[j];
       const tr = document.createElement('tr');
       tr.dataset.joint = jt.name;
-      const name = document.createElement('td');
-      name.className = 'jname';
-      name.textContent = jt.name;
-      name.title = jt.name;
+      const name = jointNameCell(jt.name);
       const kindCell = document.createElement('td');
       const kind = document.createElement('select');
       for (const [value, label, title] of LAW_KINDS) {

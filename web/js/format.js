@@ -49,3 +49,12 @@ export function unitFor(unit, types) {
   if (types.every((t) => t === 'prismatic')) return parts[1];
   return unit;
 }
+
+// The cell that names a joint in a per-joint table (or row): its name, shortened by CSS, whole in the title.
+export function jointNameCell(name, tag = 'td', title = name) {
+  const cell = document.createElement(tag);
+  cell.className = 'jname';
+  cell.textContent = name;
+  cell.title = title;
+  return cell;
+}

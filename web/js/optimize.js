@@ -1,7 +1,7 @@
 // Motion design: the options of "Optimize" (README.md: trajectory.optimize of the API). The
 // panel turns its fields into the request's `optimize` object and back, says when the editor's
 // trajectory cannot be optimized (and why), and names what the server's report holds.
-import { fmt, escapeHtml, orderLabel } from './format.js';
+import { fmt, escapeHtml, orderLabel, jointNameCell } from './format.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -83,11 +83,7 @@ export class OptimizePanel {
     this.inputs = { generalized_force: [], generalized_force_rate: [] };
     model.joints.forEach((j, idx) => {
       const tr = document.createElement('tr');
-      const name = document.createElement('td');
-      name.className = 'jname';
-      name.textContent = j.name;
-      name.title = j.name;
-      tr.append(name);
+      tr.append(jointNameCell(j.name));
       for (const kind of ['generalized_force', 'generalized_force_rate']) {
         const td = document.createElement('td');
         const input = document.createElement('input');
