@@ -88,6 +88,7 @@ add_library(appell_trajectory
   server/trajectory/smoothing_spline.cpp
   server/trajectory/simulation.cpp
   server/trajectory/bspline.cpp
+  server/trajectory/hermite_segments.cpp
   server/trajectory/optimization.cpp
   server/trajectory/validation.cpp)
 find_package(Boost 1.74 REQUIRED)  # header-only: Boost.Odeint integrates the simulations
@@ -122,9 +123,11 @@ add_library(appell_api
   server/api/sensor.cpp
   server/api/duration_tuning.cpp
   server/api/motion_design.cpp
+  server/api/ros_messages.cpp
   server/api/energy_request.cpp
   server/api/request_memory.cpp)
-target_link_libraries(appell_api PUBLIC appell_engine appell_model appell_trajectory nlohmann_json::nlohmann_json)
+find_package(yaml-cpp 0.7 REQUIRED)  # ROS messages as `ros2 topic echo` prints them
+target_link_libraries(appell_api PUBLIC appell_engine appell_model appell_trajectory nlohmann_json::nlohmann_json PRIVATE yaml-cpp)
 # The OpenAPI document and the inline-URDF cache (api data and support for server/http).
 target_sources(appell_api PRIVATE server/api/openapi.cpp server/api/urdf_cache.cpp)
 # Render requests (PNG of a pose, frames of a trajectory).

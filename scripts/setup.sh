@@ -9,6 +9,7 @@ packages=(
   libeigen3-dev                      # engine
   libboost-dev                       # Boost.Odeint (header-only): simulations
   libnlopt-cxx-dev                   # NLopt: motion design (SLSQP, L-BFGS)
+  libyaml-cpp-dev                    # ROS messages as YAML
   liburdfdom-dev libtinyxml2-dev libconsole-bridge-dev  # URDF models
   nlohmann-json3-dev libcpp-httplib-dev                 # JSON API and HTTP server
   libassimp-dev libosmesa6-dev libpng-dev               # meshes and off-screen renders

@@ -59,6 +59,7 @@ appell_test(api_tests
   api/published_robots_test.cpp
   api/simulation_test.cpp
   api/motion_design_test.cpp
+  api/ros_import_test.cpp
   LIBS appell_api nlohmann_json::nlohmann_json)
 add_dependencies(api_tests appell)
 

@@ -1,5 +1,6 @@
 #include "api/csv_table.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -15,6 +16,20 @@ std::string trimmed(const std::string& cell) {
   return cell.substr(first, cell.find_last_not_of(" \t\r") - first + 1);
 }
 
+// The cells of a line: comma-separated if it has a comma, else semicolon-separated if it has a
+// semicolon, else separated by spaces or tabs (UR's RTDE record.py writes spaces).
+std::vector<std::string> cellsOf(const std::string& line) {
+  std::vector<std::string> cells;
+  const char separator = line.find(',') != std::string::npos ? ',' : line.find(';') != std::string::npos ? ';' : ' ';
+  std::istringstream fields(line);
+  if (separator == ' ') {
+    for (std::string cell; fields >> cell;) cells.push_back(cell);
+    return cells;
+  }
+  for (std::string cell; std::getline(fields, cell, separator);) cells.push_back(trimmed(cell));
+  return cells;
+}
+
 }  // namespace
 
 CsvTable readCsvTable(const std::string& text, const std::string& pointer, int columns, const std::string& meaning,
@@ -27,9 +42,7 @@ CsvTable readCsvTable(const std::string& text, const std::string& pointer, int c
   for (int number = 1; std::getline(lines, line); ++number) {
     const auto first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#') continue;
-    std::vector<std::string> cells;
-    std::istringstream fields(line);
-    for (std::string cell; std::getline(fields, cell, ',');) cells.push_back(trimmed(cell));
+    const std::vector<std::string> cells = cellsOf(line);
     std::vector<double> numbers;
     bool numeric = true;
     for (const std::string& cell : cells) {
@@ -44,6 +57,7 @@ CsvTable readCsvTable(const std::string& text, const std::string& pointer, int c
       continue;
     }
     if (!numeric) invalidValue(pointer, at + "not a list of numbers");
+    if (columns <= 0 && rows == 0) columns = static_cast<int>(numbers.size());  // the first data line sets the count
     if (static_cast<int>(numbers.size()) != columns)
       invalidValue(pointer, at + "expected " + std::to_string(columns) + " numbers (" + meaning + "), got " +
                                 std::to_string(numbers.size()));
@@ -53,8 +67,39 @@ CsvTable readCsvTable(const std::string& text, const std::string& pointer, int c
     values.insert(values.end(), numbers.begin(), numbers.end());
     ++rows;
   }
-  table.rows = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(values.data(), rows, columns);
+  if (!table.header.empty() && static_cast<int>(table.header.size()) != columns && rows > 0)
+    invalidValue(pointer, "the header names " + std::to_string(table.header.size()) + " columns, the lines hold " +
+                              std::to_string(columns));
+  table.rows = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(values.data(), rows,
+                                                                                                       std::max(columns, 0));
   return table;
+}
+
+int csvColumn(const CsvTable& table, const std::string& name, const std::string& pointer) {
+  for (std::size_t c = 0; c < table.header.size(); ++c)
+    if (table.header[c] == name) return static_cast<int>(c);
+  std::string names;
+  for (const std::string& h : table.header) names += (names.empty() ? "" : ", ") + h;
+  invalidValue(pointer, table.header.empty() ? "the CSV has no header line to find \"" + name + "\" in"
+                                             : "the CSV has no column \"" + name + "\" (its columns: " + names + ")");
+}
+
+CsvUnits readCsvUnits(const json* field, const std::string& pointer, bool withAngle) {
+  CsvUnits units;
+  if (field == nullptr) return units;
+  expectKeys(expectObject(*field, pointer), pointer, withAngle ? std::vector<std::string_view>{"time", "angle"}
+                                                                : std::vector<std::string_view>{"time"});
+  if (const json* t = member(*field, pointer, "time")) {
+    const std::string& unit = readString(*t, pointer + "/time");
+    units.time = unit == "s" ? 1 : unit == "ms" ? 1e-3 : unit == "us" ? 1e-6 : unit == "ns" ? 1e-9 : 0;
+    if (units.time == 0) invalidValue(pointer + "/time", "expected \"s\", \"ms\", \"us\" or \"ns\", got \"" + unit + "\"");
+  }
+  if (const json* a = member(*field, pointer, "angle")) {
+    const std::string& unit = readString(*a, pointer + "/angle");
+    units.angle = unit == "rad" ? 1 : unit == "deg" ? M_PI / 180 : 0;
+    if (units.angle == 0) invalidValue(pointer + "/angle", "expected \"rad\" or \"deg\", got \"" + unit + "\"");
+  }
+  return units;
 }
 
 }  // namespace appell::api

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -12,11 +13,23 @@ struct CsvTable {
   Eigen::MatrixXd rows;             // one row per data line
 };
 
-// Reads `text`: comma-separated numbers, `columns` on every line (`meaning` says what they
-// are, for the message: "time, then one per joint"); blank lines and lines starting with '#'
-// are skipped, and so is a first line that is not numeric (the header). Every number must be
+// Reads `text`: numbers separated by commas (or semicolons, or spaces and tabs), `columns` on
+// every line (≤ 0: as many as the first data line has; `meaning` says what they are, for the
+// message: "time, then one per joint"); blank lines and lines starting with '#' are skipped,
+// and so is a first line that is not numeric (the header, which then names every column). Every number must be
 // finite; at most maxRows data lines. Throws ApiError 422 naming `pointer` and the line.
 CsvTable readCsvTable(const std::string& text, const std::string& pointer, int columns, const std::string& meaning,
                       int maxRows);
+
+// The index of the header's column `name`; a 422 naming `pointer` (and the header's names) when
+// there is no header or it has no such column.
+int csvColumn(const CsvTable& table, const std::string& name, const std::string& pointer);
+
+// "units": {"time": "s" | "ms" | "us" | "ns", "angle": "rad" | "deg"} (null field: s and rad):
+// seconds per time unit, radians per angle unit. Throws ApiError naming the field.
+struct CsvUnits {
+  double time = 1, angle = 1;
+};
+CsvUnits readCsvUnits(const nlohmann::json* field, const std::string& pointer, bool withAngle);
 
 }  // namespace appell::api

@@ -210,6 +210,7 @@ std::vector<std::string> readOutputs(const json& request, int maxOrder) {
   const json* field = member(request, "", "outputs");
   if (field == nullptr) return valid;
   for (const std::string& key : requestedOnlySeriesKeys()) valid.push_back(key);
+  valid.push_back("joint_trajectory");  // not a series: the move as a message (readEnergyRequest takes it out)
   if (!field->is_array())
     throw ApiError(400, "invalid_field", "/outputs",
                    "expected an array of series names (" + joined(valid) + "), got " + std::string(field->type_name()));
@@ -225,7 +226,7 @@ std::vector<std::string> readOutputs(const json& request, int maxOrder) {
           hint = " (" + name + " needs an energy order >= " + std::to_string(k - 1) + " in \"orders\")";
       for (const char* always : {"joints", "joint_types", "links", "mimic", "time", "summary", "warnings", "units"})
         if (name == always) hint = " (" + name + " is always in the response)";
-      for (const char* asked : {"fit", "sensor", "tuning", "simulation"})
+      for (const char* asked : {"fit", "sensor", "tuning", "simulation", "optimization"})
         if (name == asked) hint = " (" + name + " is in the response when the request asks for it)";
       invalidValue(ptr, "expected one of " + joined(valid) + ", got \"" + name + "\"" + hint);
     }
@@ -373,6 +374,27 @@ const std::vector<std::string_view>& energyRequestKeys() {
   return keys;
 }
 
+// The move at the samples as a trajectory_msgs/JointTrajectory (positions, velocities,
+// accelerations; time_from_start from the first sample), for a controller to play.
+json jointTrajectoryDocument(const engine::Model& model, const std::vector<double>& time, const std::vector<Eigen::MatrixXd>& motion) {
+  std::vector<std::string> names(model.dof);
+  engine::toCoordinateOrder(model, model.jointNames, names);
+  json points = json::array();
+  const auto row = [](const Eigen::MatrixXd& m, std::size_t j) { return std::vector<double>(m.row(j).begin(), m.row(j).end()); };
+  for (std::size_t j = 0; j < time.size(); ++j) {
+    const double t = time[j] - time.front();
+    double sec = std::floor(t);
+    long long nanosec = std::llround((t - sec) * 1e9);
+    if (nanosec >= 1'000'000'000) sec += 1, nanosec -= 1'000'000'000;
+    points.push_back({{"positions", row(motion[0], j)},
+                      {"velocities", row(motion[1], j)},
+                      {"accelerations", row(motion[2], j)},
+                      {"effort", json::array()},
+                      {"time_from_start", {{"sec", static_cast<long long>(sec)}, {"nanosec", nanosec}}}});
+  }
+  return {{"header", {{"stamp", {{"sec", 0}, {"nanosec", 0}}}, {"frame_id", ""}}}, {"joint_names", names}, {"points", std::move(points)}};
+}
+
 bool needsMassMatrix(const std::vector<std::string>& outputs) {
   return std::any_of(outputs.begin(), outputs.end(),
                      [](const std::string& key) { return key == "mass_matrix" || key == "equation_terms"; });
@@ -390,6 +412,7 @@ void checkBudget(const EnergyRequest& r, const EnergyLimits& limits) {
   const double held = 8 * samples * (n * (motion + 2 * energies + kForceOrder + 1) + 2 * energies +
                                       (mass ? dof * dof + energies * dof : 0));
   double sent = 1;  // time
+  if (r.jointTrajectory) sent += 3 * dof;  // positions, velocities, accelerations
   for (const std::string& key : r.outputs) {
     const double orders = static_cast<double>(r.orders.size());
     sent += key == "energy" || key == "energy_highest"          ? orders
@@ -417,6 +440,10 @@ EnergyRequest readEnergyRequest(const json& request, std::shared_ptr<const engin
   const int dof = r.model->dof;
   r.orders = readOrders(request, limits);
   r.outputs = readOutputs(request, r.orders.back());
+  if (const auto message = std::find(r.outputs.begin(), r.outputs.end(), "joint_trajectory"); message != r.outputs.end()) {
+    r.jointTrajectory = true;
+    r.outputs.erase(message);
+  }
   r.precision = readPrecision(request);
   const TrajectoryLimits trajectoryLimits{limits.maxSamples};
   r.trajectory = readTrajectory(request, *r.model, trajectoryLimits, derivativeOrderFor(r.orders.back()));
@@ -475,12 +502,16 @@ EnergyEvaluation evaluateEnergy(const EnergyRequest& request, const ClientGone& 
            {"links", movingLinks(model)},
            {"mimic", mimicDocument(model)}};
   fixed["summary"] = summaryOf(model, e.time, e.orders, e.series.energy, e.series.force);
+  if (trajectory.summary.is_object()) fixed["summary"].update(trajectory.summary);
   fixed["warnings"] = modelWarnings(model);
+  if (trajectory.warnings.is_array())
+    for (const json& w : trajectory.warnings) fixed["warnings"].push_back(w);
   for (json& w : limitWarnings(model, e.time, e.series.motion[0], e.series.motion[1])) fixed["warnings"].push_back(std::move(w));
   if (!trajectory.fit.is_null()) fixed["fit"] = trajectory.fit;
   if (!trajectory.simulation.is_null()) fixed["simulation"] = trajectory.simulation;
   if (request.sensor) fixed["sensor"] = sensorResponse(*request.sensor, model, trajectory);
   fixed.update(design);  // "tuning" or "optimization"
+  if (request.jointTrajectory) fixed["joint_trajectory"] = jointTrajectoryDocument(model, e.time, e.series.motion);
   fixed["units"] = unitsOf(e.orders);
   if (options.massMatrix) {
     fixed["units"]["equation_terms"] = fixed["units"]["energy_gradient"];

@@ -41,6 +41,7 @@ struct EnergyRequest {
   SampledTrajectory trajectory;
   std::optional<SensorSpec> sensor;
   std::optional<DurationLimits> tuneDuration;
+  bool jointTrajectory = false;  // "outputs" names "joint_trajectory": the move as a JointTrajectory message
 };
 
 // Reads a request whose preset is expanded, for `model` (resolved from it). Throws ApiError

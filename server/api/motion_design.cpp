@@ -134,7 +134,7 @@ SampledTrajectory optimizedTrajectory(const SampledTrajectory& trajectory, const
       throw error;
     }
   }
-  SampledTrajectory out{"bspline", result.motion, trajectory.time, trajectory.sampling, std::nullopt, nullptr, nullptr, std::nullopt};
+  SampledTrajectory out{"bspline", result.motion, trajectory.time, trajectory.sampling, std::nullopt, nullptr, nullptr, std::nullopt, nullptr, nullptr};
   return out;
 }
 

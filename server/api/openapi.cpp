@@ -173,10 +173,32 @@ json schemas() {
        {{"type", {{"type", "string"}, {"enum", {"samples"}}}},
         {"times", numberArray("s")},
         {"positions", perSamplePerJoint("per sample, per joint: rad or m")},
-        {"csv", {{"type", "string"}}},
+        {"csv", {{"type", "string"}, {"description", "separated by commas, semicolons or spaces; a header line names the columns"}}},
+        {"columns", {{"type", "object"},
+                     {"description", "csv: {\"time\": column, \"joints\": {joint: column, …}}; without it, columns named like "
+                                     "the model's joints are matched by name"}}},
+        {"units", {{"type", "object"}, {"description", "csv: {\"time\": s | ms | us | ns, \"angle\": rad | deg (revolute joints)}"}}},
+        {"joint_states", {{"type", "array"}, {"items", {{"type", "object"}}},
+                          {"description", "sensor_msgs/JointState messages (header.stamp, name, position): times from the stamps"}}},
+        {"yaml", {{"type", "string"}, {"description", "the same messages as YAML documents, as `ros2 topic echo` prints them"}}},
         {"degree", {{"type", "integer"}, {"enum", {5, 7, 9}}}},
         {"smoothing", {{"type", "number"}, {"minimum", 0}, {"description", "omit to choose by cross-validation"}}},
         {"samples", {{"type", "integer"}, {"description", "evaluation points"}}}}}};
+  s["JointTrajectoryTrajectory"] = {
+      {"type", "object"},
+      {"required", {"type"}},
+      {"description", "A trajectory_msgs/JointTrajectory, moveit_msgs/RobotTrajectory or DisplayTrajectory (its first trajectory; "
+                      "trajectory_start holds the joints it does not move), joints matched by name"},
+      {"properties",
+       {{"type", {{"type", "string"}, {"enum", {"joint_trajectory"}}}},
+        {"message", {{"type", "object"}, {"description", "the message as JSON; time_from_start {sec, nanosec} or seconds"}}},
+        {"yaml", {{"type", "string"}, {"description", "the message as YAML (`ros2 topic echo`); the first document"}}},
+        {"interpolation", {{"type", "string"}, {"enum", {"controller", "smooth", "spline"}}, {"default", "controller"},
+                           {"description", "controller: per segment linear (positions), cubic (+velocities) or quintic "
+                                           "(+accelerations), as ros2_control's joint_trajectory_controller; smooth: a degree-7 "
+                                           "smoothing spline; spline: the C^8 waypoint spline"}}},
+        {"samples", {{"type", "integer"}, {"minimum", 2}, {"default", 101}}},
+        {"at", numberArray("s, within the trajectory")}}}};
   const json law = {
       {"type", "object"},
       {"description", "exactly one of constant, polynomial, or times with values"},
@@ -251,10 +273,10 @@ json schemas() {
                      {"items", {{"type", "string"},
                                 {"enum", {"q", "qd", "qdd", "qddd", "qdddd", "q5", "q6", "q7", "energy", "energy_highest",
                                           "energy_by_link", "energy_gradient", "generalized_force", "mass_matrix",
-                                          "equation_terms"}}}},
+                                          "equation_terms", "joint_trajectory"}}}},
                      {"description",
-                      "the series the response carries; default: all but mass_matrix and equation_terms, which are sent "
-                      "only when named. q5, q6, q7 exist when orders reach 4, 5, 6. "
+                      "the series the response carries; default: all but mass_matrix, equation_terms and joint_trajectory "
+                      "(the move as a JointTrajectory message), which are sent only when named. q5, q6, q7 exist when orders reach 4, 5, 6. "
                       "joints, joint_types, links, mimic, time, summary, warnings and units are always sent (the summary and "
                       "warnings from every series), fit, sensor, tuning, simulation and optimization when the request asks for them. An unknown or "
                       "repeated name is a 422 naming /outputs/i"}}},
@@ -266,7 +288,8 @@ json schemas() {
                         {"required", {"type"}},
                         {"description", "a trajectory; the types are listed in anyOf"},
                         {"anyOf", {ref("StateTrajectory"), ref("PolynomialTrajectory"), ref("WaypointsTrajectory"),
-                                   ref("BsplineTrajectory"), ref("SamplesTrajectory"), ref("SimulationTrajectory")}}}}}}};
+                                   ref("BsplineTrajectory"), ref("SamplesTrajectory"), ref("JointTrajectoryTrajectory"),
+                                   ref("SimulationTrajectory")}}}}}}};
   s["EnergyResponse"] = {
       {"type", "object"},
       {"required", {"joints", "joint_types", "links", "mimic", "time", "summary", "warnings", "units"}},
@@ -295,7 +318,10 @@ json schemas() {
         {"generalized_force", byOrder(perSamplePerJoint("per sample, per joint"), "Q, dQ/dt, d²Q/dt², gravity included")},
         {"summary", {{"type", "object"}}},
         {"warnings", {{"type", "array"}, {"items", {{"type", "object"}}}, {"description", "joint limits exceeded, inertias that no rigid body has (inertia_not_physical)"}}},
-        {"fit", {{"type", "object"}, {"description", "samples trajectories: residuals and smoothing per joint"}}},
+        {"fit", {{"type", "object"}, {"description", "samples trajectories: residuals and smoothing per joint (time_offset and "
+                                                   "the stamps' intervals for recordings); joint_trajectory: interpolation, "
+                                                   "segments, points. A joint_trajectory's summary also has jumps: {count, points: "
+                                                   "[{time, order, joint, size}]}, where the controller's interpolation jumps"}}},
         {"mass_matrix", {{"type", "array"}, {"items", {{"type", "array"}, {"items", numberArray("per joint")}}},
                          {"description", "outputs only: M(q) per sample (joints × joints), the paper's M_ij"}}},
         {"equation_terms", byOrder(perSamplePerJoint("per sample, per joint"),
@@ -306,6 +332,9 @@ json schemas() {
                                         "(order >= 2), initial_generalized_force_rate (order 3), limit_events"}}},
         {"sensor", {{"type", "object"}}},
         {"tuning", {{"type", "object"}}},
+        {"joint_trajectory", {{"type", "object"},
+                              {"description", "outputs only: the move at the samples as a trajectory_msgs/JointTrajectory "
+                                              "(positions, velocities, accelerations; time_from_start from the first sample)"}}},
         {"optimization", {{"type", "object"},
                           {"description", "trajectory.optimize: objective, objective_units, objective_start, objective_end, "
                                           "reduction_percent, iterations (steps that lowered it within the limits), evaluations, "

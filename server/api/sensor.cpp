@@ -45,15 +45,27 @@ class Readings {
   std::vector<Eigen::MatrixXd> qk_;   // kLanes samples in model order
 };
 
-// "measured": {"times", "values"} or {"csv"}: N × 2 (time, value).
+// "measured": {"times", "values"} or {"csv"} (time, value; or a logger's CSV with "columns":
+// {"time": NAME, "value": NAME} and "units": {"time"}): N × 2 (time in s, value).
 Eigen::MatrixXd readMeasured(const json& m, const std::string& ptr, const TrajectoryLimits& limits) {
-  expectKeys(m, ptr, {"times", "values", "csv"});
+  expectKeys(m, ptr, {"times", "values", "csv", "columns", "units"});
   Eigen::MatrixXd series;
   if (const json* csv = member(m, ptr, "csv")) {
     if (member(m, ptr, "times") != nullptr || member(m, ptr, "values") != nullptr)
       invalidValue(ptr + "/csv", "give either \"csv\" or \"times\" with \"values\", not both");
-    series = readCsvTable(readString(*csv, ptr + "/csv"), ptr + "/csv", 2, "time, value", limits.maxSamples).rows;
+    const json* columns = member(m, ptr, "columns");
+    const CsvTable table = readCsvTable(readString(*csv, ptr + "/csv"), ptr + "/csv", columns ? -1 : 2, "time, value", limits.maxSamples);
+    series = table.rows;
+    if (columns) {
+      const std::string at = ptr + "/columns";
+      expectKeys(expectObject(*columns, at), at, {"time", "value"});
+      series.resize(table.rows.rows(), 2);
+      series.col(0) = table.rows.col(csvColumn(table, readString(required(*columns, at, "time"), at + "/time"), at + "/time"));
+      series.col(1) = table.rows.col(csvColumn(table, readString(required(*columns, at, "value"), at + "/value"), at + "/value"));
+    }
+    series.col(0) *= readCsvUnits(member(m, ptr, "units"), ptr + "/units", false).time;
   } else {
+    if (m.contains("columns") || m.contains("units")) invalidValue(ptr + "/columns", "\"columns\" and \"units\" apply to \"csv\" only");
     const Eigen::VectorXd times = readVector(required(m, ptr, "times"), ptr + "/times");
     if (times.size() > limits.maxSamples)
       invalidValue(ptr + "/times", "more than " + std::to_string(limits.maxSamples) + " samples");

@@ -5,7 +5,9 @@
 #include "api/csv_table.hpp"
 #include "api/json_fields.hpp"
 #include "api/motion_design.hpp"
+#include "api/ros_messages.hpp"
 #include "trajectory/bspline.hpp"
+#include "trajectory/hermite_segments.hpp"
 #include "trajectory/polynomial.hpp"
 #include "trajectory/simulation.hpp"
 #include "trajectory/smoothing_spline.hpp"
@@ -68,7 +70,7 @@ std::vector<double> timesOver(const Sampling& sampling, double start, double end
 
 // The motion sampled by the request's rule.
 SampledTrajectory sampled(std::string type, std::shared_ptr<const trajectory::Trajectory> motion, Sampling sampling) {
-  SampledTrajectory out{std::move(type), std::move(motion), {}, std::move(sampling), std::nullopt, nullptr, nullptr, std::nullopt};
+  SampledTrajectory out{std::move(type), std::move(motion), {}, std::move(sampling), std::nullopt, nullptr, nullptr, std::nullopt, nullptr, nullptr};
   out.time = timesOver(out.sampling, out.motion->startTime(), out.motion->endTime());
   return out;
 }
@@ -101,7 +103,7 @@ SampledTrajectory readState(const json& t, const std::string& ptr, int dof) {
   qk.col(0) = readVector(required(t, ptr, "q"), ptr + "/q", dof);
   for (int k = 1; k <= kMaxStateOrder; ++k)
     if (const json* v = member(t, ptr, derivativeKey(k))) qk.col(k) = readVector(*v, ptr + "/" + derivativeKey(k), dof);
-  return {"state", std::make_shared<trajectory::InstantState>(std::move(qk)), {0.0}, {}, std::nullopt, nullptr, nullptr, std::nullopt};
+  return {"state", std::make_shared<trajectory::InstantState>(std::move(qk)), {0.0}, {}, std::nullopt, nullptr, nullptr, std::nullopt, nullptr, nullptr};
 }
 
 // `tuned`: duration tuning will choose the duration, so it may be left out (the search starts at 1 s).
@@ -123,7 +125,7 @@ SampledTrajectory readPolynomial(const json& t, const std::string& ptr, int dof,
   spec.goal.col(0) = readVector(required(t, ptr, "goal"), ptr + "/goal", dof);
   spec.start.rightCols(r - 1) = readEndDerivatives(t, ptr, "start", dof, r - 1);
   spec.goal.rightCols(r - 1) = readEndDerivatives(t, ptr, "goal", dof, r - 1);
-  SampledTrajectory out{"polynomial", nullptr, {}, readSampling(t, ptr, limits), std::move(spec), nullptr, nullptr, std::nullopt};
+  SampledTrajectory out{"polynomial", nullptr, {}, readSampling(t, ptr, limits), std::move(spec), nullptr, nullptr, std::nullopt, nullptr, nullptr};
   out = withDuration(out, duration);
   if (const json* optimize = member(t, ptr, "optimize"))  // the move fixes derivatives up to r − 1 at its ends
     out.optimize = readOptimize(*optimize, ptr + "/optimize", dof, r - 1, r - 1, {degree, {}}, {});
@@ -192,19 +194,122 @@ SampledTrajectory readBSpline(const json& t, const std::string& ptr, int dof, co
   return out;
 }
 
-SampledTrajectory readSamples(const json& t, const std::string& ptr, int dof, const TrajectoryLimits& limits) {
-  expectKeys(t, ptr, {"type", "times", "positions", "csv", "degree", "smoothing", "samples", "at"});
+// A joint's values in `unit`-scaled CSV numbers, as the model's coordinates: angles of revolute
+// joints from the request's angle unit, prismatic ones as they are (m).
+std::vector<engine::JointType> coordinateTypes(const engine::Model& model) {
+  std::vector<engine::JointType> types(model.dof);
+  engine::toCoordinateOrder(model, model.jointType, types);
+  return types;
+}
+
+// A controller's CSV: "columns": {"time": NAME, "joints": {joint: NAME, …}}, or without it the
+// header's columns named like the model's joints (time: "time", "timestamp" or the first
+// column); "units": {"time", "angle"}. Times relative to the first row (its time in timeOffset).
+void readMappedCsv(const CsvTable& table, const json& t, const std::string& ptr, const engine::Model& model,
+                   Eigen::VectorXd& times, Eigen::MatrixXd& values, double& timeOffset, std::vector<std::string>& missing) {
+  const CsvUnits units = readCsvUnits(member(t, ptr, "units"), ptr + "/units", true);
+  std::vector<std::string> names(model.dof);
+  engine::toCoordinateOrder(model, model.jointNames, names);
+  const std::vector<engine::JointType> types = coordinateTypes(model);
+  int timeColumn = 0;
+  std::vector<int> jointColumns(model.dof, -1);
+  if (const json* columns = member(t, ptr, "columns")) {
+    const std::string at = ptr + "/columns";
+    expectKeys(expectObject(*columns, at), at, {"time", "joints"});
+    if (const json* time = member(*columns, at, "time")) timeColumn = csvColumn(table, readString(*time, at + "/time"), at + "/time");
+    const json& joints = expectObject(required(*columns, at, "joints"), at + "/joints");
+    for (const auto& [joint, column] : joints.items()) {
+      const std::string jointAt = at + "/joints/" + pointerToken(joint);
+      const auto found = std::find(names.begin(), names.end(), joint);
+      if (found == names.end()) invalidValue(jointAt, "the model has no joint \"" + joint + "\"");
+      jointColumns[found - names.begin()] = csvColumn(table, readString(column, jointAt), jointAt);
+    }
+  } else {
+    for (const char* name : {"time", "timestamp", "t"})
+      for (std::size_t c = 0; c < table.header.size(); ++c)
+        if (table.header[c] == name) timeColumn = static_cast<int>(c);
+    for (int u = 0; u < model.dof; ++u)
+      for (std::size_t c = 0; c < table.header.size(); ++c)
+        if (table.header[c] == names[u]) jointColumns[u] = static_cast<int>(c);
+  }
+  const std::string field = ptr + "/csv";
+  times = readTimes(units.time * table.rows.col(timeColumn), field, 2, static_cast<int>(table.rows.rows()) + 1);
+  timeOffset = times(0);
+  times.array() -= timeOffset;
+  values = Eigen::MatrixXd::Zero(model.dof, times.size());
+  for (int u = 0; u < model.dof; ++u) {
+    if (jointColumns[u] < 0) {
+      missing.push_back(names[u]);
+      continue;
+    }
+    const double scale = types[u] == engine::JointType::kRevolute ? units.angle : 1.0;
+    values.row(u) = scale * table.rows.col(jointColumns[u]).transpose();
+  }
+  if (static_cast<int>(missing.size()) == model.dof)
+    invalidValue(ptr + "/columns", "no column names a joint of the model: give \"columns\": {\"time\": …, \"joints\": {joint: column, …}}");
+}
+
+// A joint the data do not move, held: a warning.
+json heldJointWarning(const std::string& joint, double value, const std::string& source) {
+  return {{"kind", "joint_held"}, {"joint", joint}, {"value", value},
+          {"message", source + " does not give " + joint + ": it is held at " + json(value).dump()}};
+}
+
+SampledTrajectory readSamples(const json& t, const std::string& ptr, const engine::Model& model, const TrajectoryLimits& limits) {
+  expectKeys(t, ptr, {"type", "times", "positions", "csv", "columns", "units", "joint_states", "yaml", "degree", "smoothing",
+                      "samples", "at"});
+  const int dof = model.dof;
   Eigen::VectorXd times;
   Eigen::MatrixXd values;
   std::string timesField = ptr + "/times";
+  json warnings = json::array(), source = json::object();
+  const int sources = (t.contains("csv") ? 1 : 0) + (t.contains("times") || t.contains("positions") ? 1 : 0) +
+                      (t.contains("joint_states") ? 1 : 0) + (t.contains("yaml") ? 1 : 0);
+  if (sources != 1) invalidValue(ptr, "give one of \"times\" with \"positions\", \"csv\", \"joint_states\" or \"yaml\" (JointState messages)");
+  for (const char* key : {"columns", "units"})
+    if (t.contains(key) && !t.contains("csv")) invalidValue(ptr + "/" + key, "applies to \"csv\" only");
   if (const json* csv = member(t, ptr, "csv")) {
-    if (member(t, ptr, "times") != nullptr || member(t, ptr, "positions") != nullptr)
-      invalidValue(ptr + "/csv", "give either \"csv\" or \"times\" with \"positions\", not both");
     timesField = ptr + "/csv";
-    const CsvTable table = readCsvTable(readString(*csv, timesField), timesField, dof + 1, "time, then one per joint",
-                                        limits.maxSamples);
-    times = readTimes(table.rows.col(0), timesField, 2, limits.maxSamples);
-    values = table.rows.rightCols(dof).transpose();
+    const std::string& text = readString(*csv, timesField);
+    CsvTable table = readCsvTable(text, timesField, -1, "time, then one per joint", limits.maxSamples);
+    const bool named = t.contains("columns") || t.contains("units") ||
+                       std::any_of(table.header.begin(), table.header.end(), [&](const std::string& h) {
+                         return std::find(model.jointNames.begin(), model.jointNames.end(), h) != model.jointNames.end();
+                       });
+    if (named) {
+      double offset = 0;
+      std::vector<std::string> missing;
+      readMappedCsv(table, t, ptr, model, times, values, offset, missing);
+      for (const std::string& joint : missing) warnings.push_back(heldJointWarning(joint, 0, "the CSV"));
+      source["time_offset"] = offset;
+    } else {
+      if (table.rows.cols() != dof + 1)
+        invalidValue(timesField, "expected " + std::to_string(dof + 1) + " columns (time, then one per joint), got " +
+                                     std::to_string(table.rows.cols()) + "; name them with \"columns\"");
+      times = readTimes(table.rows.col(0), timesField, 2, limits.maxSamples);
+      values = table.rows.rightCols(dof).transpose();
+    }
+  } else if (t.contains("joint_states") || t.contains("yaml")) {
+    json messages;
+    if (const json* yaml = member(t, ptr, "yaml")) {
+      timesField = ptr + "/yaml";
+      for (json& document : yamlDocuments(readString(*yaml, timesField), timesField)) messages.push_back(std::move(document));
+    } else {
+      timesField = ptr + "/joint_states";
+      messages = t["joint_states"];
+    }
+    const JointStateSamples states = readJointStates(messages, timesField, model, limits.maxSamples);
+    times = states.times;
+    values = states.positions;
+    for (const std::string& joint : states.missing) warnings.push_back(heldJointWarning(joint, 0, "the JointState messages"));
+    // The recorder's timing: the spread of the stamps' intervals.
+    const Eigen::ArrayXd intervals = (times.tail(times.size() - 1) - times.head(times.size() - 1)).array();
+    const double mean = intervals.mean();
+    source = {{"time_offset", states.timeOffset},
+              {"stamps", {{"mean_interval", mean},
+                          {"interval_spread", std::sqrt((intervals - mean).square().mean())},
+                          {"min_interval", intervals.minCoeff()},
+                          {"max_interval", intervals.maxCoeff()}}}};
   } else {
     times = readTimes(readVector(required(t, ptr, "times"), timesField), timesField, 2, limits.maxSamples);
     values = readPositions(required(t, ptr, "positions"), ptr + "/positions", dof, times.size());
@@ -231,6 +336,115 @@ SampledTrajectory readSamples(const json& t, const std::string& ptr, int dof, co
              {"smoothing", std::vector<double>(smoothing.data(), smoothing.data() + smoothing.size())},
              {"degree", spline->degree()},
              {"samples", times.size()}};
+  out.fit.update(source);
+  out.warnings = std::move(warnings);
+  return out;
+}
+
+// The points where the controller's interpolation jumps: at each inside point, the lowest
+// derivative that differs between the segments on its two sides (beyond rounding: 1e-9 of the
+// largest value of that derivative at the point), the joint where it differs most, and by how much.
+json controllerJumps(const trajectory::HermiteSegments& motion, const std::vector<std::string>& names) {
+  json points = json::array();
+  const std::vector<double>& times = motion.times();
+  for (int i = 1; i < motion.segments(); ++i) {
+    const Eigen::MatrixXd left = motion.segmentDerivatives(i - 1, times[i], motion.degree()),
+                          right = motion.segmentDerivatives(i, times[i], motion.degree());
+    for (int k = 1; k <= motion.degree(); ++k) {
+      Eigen::Index joint = 0;
+      const double size = (right.col(k) - left.col(k)).cwiseAbs().maxCoeff(&joint);
+      const double scale = std::max(left.col(k).cwiseAbs().maxCoeff(), right.col(k).cwiseAbs().maxCoeff());
+      if (!(size > 1e-9 * scale)) continue;
+      points.push_back({{"time", times[i]}, {"order", k}, {"joint", names[joint]}, {"size", right(joint, k) - left(joint, k)}});
+      break;
+    }
+  }
+  return {{"count", points.size()}, {"points", std::move(points)}};
+}
+
+// "joint_trajectory": a JointTrajectory, RobotTrajectory or DisplayTrajectory ("message" as JSON or
+// "yaml"), played as the joint_trajectory_controller does ("interpolation": "controller"), or
+// through a smoothing spline ("smooth") or the waypoint spline ("spline"). A first point after
+// t = 0 is reached from the start state (DisplayTrajectory's trajectory_start, else the first point).
+SampledTrajectory readJointTrajectory(const json& t, const std::string& ptr, const engine::Model& model, const TrajectoryLimits& limits) {
+  expectKeys(t, ptr, {"type", "message", "yaml", "interpolation", "samples", "at"});
+  if (t.contains("message") == t.contains("yaml"))
+    invalidValue(ptr, "give the message as \"message\" (JSON) or as \"yaml\" (as `ros2 topic echo` prints it), one of them");
+  json message;
+  std::string field = ptr + "/message";
+  if (const json* yaml = member(t, ptr, "yaml")) {
+    field = ptr + "/yaml";
+    message = yamlDocuments(readString(*yaml, field), field).front();
+  } else {
+    message = t["message"];
+  }
+  std::string interpolation = "controller";
+  if (const json* i = member(t, ptr, "interpolation")) {
+    interpolation = readString(*i, ptr + "/interpolation");
+    if (interpolation != "controller" && interpolation != "smooth" && interpolation != "spline")
+      invalidValue(ptr + "/interpolation", "expected \"controller\", \"smooth\" or \"spline\", got \"" + interpolation + "\"");
+  }
+  JointTrajectoryPoints p = readJointTrajectoryMessage(message, field, model, limits.maxWaypoints);
+  const Eigen::Index given = p.times.size();
+  if (p.times(0) > 0) {  // from the start state at t = 0, at rest
+    const auto prepend = [](Eigen::MatrixXd& m, const Eigen::VectorXd& column) {
+      if (m.size() == 0) return;
+      Eigen::MatrixXd out(m.rows(), m.cols() + 1);
+      out << column, m;
+      m = std::move(out);
+    };
+    Eigen::VectorXd start = p.positions.col(0);
+    if (p.hasStart) start = p.start;
+    prepend(p.positions, start);
+    prepend(p.velocities, Eigen::VectorXd::Zero(model.dof));
+    prepend(p.accelerations, Eigen::VectorXd::Zero(model.dof));
+    Eigen::VectorXd times(p.times.size() + 1);
+    times << 0, p.times;
+    p.times = std::move(times);
+  }
+  if (p.times.size() < 2) invalidValue(field, "one point at t = 0 is no motion: give two points, or a first point after t = 0");
+  std::vector<std::string> names(model.dof);
+  engine::toCoordinateOrder(model, model.jointNames, names);
+  std::shared_ptr<const trajectory::Trajectory> motion;
+  json summary = nullptr;
+  json fit = {{"interpolation", interpolation}, {"points", given}};
+  try {
+    if (interpolation == "controller") {
+      const auto segments = std::make_shared<trajectory::HermiteSegments>(p.times, p.positions, p.velocities, p.accelerations);
+      fit["segments"] = segments->degree() == 1 ? "linear" : segments->degree() == 3 ? "cubic" : "quintic";
+      summary = {{"jumps", controllerJumps(*segments, names)}};
+      motion = segments;
+    } else if (interpolation == "spline") {
+      const Eigen::MatrixXd none;
+      Eigen::MatrixXd start(model.dof, 0), end(model.dof, 0);
+      if (p.velocities.size() > 0) {
+        start.resize(model.dof, p.accelerations.size() > 0 ? 2 : 1);
+        end.resize(model.dof, start.cols());
+        start.col(0) = p.velocities.col(0);
+        end.col(0) = p.velocities.col(p.velocities.cols() - 1);
+        if (start.cols() > 1) {
+          start.col(1) = p.accelerations.col(0);
+          end.col(1) = p.accelerations.col(p.accelerations.cols() - 1);
+        }
+      }
+      motion = std::make_shared<trajectory::WaypointSpline>(p.times, p.positions, start, end);
+    } else {
+      const auto spline = std::make_shared<trajectory::SmoothingSpline>(p.times, p.positions, trajectory::SmoothingOptions{});
+      const Eigen::VectorXd rms = spline->residualRms();
+      fit["residual_rms"] = std::vector<double>(rms.data(), rms.data() + rms.size());
+      motion = spline;
+    }
+  } catch (const std::invalid_argument& e) {
+    invalidTimes(field + "/points", e);
+  }
+  SampledTrajectory out = sampled("joint_trajectory", motion, readSampling(t, ptr, limits));
+  out.fit = std::move(fit);
+  out.summary = std::move(summary);
+  out.warnings = json::array();
+  for (const std::string& joint : p.missing) {
+    const auto at = std::find(names.begin(), names.end(), joint) - names.begin();
+    out.warnings.push_back(heldJointWarning(joint, p.start(at), "the trajectory message"));
+  }
   return out;
 }
 
@@ -336,7 +550,7 @@ SampledTrajectory readSimulation(const json& t, const std::string& ptr, const en
     const std::string joint = e.coordinate >= 0 ? " (joint " + names[e.coordinate] + ")" : "";
     throw ApiError(422, "simulation_failed", ptr, std::string(e.what()) + joint);
   }
-  SampledTrajectory out{"simulation", motion, times, std::move(sampling), std::nullopt, nullptr, nullptr, std::nullopt};
+  SampledTrajectory out{"simulation", motion, times, std::move(sampling), std::nullopt, nullptr, nullptr, std::nullopt, nullptr, nullptr};
   const trajectory::SimulationReport& report = motion->report();
   json events = json::array();
   for (const trajectory::LimitEvent& event : report.events)
@@ -375,10 +589,11 @@ SampledTrajectory readTrajectory(const json& request, const engine::Model& model
   if (type == "polynomial") return readPolynomial(t, ptr, dof, limits, request.contains("tune_duration"));
   if (type == "waypoints") return readWaypoints(t, ptr, dof, limits);
   if (type == "bspline") return readBSpline(t, ptr, dof, limits);
-  if (type == "samples") return readSamples(t, ptr, dof, limits);
+  if (type == "samples") return readSamples(t, ptr, model, limits);
+  if (type == "joint_trajectory") return readJointTrajectory(t, ptr, model, limits);
   if (type == "simulation") return readSimulation(t, ptr, model, limits, derivatives);
-  invalidValue(ptr + "/type", "expected \"state\", \"polynomial\", \"waypoints\", \"bspline\", \"samples\" or \"simulation\", got \"" +
-                                  type + "\"");
+  invalidValue(ptr + "/type", "expected \"state\", \"polynomial\", \"waypoints\", \"bspline\", \"samples\", \"joint_trajectory\" "
+                              "or \"simulation\", got \"" + type + "\"");
 }
 
 SampledTrajectory withDuration(const SampledTrajectory& trajectory, double duration) {

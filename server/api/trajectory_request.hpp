@@ -1,4 +1,5 @@
-// The `trajectory` of a v1 request — state, polynomial, waypoints, bspline, samples or simulation — read
+// The `trajectory` of a v1 request — state, polynomial, waypoints, bspline, samples, joint_trajectory
+// or simulation — read
 // once into a typed motion (trajectory::Trajectory) with its evaluation times.
 #pragma once
 
@@ -41,14 +42,16 @@ struct OptimizeRequest {
 };
 
 struct SampledTrajectory {
-  std::string type;                                       // "state", "polynomial", "waypoints", "bspline", "samples", "simulation"
+  std::string type;  // "state", "polynomial", "waypoints", "bspline", "samples", "joint_trajectory", "simulation"
   std::shared_ptr<const trajectory::Trajectory> motion;  // user joint order
   std::vector<double> time;                               // evaluation times, s
   Sampling sampling;                                      // how `time` was chosen
   std::optional<PolynomialSpec> polynomial;               // "polynomial" only
-  nlohmann::json fit;                                     // "samples" only: residual RMS and smoothing per joint
+  nlohmann::json fit;                                     // "samples", "joint_trajectory": how the motion was made from the data
   nlohmann::json simulation;                              // "simulation" only: how the integration went
   std::optional<OptimizeRequest> optimize;                // "polynomial", "waypoints", "bspline": the move to design from this one
+  nlohmann::json summary;                                 // members the response's summary gains ("joint_trajectory": jumps)
+  nlohmann::json warnings;                                // warnings about the data (joints they do not give), or null
 };
 
 // JSON keys of q^(k): q, qd, qdd, qddd, qdddd, then q5, q6, …

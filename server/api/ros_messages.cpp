@@ -1,0 +1,223 @@
+#include "api/ros_messages.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+
+#include "api/json_fields.hpp"
+
+namespace appell::api {
+namespace {
+
+json fromYaml(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Sequence: {
+      json out = json::array();
+      for (const YAML::Node& item : node) out.push_back(fromYaml(item));
+      return out;
+    }
+    case YAML::NodeType::Map: {
+      json out = json::object();
+      for (const auto& item : node) out[item.first.Scalar()] = fromYaml(item.second);
+      return out;
+    }
+    case YAML::NodeType::Scalar: {
+      const std::string& text = node.Scalar();
+      if (node.Tag() == "!") return text;  // quoted: a string as it is
+      if (text == "true" || text == "True") return true;
+      if (text == "false" || text == "False") return false;
+      if (text == "~" || text == "null") return nullptr;
+      char* end = nullptr;
+      const double x = std::strtod(text.c_str(), &end);
+      if (!text.empty() && *end == '\0' && std::isfinite(x)) return x;
+      return text;
+    }
+    default:
+      return nullptr;
+  }
+}
+
+// The value of a key that ROS 2 and ROS 1 spell differently.
+const json* memberOf(const json& object, const std::string& pointer, std::initializer_list<const char*> keys) {
+  for (const char* key : keys)
+    if (const json* v = member(object, pointer, key)) return v;
+  return nullptr;
+}
+
+std::vector<std::string> coordinateNames(const engine::Model& model) {
+  std::vector<std::string> names(model.dof);
+  engine::toCoordinateOrder(model, model.jointNames, names);
+  return names;
+}
+
+}  // namespace
+
+std::vector<json> yamlDocuments(const std::string& text, const std::string& pointer) {
+  std::vector<json> out;
+  try {
+    for (const YAML::Node& document : YAML::LoadAll(text))
+      if (document.IsDefined() && !document.IsNull()) out.push_back(fromYaml(document));
+  } catch (const YAML::Exception& e) {
+    throw ApiError(400, "invalid_yaml", pointer,
+                   "not YAML: " + e.msg + " (line " + std::to_string(e.mark.line + 1) + ", column " + std::to_string(e.mark.column + 1) + ")");
+  }
+  if (out.empty()) invalidValue(pointer, "holds no YAML document");
+  return out;
+}
+
+double rosSeconds(const json& value, const std::string& pointer) {
+  if (value.is_number()) return readNumber(value, pointer);
+  const json& t = expectObject(value, pointer);
+  const json* sec = memberOf(t, pointer, {"sec", "secs"});
+  const json* nanosec = memberOf(t, pointer, {"nanosec", "nsecs"});
+  if (sec == nullptr) invalidValue(pointer, "expected {\"sec\": …, \"nanosec\": …} or a number of seconds");
+  const double s = readNumber(*sec, pointer + (t.contains("sec") ? "/sec" : "/secs"));
+  const double ns = nanosec ? readNumber(*nanosec, pointer + (t.contains("nanosec") ? "/nanosec" : "/nsecs")) : 0;
+  return s + ns * 1e-9;
+}
+
+std::vector<int> coordinatesOfNames(const engine::Model& model, const json& names, const std::string& pointer) {
+  if (!names.is_array()) throw ApiError(400, "invalid_field", pointer, "expected an array of joint names");
+  const std::vector<std::string> coordinates = coordinateNames(model);
+  const std::vector<engine::MimicJoint> mimics = engine::mimicJoints(model);
+  std::vector<int> out;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const std::string at = pointer + "/" + std::to_string(i);
+    const std::string& name = readString(names[i], at);
+    int found = -2;
+    for (int c = 0; c < model.dof; ++c)
+      if (coordinates[c] == name) found = c;
+    for (const engine::MimicJoint& m : mimics)
+      if (m.joint == name) found = -1;
+    if (found == -2) {
+      std::string known;
+      for (const std::string& c : coordinates) known += (known.empty() ? "" : ", ") + c;
+      invalidValue(at, "the model has no joint \"" + name + "\" (its joints: " + known + ")");
+    }
+    for (std::size_t j = 0; j < i; ++j)
+      if (found >= 0 && out[j] == found) invalidValue(at, "\"" + name + "\" is named twice (also at " + pointer + "/" + std::to_string(j) + ")");
+    out.push_back(found);
+  }
+  return out;
+}
+
+JointTrajectoryPoints readJointTrajectoryMessage(const json& message, const std::string& pointer, const engine::Model& model,
+                                                 int maxPoints) {
+  const int dof = model.dof;
+  JointTrajectoryPoints out;
+  out.start = Eigen::VectorXd::Zero(dof);
+  expectObject(message, pointer);
+  // A DisplayTrajectory holds RobotTrajectories, which hold the JointTrajectory.
+  std::string ptr = pointer;
+  const json* trajectory = &message;
+  if (const json* list = member(message, pointer, "trajectory")) {
+    if (!list->is_array() || list->empty())
+      invalidValue(pointer + "/trajectory", "expected the DisplayTrajectory's list of RobotTrajectory messages (at least one)");
+    if (const json* start = member(message, pointer, "trajectory_start")) {
+      const std::string at = pointer + "/trajectory_start/joint_state";
+      if (const json* state = member(expectObject(*start, pointer + "/trajectory_start"), pointer + "/trajectory_start", "joint_state")) {
+        const json* names = member(*state, at, "name");
+        const json* positions = member(*state, at, "position");
+        if (names && positions) {
+          const std::vector<int> where = coordinatesOfNames(model, *names, at + "/name");
+          const Eigen::VectorXd values = readVector(*positions, at + "/position", static_cast<int>(where.size()));
+          for (std::size_t i = 0; i < where.size(); ++i)
+            if (where[i] >= 0) out.start(where[i]) = values(i);
+          out.hasStart = true;
+        }
+      }
+    }
+    ptr = pointer + "/trajectory/0";
+    trajectory = &(*list)[0];
+  }
+  if (const json* joint = member(expectObject(*trajectory, ptr), ptr, "joint_trajectory")) {
+    ptr += "/joint_trajectory";
+    trajectory = joint;
+  }
+  const json& t = expectObject(*trajectory, ptr);
+  const json& names = required(t, ptr, "joint_names");
+  const std::vector<int> where = coordinatesOfNames(model, names, ptr + "/joint_names");
+  const json& points = required(t, ptr, "points");
+  if (!points.is_array() || points.size() < 1 || static_cast<int>(points.size()) > maxPoints)
+    invalidValue(ptr + "/points", "expected 1.." + std::to_string(maxPoints) + " trajectory points");
+  const int count = static_cast<int>(points.size()), width = static_cast<int>(where.size());
+  std::vector<bool> moved(dof, false);
+  for (int w : where)
+    if (w >= 0) moved[w] = true;
+  for (int c = 0; c < dof; ++c)
+    if (!moved[c]) out.missing.push_back(coordinateNames(model)[c]);
+
+  // positions always; velocities and accelerations when every point has them (empty arrays: none).
+  const auto fieldOf = [&](int j, const char* key) -> const json* {
+    const json* v = member(expectObject(points[j], ptr + "/points/" + std::to_string(j)), ptr + "/points/" + std::to_string(j), key);
+    return v != nullptr && v->is_array() && !v->empty() ? v : nullptr;
+  };
+  bool withVelocities = true, withAccelerations = true;
+  for (int j = 0; j < count; ++j) {
+    withVelocities = withVelocities && fieldOf(j, "velocities") != nullptr;
+    withAccelerations = withAccelerations && fieldOf(j, "accelerations") != nullptr;
+  }
+  withAccelerations = withAccelerations && withVelocities;  // quintic segments need both
+  out.times.resize(count);
+  out.positions = out.start.replicate(1, count);
+  if (withVelocities) out.velocities = Eigen::MatrixXd::Zero(dof, count);
+  if (withAccelerations) out.accelerations = Eigen::MatrixXd::Zero(dof, count);
+  for (int j = 0; j < count; ++j) {
+    const std::string at = ptr + "/points/" + std::to_string(j);
+    const json& point = points[j];
+    out.times(j) = rosSeconds(required(point, at, "time_from_start"), at + "/time_from_start");
+    if (j > 0 && !(out.times(j) > out.times(j - 1)))
+      invalidValue(at + "/time_from_start", "times must increase: " + json(out.times(j)).dump() + " s follows " +
+                                                json(out.times(j - 1)).dump() + " s");
+    if (j == 0 && out.times(0) < 0) invalidValue(at + "/time_from_start", "expected a time >= 0");
+    const Eigen::VectorXd q = readVector(required(point, at, "positions"), at + "/positions", width);
+    const Eigen::VectorXd v = withVelocities ? readVector(*fieldOf(j, "velocities"), at + "/velocities", width) : Eigen::VectorXd();
+    const Eigen::VectorXd a = withAccelerations ? readVector(*fieldOf(j, "accelerations"), at + "/accelerations", width) : Eigen::VectorXd();
+    for (int i = 0; i < width; ++i) {
+      if (where[i] < 0) continue;
+      out.positions(where[i], j) = q(i);
+      if (withVelocities) out.velocities(where[i], j) = v(i);
+      if (withAccelerations) out.accelerations(where[i], j) = a(i);
+    }
+  }
+  return out;
+}
+
+JointStateSamples readJointStates(const json& messages, const std::string& pointer, const engine::Model& model, int maxSamples) {
+  if (!messages.is_array() || messages.size() < 2 || static_cast<int>(messages.size()) > maxSamples)
+    invalidValue(pointer, "expected 2.." + std::to_string(maxSamples) + " JointState messages");
+  const int dof = model.dof, count = static_cast<int>(messages.size());
+  JointStateSamples out;
+  out.times.resize(count);
+  out.positions = Eigen::MatrixXd::Zero(dof, count);
+  std::vector<int> first;  // the coordinates of the first message: every message must give the same ones
+  for (int j = 0; j < count; ++j) {
+    const std::string at = pointer + "/" + std::to_string(j);
+    const json& m = expectObject(messages[j], at);
+    const json& header = expectObject(required(m, at, "header"), at + "/header");
+    const double stamp = rosSeconds(required(header, at + "/header", "stamp"), at + "/header/stamp");
+    if (j == 0) out.timeOffset = stamp;
+    out.times(j) = stamp - out.timeOffset;
+    if (j > 0 && !(out.times(j) > out.times(j - 1)))
+      invalidValue(at + "/header/stamp", "stamps must increase: " + json(stamp).dump() + " s follows " +
+                                             json(out.times(j - 1) + out.timeOffset).dump() + " s");
+    const std::vector<int> where = coordinatesOfNames(model, required(m, at, "name"), at + "/name");
+    std::vector<int> given;
+    for (int w : where)
+      if (w >= 0) given.push_back(w);
+    std::sort(given.begin(), given.end());
+    if (j == 0) first = given;
+    else if (given != first) invalidValue(at + "/name", "names other joints than the first message: every message must give the same ones");
+    const Eigen::VectorXd q = readVector(required(m, at, "position"), at + "/position", static_cast<int>(where.size()));
+    for (std::size_t i = 0; i < where.size(); ++i)
+      if (where[i] >= 0) out.positions(where[i], j) = q(i);
+  }
+  const std::vector<std::string> names = coordinateNames(model);
+  for (int c = 0; c < dof; ++c)
+    if (!std::binary_search(first.begin(), first.end(), c)) out.missing.push_back(names[c]);
+  return out;
+}
+
+}  // namespace appell::api

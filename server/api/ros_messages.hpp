@@ -1,0 +1,56 @@
+// ROS messages as requests carry them — JSON, or YAML the way `ros2 topic echo` prints it:
+// trajectory_msgs/JointTrajectory, moveit_msgs/RobotTrajectory and DisplayTrajectory (their
+// joint trajectory), sensor_msgs/JointState; joints matched to a model's by name.
+#pragma once
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "engine/model.hpp"
+
+namespace appell::api {
+
+// The documents of YAML text as JSON (scalars that read as numbers become numbers, true/false
+// booleans, ~ and null null, the rest strings). Throws ApiError 400 naming `pointer` and the line.
+std::vector<nlohmann::json> yamlDocuments(const std::string& text, const std::string& pointer);
+
+// Seconds of a builtin_interfaces Time or Duration ({"sec", "nanosec"}, or {"secs", "nsecs"} as
+// ROS 1 prints it) or of a number (s).
+double rosSeconds(const nlohmann::json& value, const std::string& pointer);
+
+// Where each name of a message goes among the model's coordinates (user order): -1 for a mimic
+// joint (its leader's value decides it). A name the model does not have is a 422 naming
+// pointer/i; so is a name given twice.
+std::vector<int> coordinatesOfNames(const engine::Model& model, const nlohmann::json& names, const std::string& pointer);
+
+// A joint trajectory read from a message, in the model's coordinates.
+struct JointTrajectoryPoints {
+  Eigen::VectorXd times;                                // s, time_from_start, increasing
+  Eigen::MatrixXd positions, velocities, accelerations;  // dof × points; velocities / accelerations empty unless every point has them
+  Eigen::VectorXd start;                                // the held value of each coordinate (trajectory_start, else 0)
+  bool hasStart = false;                                // a DisplayTrajectory's trajectory_start gave it
+  std::vector<std::string> missing;                     // coordinates the message does not move (held at `start`)
+};
+
+// Reads `message` (at `pointer`): a JointTrajectory ({"joint_names", "points"}), a
+// RobotTrajectory ({"joint_trajectory"}) or a DisplayTrajectory ({"trajectory": [RobotTrajectory,
+// …], "trajectory_start": {"joint_state": {"name", "position"}}}: its first trajectory). Throws
+// ApiError naming the field.
+JointTrajectoryPoints readJointTrajectoryMessage(const nlohmann::json& message, const std::string& pointer,
+                                                 const engine::Model& model, int maxPoints);
+
+// JointState messages ({"header": {"stamp"}, "name", "position", …}) as samples: times from the
+// header stamps, relative to the first; positions dof × messages. Coordinates no message names
+// are held at 0 (listed in `missing`).
+struct JointStateSamples {
+  Eigen::VectorXd times;
+  Eigen::MatrixXd positions;
+  double timeOffset = 0;  // the first stamp (s)
+  std::vector<std::string> missing;
+};
+JointStateSamples readJointStates(const nlohmann::json& messages, const std::string& pointer, const engine::Model& model,
+                                  int maxSamples);
+
+}  // namespace appell::api

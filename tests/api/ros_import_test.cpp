@@ -1,0 +1,284 @@
+// Motions from users' tools: JointTrajectory / RobotTrajectory / DisplayTrajectory played as
+// ros2_control's joint_trajectory_controller plays them (linear, cubic, quintic segments against
+// Hermite interpolation solved here), YAML as `ros2 topic echo` prints it, JointState
+// recordings, a controller's CSV with a column map and units, and the JointTrajectory export
+// read back.
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+#include <cmath>
+#include <numbers>
+
+#include "api/energy_request.hpp"
+#include "api/errors.hpp"
+#include "api/presets.hpp"
+#include "support/api_checks.hpp"
+#include "support/bundled_catalog.hpp"
+#include "support/checks.hpp"
+
+namespace appell {
+namespace {
+
+using nlohmann::json;
+using test::bundledCatalog;
+
+json run(const json& request) { return api::energy(request, bundledCatalog()); }
+
+json request(json trajectory, json outputs = nullptr) {
+  json r = {{"model", "fanuc_lrmate200ic5h"}, {"orders", {2}}, {"trajectory", std::move(trajectory)}};
+  if (!outputs.is_null()) r["outputs"] = std::move(outputs);
+  return r;
+}
+
+json stamp(double seconds) {
+  const double sec = std::floor(seconds);
+  return {{"sec", static_cast<int>(sec)}, {"nanosec", static_cast<long long>(std::llround((seconds - sec) * 1e9))}};
+}
+
+// Three points of joint_2 and joint_3 (named in that order: the model's are joint_1..joint_5).
+const double kTimes[] = {0.0, 0.4, 1.0};
+const double kPositions[3][2] = {{0.0, 0.1}, {0.3, 0.5}, {0.2, 1.0}};
+const double kVelocities[3][2] = {{0.0, 0.0}, {0.5, 1.2}, {0.0, 0.0}};
+const double kAccelerations[3][2] = {{0.0, 0.0}, {-1.0, 2.0}, {0.0, 0.0}};
+
+// fields: 1 positions, 2 + velocities, 3 + accelerations.
+json message(int fields) {
+  json points = json::array();
+  for (int j = 0; j < 3; ++j) {
+    json p = {{"positions", {kPositions[j][0], kPositions[j][1]}}, {"velocities", json::array()}, {"accelerations", json::array()},
+              {"effort", json::array()}, {"time_from_start", stamp(kTimes[j])}};
+    if (fields >= 2) p["velocities"] = {kVelocities[j][0], kVelocities[j][1]};
+    if (fields >= 3) p["accelerations"] = {kAccelerations[j][0], kAccelerations[j][1]};
+    points.push_back(p);
+  }
+  return {{"joint_names", {"joint_2", "joint_3"}}, {"points", points}};
+}
+
+// The Hermite polynomial of degree 2r − 1 on [t0, t1] that meets values[k] = q^(k) at both ends
+// (k < r), by solving its conditions on the monomials in t − t0: derivatives 0..3 at t.
+Eigen::Vector4d hermite(double t0, double t1, const std::vector<double>& start, const std::vector<double>& end, double t) {
+  const int r = static_cast<int>(start.size()), n = 2 * r;
+  Eigen::MatrixXd conditions = Eigen::MatrixXd::Zero(n, n);
+  Eigen::VectorXd rhs(n);
+  const double h = t1 - t0;
+  for (int k = 0; k < r; ++k) {
+    for (int c = k; c < n; ++c) {
+      double factor = 1;
+      for (int j = 0; j < k; ++j) factor *= c - j;
+      conditions(k, c) = c == k ? factor : 0;                              // at t0: only the c = k term
+      conditions(r + k, c) = factor * std::pow(h, c - k);                 // at t1
+    }
+    rhs(k) = start[k];
+    rhs(r + k) = end[k];
+  }
+  const Eigen::VectorXd a = conditions.fullPivLu().solve(rhs);
+  Eigen::Vector4d out = Eigen::Vector4d::Zero();
+  for (int k = 0; k < 4; ++k)
+    for (int c = k; c < n; ++c) {
+      double factor = 1;
+      for (int j = 0; j < k; ++j) factor *= c - j;
+      out(k) += a(c) * factor * std::pow(t - t0, c - k);
+    }
+  return out;
+}
+
+TEST(JointTrajectoryRequest, SegmentsAreTheControllersLinearCubicAndQuinticHermitePolynomials) {
+  const std::vector<double> at = {0.05, 0.2, 0.35, 0.45, 0.7, 0.95};
+  const char* names[] = {"linear", "cubic", "quintic"};
+  for (int fields = 1; fields <= 3; ++fields) {
+    SCOPED_TRACE(names[fields - 1]);
+    const json response = run(request({{"type", "joint_trajectory"}, {"message", message(fields)}, {"at", at}}, {"q", "qd", "qdd", "qddd"}));
+    EXPECT_EQ(response["fit"]["segments"], names[fields - 1]);
+    for (std::size_t s = 0; s < at.size(); ++s) {
+      const int segment = at[s] < kTimes[1] ? 0 : 1;
+      for (int joint = 0; joint < 2; ++joint) {
+        std::vector<double> start = {kPositions[segment][joint]}, end = {kPositions[segment + 1][joint]};
+        if (fields >= 2) start.push_back(kVelocities[segment][joint]), end.push_back(kVelocities[segment + 1][joint]);
+        if (fields >= 3) start.push_back(kAccelerations[segment][joint]), end.push_back(kAccelerations[segment + 1][joint]);
+        const Eigen::Vector4d exact = hermite(kTimes[segment], kTimes[segment + 1], start, end, at[s]);
+        const int column = joint + 1;  // joint_2, joint_3
+        int k = 0;
+        for (const char* key : {"q", "qd", "qdd", "qddd"}) {
+          EXPECT_TRUE(test::relativelyNear(response[key][s][column].get<double>(), exact(k), 1e-10)) << key << " at " << at[s];
+          ++k;
+        }
+      }
+      EXPECT_EQ(response["q"][s][0], 0.0);  // joint_1, not in the message: held at 0
+    }
+    // The controller's one inside point jumps in velocity, acceleration or jerk.
+    const json& jumps = response["summary"]["jumps"];
+    ASSERT_EQ(jumps["count"], 1);
+    EXPECT_EQ(jumps["points"][0]["time"], 0.4);
+    EXPECT_EQ(jumps["points"][0]["order"], fields == 1 ? 1 : fields == 2 ? 2 : 3);
+    int held = 0;
+    for (const json& w : response["warnings"]) held += w["kind"] == "joint_held";
+    EXPECT_EQ(held, 3);  // joint_1, joint_4, joint_5
+  }
+}
+
+TEST(JointTrajectoryRequest, NamesInAnyOrderYamlAndJsonAndADisplayTrajectoryGiveOneMotion) {
+  const json plain = run(request({{"type", "joint_trajectory"}, {"message", message(3)}, {"samples", 21}}));
+  // The same message with its names (and every array) in the other order.
+  json shuffled = message(3);
+  shuffled["joint_names"] = {"joint_3", "joint_2"};
+  for (json& p : shuffled["points"])
+    for (const char* key : {"positions", "velocities", "accelerations"}) p[key] = {p[key][1], p[key][0]};
+  EXPECT_EQ(run(request({{"type", "joint_trajectory"}, {"message", shuffled}, {"samples", 21}}))["energy"], plain["energy"]);
+  // As `ros2 topic echo` prints it.
+  std::string yaml = "header:\n  stamp:\n    sec: 0\n    nanosec: 0\n  frame_id: ''\njoint_names:\n- joint_2\n- joint_3\npoints:\n";
+  for (int j = 0; j < 3; ++j) {
+    yaml += "- positions:\n  - " + json(kPositions[j][0]).dump() + "\n  - " + json(kPositions[j][1]).dump() + "\n";
+    yaml += "  velocities: [" + json(kVelocities[j][0]).dump() + ", " + json(kVelocities[j][1]).dump() + "]\n";
+    yaml += "  accelerations:\n  - " + json(kAccelerations[j][0]).dump() + "\n  - " + json(kAccelerations[j][1]).dump() + "\n";
+    yaml += "  effort: []\n  time_from_start:\n    sec: 0\n    nanosec: " + std::to_string(std::llround(kTimes[j] * 1e9)) + "\n";
+  }
+  yaml.replace(yaml.rfind("sec: 0\n    nanosec: 1000000000"), 30, "sec: 1\n    nanosec: 0");
+  yaml += "---\n";
+  const json fromYaml = run(request({{"type", "joint_trajectory"}, {"yaml", yaml}, {"samples", 21}}));
+  EXPECT_EQ(fromYaml["q"], plain["q"]);
+  EXPECT_EQ(fromYaml["energy"], plain["energy"]);
+  // A MoveIt DisplayTrajectory: its first RobotTrajectory, the others held at trajectory_start.
+  const json display = {{"model_id", "fanuc_lrmate200ic5h"},
+                        {"trajectory", {{{"joint_trajectory", message(3)}}}},
+                        {"trajectory_start", {{"joint_state", {{"name", {"joint_5", "joint_1", "joint_4"}}, {"position", {0.5, -0.2, 0.3}}}}}}};
+  const json moveit = run(request({{"type", "joint_trajectory"}, {"message", display}, {"samples", 21}}));
+  for (int s = 0; s < 21; ++s) {
+    EXPECT_EQ(moveit["q"][s][0], -0.2);
+    EXPECT_EQ(moveit["q"][s][3], 0.3);
+    EXPECT_EQ(moveit["q"][s][4], 0.5);
+    EXPECT_EQ(moveit["q"][s][1], plain["q"][s][1]);
+    EXPECT_EQ(moveit["q"][s][2], plain["q"][s][2]);
+  }
+}
+
+TEST(JointTrajectoryRequest, AFirstPointAfterZeroIsReachedFromTheStartAtRest) {
+  json m = message(2);
+  for (int j = 0; j < 3; ++j) m["points"][j]["time_from_start"] = stamp(kTimes[j] + 0.5);
+  const json response = run(request({{"type", "joint_trajectory"}, {"message", m}, {"at", {0, 0.25, 0.5}}}, {"q", "qd"}));
+  for (int s = 0; s < 3; ++s) EXPECT_EQ(response["q"][s][2], 0.1);  // held at the first point until it is due
+  EXPECT_EQ(response["summary"]["jumps"]["count"], 2);
+}
+
+struct BadMessage {
+  const char* name;
+  json trajectory;
+  const char* field;
+};
+
+class JointTrajectoryErrors : public ::testing::TestWithParam<BadMessage> {};
+
+TEST_P(JointTrajectoryErrors, NameTheField) {
+  EXPECT_TRUE(test::refusedAt([&] { run(request(GetParam().trajectory)); }, GetParam().field));
+}
+
+json withPoint(int j, const char* key, json value) {
+  json m = message(2);
+  m["points"][j][key] = std::move(value);
+  return m;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Requests, JointTrajectoryErrors,
+    ::testing::Values(
+        BadMessage{"UnknownJoint", {{"type", "joint_trajectory"}, {"message", {{"joint_names", {"joint_2", "gripper"}}, {"points", message(1)["points"]}}}},
+                   "/trajectory/message/joint_names/1"},
+        BadMessage{"JointTwice", {{"type", "joint_trajectory"}, {"message", {{"joint_names", {"joint_2", "joint_2"}}, {"points", message(1)["points"]}}}},
+                   "/trajectory/message/joint_names/1"},
+        BadMessage{"TimesBackwards", {{"type", "joint_trajectory"}, {"message", withPoint(2, "time_from_start", stamp(0.2))}},
+                   "/trajectory/message/points/2/time_from_start"},
+        BadMessage{"ShortPositions", {{"type", "joint_trajectory"}, {"message", withPoint(1, "positions", {0.1})}},
+                   "/trajectory/message/points/1/positions"},
+        BadMessage{"BothMessageAndYaml", {{"type", "joint_trajectory"}, {"message", message(1)}, {"yaml", "a: 1"}}, "/trajectory"},
+        BadMessage{"NotYaml", {{"type", "joint_trajectory"}, {"yaml", "joint_names: [a, b\npoints: {"}}, "/trajectory/yaml"},
+        BadMessage{"UnknownInterpolation", {{"type", "joint_trajectory"}, {"message", message(1)}, {"interpolation", "nearest"}},
+                   "/trajectory/interpolation"},
+        BadMessage{"EmptyDisplayTrajectory", {{"type", "joint_trajectory"}, {"message", {{"trajectory", json::array()}}}},
+                   "/trajectory/message/trajectory"}),
+    [](const ::testing::TestParamInfo<BadMessage>& info) { return info.param.name; });
+
+TEST(JointTrajectoryRequest, TheExportReadBackReproducesTheSamples) {
+  const json seed = run({{"preset", "negrean2015_gentlest"}, {"outputs", {"q", "qd", "qdd", "joint_trajectory"}}});
+  const json& exported = seed["joint_trajectory"];
+  ASSERT_EQ(exported["points"].size(), seed["time"].size());
+  EXPECT_EQ(exported["joint_names"], json({"joint_1", "joint_2", "joint_3", "joint_4", "joint_5"}));
+  EXPECT_FALSE(seed.contains("joint_trajectory_series"));
+  json back = api::expandPreset({{"preset", "negrean2015"}});
+  back["trajectory"] = {{"type", "joint_trajectory"}, {"message", exported}, {"at", seed["time"]}};
+  back["outputs"] = {"q", "qd", "qdd"};
+  const json replayed = run(back);
+  EXPECT_EQ(replayed["fit"]["segments"], "quintic");
+  for (std::size_t s = 0; s < seed["time"].size(); ++s)
+    for (int c = 0; c < 5; ++c)
+      for (const char* key : {"q", "qd", "qdd"})
+        EXPECT_TRUE(test::relativelyNear(replayed[key][s][c].get<double>(), seed[key][s][c].get<double>(), 1e-9)) << key << " " << s;
+}
+
+TEST(JointStateRequest, ARecordingIsFittedFromItsStampsAndReportsTheirJitter) {
+  json messages = json::array();
+  std::vector<double> times;
+  for (int i = 0; i < 200; ++i) {
+    const double t = 0.01 * i + (i % 3 == 1 ? 2e-4 : 0);  // 100 Hz with a jittery recorder
+    times.push_back(t);
+    messages.push_back({{"header", {{"stamp", stamp(1700000000.0 + t)}, {"frame_id", ""}}},
+                        {"name", {"joint_3", "joint_1"}},
+                        {"position", {std::sin(t), 0.1 * t}},
+                        {"velocity", json::array()},
+                        {"effort", json::array()}});
+  }
+  const json response = run(request({{"type", "samples"}, {"joint_states", messages}, {"at", {0.5, 1.0, 1.5}}}, {"q", "qd"}));
+  for (int s = 0; s < 3; ++s) {
+    const double t = 0.5 * (s + 1);
+    EXPECT_NEAR(response["q"][s][2].get<double>(), std::sin(t), 1e-5);
+    EXPECT_NEAR(response["qd"][s][2].get<double>(), std::cos(t), 1e-3);
+    EXPECT_NEAR(response["q"][s][0].get<double>(), 0.1 * t, 1e-6);
+  }
+  const json& stamps = response["fit"]["stamps"];
+  EXPECT_NEAR(stamps["mean_interval"].get<double>(), (times.back() - times.front()) / 199, 1e-9);
+  EXPECT_NEAR(stamps["max_interval"].get<double>() - stamps["min_interval"].get<double>(), 4e-4, 1e-6);
+  EXPECT_GT(stamps["interval_spread"].get<double>(), 5e-5);
+  EXPECT_NEAR(response["fit"]["time_offset"].get<double>(), 1700000000.0, 1e-6);
+  int held = 0;
+  for (const json& w : response["warnings"]) held += w["kind"] == "joint_held";
+  EXPECT_EQ(held, 3);
+  // The same messages as YAML documents.
+  std::string yaml;
+  for (const json& m : messages)
+    yaml += "header:\n  stamp:\n    sec: " + m["header"]["stamp"]["sec"].dump() + "\n    nanosec: " + m["header"]["stamp"]["nanosec"].dump() +
+            "\n  frame_id: ''\nname:\n- joint_3\n- joint_1\nposition:\n- " + m["position"][0].dump() + "\n- " + m["position"][1].dump() +
+            "\nvelocity: []\neffort: []\n---\n";
+  EXPECT_EQ(run(request({{"type", "samples"}, {"yaml", yaml}, {"at", {0.5, 1.0, 1.5}}}, {"q", "qd"}))["q"], response["q"]);
+}
+
+TEST(CsvRequest, AControllersLogWithAColumnMapInMillisecondsAndDegrees) {
+  // UR RTDE's record.py writes space-separated columns: timestamp, actual_q_0…, target_q_0….
+  std::string csv = "timestamp actual_q_0 actual_q_1 actual_q_2 target_q_0 target_q_1 target_q_2\n";
+  json times = json::array(), positions = json::array();
+  for (int i = 0; i < 60; ++i) {
+    const double t = 0.008 * i, a = 30 * std::sin(2 * t), b = 10 * t;
+    csv += std::to_string(5000 + 8 * i) + " " + json(a).dump() + " 0 " + json(b).dump() + " 0 0 0\n";
+    times.push_back(t);
+    positions.push_back({a * std::numbers::pi / 180, 0, b * std::numbers::pi / 180, 0, 0});
+  }
+  const json mapped = run(request({{"type", "samples"},
+                                   {"csv", csv},
+                                   {"columns", {{"time", "timestamp"}, {"joints", {{"joint_1", "actual_q_0"}, {"joint_3", "actual_q_2"}}}}},
+                                   {"units", {{"time", "ms"}, {"angle", "deg"}}},
+                                   {"smoothing", 1.0},
+                                   {"samples", 11}}));
+  const json direct = run(request({{"type", "samples"}, {"times", times}, {"positions", positions}, {"smoothing", 1.0}, {"samples", 11}}));
+  EXPECT_NEAR(mapped["fit"]["time_offset"].get<double>(), 5.0, 1e-12);
+  for (int s = 0; s < 11; ++s)
+    for (int c = 0; c < 5; ++c) EXPECT_TRUE(test::relativelyNear(mapped["q"][s][c].get<double>(), direct["q"][s][c].get<double>(), 1e-9));
+  // Without a map, columns named like the model's joints are matched by name (comma-separated).
+  std::string named = "time,joint_3,joint_1\n";
+  for (int i = 0; i < 60; ++i) named += json(0.008 * i).dump() + "," + positions[i][2].dump() + "," + positions[i][0].dump() + "\n";
+  const json byName = run(request({{"type", "samples"}, {"csv", named}, {"smoothing", 1.0}, {"samples", 11}}));
+  for (int s = 0; s < 11; ++s) EXPECT_TRUE(test::relativelyNear(byName["q"][s][2].get<double>(), direct["q"][s][2].get<double>(), 1e-9));
+  EXPECT_TRUE(test::refusedAt([&] { run(request({{"type", "samples"}, {"csv", csv}, {"columns", {{"joints", {{"joint_1", "q0"}}}}}})); },
+                              "/trajectory/columns/joints/joint_1"));
+  EXPECT_TRUE(test::refusedAt([&] { run(request({{"type", "samples"}, {"csv", csv}, {"columns", {{"joints", {{"joint_1", "actual_q_0"}}}}}, {"units", {{"angle", "grad"}}}})); },
+                              "/trajectory/units/angle"));
+}
+
+}  // namespace
+}  // namespace appell
