@@ -102,9 +102,11 @@ SampledTrajectory optimizedTrajectory(const SampledTrajectory& trajectory, const
     // "knots: …", "hold: …", "limits: …", "objective: …": the field, then the message.
     const std::string message = e.what();
     const std::size_t colon = message.find(": ");
-    const std::string key = colon == std::string::npos ? "" : message.substr(0, colon);
+    const std::string key = colon == std::string::npos ? "" : message.substr(0, colon), rest = message.substr(colon + 2);
+    if (key == "budget") throw ApiError(413, "design_too_large", ptr, rest);
+    if (key == "move") invalidValue("/trajectory", rest);
     const bool known = key == "knots" || key == "hold" || key == "limits";
-    invalidValue(known ? ptr + "/" + key : ptr, known ? message.substr(colon + 2) : message);
+    invalidValue(known ? ptr + "/" + key : ptr, known ? rest : message);
   }
   const trajectory::OptimizationReport& r = result.report;
   optimization = {{"objective", request.objective},

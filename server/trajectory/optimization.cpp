@@ -24,6 +24,8 @@ constexpr double kActive = 1e-4;       // a limit counts as active from (1 − t
 constexpr int kCheckPointsPerInterval = 32;
 constexpr int kExchangeRounds = 10;
 constexpr int kMaxCorrectionControlPoints = 256;
+constexpr int kMaxVariables = 1200;
+constexpr double kMaxJacobianEntries = 2e7;  // 160 MB of constraint gradients
 
 // Gauss–Legendre nodes and weights on [0, 1] (Golub–Welsch: the nodes are the eigenvalues of
 // the symmetric Jacobi matrix of the Legendre polynomials, the weights the squared first
@@ -131,14 +133,20 @@ class Problem {
     if (hold < 1 || hold > 4) throw std::invalid_argument("hold: expected 1..4, got " + std::to_string(hold));
     if (spec.knots < 0 || spec.knots > 32) throw std::invalid_argument("knots: expected 0..32, got " + std::to_string(spec.knots));
     degree_ = std::max({7, shape.degree, 2 * hold + 1});
-    buildCorrection(shape);
     buildLimits();
+    // The integrand needs q^(k) bounded: q C^(k−1) at the move's own breakpoints.
+    const int needed = std::max(spec.objective.highestDerivative(), fdOrdersFor(spec)) - 1;
+    for (const Breakpoint& b : shape.breakpoints)
+      if (b.continuity < needed)
+        throw std::invalid_argument("move: at t = " + formatNumber(b.time, 6) + " s the move is only C^" + std::to_string(b.continuity) +
+                                    " (a repeated knot), and the objective and limits need q^(" + std::to_string(needed + 1) +
+                                    ") bounded, C^" + std::to_string(needed) + ": repeat that knot fewer times");
+    buildCorrection(shape);
     const int order = sampler_.derivativeOrder();
-    fdOrders_ = std::min(order, std::max(spec.objective.highestDerivative(),
-                                         !spec.limits.forceRate.empty() ? 3 : !spec.limits.force.empty() ? 2 : 0));
-    // Quadrature: D − k + 3 Gauss–Legendre nodes on each knot interval.
+    fdOrders_ = std::min(order, std::max(spec.objective.highestDerivative(), fdOrdersFor(spec)));
+    // Quadrature: D − k + 7 Gauss–Legendre nodes on each knot interval (see the header).
     std::vector<double> nodes, weights;
-    gaussLegendre(degree_ - spec.objective.highestDerivative() + 3, nodes, weights);
+    gaussLegendre(degree_ - spec.objective.highestDerivative() + 7, nodes, weights);
     const std::vector<double> breaks = distinctKnots(correction_->knots());
     for (std::size_t i = 0; i + 1 < breaks.size(); ++i) {
       const double a = breaks[i], h = breaks[i + 1] - a;
@@ -147,6 +155,12 @@ class Problem {
     quadraturePoints_ = static_cast<int>(points_.size());
     if (!limits_.empty())
       for (double t : breaks) addPoint(t, 0);  // the knots and both ends are constrained too
+    // What SLSQP holds: a dense constraint Jacobian (constraints × variables), copied.
+    if (variables() > kMaxVariables || static_cast<double>(constraints()) * variables() > kMaxJacobianEntries)
+      throw std::invalid_argument("budget: the design has " + std::to_string(variables()) + " variables and " +
+                                  std::to_string(constraints()) + " limit constraints (at most " + std::to_string(kMaxVariables) +
+                                  " variables and " + formatNumber(kMaxJacobianEntries, 3) +
+                                  " constraint gradients): fewer knots, limits or joints");
     // Steps of the central differences per derivative order, from the given move's scale.
     steps_.resize(fdOrders_ + 1);
     for (int k = 0; k <= fdOrders_; ++k) {
@@ -189,6 +203,7 @@ class Problem {
 
   // Adds the times of the peaks where a limit exceeds its imposed bound; false when there are none.
   bool addViolatedTimes(const Eigen::VectorXd& z) {
+    if (2.0 * static_cast<double>(constraints()) * variables() > 2 * kMaxJacobianEntries) return false;
     const std::vector<Peak> peaks = limitPeaks(z);
     const std::size_t before = points_.size();
     for (const Peak& p : peaks)
@@ -225,6 +240,25 @@ class Problem {
       }
     }
     return peaks;
+  }
+
+  // A limit the held ends exceed whatever Δ is (speeds once H ≥ 1, Q once H ≥ 2, dQ/dt once
+  // H ≥ 3): the worst, if any.
+  std::optional<LimitValue> heldEndViolation() {
+    std::optional<LimitValue> worst;
+    double worstRatio = 1 + kFeasibility;
+    const Eigen::MatrixXd values = limitValues(Eigen::VectorXd::Zero(variables()), {0.0, duration_});
+    for (std::size_t e = 0; e < limits_.size(); ++e) {
+      const LimitEntry& entry = limits_[e];
+      const int held = entry.source == LimitEntry::Source::kSpeed ? 1 : entry.source == LimitEntry::Source::kForce ? 2 : 3;
+      if (spec_.hold < held) continue;
+      for (int end = 0; end < 2; ++end)
+        if (std::abs(values(e, end)) / entry.limit > worstRatio) {
+          worstRatio = std::abs(values(e, end)) / entry.limit;
+          worst = LimitValue{entry.kind, entry.joint, end == 0 ? 0.0 : duration_, values(e, end), entry.limit};
+        }
+    }
+    return worst;
   }
 
   // The largest value of each limit over the move (from limitPeaks), as LimitValues, with its ratio.
@@ -282,6 +316,11 @@ class Problem {
   Eigen::VectorXd z_, gradientJ_, c_;
   RowMatrix gradientC_;
   double J_ = 0;
+
+  // The highest derivative the limited generalized forces contain.
+  static int fdOrdersFor(const OptimizationSpec& spec) {
+    return !spec.limits.forceRate.empty() ? 3 : !spec.limits.force.empty() ? 2 : 0;
+  }
 
   static int forceOrderFor(const OptimizationSpec& spec) {
     const bool rate = spec.objective.kind == MotionObjective::Kind::kTorqueChange || !spec.limits.forceRate.empty();
@@ -474,6 +513,7 @@ class Problem {
 
   // The value of every limit (rows) at each of `times` (columns) for the variables z.
   Eigen::MatrixXd limitValues(const Eigen::VectorXd& z, const std::vector<double>& times) {
+    if (stop_ && stop_()) throw OptimizationStopped("stopped: whoever asked has gone");
     const int order = sampler_.derivativeOrder();
     Eigen::MatrixXd basis(order + 1, basis_.rows());
     std::vector<Eigen::MatrixXd> motion(times.size());
@@ -565,16 +605,24 @@ OptimizedMotion optimizeMotion(const engine::Model& model, const Trajectory& bas
   Problem problem(model, base, shape, spec, stop);
   OptimizationReport report;
   report.variables = problem.variables();
-  report.objectiveStart = problem.startObjective();
+  try {
+    report.objectiveStart = problem.startObjective();
+  } catch (const nlopt::forced_stop&) {
+    throw OptimizationStopped("stopped: whoever asked has gone");
+  }
   if (!std::isfinite(report.objectiveStart))
     throw std::invalid_argument("objective: not finite for the given move (it is too large for double precision)");
   Eigen::VectorXd z = Eigen::VectorXd::Zero(problem.variables());
-  bool converged = spec.maxEvaluations == 0;
-  if (spec.maxEvaluations > 0) {
+  nlopt::result result = nlopt::SUCCESS;
+  const std::optional<LimitValue> heldEnds = problem.limited() ? problem.heldEndViolation() : std::nullopt;
+  if (spec.maxEvaluations > 0 && !heldEnds) {
     for (int round = 0; round < kExchangeRounds; ++round) {
       const int remaining = spec.maxEvaluations - problem.evaluations;
       const double time = spec.maxSeconds - seconds();
-      if (remaining <= 0 || time <= 0) break;
+      if (remaining <= 0 || time <= 0) {
+        result = remaining <= 0 ? nlopt::MAXEVAL_REACHED : nlopt::MAXTIME_REACHED;
+        break;
+      }
       nlopt::opt opt(problem.limited() ? nlopt::LD_SLSQP : nlopt::LD_LBFGS, problem.variables());
       ScaledProblem scaled{problem, problem.variableScale(), std::vector<double>(problem.variables())};
       opt.set_min_objective(objectiveCallback, &scaled);
@@ -587,7 +635,6 @@ OptimizedMotion optimizeMotion(const engine::Model& model, const Trajectory& bas
       std::vector<double> x(z.size());
       for (Eigen::Index i = 0; i < z.size(); ++i) x[i] = z(i) / scaled.scale;
       double value = 0;
-      nlopt::result result = nlopt::FAILURE;
       try {
         result = opt.optimize(x, value);
       } catch (const nlopt::forced_stop&) {
@@ -598,8 +645,6 @@ OptimizedMotion optimizeMotion(const engine::Model& model, const Trajectory& bas
       } catch (const std::runtime_error&) {
         result = nlopt::FAILURE;  // kept: the best move seen so far
       }
-      converged = result == nlopt::FTOL_REACHED || result == nlopt::XTOL_REACHED || result == nlopt::SUCCESS ||
-                  result == nlopt::STOPVAL_REACHED;
       // The best move that met the limits (all of them, for L-BFGS); else where the optimizer ended.
       z = problem.best.size() ? problem.best : (scaled.scale * Eigen::Map<const Eigen::VectorXd>(x.data(), x.size())).eval();
       if (!problem.limited() || !problem.addViolatedTimes(z)) break;
@@ -611,13 +656,19 @@ OptimizedMotion optimizeMotion(const engine::Model& model, const Trajectory& bas
   report.evaluations = problem.evaluations;
   report.iterations = spec.maxEvaluations == 0 ? 0 : problem.iterations;
   report.limitsMetOnce = problem.limitsMetOnce;
-  report.status = converged && spec.maxEvaluations > 0 ? "converged" : "iteration_limit";
-  if (problem.limited()) {
+  report.status = spec.maxEvaluations == 0 || result == nlopt::MAXEVAL_REACHED ? "iteration_limit"
+                  : result == nlopt::MAXTIME_REACHED                         ? "time_limit"
+                  : result == nlopt::FAILURE                                 ? "stalled"
+                                                                             : "converged";
+  if (heldEnds) {
+    report.status = "infeasible";
+    report.worstViolation = heldEnds;
+  } else if (problem.limited()) {
     std::vector<double> ratios;
     const std::vector<LimitValue> peaks = problem.largestValues(z, ratios);
     double worst = 0;
     for (std::size_t e = 0; e < peaks.size(); ++e) {
-      if (ratios[e] >= 1 - kActive) report.activeLimits.push_back(peaks[e]);
+      if (ratios[e] >= 1 - kActive && ratios[e] <= 1 + kFeasibility) report.activeLimits.push_back(peaks[e]);
       if (ratios[e] > 1 + kFeasibility && ratios[e] > worst) {
         worst = ratios[e];
         report.worstViolation = peaks[e];

@@ -11,9 +11,11 @@
 // Objectives (J = ∫₀ᵀ f dt): f = E^(p) (energy_p, p = 1, 2, 3), |dQ/dt|² (torque_change: the
 // minimum torque-change model of Uno, Kawato and Suzuki, Biol. Cybern. 61, 1989) or |Q|²
 // (torque); Q includes gravity and the payload, the energies do not depend on them.
-// J is summed by Gauss–Legendre quadrature on each of Δ's knot intervals with D − k + 3 nodes
-// (k the highest derivative in f): exact for the square of a degree-D spline's k-th
-// derivative, which is what f is to leading order.
+// J is summed by Gauss–Legendre quadrature on each of Δ's knot intervals with D − k + 7 nodes
+// (k the highest derivative in f): D − k + 1 make it exact for the square of a degree-D
+// spline's k-th derivative, f's leading term; the others are for its terms of higher degree
+// (q̇⁶, 9 q̇² q̈², … in E^(2)): on the seed's gentlest move the sum agrees with one of 5× as
+// many nodes to 10⁻¹⁰ (with D − k + 3 nodes it was 2·10⁻⁶ low).
 //
 // Gradient: q is linear in z, so with U_g = (q, q̇, …)(t_g) at node g and Φ_g(k, ·) = the k-th
 // derivatives of Δ's basis at t_g times B,  ∂J/∂z_u = Σ_g w_g Σ_k ∂f/∂q_u^(k)(t_g) Φ_g(k, ·).
@@ -87,7 +89,10 @@ struct OptimizationReport {
   int evaluations = 0;  // of J (with or without its gradient)
   int variables = 0;    // dof × free control points per joint
   double seconds = 0;
-  std::string status;   // "converged", "iteration_limit", "infeasible"
+  // "converged" (J changed by less than the tolerance), "iteration_limit", "time_limit",
+  // "stalled" (the optimizer stopped short of the tolerance), "infeasible" (a limit is exceeded,
+  // e.g. where the held ends fix it: then nothing is solved).
+  std::string status;
   bool limitsMetOnce = false;              // some evaluated move met every limit at its constrained times
   std::vector<LimitValue> activeLimits;    // limits reached within 10⁻⁴ at the end, one per limit (its largest)
   std::optional<LimitValue> worstViolation;  // "infeasible": the limit exceeded most
@@ -106,7 +111,8 @@ struct OptimizationStopped : std::runtime_error {
 
 // Optimizes `base` (dof = model.dof, over [0, T]) for `model`. Throws std::invalid_argument
 // naming the spec's field ("knots: …", "hold: …", "limits: …") when the correction has no
-// freedom or the request does not fit the move.
+// freedom or the request does not fit the move, "move: …" when the move itself is too rough for
+// the objective (a breakpoint below C^(k−1)), "budget: …" when the design is too large.
 OptimizedMotion optimizeMotion(const engine::Model& model, const Trajectory& base, const PiecewiseShape& shape,
                                const OptimizationSpec& spec, const StopRequested& stop = {});
 

@@ -181,11 +181,31 @@ INSTANTIATE_TEST_SUITE_P(
         BadDesign{"BsplineFirstKnot", {{"trajectory", {{"type", "bspline"}, {"knots", {1, 1, 1, 1, 1, 1, 2, 2, 2, 2, 2, 2}},
                                                        {"start", nullptr}, {"goal", nullptr}, {"duration", nullptr}}}},
                   "/trajectory/knots/0"},
+        BadDesign{"BsplineWithAKink", {{"trajectory", {{"type", "bspline"}, {"knots", {0, 0, 0, 0, 0, 0, 0.5, 0.5, 0.5, 0.5, 0.5, 1, 1, 1, 1, 1, 1}},
+                                                       {"control_points", json::array({kZero, kZero, kZero, kZero, kZero, kZero, kZero, kZero, kZero, kZero, kZero})},
+                                                       {"start", nullptr}, {"goal", nullptr}, {"duration", nullptr}}}},
+                  "/trajectory"},
         BadDesign{"BsplinePoints", {{"trajectory", {{"type", "bspline"}, {"knots", kBezierKnots},
                                                     {"control_points", json::array({json::array({0, 0, 0, 0, 0})})},
                                                     {"start", nullptr}, {"goal", nullptr}, {"duration", nullptr}}}},
                   "/trajectory/control_points"}),
     [](const ::testing::TestParamInfo<BadDesign>& info) { return info.param.name; });
+
+TEST(MotionDesignRequest, ADesignTooLargeForMemoryIs413BeforeItRuns) {
+  json request = {{"urdf", test::randomChainUrdf(60, 4)}, {"orders", {2}}};
+  json start = json::array(), goal = json::array(), limits = json::array();
+  for (int i = 0; i < 60; ++i) start.push_back(0), goal.push_back(i == 2 ? 0.1 : 0.5), limits.push_back(1000.0);
+  request["trajectory"] = {{"type", "polynomial"}, {"degree", 5}, {"duration", 1.0}, {"start", start}, {"goal", goal},
+                           {"optimize", {{"knots", 32}, {"limits", {{"velocity", true}, {"generalized_force", limits}, {"generalized_force_rate", limits}}}}}};
+  try {
+    run(request);
+    FAIL() << "no error";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.status, 413) << e.what();
+    EXPECT_EQ(e.code, "design_too_large");
+    EXPECT_EQ(e.field, "/trajectory/optimize");
+  }
+}
 
 // The CLI: a designed move on standard output, exit 2 and the field for bad input.
 TEST(MotionDesignRequest, TheCliDesignsAndRefusesByExitStatus) {

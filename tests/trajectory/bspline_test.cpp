@@ -94,31 +94,43 @@ BSpline randomSpline(unsigned seed) {
   return BSpline(7, knots, points);
 }
 
+// The largest |q^(k)| over the spline, per order k = 0 … 8.
+Eigen::VectorXd peaks(const BSpline& spline) {
+  Eigen::VectorXd peak = Eigen::VectorXd::Zero(9);
+  for (int s = 0; s <= 1000; ++s)
+    peak = peak.cwiseMax(spline.derivatives(s / 1000.0, 8).cwiseAbs().colwise().maxCoeff().transpose());
+  return peak;
+}
+
 TEST(BSpline, DerivativesAgreeWithCentralDifferences) {
   const BSpline spline = randomSpline(3);
+  const Eigen::VectorXd peak = peaks(spline);
   const double h = 1e-5;
   for (double t : {0.05, 0.3, 0.6, 0.9}) {
     for (int k = 0; k < 7; ++k) {
       const Eigen::MatrixXd up = spline.derivatives(t + h, k), down = spline.derivatives(t - h, k);
       const Eigen::VectorXd difference = (up.col(k) - down.col(k)) / (2 * h);
       const Eigen::VectorXd exact = spline.derivatives(t, k + 1).col(k + 1);
-      EXPECT_TRUE(test::relativelyNear(difference, exact, 1e-6 * std::pow(20.0, k))) << "order " << k + 1 << " at " << t;
+      // truncation h²/6 · q^(k+3), rounding ε · q^(k) / h
+      const double tolerance = 10 * (h * h / 6 * peak(std::min(k + 3, 8)) + 1e-16 * peak(k) / h);
+      EXPECT_LE((difference - exact).cwiseAbs().maxCoeff(), tolerance) << "order " << k + 1 << " at " << t;
     }
   }
 }
 
 TEST(BSpline, AKnotOfMultiplicityMuLeavesDerivativesUpToDegreeMinusMuContinuous) {
   const BSpline spline = randomSpline(5);
+  const Eigen::VectorXd peak = peaks(spline);
   const double e = 1e-10;
   // knot 0.25: μ = 1 → C^6; 0.5: μ = 2 → C^5; 0.75: μ = 3 → C^4.
   const std::vector<trajectory::Breakpoint> breaks = spline.breakpoints();
   ASSERT_EQ(breaks.size(), 3u);
   for (const trajectory::Breakpoint& b : breaks) {
     const Eigen::MatrixXd left = spline.derivatives(b.time - e, 7), right = spline.derivatives(b.time, 7);
-    for (int k = 0; k <= b.continuity; ++k)
-      EXPECT_TRUE(test::relativelyNear(left.col(k), right.col(k), 1e-5 * std::pow(30.0, k))) << b.time << " order " << k;
+    for (int k = 0; k <= b.continuity; ++k)  // a continuous q^(k) moves by about e · q^(k+1) over e
+      EXPECT_LE((left.col(k) - right.col(k)).cwiseAbs().maxCoeff(), 10 * e * peak(k + 1) + 1e-12 * peak(k)) << b.time << " order " << k;
     const double jump = (left.col(b.continuity + 1) - right.col(b.continuity + 1)).cwiseAbs().maxCoeff();
-    EXPECT_GT(jump, 1e-3 * right.col(b.continuity + 1).cwiseAbs().maxCoeff()) << "q^(" << b.continuity + 1 << ") jumps at " << b.time;
+    EXPECT_GT(jump, 1e-3 * peak(b.continuity + 1)) << "q^(" << b.continuity + 1 << ") jumps at " << b.time;
   }
   EXPECT_EQ(breaks[0].continuity, 6);
   EXPECT_EQ(breaks[1].continuity, 5);

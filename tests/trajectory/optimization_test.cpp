@@ -233,6 +233,33 @@ TEST(MotionDesign, LimitsHoldOnADenseGridAndSomeAreActive) {
   expectWithinLimits(fanuc(), *result.motion, spec.limits);
 }
 
+TEST(MotionDesign, TorqueLimitsOnARandomChainHoldOnADenseGrid) {
+  const engine::Model model = model::loadUrdf(test::randomChainUrdf(5, 8));
+  Eigen::VectorXd goal(5);
+  goal << 0.9, -0.6, 0.15, 0.7, -0.4;  // j3 prismatic (m)
+  const PolynomialMove move = PolynomialMove::restToRest(5, 0.8, Eigen::VectorXd::Zero(5), goal);
+  const trajectory::OptimizedMotion free = trajectory::optimizeMotion(model, move, {5, {}}, specFor(kEnergy2, 2));
+  // 90 % of the unlimited optimum's largest |Q| on joints 1 and 2, away from the held ends.
+  engine::Evaluator evaluator(model, 0, 0);
+  Eigen::Vector2d peak = Eigen::Vector2d::Zero();
+  for (int s = 1; s < 400; ++s) {
+    const Eigen::MatrixXd u = free.motion->derivatives(0.8 * s / 400, evaluator.derivativeOrder());
+    evaluator.evaluate(u);  // no mimics: coordinates are joints
+    peak = peak.cwiseMax(evaluator.result(0).generalizedForce.col(0).head(2).cwiseAbs());
+  }
+  OptimizationSpec spec = specFor(kEnergy2, 2);
+  spec.limits.force = {0.9 * peak(0), 0.9 * peak(1), std::nullopt, std::nullopt, std::nullopt};
+  const trajectory::OptimizedMotion limited = trajectory::optimizeMotion(model, move, {5, {}}, spec);
+  if (limited.report.status != "infeasible") {
+    EXPECT_EQ(limited.report.status, "converged");
+    EXPECT_FALSE(limited.report.activeLimits.empty());
+    EXPECT_GE(limited.report.objectiveEnd, free.report.objectiveEnd);
+    expectWithinLimits(model, *limited.motion, spec.limits);
+  } else {
+    ADD_FAILURE() << "infeasible: " << limited.report.worstViolation->joint;
+  }
+}
+
 TEST(MotionDesign, AnImpossibleTorqueLimitIsInfeasibleWithItsWorstViolation) {
   const PolynomialMove seed = seedMove();
   OptimizationSpec spec = specFor(kEnergy2, 2);
@@ -240,6 +267,7 @@ TEST(MotionDesign, AnImpossibleTorqueLimitIsInfeasibleWithItsWorstViolation) {
   const trajectory::OptimizedMotion result = trajectory::optimizeMotion(fanuc(), seed, {5, {}}, spec);
   EXPECT_EQ(result.report.status, "infeasible");
   EXPECT_FALSE(result.report.limitsMetOnce);
+  EXPECT_EQ(result.report.evaluations, 1);  // the held ends (q, q̇, q̈) fix Q there: nothing to solve
   ASSERT_TRUE(result.report.worstViolation.has_value());
   EXPECT_EQ(result.report.worstViolation->joint, "joint_2");
   EXPECT_EQ(result.report.worstViolation->kind, "generalized_force");
