@@ -209,8 +209,7 @@ std::vector<std::string> readOutputs(const json& request, int maxOrder) {
   std::vector<std::string> valid = seriesKeys(maxOrder);
   const json* field = member(request, "", "outputs");
   if (field == nullptr) return valid;
-  for (const std::string& key : requestedOnlySeriesKeys()) valid.push_back(key);
-  valid.push_back("joint_trajectory");  // not a series: the move as a message (readEnergyRequest takes it out)
+  for (const std::string& key : requestedOnlyOutputs()) valid.push_back(key);
   if (!field->is_array())
     throw ApiError(400, "invalid_field", "/outputs",
                    "expected an array of series names (" + joined(valid) + "), got " + std::string(field->type_name()));
@@ -362,8 +361,8 @@ std::vector<std::string> seriesKeys(int maxOrder) {
   return keys;
 }
 
-const std::vector<std::string>& requestedOnlySeriesKeys() {
-  static const std::vector<std::string> keys = {"mass_matrix", "equation_terms"};
+const std::vector<std::string>& requestedOnlyOutputs() {
+  static const std::vector<std::string> keys = {"mass_matrix", "equation_terms", "joint_trajectory"};
   return keys;
 }
 

@@ -75,8 +75,10 @@ struct EnergyEvaluation {
 // The series keys of a response up to energy order maxOrder: q, qd, … (derivativeKey), energy,
 // energy_highest, energy_by_link, energy_gradient, generalized_force (what "outputs" defaults to).
 std::vector<std::string> seriesKeys(int maxOrder);
-// The series sent only when "outputs" names them: mass_matrix, equation_terms.
-const std::vector<std::string>& requestedOnlySeriesKeys();
+// The outputs sent only when "outputs" names them: the series mass_matrix and equation_terms,
+// and joint_trajectory (not a series: the move as one JointTrajectory message; readEnergyRequest
+// takes it out of EnergyRequest::outputs).
+const std::vector<std::string>& requestedOnlyOutputs();
 
 // Evaluates a request. Throws ApiError for bad input; the results are finite.
 EnergyEvaluation evaluateEnergy(const EnergyRequest& request, const ClientGone& clientGone = {});

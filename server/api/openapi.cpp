@@ -59,7 +59,7 @@ json schemas() {
           {"required", {"code", "message", "field"}},
           {"properties",
            {{"code", {{"type", "string"}, {"description", "stable code, e.g. invalid_json, invalid_field, invalid_value, "
-                                                          "unknown_model, unknown_mesh, unknown_preset, invalid_urdf, simulation_failed, infeasible_limits, "
+                                                          "unknown_model, unknown_mesh, unknown_preset, invalid_urdf, invalid_yaml, simulation_failed, infeasible_limits, design_too_large, "
                                                           "payload_too_large, unsupported_media_type, not_found, "
                                                           "method_not_allowed, too_many_joints, internal"}}},
             {"message", {{"type", "string"}, {"description", "what was expected, naming the field"}}},
@@ -338,7 +338,7 @@ json schemas() {
         {"optimization", {{"type", "object"},
                           {"description", "trajectory.optimize: objective, objective_units, objective_start, objective_end, "
                                           "reduction_percent, iterations (steps that lowered it within the limits), evaluations, "
-                                          "variables, seconds, status (converged, iteration_limit, infeasible), active_limits "
+                                          "variables, seconds, status (converged, iteration_limit, time_limit, stalled, infeasible), active_limits "
                                           "[{kind, joint, time, value, limit}], worst_violation (infeasible), trajectory (the "
                                           "move as a bspline request trajectory)"}}},
         {"units", {{"type", "object"}}}}}};

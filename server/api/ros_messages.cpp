@@ -67,15 +67,15 @@ std::vector<json> yamlDocuments(const std::string& text, const std::string& poin
   return out;
 }
 
-double rosSeconds(const json& value, const std::string& pointer) {
-  if (value.is_number()) return readNumber(value, pointer);
+RosTime rosTime(const json& value, const std::string& pointer) {
+  if (value.is_number()) return {readNumber(value, pointer), 0};
   const json& t = expectObject(value, pointer);
   const json* sec = memberOf(t, pointer, {"sec", "secs"});
   const json* nanosec = memberOf(t, pointer, {"nanosec", "nsecs"});
   if (sec == nullptr) invalidValue(pointer, "expected {\"sec\": …, \"nanosec\": …} or a number of seconds");
   const double s = readNumber(*sec, pointer + (t.contains("sec") ? "/sec" : "/secs"));
   const double ns = nanosec ? readNumber(*nanosec, pointer + (t.contains("nanosec") ? "/nanosec" : "/nsecs")) : 0;
-  return s + ns * 1e-9;
+  return {s, ns};
 }
 
 std::vector<int> coordinatesOfNames(const engine::Model& model, const json& names, const std::string& pointer) {
@@ -167,7 +167,7 @@ JointTrajectoryPoints readJointTrajectoryMessage(const json& message, const std:
   for (int j = 0; j < count; ++j) {
     const std::string at = ptr + "/points/" + std::to_string(j);
     const json& point = points[j];
-    out.times(j) = rosSeconds(required(point, at, "time_from_start"), at + "/time_from_start");
+    out.times(j) = rosTime(required(point, at, "time_from_start"), at + "/time_from_start").seconds();
     if (j > 0 && !(out.times(j) > out.times(j - 1)))
       invalidValue(at + "/time_from_start", "times must increase: " + json(out.times(j)).dump() + " s follows " +
                                                 json(out.times(j - 1)).dump() + " s");
@@ -192,31 +192,33 @@ JointStateSamples readJointStates(const json& messages, const std::string& point
   JointStateSamples out;
   out.times.resize(count);
   out.positions = Eigen::MatrixXd::Zero(dof, count);
-  std::vector<int> first;  // the coordinates of the first message: every message must give the same ones
+  std::vector<int> firstJoints;  // the coordinates of the first message: every message must give the same ones
+  RosTime first;
   for (int j = 0; j < count; ++j) {
     const std::string at = pointer + "/" + std::to_string(j);
     const json& m = expectObject(messages[j], at);
     const json& header = expectObject(required(m, at, "header"), at + "/header");
-    const double stamp = rosSeconds(required(header, at + "/header", "stamp"), at + "/header/stamp");
-    if (j == 0) out.timeOffset = stamp;
-    out.times(j) = stamp - out.timeOffset;
+    const RosTime stamp = rosTime(required(header, at + "/header", "stamp"), at + "/header/stamp");
+    if (j == 0) first = stamp;
+    out.times(j) = stamp.since(first);
     if (j > 0 && !(out.times(j) > out.times(j - 1)))
-      invalidValue(at + "/header/stamp", "stamps must increase: " + json(stamp).dump() + " s follows " +
-                                             json(out.times(j - 1) + out.timeOffset).dump() + " s");
+      invalidValue(at + "/header/stamp", "stamps must increase: " + json(stamp.seconds()).dump() + " s follows " +
+                                             json(out.times(j - 1) + first.seconds()).dump() + " s");
     const std::vector<int> where = coordinatesOfNames(model, required(m, at, "name"), at + "/name");
     std::vector<int> given;
     for (int w : where)
       if (w >= 0) given.push_back(w);
     std::sort(given.begin(), given.end());
-    if (j == 0) first = given;
-    else if (given != first) invalidValue(at + "/name", "names other joints than the first message: every message must give the same ones");
+    if (j == 0) firstJoints = given;
+    else if (given != firstJoints) invalidValue(at + "/name", "names other joints than the first message: every message must give the same ones");
     const Eigen::VectorXd q = readVector(required(m, at, "position"), at + "/position", static_cast<int>(where.size()));
     for (std::size_t i = 0; i < where.size(); ++i)
       if (where[i] >= 0) out.positions(where[i], j) = q(i);
   }
   const std::vector<std::string> names = coordinateNames(model);
   for (int c = 0; c < dof; ++c)
-    if (!std::binary_search(first.begin(), first.end(), c)) out.missing.push_back(names[c]);
+    if (!std::binary_search(firstJoints.begin(), firstJoints.end(), c)) out.missing.push_back(names[c]);
+  out.timeOffset = first.seconds();
   return out;
 }
 

@@ -16,9 +16,15 @@ namespace appell::api {
 // booleans, ~ and null null, the rest strings). Throws ApiError 400 naming `pointer` and the line.
 std::vector<nlohmann::json> yamlDocuments(const std::string& text, const std::string& pointer);
 
-// Seconds of a builtin_interfaces Time or Duration ({"sec", "nanosec"}, or {"secs", "nsecs"} as
-// ROS 1 prints it) or of a number (s).
-double rosSeconds(const nlohmann::json& value, const std::string& pointer);
+// A builtin_interfaces Time or Duration ({"sec", "nanosec"}, or {"secs", "nsecs"} as ROS 1
+// prints it) or a number (s), as whole seconds and the nanoseconds beyond them: kept apart, so
+// that differences of stamps near 1.7e9 s keep their nanoseconds.
+struct RosTime {
+  double sec = 0, nanosec = 0;
+  double seconds() const { return sec + nanosec * 1e-9; }
+  double since(const RosTime& first) const { return (sec - first.sec) + (nanosec - first.nanosec) * 1e-9; }
+};
+RosTime rosTime(const nlohmann::json& value, const std::string& pointer);
 
 // Where each name of a message goes among the model's coordinates (user order): -1 for a mimic
 // joint (its leader's value decides it). A name the model does not have is a 422 naming

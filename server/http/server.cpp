@@ -112,7 +112,10 @@ std::string printable(const std::string& text) {
 // Request httplib hands its handlers is its own non-const local, so changing it is defined.
 // What keeps a request for a static file from being served, as a reply; nullopt if nothing.
 // Only the page's own files are served: index.html, favicon.svg, css/, js/, and the modules it
-// imports under /vendor/ (three's build and examples/jsm, uPlot's dist, cbor-x's decode.js) — not node_modules/,
+// imports under /vendor/ (three's build and examples/jsm, uPlot's dist, cbor-x's decode.js; for
+// recordings @mcap/core's ESM build with @foxglove/crc's and heap-js's, fzstd's ESM build, and the
+// CommonJS dist files of @foxglove/rosmsg, @foxglove/rosmsg2-serialization, @foxglove/cdr and
+// lz4js that js/commonjs.js loads) — not node_modules/,
 // package files or dot files. A NUL in the path (%00) and more than one byte range are refused.
 // What is wrong with a request's head, as a reply: more than 100 header lines or 64 KiB of
 // them (431), a Content-Length that is not a decimal count of bytes (400).
@@ -137,8 +140,14 @@ std::optional<Reply> staticRequestProblem(const Request& req) {
   const std::string& path = req.path;
   if (path.find('\0') != std::string::npos) return errorReply(400, "invalid_path", "the path holds a NUL byte");
   if (path.find("/.") != std::string::npos) return errorReply(404, "not_found", "no file " + path);
-  static const char* const kServed[] = {"/css/", "/js/", "/vendor/three/build/", "/vendor/three/examples/jsm/", "/vendor/uplot/"};
-  bool served = path == "/" || path == "/index.html" || path == "/favicon.svg" || path == "/vendor/cbor-x/decode.js";
+  static const char* const kServed[] = {"/css/", "/js/", "/vendor/three/build/", "/vendor/three/examples/jsm/", "/vendor/uplot/",
+                                        "/vendor/@mcap/core/", "/vendor/@foxglove/crc/", "/vendor/heap-js/", "/vendor/fzstd/",
+                                        "/vendor/@foxglove/rosmsg/", "/vendor/@foxglove/rosmsg2-serialization/",
+                                        "/vendor/@foxglove/cdr/"};
+  static const char* const kServedFiles[] = {"/", "/index.html", "/favicon.svg", "/vendor/cbor-x/decode.js",
+                                             "/vendor/lz4js/lz4.js", "/vendor/lz4js/util.js", "/vendor/lz4js/xxh32.js"};
+  bool served = false;
+  for (const char* file : kServedFiles) served = served || path == file;
   for (const char* prefix : kServed) served = served || path.rfind(prefix, 0) == 0;
   if (!served) return errorReply(404, "not_found", "no file " + path);
   if (req.get_header_value("Range").find(',') != std::string::npos)
@@ -437,9 +446,21 @@ struct Server::Impl {
     {
       web = server.set_mount_point("/", options.webDirectory, {{"Cache-Control", "no-cache"}});
       // The page's modules (staticRequestProblem says which of their files are served).
-      server.set_mount_point("/vendor/three/", options.webDirectory + "/node_modules/three/", {{"Cache-Control", "no-cache"}});
-      server.set_mount_point("/vendor/uplot/", options.webDirectory + "/node_modules/uplot/dist/", {{"Cache-Control", "no-cache"}});
-      server.set_mount_point("/vendor/cbor-x/", options.webDirectory + "/node_modules/cbor-x/", {{"Cache-Control", "no-cache"}});
+      // The page's modules from npm; the recording importer's (js/recording.js) load when a .mcap file is opened.
+      static const std::pair<const char*, const char*> kVendor[] = {
+          {"/vendor/three/", "three/"},
+          {"/vendor/uplot/", "uplot/dist/"},
+          {"/vendor/cbor-x/", "cbor-x/"},
+          {"/vendor/@mcap/core/", "@mcap/core/dist/esm/"},
+          {"/vendor/@foxglove/crc/", "@foxglove/crc/dist/esm/src/"},
+          {"/vendor/heap-js/", "heap-js/dist/"},
+          {"/vendor/fzstd/", "fzstd/esm/"},
+          {"/vendor/@foxglove/rosmsg/", "@foxglove/rosmsg/dist/"},
+          {"/vendor/@foxglove/rosmsg2-serialization/", "@foxglove/rosmsg2-serialization/dist/"},
+          {"/vendor/@foxglove/cdr/", "@foxglove/cdr/dist/"},
+          {"/vendor/lz4js/", "lz4js/"}};
+      for (const auto& [mount, folder] : kVendor)
+        server.set_mount_point(mount, options.webDirectory + "/node_modules/" + folder, {{"Cache-Control", "no-cache"}});
     }
 
     server.set_pre_routing_handler([this](const Request& req, Response& res) { return preRoute(req, res); });

@@ -576,7 +576,7 @@ TEST(HttpEndpoints, OpenApiDescribesOutputsAndPrecision) {
   const json schemas = api::openapiDocument(http::version())["components"]["schemas"];
   const json& properties = schemas["EnergyRequest"]["properties"];
   std::vector<std::string> outputs = api::seriesKeys(6);
-  for (const std::string& key : api::requestedOnlySeriesKeys()) outputs.push_back(key);
+  for (const std::string& key : api::requestedOnlyOutputs()) outputs.push_back(key);
   EXPECT_EQ(properties["outputs"]["items"]["enum"], json(outputs));
   EXPECT_EQ(properties["precision"]["minimum"], 1);
   EXPECT_EQ(properties["precision"]["maximum"], 17);

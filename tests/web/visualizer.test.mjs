@@ -221,6 +221,17 @@ test('exports: CSV and JSON of the result; PNG only when the server has a render
   const doc = JSON.parse(readFileSync(await json.path(), 'utf8'));
   assert.equal(doc.request.model, 'fanuc_lrmate200ic5h');
   assert.equal(doc.response.time.length, 201);
+  // The move as a JointTrajectory message: the API's, for a controller.
+  const [message] = await Promise.all([page.waitForEvent('download'), page.click('#export-joint-trajectory')]);
+  const trajectory = JSON.parse(readFileSync(await message.path(), 'utf8'));
+  assert.deepEqual(trajectory.joint_names, ['joint_1', 'joint_2', 'joint_3', 'joint_4', 'joint_5']);
+  assert.equal(trajectory.points.length, 201);
+  for (const s of [0, 100, 200]) {
+    assert.deepEqual(trajectory.points[s].positions, doc.response.q[s]);
+    assert.deepEqual(trajectory.points[s].velocities, doc.response.qd[s]);
+    assert.deepEqual(trajectory.points[s].accelerations, doc.response.qdd[s]);
+    assert.ok(Math.abs(trajectory.points[s].time_from_start.sec + trajectory.points[s].time_from_start.nanosec * 1e-9 - doc.response.time[s]) < 1e-9);
+  }
 
   const openapi = await (await fetch(live.server.url + 'api/v1/openapi.json')).json();
   const hasRender = !!openapi.paths?.['/api/v1/render']?.post;

@@ -19,6 +19,12 @@ function jointRange(j) {
   };
 }
 
+// The points of a joint_trajectory request's message (a DisplayTrajectory: of its first trajectory).
+function rosPoints(tr) {
+  const m = tr.message ?? {};
+  return (m.trajectory?.[0]?.joint_trajectory ?? m).points?.length ?? '?';
+}
+
 const round = (v, d = 4) => (Number.isFinite(v) ? Number(v.toFixed(d)) : v);
 
 // Number fields show 4 decimals but keep the exact value they were given (π stays π in the
@@ -576,10 +582,15 @@ export class Editor {
     for (const o of [...typeSelect.options]) if (!known.includes(o.value)) o.remove();
     const bspline = tr.type === 'bspline';
     if (tr.type && !known.includes(tr.type)) {
-      typeSelect.append(new Option(bspline ? 'B-spline (from the request)' : `${tr.type} (from the request)`, tr.type));
+      const names = { bspline: 'B-spline', joint_trajectory: 'ROS JointTrajectory', samples: tr.joint_states ? 'JointState samples' : 'measured samples' };
+      typeSelect.append(new Option(`${names[tr.type] ?? tr.type} (from the request)`, tr.type));
       $('other-trajectory').textContent = bspline
         ? `This move is a B-spline of degree ${tr.degree} with ${tr.control_points?.length ?? 0} control points over ${tr.knots?.[tr.knots.length - 1] ?? '?'} s (an optimized move): it is sent as it was loaded, since the editor does not edit control points. Optimize refines it further; JSON and Copy link keep it; choose polynomial or waypoints to edit a move from its start and goal again.`
-        : `This request's trajectory is of type "${tr.type}"; it is sent as it was loaded (the editor edits polynomial and waypoint moves and simulations).`;
+        : tr.type === 'joint_trajectory'
+          ? `This move is a ROS trajectory message (${rosPoints(tr)} points, played with ${tr.interpolation ?? 'controller'} interpolation, e.g. from a recording): it is sent as it was loaded; "samples" sets how often it is evaluated. Choose polynomial or waypoints to edit a move instead.`
+          : tr.type === 'samples'
+            ? `This move is measured (${tr.joint_states ? `${tr.joint_states.length} JointState messages` : `${tr.times?.length ?? '?'} samples`}), fitted by the server's smoothing spline: it is sent as it was loaded; "samples" sets how often the fit is evaluated.`
+            : `This request's trajectory is of type "${tr.type}"; it is sent as it was loaded (the editor edits polynomial and waypoint moves and simulations).`;
     }
     typeSelect.value = tr.type ?? 'polynomial';
     if (!bspline) $('traj-degree').value = String(tr.degree ?? 5); // a B-spline's degree is no polynomial's
@@ -663,7 +674,7 @@ export class Editor {
     }
     if (type !== old.type || !('at' in old)) {
       delete req.trajectory.at;
-      if (['polynomial', 'waypoints', 'simulation', 'bspline'].includes(type)) req.trajectory.samples = samples;
+      if (['polynomial', 'waypoints', 'simulation', 'bspline', 'samples', 'joint_trajectory'].includes(type)) req.trajectory.samples = samples;
     }
     delete req.trajectory.optimize; // added by Optimize only (main.js)
 

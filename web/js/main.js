@@ -9,9 +9,11 @@ import { requestFromHash, hashForRequest, download, resultToCsv } from './export
 import { fmt, escapeHtml } from './format.js';
 import { plainDocument, encodingOf } from './series.js';
 import { OptimizePanel, objectiveName, unavailableReason } from './optimize.js';
+import { RecordingPanel } from './recording.js';
 
 const $ = (id) => document.getElementById(id);
 const SCRUB_STEPS = 10000;
+const MAX_HASH = 512 * 1024; // the longest request the URL fragment holds (a recording's may be longer)
 
 const state = {
   ready: false,
@@ -48,6 +50,12 @@ const editor = new Editor({
   },
 });
 const optimizer = new OptimizePanel({ onChange: () => ($('preset-select').value = '') });
+const recording = new RecordingPanel({
+  onAnalyse: (trajectory) => analyseRecording(trajectory),
+  model: () => state.model,
+  matching: (names) => modelsWithJoints(names),
+  onUseModel: (id) => useModel(id),
+});
 
 // --- describing a request --------------------------------------------------------------------
 
@@ -57,7 +65,17 @@ function describe(request, { short = false } = {}) {
   if (t.type === 'polynomial') s = short ? `deg ${t.degree} · ${t.duration} s` : `degree ${t.degree} · ${t.duration} s`;
   else if (t.type === 'waypoints') s = `${t.times?.length ?? 0} waypoints · ${t.times?.[t.times.length - 1]} s`;
   else if (t.type === 'simulation') s = short ? `sim. order ${t.order} · ${t.duration} s` : `simulation of order ${t.order} · ${t.duration} s`;
-  else if (t.type === 'bspline') s = short ? `B-spline deg ${t.degree} · ${t.knots?.[t.knots.length - 1]} s` : `B-spline of degree ${t.degree} · ${t.control_points?.length ?? 0} points · ${t.knots?.[t.knots.length - 1]} s`;
+  else if (t.type === 'joint_trajectory') {
+    const jt = t.message?.trajectory?.[0]?.joint_trajectory ?? t.message ?? {};
+    const p = jt.points ?? [];
+    const end = p[p.length - 1]?.time_from_start;
+    const T = end ? Number(end.sec ?? 0) + Number(end.nanosec ?? 0) * 1e-9 : 0;
+    if (!t.message) s = 'JointTrajectory (YAML)';
+    else s = short ? `JT ${p.length} pts · ${fmt(T, 4)} s` : `JointTrajectory · ${p.length} points · ${fmt(T, 4)} s${t.interpolation ? ` · ${t.interpolation}` : ''}`;
+  } else if (t.type === 'samples') {
+    const n = t.joint_states?.length ?? t.times?.length;
+    s = t.joint_states ? `${n} JointStates` : n != null ? `${n} samples` : 'samples';
+  } else if (t.type === 'bspline') s = short ? `B-spline deg ${t.degree} · ${t.knots?.[t.knots.length - 1]} s` : `B-spline of degree ${t.degree} · ${t.control_points?.length ?? 0} points · ${t.knots?.[t.knots.length - 1]} s`;
   else s = t.type ?? 'trajectory';
   if (t.optimize) {
     const o = t.optimize;
@@ -89,6 +107,7 @@ async function loadModel(id) {
   await view.setModel(model, dropped?.files ?? []);
   $('viewer-loading').hidden = true;
   state.manualPose = null;
+  recording.showJoints();
   if (view.missingMeshes.length) setStatus(`no file for ${view.missingMeshes.length} mesh(es): drawn as inertia boxes`, 'error');
 }
 
@@ -157,6 +176,69 @@ async function droppedFiles(dataTransfer) {
   if (entries.length) for (const entry of entries) await walk(entry, '');
   else for (const file of dataTransfer.files) out.push({ file, path: file.name });
   return out;
+}
+
+// --- recordings (recording.js) --------------------------------------------------------------
+
+const isRecording = (f) => /\.mcap$/i.test(f.path ?? f.file?.name ?? '');
+
+async function openRecording(file) {
+  setStatus(`reading ${file.name}…`);
+  await recording.open(file);
+  const info = recording.info();
+  if (info.error) setStatus(`cannot use ${file.name}`, 'error');
+  else setStatus(`${file.name}: ${info.topics.filter((t) => t.kind).length} motion topic(s)`, 'ok');
+}
+
+// Analyse: the editor's request (model, orders, payload, sensor…) with the recording's
+// trajectory, computed as any request.
+async function analyseRecording(trajectory) {
+  while (state.busy || !state.ready) await new Promise((resolve) => setTimeout(resolve, 20));
+  const request = editor.toRequest(state.modelId);
+  request.trajectory = trajectory;
+  editor.setFromRequest(request);
+  $('preset-select').value = '';
+  syncMarkers();
+  await compute();
+}
+
+// The models (bundled, or the robot dropped) that have every one of these joints.
+const modelDocuments = new Map();
+async function modelsWithJoints(names) {
+  const out = [];
+  for (const m of state.models) {
+    let doc = state.dropped?.id === m.id ? state.dropped.model : modelDocuments.get(m.id);
+    if (!doc) {
+      doc = await api.model(m.id);
+      modelDocuments.set(m.id, doc);
+    }
+    const joints = new Set(doc.joints.map((j) => j.name));
+    if (names.every((n) => joints.has(n))) out.push({ id: m.id, name: m.name });
+  }
+  return out;
+}
+
+// Loads a model and starts over with its default request; false (and the reason shown) if it cannot.
+async function switchModel(id) {
+  try {
+    await loadModel(id);
+    state.ghost = null;
+    state.current = null;
+    showResult();
+    editor.setFromRequest(defaultRequest(state.model));
+    $('preset-select').value = '';
+    syncMarkers();
+    return true;
+  } catch (err) {
+    setStatus(`cannot load the model: ${err.message}`, 'error');
+    return false;
+  }
+}
+
+// Switch to a model (as the Model select does); the recording's joints are checked again.
+async function useModel(id) {
+  while (state.busy) await new Promise((resolve) => setTimeout(resolve, 20));
+  if (await switchModel(id)) setStatus(`${state.model.name}: press Analyse`, 'ok');
 }
 
 function defaultRequest(model) {
@@ -240,7 +322,10 @@ async function compute({ optimize = false, ghost } = {}) {
     request.trajectory.optimize = optimizer.spec();
   }
   state.request = request;
-  if (!state.dropped || state.dropped.id !== state.modelId) history.replaceState(null, '', hashForRequest(request));
+  if (!state.dropped || state.dropped.id !== state.modelId) {
+    const hash = hashForRequest(request);
+    history.replaceState(null, '', hash.length <= MAX_HASH ? hash : location.pathname + location.search);
+  }
   editor.clearErrors();
   setBusy(true, optimize);
   const t0 = performance.now();
@@ -319,6 +404,7 @@ function showResult() {
   $('clear-ghost').disabled = !state.ghost;
   $('export-csv').disabled = !result;
   $('export-json').disabled = !result;
+  $('export-joint-trajectory').disabled = !result;
   $('export-png').disabled = !result;
   view.setPath(result?.q);
   // the first result of a model frames the camera on the whole move
@@ -470,6 +556,20 @@ function downloadOptimized() {
   download(`${baseName()}-bspline.json`, new Blob([JSON.stringify(request, null, 1)], { type: 'application/json' }));
 }
 
+// The move shown (the optimized one if it was optimized) as a JointTrajectory message: the
+// server's "joint_trajectory" output of the same request.
+async function exportJointTrajectory() {
+  const request = optimizedRequest() ?? plainRequest(state.current.request);
+  request.outputs = ['joint_trajectory'];
+  try {
+    const response = await api.energy(request);
+    const message = plainDocument(response).joint_trajectory;
+    download(`${baseName()}-joint_trajectory.json`, new Blob([JSON.stringify(message, null, 1)], { type: 'application/json' }));
+  } catch (err) {
+    setStatus(`JointTrajectory: ${err.message}`, 'error');
+  }
+}
+
 async function exportPng() {
   if (state.dropped?.id === state.modelId) {
     // the server has not the dropped robot's meshes: the picture of this view
@@ -507,7 +607,12 @@ async function copyLink() {
     return;
   }
   const request = state.request ?? editor.toRequest(state.modelId);
-  history.replaceState(null, '', hashForRequest(request));
+  const hash = hashForRequest(request);
+  if (hash.length > MAX_HASH) {
+    setStatus('this request is too long for a link: export JSON instead', 'error');
+    return;
+  }
+  history.replaceState(null, '', hash);
   try {
     await navigator.clipboard.writeText(location.href);
     setStatus('link copied', 'ok');
@@ -543,21 +648,38 @@ function wire() {
   $('viewer').addEventListener('drop', async (e) => {
     e.preventDefault();
     $('viewer').classList.remove('dropping');
-    await openRobot(await droppedFiles(e.dataTransfer));
+    const files = await droppedFiles(e.dataTransfer);
+    const mcap = files.find(isRecording);
+    if (mcap) await openRecording(mcap.file);
+    else await openRobot(files);
+  });
+  // a recording may be dropped anywhere on the page (a robot: on the 3D view)
+  const hasFiles = (e) => [...(e.dataTransfer?.types ?? [])].includes('Files');
+  document.addEventListener('dragover', (e) => {
+    if (!hasFiles(e) || $('viewer').contains(e.target)) return;
+    e.preventDefault();
+    document.body.classList.add('dropping-recording');
+  });
+  document.addEventListener('dragleave', (e) => {
+    if (!e.relatedTarget) document.body.classList.remove('dropping-recording');
+  });
+  document.addEventListener('drop', async (e) => {
+    document.body.classList.remove('dropping-recording');
+    if ($('viewer').contains(e.target) || !hasFiles(e)) return;
+    e.preventDefault();
+    const files = await droppedFiles(e.dataTransfer);
+    const mcap = files.find(isRecording);
+    if (mcap) await openRecording(mcap.file);
+    else if (files.length) setStatus('drop a recording (.mcap) anywhere, a robot (URDF, meshes, a folder) on the 3D view', 'error');
+  });
+  $('open-recording').addEventListener('click', () => $('recording-file').click());
+  $('recording-file').addEventListener('change', async () => {
+    const file = $('recording-file').files?.[0];
+    $('recording-file').value = '';
+    if (file) await openRecording(file);
   });
   $('model-select').addEventListener('change', async (e) => {
-    try {
-      await loadModel(e.target.value);
-      state.ghost = null;
-      state.current = null;
-      showResult();
-      editor.setFromRequest(defaultRequest(state.model));
-      $('preset-select').value = '';
-      syncMarkers();
-      await compute();
-    } catch (err) {
-      setStatus(`cannot load the model: ${err.message}`, 'error');
-    }
+    if (await switchModel(e.target.value)) await compute();
   });
   $('preset-select').addEventListener('change', async (e) => {
     if (e.target.value) await choosePreset(e.target.value);
@@ -606,6 +728,7 @@ function wire() {
   $('export-json').addEventListener('click', () =>
     download(`${baseName()}.json`, new Blob([JSON.stringify({ request: state.current.request, response: plainDocument(state.current.result) }, null, 1)], { type: 'application/json' })),
   );
+  $('export-joint-trajectory').addEventListener('click', () => exportJointTrajectory());
   $('export-png').addEventListener('click', () => exportPng());
   $('copy-link').addEventListener('click', () => copyLink());
 
@@ -672,6 +795,9 @@ window.appell = {
   optimization: () => readSummary($('summary')).optimization ?? null,
   optimizedRequest,
   useOptimized,
+  // the Recording panel as shown: the file's topics, the one picked, the trajectory last built
+  recording: () => recording.info(),
+  openRecording,
   // the current (or previous) result as its JSON document, and how it came (cbor or json)
   resultDocument: (which = 'current') => plainDocument(state[which]?.result),
   resultEncoding: (which = 'current') => encodingOf(state[which]?.result),

@@ -12,6 +12,7 @@ const WHY_NOT = {
   simulation: 'a simulation follows from its law and initial state: Optimize designs polynomial and waypoint moves',
   state: 'one instant is no move to design: Optimize designs polynomial and waypoint moves',
   samples: 'measured samples are fitted, not designed: Optimize designs polynomial and waypoint moves',
+  joint_trajectory: 'a ROS trajectory is analysed as it was planned or recorded: Optimize designs polynomial and waypoint moves',
 };
 
 export function unavailableReason(type) {

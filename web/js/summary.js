@@ -73,7 +73,7 @@ export function renderSummary(host, result, ghost, labels) {
 
   const extra = [];
   if (result.tuning) extra.push(`<p class="note">duration tuned: ${escapeHtml(JSON.stringify(result.tuning))}</p>`);
-  if (result.fit) extra.push(`<p class="note">fit residual RMS: ${escapeHtml((result.fit.residual_rms ?? []).map((v) => fmt(v, 3)).join(', '))}</p>`);
+  if (result.fit) extra.push(fitReport(result));
 
   host.innerHTML = `
     <div class="summary-head"><h2>Summary</h2><span class="muted">${escapeHtml(labels?.current ?? '')}${g ? ` · <span class="ghost-swatch"></span> ${escapeHtml(labels?.ghost ?? '')}` : ''}</span></div>
@@ -82,6 +82,25 @@ export function renderSummary(host, result, ghost, labels) {
     <div class="warn-box">${warningList}${extra.join('')}</div>
     ${simulationReport(result, ghost?.result, labels)}
     ${forceTable}`;
+}
+
+// How a measured or ROS trajectory was turned into a motion (the response's "fit"): the
+// residual of a smoothing fit, the recorder's stamps, and for a JointTrajectory played as the
+// controller plays it the points where a derivative jumps (summary.jumps).
+const DERIVATIVE = { 1: 'q̇', 2: 'q̈', 3: 'q⃛' };
+function fitReport(result) {
+  const f = result.fit;
+  const parts = [];
+  if (f.interpolation) parts.push(`${f.points} points, ${escapeHtml(f.interpolation)} interpolation${f.segments ? ` (${escapeHtml(f.segments)} segments)` : ''}`);
+  if (f.residual_rms) parts.push(`fit residual RMS: ${escapeHtml(f.residual_rms.map((v) => fmt(v, 3)).join(', '))}`);
+  if (f.stamps?.mean_interval > 0) parts.push(`stamps every ${fmt(f.stamps.mean_interval * 1e3, 3)} ms ± ${fmt(f.stamps.interval_spread * 1e3, 2)} ms`);
+  let jumps = '';
+  const j = result.summary?.jumps;
+  if (j?.count > 0) {
+    const shown = (j.points ?? []).slice(0, 3).map((p) => `${escapeHtml(p.joint)} ${DERIVATIVE[p.order] ?? `d${p.order}q`} by ${fmt(p.size, 3)} at ${fmt(p.time, 4)} s`);
+    jumps = `<p class="warning-note" data-jumps="${j.count}">⚠ the controller's interpolation jumps at ${j.count} point${j.count === 1 ? '' : 's'}: ${shown.join('; ')}${j.count > shown.length ? '; …' : ''}</p>`;
+  } else if (j) jumps = '<p class="note" data-jumps="0">no jumps between the segments</p>';
+  return `<p class="note fit-report">${parts.join(' · ')}</p>${jumps}`;
 }
 
 // An optimization's report (the response's "optimization"): the objective's reduction, from
