@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdlib>
 #include <sstream>
 
@@ -10,10 +11,13 @@
 namespace appell::api {
 namespace {
 
+// A cell without the spaces around it, and without the double quotes around that.
 std::string trimmed(const std::string& cell) {
   const auto first = cell.find_first_not_of(" \t\r");
   if (first == std::string::npos) return {};
-  return cell.substr(first, cell.find_last_not_of(" \t\r") - first + 1);
+  std::string out = cell.substr(first, cell.find_last_not_of(" \t\r") - first + 1);
+  if (out.size() >= 2 && out.front() == '"' && out.back() == '"') out = out.substr(1, out.size() - 2);
+  return out;
 }
 
 // The cells of a line: comma-separated if it has a comma, else semicolon-separated if it has a
@@ -23,7 +27,7 @@ std::vector<std::string> cellsOf(const std::string& line) {
   const char separator = line.find(',') != std::string::npos ? ',' : line.find(';') != std::string::npos ? ';' : ' ';
   std::istringstream fields(line);
   if (separator == ' ') {
-    for (std::string cell; fields >> cell;) cells.push_back(cell);
+    for (std::string cell; fields >> cell;) cells.push_back(trimmed(cell));
     return cells;
   }
   for (std::string cell; std::getline(fields, cell, separator);) cells.push_back(trimmed(cell));
@@ -36,7 +40,8 @@ CsvTable readCsvTable(const std::string& text, const std::string& pointer, int c
                       int maxRows) {
   CsvTable table;
   std::vector<double> values;
-  std::istringstream lines(text);
+  const bool flexible = columns <= 0;  // a logger's CSV: empty cells (libfranka's) read as NaN
+  std::istringstream lines(text.rfind("\xEF\xBB\xBF", 0) == 0 ? text.substr(3) : text);  // without a UTF-8 byte order mark
   std::string line;
   int rows = 0;
   for (int number = 1; std::getline(lines, line); ++number) {
@@ -46,6 +51,10 @@ CsvTable readCsvTable(const std::string& text, const std::string& pointer, int c
     std::vector<double> numbers;
     bool numeric = true;
     for (const std::string& cell : cells) {
+      if (cell.empty() && flexible) {
+        numbers.push_back(std::numeric_limits<double>::quiet_NaN());
+        continue;
+      }
       char* end = nullptr;
       const double x = std::strtod(cell.c_str(), &end);
       numeric = numeric && !cell.empty() && *end == '\0';
@@ -62,7 +71,7 @@ CsvTable readCsvTable(const std::string& text, const std::string& pointer, int c
       invalidValue(pointer, at + "expected " + std::to_string(columns) + " numbers (" + meaning + "), got " +
                                 std::to_string(numbers.size()));
     for (double x : numbers)
-      if (!std::isfinite(x)) invalidValue(pointer, at + "not finite");
+      if (!std::isfinite(x) && !flexible) invalidValue(pointer, at + "not finite");
     if (rows >= maxRows) invalidValue(pointer, "more than " + std::to_string(maxRows) + " samples");
     values.insert(values.end(), numbers.begin(), numbers.end());
     ++rows;
@@ -73,6 +82,15 @@ CsvTable readCsvTable(const std::string& text, const std::string& pointer, int c
   table.rows = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(values.data(), rows,
                                                                                                        std::max(columns, 0));
   return table;
+}
+
+Eigen::VectorXd csvFiniteColumn(const CsvTable& table, int column, const std::string& pointer) {
+  for (Eigen::Index r = 0; r < table.rows.rows(); ++r)
+    if (!std::isfinite(table.rows(r, column)))
+      invalidValue(pointer, "data row " + std::to_string(r + 1) + ": column " +
+                                (column < static_cast<int>(table.header.size()) ? "\"" + table.header[column] + "\"" : std::to_string(column + 1)) +
+                                " is empty or not a finite number");
+  return table.rows.col(column);
 }
 
 int csvColumn(const CsvTable& table, const std::string& name, const std::string& pointer) {

@@ -13,13 +13,18 @@ struct CsvTable {
   Eigen::MatrixXd rows;             // one row per data line
 };
 
-// Reads `text`: numbers separated by commas (or semicolons, or spaces and tabs), `columns` on
-// every line (≤ 0: as many as the first data line has; `meaning` says what they are, for the
-// message: "time, then one per joint"); blank lines and lines starting with '#' are skipped,
-// and so is a first line that is not numeric (the header, which then names every column). Every number must be
+// Reads `text`: numbers separated by commas (or semicolons, or spaces and tabs; cells may be
+// in double quotes), `columns` on every line (`meaning` says what they are, for the message:
+// "time, then one per joint"; ≤ 0: a logger's file, as many as the first data line has, empty
+// cells read as NaN — csvFiniteColumn checks the columns used); blank lines and lines starting
+// with '#' are skipped, and so is a first line that is not numeric (the header, which then
+// names every column). A UTF-8 byte order mark is skipped. Every number must be
 // finite; at most maxRows data lines. Throws ApiError 422 naming `pointer` and the line.
 CsvTable readCsvTable(const std::string& text, const std::string& pointer, int columns, const std::string& meaning,
                       int maxRows);
+
+// Column `column` of the table, every value finite (else a 422 naming `pointer`, the row and the column).
+Eigen::VectorXd csvFiniteColumn(const CsvTable& table, int column, const std::string& pointer);
 
 // The index of the header's column `name`; a 422 naming `pointer` (and the header's names) when
 // there is no header or it has no such column.

@@ -452,6 +452,11 @@ EnergyRequest readEnergyRequest(const json& request, std::shared_ptr<const engin
                               "(samples, waypoints or polynomial), e.g. the simulation's q as samples");
     r.sensor = readSensor(*sensor, *r.model, trajectoryLimits);
   }
+  if (r.jointTrajectory)
+    for (std::size_t j = 1; j < r.trajectory.time.size(); ++j)
+      if (!(r.trajectory.time[j] > r.trajectory.time[j - 1]))
+        invalidValue("/outputs", "a joint_trajectory message needs increasing times: the samples' time " +
+                                     std::to_string(j) + " does not follow the one before it");
   if (const json* tuning = member(request, "", "tune_duration")) {
     if (r.trajectory.optimize)
       invalidValue("/tune_duration", "give either \"tune_duration\" or \"trajectory.optimize\": an optimized move keeps its duration");

@@ -11,16 +11,19 @@
 namespace appell::api {
 namespace {
 
-json fromYaml(const YAML::Node& node) {
+// `budget`: the nodes still allowed. Aliases make a short text expand without bound ("billion
+// laughs"); every node of the text's own is within one per byte.
+json fromYaml(const YAML::Node& node, std::size_t& budget, const std::string& pointer) {
+  if (budget-- == 0) invalidValue(pointer, "the YAML expands to more values than its text holds (aliases): give the messages without anchors");
   switch (node.Type()) {
     case YAML::NodeType::Sequence: {
       json out = json::array();
-      for (const YAML::Node& item : node) out.push_back(fromYaml(item));
+      for (const YAML::Node& item : node) out.push_back(fromYaml(item, budget, pointer));
       return out;
     }
     case YAML::NodeType::Map: {
       json out = json::object();
-      for (const auto& item : node) out[item.first.Scalar()] = fromYaml(item.second);
+      for (const auto& item : node) out[item.first.Scalar()] = fromYaml(item.second, budget, pointer);
       return out;
     }
     case YAML::NodeType::Scalar: {
@@ -57,8 +60,9 @@ std::vector<std::string> coordinateNames(const engine::Model& model) {
 std::vector<json> yamlDocuments(const std::string& text, const std::string& pointer) {
   std::vector<json> out;
   try {
+    std::size_t budget = text.size() + 16;
     for (const YAML::Node& document : YAML::LoadAll(text))
-      if (document.IsDefined() && !document.IsNull()) out.push_back(fromYaml(document));
+      if (document.IsDefined() && !document.IsNull()) out.push_back(fromYaml(document, budget, pointer));
   } catch (const YAML::Exception& e) {
     throw ApiError(400, "invalid_yaml", pointer,
                    "not YAML: " + e.msg + " (line " + std::to_string(e.mark.line + 1) + ", column " + std::to_string(e.mark.column + 1) + ")");
@@ -78,7 +82,8 @@ RosTime rosTime(const json& value, const std::string& pointer) {
   return {s, ns};
 }
 
-std::vector<int> coordinatesOfNames(const engine::Model& model, const json& names, const std::string& pointer) {
+std::vector<int> coordinatesOfNames(const engine::Model& model, const json& names, const std::string& pointer,
+                                    std::vector<std::string>* ignored) {
   if (!names.is_array()) throw ApiError(400, "invalid_field", pointer, "expected an array of joint names");
   const std::vector<std::string> coordinates = coordinateNames(model);
   const std::vector<engine::MimicJoint> mimics = engine::mimicJoints(model);
@@ -91,6 +96,10 @@ std::vector<int> coordinatesOfNames(const engine::Model& model, const json& name
       if (coordinates[c] == name) found = c;
     for (const engine::MimicJoint& m : mimics)
       if (m.joint == name) found = -1;
+    if (found == -2 && ignored != nullptr) {
+      if (std::find(ignored->begin(), ignored->end(), name) == ignored->end()) ignored->push_back(name);
+      found = -1;
+    }
     if (found == -2) {
       std::string known;
       for (const std::string& c : coordinates) known += (known.empty() ? "" : ", ") + c;
@@ -121,7 +130,7 @@ JointTrajectoryPoints readJointTrajectoryMessage(const json& message, const std:
         const json* names = member(*state, at, "name");
         const json* positions = member(*state, at, "position");
         if (names && positions) {
-          const std::vector<int> where = coordinatesOfNames(model, *names, at + "/name");
+          const std::vector<int> where = coordinatesOfNames(model, *names, at + "/name", &out.ignored);
           const Eigen::VectorXd values = readVector(*positions, at + "/position", static_cast<int>(where.size()));
           for (std::size_t i = 0; i < where.size(); ++i)
             if (where[i] >= 0) out.start(where[i]) = values(i);
@@ -130,6 +139,7 @@ JointTrajectoryPoints readJointTrajectoryMessage(const json& message, const std:
       }
     }
     ptr = pointer + "/trajectory/0";
+    out.trajectories = static_cast<int>(list->size());
     trajectory = &(*list)[0];
   }
   if (const json* joint = member(expectObject(*trajectory, ptr), ptr, "joint_trajectory")) {
@@ -149,21 +159,16 @@ JointTrajectoryPoints readJointTrajectoryMessage(const json& message, const std:
   for (int c = 0; c < dof; ++c)
     if (!moved[c]) out.missing.push_back(coordinateNames(model)[c]);
 
-  // positions always; velocities and accelerations when every point has them (empty arrays: none).
+  // Per point: positions always, velocities and accelerations when it has them (empty arrays: none).
   const auto fieldOf = [&](int j, const char* key) -> const json* {
     const json* v = member(expectObject(points[j], ptr + "/points/" + std::to_string(j)), ptr + "/points/" + std::to_string(j), key);
     return v != nullptr && v->is_array() && !v->empty() ? v : nullptr;
   };
-  bool withVelocities = true, withAccelerations = true;
-  for (int j = 0; j < count; ++j) {
-    withVelocities = withVelocities && fieldOf(j, "velocities") != nullptr;
-    withAccelerations = withAccelerations && fieldOf(j, "accelerations") != nullptr;
-  }
-  withAccelerations = withAccelerations && withVelocities;  // quintic segments need both
   out.times.resize(count);
   out.positions = out.start.replicate(1, count);
-  if (withVelocities) out.velocities = Eigen::MatrixXd::Zero(dof, count);
-  if (withAccelerations) out.accelerations = Eigen::MatrixXd::Zero(dof, count);
+  out.velocities = Eigen::MatrixXd::Zero(dof, count);
+  out.accelerations = Eigen::MatrixXd::Zero(dof, count);
+  out.fields.resize(count);
   for (int j = 0; j < count; ++j) {
     const std::string at = ptr + "/points/" + std::to_string(j);
     const json& point = points[j];
@@ -172,14 +177,19 @@ JointTrajectoryPoints readJointTrajectoryMessage(const json& message, const std:
       invalidValue(at + "/time_from_start", "times must increase: " + json(out.times(j)).dump() + " s follows " +
                                                 json(out.times(j - 1)).dump() + " s");
     if (j == 0 && out.times(0) < 0) invalidValue(at + "/time_from_start", "expected a time >= 0");
+    const json* velocities = fieldOf(j, "velocities");
+    const json* accelerations = fieldOf(j, "accelerations");
+    if (accelerations != nullptr && velocities == nullptr)
+      invalidValue(at + "/accelerations", "accelerations need velocities at the same point (as the controller's quintic segments do)");
+    out.fields[j] = accelerations ? 3 : velocities ? 2 : 1;
     const Eigen::VectorXd q = readVector(required(point, at, "positions"), at + "/positions", width);
-    const Eigen::VectorXd v = withVelocities ? readVector(*fieldOf(j, "velocities"), at + "/velocities", width) : Eigen::VectorXd();
-    const Eigen::VectorXd a = withAccelerations ? readVector(*fieldOf(j, "accelerations"), at + "/accelerations", width) : Eigen::VectorXd();
+    const Eigen::VectorXd v = velocities ? readVector(*velocities, at + "/velocities", width) : Eigen::VectorXd::Zero(width);
+    const Eigen::VectorXd a = accelerations ? readVector(*accelerations, at + "/accelerations", width) : Eigen::VectorXd::Zero(width);
     for (int i = 0; i < width; ++i) {
       if (where[i] < 0) continue;
       out.positions(where[i], j) = q(i);
-      if (withVelocities) out.velocities(where[i], j) = v(i);
-      if (withAccelerations) out.accelerations(where[i], j) = a(i);
+      out.velocities(where[i], j) = v(i);
+      out.accelerations(where[i], j) = a(i);
     }
   }
   return out;
@@ -190,31 +200,42 @@ JointStateSamples readJointStates(const json& messages, const std::string& point
     invalidValue(pointer, "expected 2.." + std::to_string(maxSamples) + " JointState messages");
   const int dof = model.dof, count = static_cast<int>(messages.size());
   JointStateSamples out;
-  out.times.resize(count);
-  out.positions = Eigen::MatrixXd::Zero(dof, count);
-  std::vector<int> firstJoints;  // the coordinates of the first message: every message must give the same ones
+  std::vector<double> times;
+  std::vector<Eigen::VectorXd> positions;
+  std::vector<int> firstJoints;  // the coordinates the first message that gives any gives: every such message must give them
   RosTime first;
   for (int j = 0; j < count; ++j) {
     const std::string at = pointer + "/" + std::to_string(j);
     const json& m = expectObject(messages[j], at);
-    const json& header = expectObject(required(m, at, "header"), at + "/header");
-    const RosTime stamp = rosTime(required(header, at + "/header", "stamp"), at + "/header/stamp");
-    if (j == 0) first = stamp;
-    out.times(j) = stamp.since(first);
-    if (j > 0 && !(out.times(j) > out.times(j - 1)))
-      invalidValue(at + "/header/stamp", "stamps must increase: " + json(stamp.seconds()).dump() + " s follows " +
-                                             json(out.times(j - 1) + first.seconds()).dump() + " s");
-    const std::vector<int> where = coordinatesOfNames(model, required(m, at, "name"), at + "/name");
+    const std::vector<int> where = coordinatesOfNames(model, required(m, at, "name"), at + "/name", &out.ignored);
     std::vector<int> given;
     for (int w : where)
       if (w >= 0) given.push_back(w);
+    if (given.empty()) {  // another publisher's joints (a gripper's) on the same topic
+      ++out.skipped;
+      continue;
+    }
     std::sort(given.begin(), given.end());
-    if (j == 0) firstJoints = given;
-    else if (given != firstJoints) invalidValue(at + "/name", "names other joints than the first message: every message must give the same ones");
+    const json& header = expectObject(required(m, at, "header"), at + "/header");
+    const RosTime stamp = rosTime(required(header, at + "/header", "stamp"), at + "/header/stamp");
+    if (times.empty()) first = stamp, firstJoints = given;
+    else if (given != firstJoints)
+      invalidValue(at + "/name", "names other joints of the model than the first message: every message must give the same ones");
+    const double t = stamp.since(first);
+    if (!times.empty() && !(t > times.back()))
+      invalidValue(at + "/header/stamp", "stamps must increase: " + json(stamp.seconds()).dump() + " s follows " +
+                                             json(times.back() + first.seconds()).dump() + " s");
     const Eigen::VectorXd q = readVector(required(m, at, "position"), at + "/position", static_cast<int>(where.size()));
+    Eigen::VectorXd sample = Eigen::VectorXd::Zero(dof);
     for (std::size_t i = 0; i < where.size(); ++i)
-      if (where[i] >= 0) out.positions(where[i], j) = q(i);
+      if (where[i] >= 0) sample(where[i]) = q(i);
+    times.push_back(t);
+    positions.push_back(std::move(sample));
   }
+  if (times.size() < 2) invalidValue(pointer, "fewer than 2 messages give joints of the model");
+  out.times = Eigen::Map<const Eigen::VectorXd>(times.data(), static_cast<Eigen::Index>(times.size()));
+  out.positions.resize(dof, static_cast<Eigen::Index>(positions.size()));
+  for (std::size_t j = 0; j < positions.size(); ++j) out.positions.col(static_cast<Eigen::Index>(j)) = positions[j];
   const std::vector<std::string> names = coordinateNames(model);
   for (int c = 0; c < dof; ++c)
     if (!std::binary_search(firstJoints.begin(), firstJoints.end(), c)) out.missing.push_back(names[c]);

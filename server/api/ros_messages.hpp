@@ -27,17 +27,21 @@ struct RosTime {
 RosTime rosTime(const nlohmann::json& value, const std::string& pointer);
 
 // Where each name of a message goes among the model's coordinates (user order): -1 for a mimic
-// joint (its leader's value decides it). A name the model does not have is a 422 naming
-// pointer/i; so is a name given twice.
-std::vector<int> coordinatesOfNames(const engine::Model& model, const nlohmann::json& names, const std::string& pointer);
+// joint (its leader's value decides it), and with `ignored` for a name the model does not have
+// (added to it once); without, such a name is a 422 naming pointer/i. A name given twice is a 422.
+std::vector<int> coordinatesOfNames(const engine::Model& model, const nlohmann::json& names, const std::string& pointer,
+                                    std::vector<std::string>* ignored = nullptr);
 
 // A joint trajectory read from a message, in the model's coordinates.
 struct JointTrajectoryPoints {
   Eigen::VectorXd times;                                // s, time_from_start, increasing
-  Eigen::MatrixXd positions, velocities, accelerations;  // dof × points; velocities / accelerations empty unless every point has them
+  Eigen::MatrixXd positions, velocities, accelerations;  // dof × points (zero where a point does not give them)
+  std::vector<int> fields;                              // per point: 1 positions, 2 + velocities, 3 + accelerations
   Eigen::VectorXd start;                                // the held value of each coordinate (trajectory_start, else 0)
   bool hasStart = false;                                // a DisplayTrajectory's trajectory_start gave it
   std::vector<std::string> missing;                     // coordinates the message does not move (held at `start`)
+  std::vector<std::string> ignored;                     // trajectory_start's joints the model does not have
+  int trajectories = 1;                                 // a DisplayTrajectory's RobotTrajectories (the first is read)
 };
 
 // Reads `message` (at `pointer`): a JointTrajectory ({"joint_names", "points"}), a
@@ -48,13 +52,15 @@ JointTrajectoryPoints readJointTrajectoryMessage(const nlohmann::json& message, 
                                                  const engine::Model& model, int maxPoints);
 
 // JointState messages ({"header": {"stamp"}, "name", "position", …}) as samples: times from the
-// header stamps, relative to the first; positions dof × messages. Coordinates no message names
-// are held at 0 (listed in `missing`).
+// header stamps, relative to the first; positions dof × messages. Names the model does not have
+// are ignored (a gripper's), and messages that give none of its joints are skipped (another
+// publisher's on the same topic); coordinates no message gives are held at 0 (`missing`).
 struct JointStateSamples {
   Eigen::VectorXd times;
   Eigen::MatrixXd positions;
   double timeOffset = 0;  // the first stamp (s)
-  std::vector<std::string> missing;
+  std::vector<std::string> missing, ignored;
+  int skipped = 0;
 };
 JointStateSamples readJointStates(const nlohmann::json& messages, const std::string& pointer, const engine::Model& model,
                                   int maxSamples);

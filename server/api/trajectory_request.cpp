@@ -233,7 +233,7 @@ void readMappedCsv(const CsvTable& table, const json& t, const std::string& ptr,
         if (table.header[c] == names[u]) jointColumns[u] = static_cast<int>(c);
   }
   const std::string field = ptr + "/csv";
-  times = readTimes(units.time * table.rows.col(timeColumn), field, 2, static_cast<int>(table.rows.rows()) + 1);
+  times = readTimes(units.time * csvFiniteColumn(table, timeColumn, field), field, 2, static_cast<int>(table.rows.rows()) + 1);
   timeOffset = times(0);
   times.array() -= timeOffset;
   values = Eigen::MatrixXd::Zero(model.dof, times.size());
@@ -243,7 +243,7 @@ void readMappedCsv(const CsvTable& table, const json& t, const std::string& ptr,
       continue;
     }
     const double scale = types[u] == engine::JointType::kRevolute ? units.angle : 1.0;
-    values.row(u) = scale * table.rows.col(jointColumns[u]).transpose();
+    values.row(u) = scale * csvFiniteColumn(table, jointColumns[u], field).transpose();
   }
   if (static_cast<int>(missing.size()) == model.dof)
     invalidValue(ptr + "/columns", "no column names a joint of the model: give \"columns\": {\"time\": …, \"joints\": {joint: column, …}}");
@@ -272,7 +272,7 @@ SampledTrajectory readSamples(const json& t, const std::string& ptr, const engin
     timesField = ptr + "/csv";
     const std::string& text = readString(*csv, timesField);
     CsvTable table = readCsvTable(text, timesField, -1, "time, then one per joint", limits.maxSamples);
-    const bool named = t.contains("columns") || t.contains("units") ||
+    const bool named = t.contains("columns") ||
                        std::any_of(table.header.begin(), table.header.end(), [&](const std::string& h) {
                          return std::find(model.jointNames.begin(), model.jointNames.end(), h) != model.jointNames.end();
                        });
@@ -286,8 +286,13 @@ SampledTrajectory readSamples(const json& t, const std::string& ptr, const engin
       if (table.rows.cols() != dof + 1)
         invalidValue(timesField, "expected " + std::to_string(dof + 1) + " columns (time, then one per joint), got " +
                                      std::to_string(table.rows.cols()) + "; name them with \"columns\"");
-      times = readTimes(table.rows.col(0), timesField, 2, limits.maxSamples);
-      values = table.rows.rightCols(dof).transpose();
+      const CsvUnits units = readCsvUnits(member(t, ptr, "units"), ptr + "/units", true);
+      const std::vector<engine::JointType> types = coordinateTypes(model);
+      times = readTimes(units.time * csvFiniteColumn(table, 0, timesField), timesField, 2, limits.maxSamples);
+      values.resize(dof, times.size());
+      for (int u = 0; u < dof; ++u)
+        values.row(u) = (types[u] == engine::JointType::kRevolute ? units.angle : 1.0) * csvFiniteColumn(table, u + 1, timesField).transpose();
+
     }
   } else if (t.contains("joint_states") || t.contains("yaml")) {
     json messages;
@@ -302,10 +307,14 @@ SampledTrajectory readSamples(const json& t, const std::string& ptr, const engin
     times = states.times;
     values = states.positions;
     for (const std::string& joint : states.missing) warnings.push_back(heldJointWarning(joint, 0, "the JointState messages"));
+    for (const std::string& joint : states.ignored)
+      warnings.push_back({{"kind", "joint_ignored"}, {"joint", joint},
+                          {"message", "the model has no joint " + joint + ": the JointState messages' values of it are left out"}});
     // The recorder's timing: the spread of the stamps' intervals.
     const Eigen::ArrayXd intervals = (times.tail(times.size() - 1) - times.head(times.size() - 1)).array();
     const double mean = intervals.mean();
     source = {{"time_offset", states.timeOffset},
+              {"messages_skipped", states.skipped},
               {"stamps", {{"mean_interval", mean},
                           {"interval_spread", std::sqrt((intervals - mean).square().mean())},
                           {"min_interval", intervals.minCoeff()},
@@ -372,9 +381,12 @@ SampledTrajectory readJointTrajectory(const json& t, const std::string& ptr, con
     invalidValue(ptr, "give the message as \"message\" (JSON) or as \"yaml\" (as `ros2 topic echo` prints it), one of them");
   json message;
   std::string field = ptr + "/message";
+  std::size_t documents = 1;
   if (const json* yaml = member(t, ptr, "yaml")) {
     field = ptr + "/yaml";
-    message = yamlDocuments(readString(*yaml, field), field).front();
+    std::vector<json> all = yamlDocuments(readString(*yaml, field), field);
+    documents = all.size();
+    message = std::move(all.front());
   } else {
     message = t["message"];
   }
@@ -398,6 +410,7 @@ SampledTrajectory readJointTrajectory(const json& t, const std::string& ptr, con
     prepend(p.positions, start);
     prepend(p.velocities, Eigen::VectorXd::Zero(model.dof));
     prepend(p.accelerations, Eigen::VectorXd::Zero(model.dof));
+    p.fields.insert(p.fields.begin(), p.fields.front());  // the start at rest gives what the first point gives
     Eigen::VectorXd times(p.times.size() + 1);
     times << 0, p.times;
     p.times = std::move(times);
@@ -410,23 +423,21 @@ SampledTrajectory readJointTrajectory(const json& t, const std::string& ptr, con
   json fit = {{"interpolation", interpolation}, {"points", given}};
   try {
     if (interpolation == "controller") {
-      const auto segments = std::make_shared<trajectory::HermiteSegments>(p.times, p.positions, p.velocities, p.accelerations);
-      fit["segments"] = segments->degree() == 1 ? "linear" : segments->degree() == 3 ? "cubic" : "quintic";
+      const auto segments = std::make_shared<trajectory::HermiteSegments>(p.times, p.positions, p.velocities, p.accelerations, p.fields);
+      json counts = {{"linear", 0}, {"cubic", 0}, {"quintic", 0}};
+      for (int i = 0; i < segments->segments(); ++i) {
+        const int d = segments->segmentDegree(i);
+        counts[d == 1 ? "linear" : d == 3 ? "cubic" : "quintic"] = counts[d == 1 ? "linear" : d == 3 ? "cubic" : "quintic"].get<int>() + 1;
+      }
+      fit["segments"] = std::move(counts);
       summary = {{"jumps", controllerJumps(*segments, names)}};
       motion = segments;
     } else if (interpolation == "spline") {
-      const Eigen::MatrixXd none;
-      Eigen::MatrixXd start(model.dof, 0), end(model.dof, 0);
-      if (p.velocities.size() > 0) {
-        start.resize(model.dof, p.accelerations.size() > 0 ? 2 : 1);
-        end.resize(model.dof, start.cols());
-        start.col(0) = p.velocities.col(0);
-        end.col(0) = p.velocities.col(p.velocities.cols() - 1);
-        if (start.cols() > 1) {
-          start.col(1) = p.accelerations.col(0);
-          end.col(1) = p.accelerations.col(p.accelerations.cols() - 1);
-        }
-      }
+      // The end derivatives the end points give (velocities, accelerations), zero otherwise.
+      const Eigen::Index last = p.times.size() - 1;
+      Eigen::MatrixXd start(model.dof, 2), end(model.dof, 2);
+      start << p.velocities.col(0), p.accelerations.col(0);
+      end << p.velocities.col(last), p.accelerations.col(last);
       motion = std::make_shared<trajectory::WaypointSpline>(p.times, p.positions, start, end);
     } else {
       const auto spline = std::make_shared<trajectory::SmoothingSpline>(p.times, p.positions, trajectory::SmoothingOptions{});
@@ -445,6 +456,14 @@ SampledTrajectory readJointTrajectory(const json& t, const std::string& ptr, con
     const auto at = std::find(names.begin(), names.end(), joint) - names.begin();
     out.warnings.push_back(heldJointWarning(joint, p.start(at), "the trajectory message"));
   }
+  for (const std::string& joint : p.ignored)
+    out.warnings.push_back({{"kind", "joint_ignored"}, {"joint", joint},
+                            {"message", "the model has no joint " + joint + " (in the start state): it is left out"}});
+  if (p.trajectories > 1 || documents > 1)
+    out.warnings.push_back({{"kind", "messages_ignored"},
+                            {"message", p.trajectories > 1 ? "the DisplayTrajectory holds " + std::to_string(p.trajectories) +
+                                                                 " trajectories: the first is analysed"
+                                                           : "the YAML holds " + std::to_string(documents) + " messages: the first is analysed"}});
   return out;
 }
 

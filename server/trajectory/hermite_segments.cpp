@@ -9,27 +9,26 @@
 namespace appell::trajectory {
 
 HermiteSegments::HermiteSegments(const Eigen::VectorXd& times, const Eigen::MatrixXd& positions, const Eigen::MatrixXd& velocities,
-                                 const Eigen::MatrixXd& accelerations) {
+                                 const Eigen::MatrixXd& accelerations, const std::vector<int>& fields) {
   requireIncreasingTimes(times, 2);
   const Eigen::Index points = times.size();
-  if (positions.cols() != points) throw std::invalid_argument("positions: expected one column per time");
-  const bool withVelocities = velocities.size() > 0, withAccelerations = accelerations.size() > 0;
-  if (withVelocities && (velocities.rows() != positions.rows() || velocities.cols() != points))
-    throw std::invalid_argument("velocities: expected the size of positions");
-  if (withAccelerations && (!withVelocities || accelerations.rows() != positions.rows() || accelerations.cols() != points))
-    throw std::invalid_argument("accelerations: expected the size of positions, with velocities");
-  degree_ = withAccelerations ? 5 : withVelocities ? 3 : 1;
+  if (positions.cols() != points || velocities.cols() != points || accelerations.cols() != points ||
+      velocities.rows() != positions.rows() || accelerations.rows() != positions.rows() ||
+      static_cast<Eigen::Index>(fields.size()) != points)
+    throw std::invalid_argument("positions: expected positions, velocities, accelerations and fields for every time");
   times_.assign(times.data(), times.data() + points);
   for (Eigen::Index i = 0; i + 1 < points; ++i) {
+    const int given = std::min(fields[i], fields[i + 1]), degree = given == 3 ? 5 : given == 2 ? 3 : 1;
+    degree_ = std::max(degree_, degree);
     const double h = times(i + 1) - times(i);
     const Eigen::VectorXd p0 = positions.col(i), delta = positions.col(i + 1) - p0;
-    Eigen::MatrixXd c(positions.rows(), degree_ + 1);
+    Eigen::MatrixXd c(positions.rows(), degree + 1);
     c.col(0) = p0;
-    if (degree_ == 1) {
+    if (degree == 1) {
       c.col(1) = delta;
     } else {
       const Eigen::VectorXd v0 = h * velocities.col(i), v1 = h * velocities.col(i + 1);
-      if (degree_ == 3) {
+      if (degree == 3) {
         c.col(1) = v0;
         c.col(2) = 3 * delta - 2 * v0 - v1;
         c.col(3) = -2 * delta + v0 + v1;
@@ -49,9 +48,10 @@ HermiteSegments::HermiteSegments(const Eigen::VectorXd& times, const Eigen::Matr
 void HermiteSegments::segmentInto(int segment, double t, int maxOrder, Eigen::Ref<Eigen::MatrixXd> out) const {
   const Eigen::MatrixXd& c = coefficients_.at(segment);
   const double h = times_[segment + 1] - times_[segment], s = (t - times_[segment]) / h;
+  const int degree = static_cast<int>(c.cols()) - 1;
   out.setZero();
-  for (int r = 0; r <= std::min(maxOrder, degree_); ++r)
-    for (int k = r; k <= degree_; ++k) {
+  for (int r = 0; r <= std::min(maxOrder, degree); ++r)
+    for (int k = r; k <= degree; ++k) {
       double factor = std::pow(h, -r) * std::pow(s, k - r);  // · k! / (k − r)!
       for (int j = 0; j < r; ++j) factor *= k - j;
       out.col(r) += factor * c.col(k);

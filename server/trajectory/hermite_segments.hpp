@@ -1,7 +1,7 @@
 // A joint trajectory as ros2_control's joint_trajectory_controller plays it: between two
-// points, per joint, the lowest-degree polynomial that meets what the points give — linear with
-// positions only, cubic Hermite with velocities, quintic Hermite with accelerations too
-// (joint_trajectory_controller's "splines" interpolation). Derivatives jump at the points:
+// points, per joint, the lowest-degree polynomial that meets what both points give — linear
+// with positions only, cubic Hermite with velocities, quintic Hermite with accelerations too
+// (joint_trajectory_controller's "splines" interpolation, segment by segment). Derivatives jump at the points:
 // velocity (linear), acceleration (cubic) or jerk (quintic).
 //
 // With h = t_{i+1} − t_i, s = (t − t_i)/h, Δ = p_{i+1} − p_i, V = v h, A = a h², each segment is
@@ -22,13 +22,15 @@ namespace appell::trajectory {
 
 class HermiteSegments final : public Trajectory {
  public:
-  // times t_0 < … < t_m (m ≥ 1), positions dof × (m + 1); velocities and accelerations empty or
-  // of the same size (accelerations need velocities). Throws std::invalid_argument.
+  // times t_0 < … < t_m (m ≥ 1), positions, velocities and accelerations dof × (m + 1); fields
+  // per point: 1 positions, 2 and velocities, 3 and accelerations. A segment is linear, cubic
+  // or quintic by what both its points give (the controller's rule). Throws std::invalid_argument.
   HermiteSegments(const Eigen::VectorXd& times, const Eigen::MatrixXd& positions, const Eigen::MatrixXd& velocities,
-                  const Eigen::MatrixXd& accelerations);
+                  const Eigen::MatrixXd& accelerations, const std::vector<int>& fields);
 
   int dof() const override { return static_cast<int>(coefficients_.front().rows()); }
-  int degree() const { return degree_; }  // 1, 3 or 5
+  int degree() const { return degree_; }  // the highest segment's: 1, 3 or 5
+  int segmentDegree(int segment) const { return static_cast<int>(coefficients_.at(segment).cols()) - 1; }
   int segments() const { return static_cast<int>(coefficients_.size()); }
   double startTime() const override { return times_.front(); }
   double endTime() const override { return times_.back(); }
@@ -43,7 +45,7 @@ class HermiteSegments final : public Trajectory {
  private:
   int degree_ = 1;
   std::vector<double> times_;
-  std::vector<Eigen::MatrixXd> coefficients_;  // per segment: dof × (degree + 1), q = Σ_k c_k s^k
+  std::vector<Eigen::MatrixXd> coefficients_;  // per segment: dof × (its degree + 1), q = Σ_k c_k s^k
 
   void segmentInto(int segment, double t, int maxOrder, Eigen::Ref<Eigen::MatrixXd> out) const;
 };

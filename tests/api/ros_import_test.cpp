@@ -88,7 +88,7 @@ TEST(JointTrajectoryRequest, SegmentsAreTheControllersLinearCubicAndQuinticHermi
   for (int fields = 1; fields <= 3; ++fields) {
     SCOPED_TRACE(names[fields - 1]);
     const json response = run(request({{"type", "joint_trajectory"}, {"message", message(fields)}, {"at", at}}, {"q", "qd", "qdd", "qddd"}));
-    EXPECT_EQ(response["fit"]["segments"], names[fields - 1]);
+    EXPECT_EQ(response["fit"]["segments"][names[fields - 1]], 2);
     for (std::size_t s = 0; s < at.size(); ++s) {
       const int segment = at[s] < kTimes[1] ? 0 : 1;
       for (int joint = 0; joint < 2; ++joint) {
@@ -159,6 +159,67 @@ TEST(JointTrajectoryRequest, AFirstPointAfterZeroIsReachedFromTheStartAtRest) {
   EXPECT_EQ(response["summary"]["jumps"]["count"], 2);
 }
 
+// As the controller decides: each segment by what both of its points give.
+TEST(JointTrajectoryRequest, EachSegmentTakesTheDegreeItsTwoPointsAllow) {
+  json m = message(3);
+  m["points"][2]["accelerations"] = json::array();  // the second segment: cubic
+  const std::vector<double> at = {0.2, 0.7};
+  const json response = run(request({{"type", "joint_trajectory"}, {"message", m}, {"at", at}}, {"q", "qd", "qdd", "qddd"}));
+  EXPECT_EQ(response["fit"]["segments"], json({{"linear", 0}, {"cubic", 1}, {"quintic", 1}}));
+  const Eigen::Vector4d first = hermite(kTimes[0], kTimes[1], {kPositions[0][1], kVelocities[0][1], kAccelerations[0][1]},
+                                        {kPositions[1][1], kVelocities[1][1], kAccelerations[1][1]}, at[0]);
+  const Eigen::Vector4d second = hermite(kTimes[1], kTimes[2], {kPositions[1][1], kVelocities[1][1]}, {kPositions[2][1], kVelocities[2][1]}, at[1]);
+  int k = 0;
+  for (const char* key : {"q", "qd", "qdd", "qddd"}) {
+    EXPECT_TRUE(test::relativelyNear(response[key][0][2].get<double>(), first(k), 1e-10)) << key;
+    EXPECT_TRUE(test::relativelyNear(response[key][1][2].get<double>(), second(k), 1e-10)) << key;
+    ++k;
+  }
+  EXPECT_EQ(response["summary"]["jumps"]["points"][0]["order"], 2);  // the acceleration jumps where quintic meets cubic
+}
+
+TEST(JointStateRequest, AGrippersJointsAndMessagesAreLeftOutWithAWarning) {
+  json messages = json::array();
+  for (int i = 0; i < 40; ++i) {
+    const double t = 0.01 * i;
+    messages.push_back({{"header", {{"stamp", stamp(100 + t)}}}, {"name", {"joint_1", "finger_joint"}}, {"position", {t, 0.02}}});
+    messages.push_back({{"header", {{"stamp", stamp(100 + t + 0.005)}}}, {"name", {"finger_joint"}}, {"position", {0.02}}});
+  }
+  const json response = run(request({{"type", "samples"}, {"joint_states", messages}, {"at", {0.1, 0.2}}}, {"q"}));
+  EXPECT_NEAR(response["q"][0][0].get<double>(), 0.1, 1e-9);
+  EXPECT_EQ(response["fit"]["messages_skipped"], 40);
+  int ignored = 0;
+  for (const json& w : response["warnings"]) ignored += w["kind"] == "joint_ignored" && w["joint"] == "finger_joint";
+  EXPECT_EQ(ignored, 1);
+}
+
+TEST(CsvRequest, QuotedHeadersAByteOrderMarkAndEmptyCellsOfUnusedColumns) {
+  // libfranka's logToCSV leaves an empty column between groups; spreadsheets quote headers and add a BOM.
+  std::string csv = "\xEF\xBB\xBF\"time\",\"joint_3\",,\"joint_1\"\n";
+  for (int i = 0; i < 30; ++i) csv += json(0.01 * i).dump() + "," + json(0.5 * i * 0.01).dump() + ",," + json(0.1).dump() + "\n";
+  const json response = run(request({{"type", "samples"}, {"csv", csv}, {"smoothing", 1.0}, {"at", {0.1, 0.2}}}, {"q"}));
+  EXPECT_NEAR(response["q"][0][2].get<double>(), 0.05, 1e-9);
+  EXPECT_NEAR(response["q"][1][0].get<double>(), 0.1, 1e-9);
+  EXPECT_EQ(response["fit"]["samples"], 30);  // the BOM did not make the first line a header
+}
+
+TEST(YamlRequest, AnAliasBombIsRefusedAtOnce) {
+  std::string yaml = "a: &a [x, x, x, x, x, x, x, x, x, x]\n";
+  std::string previous = "a";
+  for (const char* name : {"b", "c", "d", "e", "f", "g", "h", "i"}) {
+    yaml += std::string(name) + ": &" + name + " [";
+    for (int i = 0; i < 10; ++i) yaml += (i ? ", *" : "*") + previous;
+    yaml += "]\n";
+    previous = name;
+  }
+  EXPECT_TRUE(test::refusedAt([&] { run(request({{"type", "joint_trajectory"}, {"yaml", yaml}})); }, "/trajectory/yaml"));
+}
+
+TEST(JointTrajectoryRequest, TheExportNeedsIncreasingTimes) {
+  EXPECT_TRUE(test::refusedAt([&] { run(request({{"type", "joint_trajectory"}, {"message", message(2)}, {"at", {0.5, 0.2, 0.9}}}, {"q", "joint_trajectory"})); },
+                              "/outputs"));
+}
+
 struct BadMessage {
   const char* name;
   json trajectory;
@@ -171,8 +232,8 @@ TEST_P(JointTrajectoryErrors, NameTheField) {
   EXPECT_TRUE(test::refusedAt([&] { run(request(GetParam().trajectory)); }, GetParam().field));
 }
 
-json withPoint(int j, const char* key, json value) {
-  json m = message(2);
+json withPoint(int j, const char* key, json value, int fields = 2) {
+  json m = message(fields);
   m["points"][j][key] = std::move(value);
   return m;
 }
@@ -192,6 +253,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadMessage{"NotYaml", {{"type", "joint_trajectory"}, {"yaml", "joint_names: [a, b\npoints: {"}}, "/trajectory/yaml"},
         BadMessage{"UnknownInterpolation", {{"type", "joint_trajectory"}, {"message", message(1)}, {"interpolation", "nearest"}},
                    "/trajectory/interpolation"},
+        BadMessage{"AccelerationsWithoutVelocities", {{"type", "joint_trajectory"}, {"message", withPoint(1, "velocities", json::array(), 3)}},
+                   "/trajectory/message/points/1/accelerations"},
         BadMessage{"EmptyDisplayTrajectory", {{"type", "joint_trajectory"}, {"message", {{"trajectory", json::array()}}}},
                    "/trajectory/message/trajectory"}),
     [](const ::testing::TestParamInfo<BadMessage>& info) { return info.param.name; });
@@ -206,7 +269,7 @@ TEST(JointTrajectoryRequest, TheExportReadBackReproducesTheSamples) {
   back["trajectory"] = {{"type", "joint_trajectory"}, {"message", exported}, {"at", seed["time"]}};
   back["outputs"] = {"q", "qd", "qdd"};
   const json replayed = run(back);
-  EXPECT_EQ(replayed["fit"]["segments"], "quintic");
+  EXPECT_EQ(replayed["fit"]["segments"]["quintic"], seed["time"].size() - 1);
   for (std::size_t s = 0; s < seed["time"].size(); ++s)
     for (int c = 0; c < 5; ++c)
       for (const char* key : {"q", "qd", "qdd"})
