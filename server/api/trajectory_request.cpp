@@ -63,7 +63,7 @@ std::vector<double> timesOver(const Sampling& sampling, double start, double end
     return sampling.at;
   }
   std::vector<double> time(sampling.count);
-  for (int s = 0; s < sampling.count; ++s) time[s] = start + (end - start) * s / (sampling.count - 1);
+  for (int s = 0; s < sampling.count; ++s) time[s] = start + (end - start) * (static_cast<double>(s) / (sampling.count - 1));  // no overflow near DBL_MAX
   time.back() = end;
   return time;
 }

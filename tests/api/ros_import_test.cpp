@@ -215,6 +215,16 @@ TEST(YamlRequest, AnAliasBombIsRefusedAtOnce) {
   EXPECT_TRUE(test::refusedAt([&] { run(request({{"type", "joint_trajectory"}, {"yaml", yaml}})); }, "/trajectory/yaml"));
 }
 
+// Sampling over a span near the largest double does not overflow into an internal error.
+TEST(JointTrajectoryRequest, ASpanNearTheLargestDoubleIsNoInternalError) {
+  const json far = {{"joint_names", {"joint_1"}},
+                    {"points", {{{"positions", {0}}, {"time_from_start", 0}}, {{"positions", {1}}, {"time_from_start", 1e308}}}}};
+  EXPECT_EQ(run(request({{"type", "joint_trajectory"}, {"message", far}, {"samples", 3}}))["time"][2], 1e308);
+  EXPECT_TRUE(test::refusedAt([&] {
+    run(request({{"type", "waypoints"}, {"times", {0, 1e308}}, {"positions", {{0, 0, 0, 0, 0}, {1, 0, 0, 0, 0}}}}));
+  }, "/trajectory"));
+}
+
 TEST(JointTrajectoryRequest, TheExportNeedsIncreasingTimes) {
   EXPECT_TRUE(test::refusedAt([&] { run(request({{"type", "joint_trajectory"}, {"message", message(2)}, {"at", {0.5, 0.2, 0.9}}}, {"q", "joint_trajectory"})); },
                               "/outputs"));
