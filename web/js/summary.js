@@ -91,7 +91,7 @@ const DERIVATIVE = { 1: 'q̇', 2: 'q̈', 3: 'q⃛' };
 function fitReport(result) {
   const f = result.fit;
   const parts = [];
-  if (f.interpolation) parts.push(`${f.points} points, ${escapeHtml(f.interpolation)} interpolation${f.segments ? ` (${escapeHtml(f.segments)} segments)` : ''}`);
+  if (f.interpolation) parts.push(`${f.points} points, ${escapeHtml(f.interpolation)} interpolation${f.segments ? ` (${segmentKinds(f.segments)} segments)` : ''}`);
   if (f.residual_rms) parts.push(`fit residual RMS: ${escapeHtml(f.residual_rms.map((v) => fmt(v, 3)).join(', '))}`);
   if (f.stamps?.mean_interval > 0) parts.push(`stamps every ${fmt(f.stamps.mean_interval * 1e3, 3)} ms ± ${fmt(f.stamps.interval_spread * 1e3, 2)} ms`);
   let jumps = '';
@@ -245,4 +245,11 @@ export function readSummary(host) {
     out.simulation.limitEvents = [...host.querySelectorAll('.limit-event')].map((li) => ({ joint: li.dataset.joint, kind: li.dataset.kind, time: Number(li.dataset.time) }));
   }
   return out;
+}
+
+// The controller's segments by kind ({linear, cubic, quintic} counts): "cubic" when all are
+// of one kind, else "1 quintic, 3 cubic".
+function segmentKinds(counts) {
+  const kinds = ['quintic', 'cubic', 'linear'].filter((k) => counts[k] > 0);
+  return kinds.length === 1 ? kinds[0] : kinds.map((k) => `${counts[k]} ${k}`).join(', ');
 }
