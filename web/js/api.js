@@ -3,6 +3,11 @@ import { energyFromCbor } from './series.js';
 
 const BASE = '/api/v1';
 
+// `?encoding=json` in the page's address (e.g. /?encoding=json#request=…) makes the page ask
+// POST /energy for JSON only, never CBOR: for comparing the two (scripts/bench_browser.mjs).
+// Without it (the default) the page asks for CBOR, JSON its fallback.
+const JSON_ONLY = new URLSearchParams(globalThis.location?.search ?? '').get('encoding') === 'json';
+
 export class ApiError extends Error {
   constructor(status, body) {
     const e = body?.error ?? {};
@@ -41,6 +46,7 @@ async function read(res) {
 async function energy(request) {
   const body = JSON.stringify(request);
   const post = (accept) => ({ method: 'POST', headers: { 'Content-Type': 'application/json', Accept: accept }, body });
+  if (JSON_ONLY) return call('/energy', post('application/json'));
   const res = await send('/energy', post('application/cbor, application/json;q=0.9'));
   if (!(res.headers.get('content-type') ?? '').includes('cbor')) return read(res);
   let doc = null;

@@ -329,6 +329,8 @@ async function compute({ optimize = false, ghost } = {}) {
   editor.clearErrors();
   setBusy(true, optimize);
   const t0 = performance.now();
+  performance.clearMarks('appell:compute');
+  performance.mark('appell:compute', { startTime: t0 });
   try {
     const compare = $('compare').checked;
     let baseline = null;
@@ -357,6 +359,7 @@ async function compute({ optimize = false, ghost } = {}) {
     }
     state.error = null;
     showResult();
+    markPlotsShown(t0, encodingOf(result));
     const o = result.optimization;
     if (o) setStatus(`✓ ${objectiveName(o.objective)} ${o.reduction_percent >= 0 ? '−' : '+'}${fmt(Math.abs(o.reduction_percent), 3)} % · ${String(o.status).replace(/_/g, ' ')}`, o.status === 'converged' ? 'ok' : '');
     else setStatus(`✓ ${result.time.length} samples`, 'ok');
@@ -375,6 +378,41 @@ async function compute({ optimize = false, ghost } = {}) {
   } finally {
     setBusy(false);
   }
+}
+
+// Performance marks (DevTools' Performance panel shows them): "appell:compute" when Compute
+// sends its request; "appell:plots-drawn" at the first task after showResult(), when uPlot has
+// drawn every chart (it draws in microtasks), the measure "appell:compute-to-plots" between
+// the two; "appell:plots-painted" after the next frame has been painted, the measure
+// "appell:compute-to-paint". window.appell.timing() gives the last Compute's durations
+// (scripts/bench_browser.mjs reads them).
+const timing = { count: 0, responseMs: null, plotsMs: null, paintMs: null, encoding: null };
+const afterTask = (fn) => {
+  const channel = new MessageChannel();
+  channel.port1.onmessage = () => {
+    channel.port1.close();
+    fn();
+  };
+  channel.port2.postMessage(null);
+};
+function markSince(t0, name, measure) {
+  performance.clearMarks(name);
+  performance.clearMeasures(measure);
+  const end = performance.mark(name).startTime;
+  performance.measure(measure, { start: t0, end });
+  return end - t0;
+}
+function markPlotsShown(t0, encoding) {
+  const responseMs = state.lastComputeMs;
+  afterTask(() => {
+    const plotsMs = markSince(t0, 'appell:plots-drawn', 'appell:compute-to-plots');
+    requestAnimationFrame(() =>
+      afterTask(() => {
+        const paintMs = markSince(t0, 'appell:plots-painted', 'appell:compute-to-paint');
+        Object.assign(timing, { count: timing.count + 1, responseMs, plotsMs, paintMs, encoding });
+      }),
+    );
+  });
 }
 
 function setBusy(on, optimizing = false) {
@@ -816,6 +854,10 @@ window.appell = {
     view.links.get(link)?.traverse((o) => (n += o.isMesh && !o.name.startsWith('inertia:') ? 1 : 0));
     return n;
   },
+  // the last Compute's durations (ms) from sending its request: to the response read and
+  // decoded (responseMs), to every plot drawn (plotsMs), to the next frame painted (paintMs);
+  // count: how many Computes were measured
+  timing: () => ({ ...timing }),
   idle: async () => {
     while (!state.ready || state.busy) await new Promise((r) => setTimeout(r, 20));
   },
