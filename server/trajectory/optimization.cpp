@@ -477,6 +477,7 @@ class Problem {
     const int limits = static_cast<int>(limits_.size());
     c_.resize(2 * limits * count);
     if (withGradient) gradientC_.setZero(c_.size(), n);
+    RowMatrix d(dof_, free_);  // one constraint's gradient, in the layout of z
     double worst = -1;
     for (int g = 0; g < count; ++g)
       for (int e = 0; e < limits; ++e) {
@@ -487,12 +488,12 @@ class Problem {
         c_(row + 1) = -value - (1 - kLimitMargin);
         worst = std::max(worst, std::abs(value) - 1);
         if (!withGradient) continue;
-        RowMatrix d = RowMatrix::Zero(dof_, free_);
         if (entry.source == LimitEntry::Source::kSpeed) {
+          d.setZero();
           d.row(entry.coordinate) = entry.multiplier * points_[g].phi.row(1);
         } else {
           partialOf(g, 1 + (entry.source == LimitEntry::Source::kForceRate ? dof_ : 0) + entry.coordinate, partial);
-          d = partial * points_[g].phi.topRows(fdOrders_ + 1);
+          d.noalias() = partial * points_[g].phi.topRows(fdOrders_ + 1);
         }
         const Eigen::Map<const Eigen::RowVectorXd> flat(d.data(), n);
         gradientC_.row(row) = flat / entry.limit;
