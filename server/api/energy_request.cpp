@@ -376,8 +376,7 @@ const std::vector<std::string_view>& energyRequestKeys() {
 // The move at the samples as a trajectory_msgs/JointTrajectory (positions, velocities,
 // accelerations; time_from_start from the first sample), for a controller to play.
 json jointTrajectoryDocument(const engine::Model& model, const std::vector<double>& time, const std::vector<Eigen::MatrixXd>& motion) {
-  std::vector<std::string> names(model.dof);
-  engine::toCoordinateOrder(model, model.jointNames, names);
+  const std::vector<std::string> names = engine::coordinateNames(model);
   json points = json::array();
   const auto row = [](const Eigen::MatrixXd& m, std::size_t j) { return std::vector<double>(m.row(j).begin(), m.row(j).end()); };
   for (std::size_t j = 0; j < time.size(); ++j) {

@@ -49,12 +49,6 @@ const json* memberOf(const json& object, const std::string& pointer, std::initia
   return nullptr;
 }
 
-std::vector<std::string> coordinateNames(const engine::Model& model) {
-  std::vector<std::string> names(model.dof);
-  engine::toCoordinateOrder(model, model.jointNames, names);
-  return names;
-}
-
 }  // namespace
 
 std::vector<json> yamlDocuments(const std::string& text, const std::string& pointer) {
@@ -85,7 +79,7 @@ RosTime rosTime(const json& value, const std::string& pointer) {
 std::vector<int> coordinatesOfNames(const engine::Model& model, const json& names, const std::string& pointer,
                                     std::vector<std::string>* ignored) {
   if (!names.is_array()) throw ApiError(400, "invalid_field", pointer, "expected an array of joint names");
-  const std::vector<std::string> coordinates = coordinateNames(model);
+  const std::vector<std::string> coordinates = engine::coordinateNames(model);
   const std::vector<engine::MimicJoint> mimics = engine::mimicJoints(model);
   std::vector<int> out;
   for (std::size_t i = 0; i < names.size(); ++i) {
@@ -156,8 +150,9 @@ JointTrajectoryPoints readJointTrajectoryMessage(const json& message, const std:
   std::vector<bool> moved(dof, false);
   for (int w : where)
     if (w >= 0) moved[w] = true;
+  const std::vector<std::string> coordinates = engine::coordinateNames(model);
   for (int c = 0; c < dof; ++c)
-    if (!moved[c]) out.missing.push_back(coordinateNames(model)[c]);
+    if (!moved[c]) out.missing.push_back(coordinates[c]);
 
   // Per point: positions always, velocities and accelerations when it has them (empty arrays: none).
   const auto fieldOf = [&](int j, const char* key) -> const json* {
@@ -236,7 +231,7 @@ JointStateSamples readJointStates(const json& messages, const std::string& point
   out.times = Eigen::Map<const Eigen::VectorXd>(times.data(), static_cast<Eigen::Index>(times.size()));
   out.positions.resize(dof, static_cast<Eigen::Index>(positions.size()));
   for (std::size_t j = 0; j < positions.size(); ++j) out.positions.col(static_cast<Eigen::Index>(j)) = positions[j];
-  const std::vector<std::string> names = coordinateNames(model);
+  const std::vector<std::string> names = engine::coordinateNames(model);
   for (int c = 0; c < dof; ++c)
     if (!std::binary_search(firstJoints.begin(), firstJoints.end(), c)) out.missing.push_back(names[c]);
   out.timeOffset = first.seconds();

@@ -194,8 +194,7 @@ SampledTrajectory readBSpline(const json& t, const std::string& ptr, int dof, co
   return out;
 }
 
-// A joint's values in `unit`-scaled CSV numbers, as the model's coordinates: angles of revolute
-// joints from the request's angle unit, prismatic ones as they are (m).
+// The coordinates' joint types: a CSV's angle unit applies to the revolute ones, prismatic ones are in m.
 std::vector<engine::JointType> coordinateTypes(const engine::Model& model) {
   std::vector<engine::JointType> types(model.dof);
   engine::toCoordinateOrder(model, model.jointType, types);
@@ -208,8 +207,7 @@ std::vector<engine::JointType> coordinateTypes(const engine::Model& model) {
 void readMappedCsv(const CsvTable& table, const json& t, const std::string& ptr, const engine::Model& model,
                    Eigen::VectorXd& times, Eigen::MatrixXd& values, double& timeOffset, std::vector<std::string>& missing) {
   const CsvUnits units = readCsvUnits(member(t, ptr, "units"), ptr + "/units", true);
-  std::vector<std::string> names(model.dof);
-  engine::toCoordinateOrder(model, model.jointNames, names);
+  const std::vector<std::string> names = engine::coordinateNames(model);
   const std::vector<engine::JointType> types = coordinateTypes(model);
   int timeColumn = 0;
   std::vector<int> jointColumns(model.dof, -1);
@@ -416,8 +414,7 @@ SampledTrajectory readJointTrajectory(const json& t, const std::string& ptr, con
     p.times = std::move(times);
   }
   if (p.times.size() < 2) invalidValue(field, "one point at t = 0 is no motion: give two points, or a first point after t = 0");
-  std::vector<std::string> names(model.dof);
-  engine::toCoordinateOrder(model, model.jointNames, names);
+  const std::vector<std::string> names = engine::coordinateNames(model);
   std::shared_ptr<const trajectory::Trajectory> motion;
   json summary = nullptr;
   json fit = {{"interpolation", interpolation}, {"points", given}};
@@ -564,8 +561,7 @@ SampledTrajectory readSimulation(const json& t, const std::string& ptr, const en
   try {
     motion = std::make_shared<trajectory::SimulatedMotion>(model, spec, times, derivatives);
   } catch (const trajectory::SimulationError& e) {
-    std::vector<std::string> names(dof);
-    engine::toCoordinateOrder(model, model.jointNames, names);
+    const std::vector<std::string> names = engine::coordinateNames(model);
     const std::string joint = e.coordinate >= 0 ? " (joint " + names[e.coordinate] + ")" : "";
     throw ApiError(422, "simulation_failed", ptr, std::string(e.what()) + joint);
   }

@@ -260,6 +260,12 @@ std::vector<MimicJoint> mimicJoints(const Model& model) {
   return out;
 }
 
+std::vector<std::string> coordinateNames(const Model& model) {
+  std::vector<std::string> names(model.dof);
+  toCoordinateOrder(model, model.jointNames, names);
+  return names;
+}
+
 Eigen::VectorXd toJointValues(const Model& model, const Eigen::VectorXd& u, int order) {
   requireSize(u, model.dof, "coordinate values");
   Eigen::VectorXd q(model.nq);

@@ -185,6 +185,9 @@ struct MimicJoint {
 };
 std::vector<MimicJoint> mimicJoints(const Model& model);
 
+// The coordinates' joint names (the URDF's joints that mimic none, in its order).
+std::vector<std::string> coordinateNames(const Model& model);
+
 // The same into new vectors; throw std::invalid_argument for a size other than dof or nq.
 Eigen::VectorXd toJointValues(const Model& model, const Eigen::VectorXd& u, int order = 0);
 Eigen::VectorXd toCoordinateForces(const Model& model, const Eigen::VectorXd& perJoint);

@@ -114,7 +114,7 @@ class Sampler {
   Eigen::VectorXd force_;
 };
 
-// The distinct times of `knots` from `from` on (clamped: the inside ones and the end).
+// The distinct times of a knot vector, its ends included: the knot intervals' bounds.
 std::vector<double> distinctKnots(const std::vector<double>& knots) {
   std::vector<double> out;
   for (double t : knots)
@@ -383,9 +383,8 @@ class Problem {
 
   void buildLimits() {
     const MotionLimits& l = spec_.limits;
-    std::vector<std::string> names(dof_);
+    const std::vector<std::string> names = engine::coordinateNames(model_);
     std::vector<engine::JointLimits> jointLimits(dof_);
-    engine::toCoordinateOrder(model_, model_.jointNames, names);
     engine::toCoordinateOrder(model_, model_.limits, jointLimits);
     if (!l.force.empty() && static_cast<int>(l.force.size()) != dof_)
       throw std::invalid_argument("limits: generalized_force needs " + std::to_string(dof_) + " values");
