@@ -42,7 +42,7 @@ endif()
 message(STATUS "appell: evaluator kernel with ${APPELL_LANES} lanes")
 
 # Every folder of server/ is one library; dependencies point app -> api -> {trajectory, model} -> engine.
-add_library(appell_engine
+set(APPELL_ENGINE_SOURCES
   server/engine/model.cpp
   server/engine/data.cpp
   server/engine/forward_kinematics.cpp
@@ -50,6 +50,7 @@ add_library(appell_engine
   server/engine/evaluator.cpp
   server/engine/forward_dynamics.cpp
   server/engine/evaluator_kernel.cpp)
+add_library(appell_engine ${APPELL_ENGINE_SOURCES})
 target_include_directories(appell_engine PUBLIC server)
 # The kernel: the machine's vectors, FMAs; the auto-vectorizers off, since the packing is
 # explicit (one sample's 3-vectors: packed.hpp; samples side by side: lanes.hpp) and GCC's own

@@ -86,6 +86,18 @@ target_link_libraries(appell_bench PRIVATE appell_test_support appell_api benchm
   PkgConfig::OROCOS_KDL kdl_parser urdfdom_model console_bridge)
 target_compile_definitions(appell_bench PRIVATE APPELL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# The kernel's floating-point operations per sample, counted (not a ctest): the engine's
+# sources again with the count compiled in (lanes.hpp), the kernel built as in appell_engine.
+list(TRANSFORM APPELL_ENGINE_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/ OUTPUT_VARIABLE flop_count_sources)
+add_executable(appell_flops bench/flop_count.cpp ${flop_count_sources})
+target_include_directories(appell_flops PRIVATE ${PROJECT_SOURCE_DIR}/server)
+target_compile_definitions(appell_flops PRIVATE APPELL_COUNT_FLOPS APPELL_LANES=${APPELL_LANES})
+target_link_libraries(appell_flops PRIVATE Eigen3::Eigen mvec)
+get_source_file_property(kernel_options ${PROJECT_SOURCE_DIR}/server/engine/evaluator_kernel.cpp
+  DIRECTORY ${PROJECT_SOURCE_DIR} COMPILE_OPTIONS)
+set_source_files_properties(${PROJECT_SOURCE_DIR}/server/engine/evaluator_kernel.cpp PROPERTIES
+  COMPILE_OPTIONS "${kernel_options}")
+
 # Google Benchmark of the renderer (not a ctest): build/tests/appell_render_bench
 add_executable(appell_render_bench bench/render_bench.cpp)
 target_link_libraries(appell_render_bench PRIVATE appell_render benchmark::benchmark)

@@ -137,12 +137,19 @@ void Evaluator::evaluate(const Eigen::Ref<const Eigen::MatrixXd>& qk) {
 
 void Evaluator::evaluateLanes(const Eigen::MatrixXd* qk, int count) {
   if (count < 1 || count > kLanes) throw std::invalid_argument("Evaluator::evaluateLanes: 1..kLanes samples");
+  const double* sample[kLanes];
   for (int l = 0; l < kLanes; ++l) {
-    const Eigen::MatrixXd& sample = qk[std::min(l, count - 1)];  // idle lanes repeat the last sample
-    if (sample.rows() != nq_ || sample.cols() < derivativeOrder_ + 1)
+    const Eigen::MatrixXd& m = qk[std::min(l, count - 1)];  // idle lanes repeat the last sample
+    if (m.rows() != nq_ || m.cols() < derivativeOrder_ + 1)
       throw std::invalid_argument("Evaluator::evaluateLanes: qk must be nq × (K+1)");
-    for (int k = 0; k <= derivativeOrder_; ++k)
-      for (int i = 0; i < nq_; ++i) inputLanes_[k * nq_ + i][l] = sample(i, k);
+    sample[l] = m.data();
+  }
+  // Each input register built whole and stored once: filled lane by lane in memory, it would
+  // be read back before the lane stores retire (a store-forwarding stall per register).
+  for (int j = 0; j < (derivativeOrder_ + 1) * nq_; ++j) {  // j = k · nq + i, column-major as qk
+    Lanes x;
+    for (int l = 0; l < kLanes; ++l) x[l] = sample[l][j];
+    inputLanes_[j] = x;
   }
   dispatch(inputLanes_.data(), nq_);
   store(*lanes_, count);

@@ -255,7 +255,7 @@ APPELL_STAGE CompositeInertia<S> bodyInertia(const Body& b, const Vec3<S>& c, co
   const Mat3<S> Rt = transpose(R);
   const Vec3<S> mc = b.mass * c;
   const Mat3<S> mcc = outer(mc, c);
-  CompositeInertia<S> out{S{} + b.mass, mc, {}, dot(mc, c) + (b.sigma[0] + b.sigma[1] + b.sigma[2])};
+  CompositeInertia<S> out{splat<S>(b.mass), mc, {}, dot(mc, c) + (b.sigma[0] + b.sigma[1] + b.sigma[2])};
   for (int j = 0; j < 3; ++j) out.second.col[j] = scaled * Rt.col[j] + mcc.col[j];
   return out;
 }
@@ -299,7 +299,7 @@ APPELL_STAGE void backwardPass(EvaluatorScratch<S>& s, const EvaluatorLayout& la
       if (withHighest) highest[p] += q[(p + 1) * stride + j] * gradient;
     }
     for (int l = 0; l < o.forces; ++l) {
-      S qf = S{} + 0.0;
+      S qf = splat<S>(0);
       for (int a = 0; a <= l; ++a) qf += bin[l][a] * pairing(Y[a], W[l - a]);
       s.force[j * o.forces + l] = qf;
     }
@@ -327,7 +327,7 @@ void Evaluator::run(const S* q, int stride) {
   assert(o.derivatives >= 2 && o.derivatives >= o.energies && o.derivatives >= o.forces + 1);  // K = max(P + 1, F + 2)
   const Vec3<S> g = broadcast<S>(gravity_);
   S energy[kMaxBinomial], highest[kMaxBinomial];
-  for (int p = 0; p < o.energies; ++p) energy[p] = highest[p] = S{} + 0.0;
+  for (int p = 0; p < o.energies; ++p) energy[p] = highest[p] = splat<S>(0);
 
   jointSinCos(q, n, s.sinQ.data(), s.cosQ.data());  // q_i^(0) = q[i]
   constexpr int kCap = kK > 0 ? kK + 1 : kMaxBinomial;

@@ -19,14 +19,36 @@ struct alignas(kLanes * sizeof(double)) Lanes {
   double operator[](int l) const { return v[l]; }
   double& operator[](int l) { return v[l]; }
 };
-inline Lanes operator+(const Lanes& a, const Lanes& b) { return {a.v + b.v}; }
-inline Lanes operator-(const Lanes& a, const Lanes& b) { return {a.v - b.v}; }
-inline Lanes operator*(const Lanes& a, const Lanes& b) { return {a.v * b.v}; }
-inline Lanes operator+(const Lanes& a, double b) { return {a.v + b}; }
-inline Lanes operator*(double a, const Lanes& b) { return {a * b.v}; }
-inline Lanes operator*(const Lanes& a, double b) { return {a.v * b}; }
+
+// The floating-point operations of the kernel, counted: a build with APPELL_COUNT_FLOPS (the
+// tool appell_flops, tests/bench/flop_count.cpp) adds each lane-wide +, − or × here, kLanes
+// FLOPs each (a fused multiply-add is two), but a scaling by 1 (a binomial coefficient C(n, 0),
+// which the compiler folds); otherwise the count compiles away.
+#ifdef APPELL_COUNT_FLOPS
+inline long long laneOperations = 0;
+#define APPELL_COUNT_LANE_OPERATION() (++::appell::engine::laneOperations)
+#define APPELL_COUNT_SCALING(k) ((k) != 1.0 && ++::appell::engine::laneOperations)
+#else
+#define APPELL_COUNT_LANE_OPERATION() ((void)0)
+#define APPELL_COUNT_SCALING(k) ((void)0)
+#endif
+
+inline Lanes operator+(const Lanes& a, const Lanes& b) { return APPELL_COUNT_LANE_OPERATION(), Lanes{a.v + b.v}; }
+inline Lanes operator-(const Lanes& a, const Lanes& b) { return APPELL_COUNT_LANE_OPERATION(), Lanes{a.v - b.v}; }
+inline Lanes operator*(const Lanes& a, const Lanes& b) { return APPELL_COUNT_LANE_OPERATION(), Lanes{a.v * b.v}; }
+inline Lanes operator+(const Lanes& a, double b) { return APPELL_COUNT_LANE_OPERATION(), Lanes{a.v + b}; }
+inline Lanes operator*(double a, const Lanes& b) { return APPELL_COUNT_SCALING(a), Lanes{a * b.v}; }
+inline Lanes operator*(const Lanes& a, double b) { return APPELL_COUNT_SCALING(b), Lanes{a.v * b}; }
+inline Lanes operator-(const Lanes& a) { return {-a.v}; }  // a sign flip, not counted
 inline Lanes& operator+=(Lanes& a, const Lanes& b) { return a = a + b; }
 inline Lanes& operator-=(Lanes& a, const Lanes& b) { return a = a - b; }
+
+// x in every lane (or x itself for one sample): a constant, no operation.
+template <class S>
+inline S splat(double x) {
+  if constexpr (sizeof(S) == sizeof(double)) return x;
+  else return S{typename S::Register{} + x};
+}
 
 inline double lane(double x, int) { return x; }
 inline double lane(const Lanes& x, int l) { return x[l]; }

@@ -61,11 +61,11 @@ inline S weightedSquares(const double (&k)[3], const Vec3<S>& a) {
 }
 template <class S>
 inline Vec3<S> zero3() {
-  return {S{} + 0.0, S{} + 0.0, S{} + 0.0};
+  return {splat<S>(0), splat<S>(0), splat<S>(0)};
 }
 template <class S>
 inline Vec3<S> broadcast(const double (&v)[3]) {
-  return {S{} + v[0], S{} + v[1], S{} + v[2]};
+  return {splat<S>(v[0]), splat<S>(v[1]), splat<S>(v[2])};
 }
 
 // A 3×3 matrix by columns.
@@ -108,8 +108,8 @@ inline Mat3<S> crossColumns(const Vec3<S>& w, const Mat3<S>& m) {
 // (w×)
 template <class S>
 inline Mat3<S> skew(const Vec3<S>& w) {
-  const S zero = S{} + 0.0;
-  return {{{zero, w.z, -1.0 * w.y}, {-1.0 * w.z, zero, w.x}, {w.y, -1.0 * w.x, zero}}};
+  const S zero = splat<S>(0);
+  return {{{zero, w.z, -w.y}, {-w.z, zero, w.x}, {w.y, -w.x, zero}}};
 }
 // (a×)(b×) = b aᵀ − (a·b) 𝟙
 template <class S>

@@ -1,0 +1,91 @@
+// The floating-point operations of one sample of the evaluator's batched full evaluation
+// (E^(0..3) with highest parts and shares, ∂E^(p)/∂q^(p+1), Q, dQ/dt, d²Q/dt²), counted by
+// instrumentation: this tool is built from the engine's sources with APPELL_COUNT_FLOPS, so
+// every lane-wide +, − and × of the kernel adds to engine::laneOperations (lanes.hpp). One
+// lane-wide operation is one operation per sample; a fused multiply-add counts as two.
+// sin and cos (libmvec, two calls per joint) are listed apart, not counted.
+//
+// The count depends on the tree's shape and the orders only, not on the numbers: a serial
+// chain of 5 revolute joints has the FANUC's count.
+//
+// Run: build/tests/appell_flops [robot=ns ...]  with the batched ns per sample that
+// appell_bench printed for a robot (fanuc_lrmate200ic5h, chain7, ...), it also prints the
+// rate and its fraction of the peak, kLanes × 2 FMA units × 2 FLOPs × the clock of
+// /proc/cpuinfo (pass --ghz=G to set the clock).
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <random>
+#include <string>
+
+#include "engine/evaluator.hpp"
+#include "engine/model.hpp"
+
+namespace {
+
+using namespace appell;
+
+// n revolute joints in series, random axes and bodies (the count does not depend on them).
+engine::Model serialChain(int n) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<engine::JointSpec> joints(n);
+  for (int i = 0; i < n; ++i) {
+    engine::JointSpec& j = joints[i];
+    j.jointName = std::string("j").append(std::to_string(i + 1));
+    j.bodyName = std::string("l").append(std::to_string(i + 1));
+    j.parent = i - 1;
+    j.axis = engine::Vector3(u(rng), u(rng), u(rng)).normalized();
+    j.point = engine::Vector3(u(rng), u(rng), 0.2 * i);
+    j.body.mass = 1 + std::abs(u(rng));
+    j.body.com = engine::Vector3(u(rng), u(rng), u(rng)) * 0.1;
+    j.body.inertia = engine::Vector3(0.02, 0.03, 0.04).asDiagonal();
+  }
+  return engine::buildModel(joints, engine::Vector3(0, 0, -9.81));
+}
+
+double clockGhz() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("cpu MHz", 0) == 0) return std::atof(line.substr(line.find(':') + 1).c_str()) / 1000;
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  double ghz = clockGhz();
+  std::map<std::string, double> nsPerSample;
+  for (int a = 1; a < argc; ++a) {
+    const std::string arg = argv[a];
+    const auto eq = arg.find('=');
+    if (eq == std::string::npos) {
+      std::fprintf(stderr, "usage: appell_flops [--ghz=G] [robot=ns-per-sample ...]\n");
+      return 2;
+    }
+    (arg.rfind("--ghz=", 0) == 0 ? ghz : nsPerSample[arg.substr(0, eq)]) = std::atof(arg.c_str() + eq + 1);
+  }
+  const double peak = engine::kLanes * 2 * 2 * ghz;  // FLOPs per ns on one core
+  std::printf("batched full evaluation, %d lanes; peak %d x 2 FMA x 2 x %.3f GHz = %.1f GFLOP/s per core\n",
+              engine::kLanes, engine::kLanes, ghz, peak);
+  std::printf("%-20s %8s %14s %12s %10s\n", "robot", "joints", "FLOPs/sample", "sin+cos", "of peak");
+  const std::pair<const char*, int> robots[] = {
+      {"fanuc_lrmate200ic5h", 5}, {"chain7", 7}, {"chain15", 15}, {"chain30", 30}, {"chain60", 60}};
+  for (const auto& [name, n] : robots) {
+    const engine::Model model = serialChain(n);
+    engine::Evaluator evaluator(model, 3, 2);
+    const Eigen::MatrixXd qk = Eigen::MatrixXd::Constant(n, evaluator.derivativeOrder() + 1, 0.3);
+    std::vector<Eigen::MatrixXd> batch(engine::kLanes, qk);
+    engine::laneOperations = 0;
+    evaluator.evaluateLanes(batch.data(), engine::kLanes);
+    const long long flops = engine::laneOperations;
+    std::printf("%-20s %8d %14lld %12d", name, n, flops, 2 * n);
+    if (const auto it = nsPerSample.find(name); it != nsPerSample.end() && it->second > 0)
+      std::printf(" %9.1f%%  (%.1f GFLOP/s at %.0f ns)", 100 * flops / it->second / peak, flops / it->second,
+                  it->second);
+    std::printf("\n");
+  }
+  return 0;
+}
