@@ -143,10 +143,13 @@ template <class S>
 APPELL_STAGE void twistDerivatives(const Twist<S>* Vp, const S* q, int stride, const Orders& o, Twist<S>* Y, Twist<S>* V) {
   const auto& bin = kBinomial.c;
   for (int l = 0; l < o.derivatives; ++l) {
-    if (l > 0) {
-      Y[l] = zeroTwist<S>();
-      if (Vp)
-        for (int a = 0; a < l; ++a) addScaled(Y[l], bin[l - 1][a], bracket(Vp[a], Y[l - 1 - a]));
+    if (l > 0) {  // the sums start from their first term, not from zero (an add less per component)
+      if (Vp) {
+        Y[l] = bracket(Vp[0], Y[l - 1]);
+        for (int a = 1; a < l; ++a) addScaled(Y[l], bin[l - 1][a], bracket(Vp[a], Y[l - 1 - a]));
+      } else {
+        Y[l] = zeroTwist<S>();
+      }
     }
     V[l] = Vp ? Vp[l] : zeroTwist<S>();
     for (int a = 0; a <= l; ++a) addScaled(V[l], bin[l][a] * q[(l + 1 - a) * stride], Y[a]);
@@ -175,7 +178,8 @@ APPELL_STAGE void rotationDerivatives(const Body& b, const Mat3<S>& H, const Twi
   for (int k = 0; k < o.derivatives; ++k) Omega[k] = transposeTimes(R, V[k].w);
   for (int k = 0; k < o.derivatives; ++k) {
     Mat3<S>& next = Z[k + 1];
-    next = skew(Omega[k]);
+    const Mat3<S> rate = skew(Omega[k]);
+    for (int j = 0; j < 3; ++j) next.col[j] = rate.col[j];  // by columns: a whole-matrix copy became a memcpy call
     for (int l = 0; l < k; ++l) {
       // (Ω_l×) Z_1 = (Ω_l×)(Ω_0×) = Ω_0 Ω_lᵀ − (Ω_l·Ω_0) 𝟙
       const Mat3<S> term = k - l == 1 ? skewTimesSkew(Omega[l], Omega[0]) : crossColumns(Omega[l], Z[k - l]);
@@ -299,8 +303,8 @@ APPELL_STAGE void backwardPass(EvaluatorScratch<S>& s, const EvaluatorLayout& la
       if (withHighest) highest[p] += q[(p + 1) * stride + j] * gradient;
     }
     for (int l = 0; l < o.forces; ++l) {
-      S qf = splat<S>(0);
-      for (int a = 0; a <= l; ++a) qf += bin[l][a] * pairing(Y[a], W[l - a]);
+      S qf = pairing(Y[0], W[l]);
+      for (int a = 1; a <= l; ++a) qf += bin[l][a] * pairing(Y[a], W[l - a]);
       s.force[j * o.forces + l] = qf;
     }
     if (withMass) massMatrixRow(s, layout, j, n, o.derivatives);
