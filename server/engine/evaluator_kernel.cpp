@@ -140,19 +140,22 @@ APPELL_STAGE void jointFrame(const Body& b, const EvaluatorScratch<S>& s, const 
 // Ŷ_i^(l) = Σ_a C(l−1, a) [V_parent^(a), Ŷ_i^(l−1−a)];  V_i^(l) = V_parent^(l) + Σ_a C(l, a) q_i^(l+1−a) Ŷ_i^(a)
 // (MATH.md §2, §3), l < K; Vp = V_parent (null at the base).
 template <class S>
-APPELL_STAGE void twistDerivatives(const Twist<S>* Vp, const S* q, int stride, const Orders& o, Twist<S>* Y, Twist<S>* V) {
+APPELL_STAGE void twistDerivatives(const Twist<S>* __restrict Vp, const S* q, int stride, const Orders& o,
+                                   Twist<S>* __restrict Y, Twist<S>* __restrict V) {
   const auto& bin = kBinomial.c;
+  // Each sum is taken in a local and stored once, and starts from its first term, not from zero.
   for (int l = 0; l < o.derivatives; ++l) {
-    if (l > 0) {  // the sums start from their first term, not from zero (an add less per component)
+    if (l > 0) {
+      Twist<S> y = zeroTwist<S>();
       if (Vp) {
-        Y[l] = bracket(Vp[0], Y[l - 1]);
-        for (int a = 1; a < l; ++a) addScaled(Y[l], bin[l - 1][a], bracket(Vp[a], Y[l - 1 - a]));
-      } else {
-        Y[l] = zeroTwist<S>();
+        y = bracket(Vp[0], Y[l - 1]);
+        for (int a = 1; a < l; ++a) addScaled(y, bin[l - 1][a], bracket(Vp[a], Y[l - 1 - a]));
       }
+      Y[l] = y;
     }
-    V[l] = Vp ? Vp[l] : zeroTwist<S>();
-    for (int a = 0; a <= l; ++a) addScaled(V[l], bin[l][a] * q[(l + 1 - a) * stride], Y[a]);
+    Twist<S> v = Vp ? Vp[l] : zeroTwist<S>();
+    for (int a = 0; a <= l; ++a) addScaled(v, bin[l][a] * q[(l + 1 - a) * stride], Y[a]);
+    V[l] = v;
   }
 }
 
@@ -163,8 +166,9 @@ APPELL_STAGE void centreOfMassDerivatives(const Body& b, const Mat3<S>& H, const
   const auto& bin = kBinomial.c;
   c[0] = H * broadcast<S>(b.com) + p;
   for (int k = 0; k < o.derivatives; ++k) {
-    c[k + 1] = V[k].v;
-    for (int l = 0; l <= k; ++l) c[k + 1] += bin[k][l] * cross(V[l].w, c[k - l]);
+    Vec3<S> rate = V[k].v;
+    for (int l = 0; l <= k; ++l) rate += bin[k][l] * cross(V[l].w, c[k - l]);
+    c[k + 1] = rate;
   }
 }
 
@@ -177,14 +181,13 @@ APPELL_STAGE void rotationDerivatives(const Body& b, const Mat3<S>& H, const Twi
   R = timesConstant(H, b.principal);
   for (int k = 0; k < o.derivatives; ++k) Omega[k] = transposeTimes(R, V[k].w);
   for (int k = 0; k < o.derivatives; ++k) {
-    Mat3<S>& next = Z[k + 1];
-    const Mat3<S> rate = skew(Omega[k]);
-    for (int j = 0; j < 3; ++j) next.col[j] = rate.col[j];  // by columns: a whole-matrix copy became a memcpy call
+    Mat3<S> next = skew(Omega[k]);  // summed here, stored once
     for (int l = 0; l < k; ++l) {
       // (Ω_l×) Z_1 = (Ω_l×)(Ω_0×) = Ω_0 Ω_lᵀ − (Ω_l·Ω_0) 𝟙
       const Mat3<S> term = k - l == 1 ? skewTimesSkew(Omega[l], Omega[0]) : crossColumns(Omega[l], Z[k - l]);
       for (int j = 0; j < 3; ++j) next.col[j] += bin[k][l] * term.col[j];
     }
+    for (int j = 0; j < 3; ++j) Z[k + 1].col[j] = next.col[j];  // by columns: a whole-matrix copy became a memcpy call
   }
 }
 
@@ -212,8 +215,8 @@ APPELL_STAGE void accelerometerReadings(const std::vector<EvaluatorSensor>& sens
 template <class S>
 APPELL_STAGE void energiesAndHighestParts(const Body& b, const S* q, int stride, const Twist<S>& Y0, const Vec3<S>* c,
                                           const Mat3<S>& R, const Mat3<S>* Z, const Twist<S>* Up, const Orders& o,
-                                          bool withHighest, S* bodyEnergy, S* energy, S* highest, Twist<S>* G,
-                                          Twist<S>* U) {
+                                          bool withHighest, S* __restrict bodyEnergy, S* energy, S* highest,
+                                          Twist<S>* __restrict G, Twist<S>* __restrict U) {
   const Vec3<S> mc = b.mass * c[0];
   for (int p = 0; p < o.energies; ++p) {
     const S e = kineticOf(b.mass, b.sigma, c[p + 1], Z[p + 1]);
@@ -221,10 +224,11 @@ APPELL_STAGE void energiesAndHighestParts(const Body& b, const S* q, int stride,
     energy[p] += e;
     G[p] = fieldWrench(b, mc, c, R, Z, p + 1);
     if (!withHighest) continue;
-    U[p] = Up ? Up[p] : zeroTwist<S>();
-    addScaled(U[p], q[(p + 1) * stride], Y0);
-    const Vec3<S> comShift = U[p].v + cross(U[p].w, c[0]);
-    highest[p] -= 0.5 * (b.mass * dot(comShift, comShift) + weightedSquares(b.inertia, transposeTimes(R, U[p].w)));
+    Twist<S> u = Up ? Up[p] : zeroTwist<S>();
+    addScaled(u, q[(p + 1) * stride], Y0);
+    U[p] = u;
+    const Vec3<S> comShift = u.v + cross(u.w, c[0]);
+    highest[p] -= 0.5 * (b.mass * dot(comShift, comShift) + weightedSquares(b.inertia, transposeTimes(R, u.w)));
   }
 }
 
@@ -233,21 +237,26 @@ APPELL_STAGE void energiesAndHighestParts(const Body& b, const S* q, int stride,
 // x^(k+2), already at hand as G_{k+1} when k+1 ≤ P.
 template <class S>
 APPELL_STAGE void forceWrenches(const Body& b, const Vec3<S>* c, const Mat3<S>& R, const Mat3<S>* Z, const Twist<S>* G,
-                                const Vec3<S>& g, const Orders& o, Twist<S>* W) {
+                                const Vec3<S>& g, const Orders& o, Twist<S>* __restrict W) {
   const auto& bin = kBinomial.c;
   const double m = b.mass;
   const Vec3<S> mc = m * c[0];
-  for (int k = 0; k < o.forces; ++k) {
-    W[k] = k + 1 < o.energies ? G[k + 1] : fieldWrench(b, mc, c, R, Z, k + 2);
-    Vec3<S> bodyMoment = zero3<S>();
+  for (int k = 0; k < o.forces; ++k) {  // each wrench summed in a local, stored once
+    Twist<S> w = k + 1 < o.energies ? G[k + 1] : fieldWrench(b, mc, c, R, Z, k + 2);
     Vec3<S> moment = -m * cross(c[k], g);
+    Vec3<S> bodyMoment;  // in the body frame; none at k = 0
+    bool bodyTerms = false;
     for (int l = 1; l <= k; ++l) {
       if (2 * l == k + 2) continue;  // x^(l) × x^(l) = 0
-      bodyMoment += bin[k][l] * momentOfColumns(b.sigma, Z[l], Z[k + 2 - l]);
+      const Vec3<S> term = bin[k][l] * momentOfColumns(b.sigma, Z[l], Z[k + 2 - l]);
+      bodyMoment = bodyTerms ? bodyMoment + term : term;
+      bodyTerms = true;
       moment += (bin[k][l] * m) * cross(c[l], c[k + 2 - l]);
     }
-    W[k].w += moment + R * bodyMoment;
-    if (k == 0) W[k].v = W[k].v - m * g;
+    if (bodyTerms) moment += R * bodyMoment;
+    w.w += moment;
+    if (k == 0) w.v = w.v - m * g;
+    W[k] = w;
   }
 }
 
@@ -341,7 +350,11 @@ void Evaluator::run(const S* q, int stride) {
     const S* qi = q + i;  // qi[k · stride] = q_i^(k)
     Mat3<S> H, R;
     Vec3<S> p, c[kCap], Omega[kCap];
-    Twist<S> Y[kCap], V[kCap], U[kCap], G[kCap];
+    // What the children (V, U) and the backward pass (Ŷ^(l), G) read, computed in place.
+    Twist<S>* __restrict Y = &s.twist[i * o.derivatives];
+    Twist<S>* __restrict V = &s.velocity[i * o.derivatives];
+    Twist<S>* __restrict U = &s.highestTwist[i * o.energies];
+    Twist<S>* __restrict G = &s.gradientWrench[i * o.energies];
     Mat3<S> Z[kCap];
     jointFrame(b, s, qi, s.sinQ[i], s.cosQ[i], H, p, Y[0]);
     s.jointRotation[i] = H;  // what the children read
@@ -355,15 +368,6 @@ void Evaluator::run(const S* q, int stride) {
                             o, highestParts_, &s.bodyEnergy[i * o.energies], energy, highest, G, U);
     forceWrenches(b, c, R, Z, G, g, o, &s.forceWrench[i * o.forces]);
     if (massMatrix_) s.composite[i] = bodyInertia(b, c[0], R);
-    // What the children (V, U) and the backward pass (Ŷ^(l) for l ≤ F, G) read.
-    for (int l = 0; l < o.derivatives; ++l) {
-      if (l < o.forces) s.twist[i * o.derivatives + l] = Y[l];
-      s.velocity[i * o.derivatives + l] = V[l];
-    }
-    for (int k = 0; k < o.energies; ++k) {
-      if (highestParts_) s.highestTwist[i * o.energies + k] = U[k];
-      s.gradientWrench[i * o.energies + k] = G[k];
-    }
   }
   backwardPass(s, *layout_, q, stride, n, o, highestParts_, massMatrix_, highest);
   for (int p = 0; p < o.energies; ++p) {
