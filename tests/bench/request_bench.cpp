@@ -5,11 +5,13 @@
 // document, then dump) is kept for comparison.
 #include <benchmark/benchmark.h>
 
+#include <cstring>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "api/energy_request.hpp"
 #include "api/evaluation.hpp"
+#include "api/json_text.hpp"
 #include "api/request_memory.hpp"
 #include "api/trajectory_request.hpp"
 #include "support/bundled_catalog.hpp"
@@ -72,6 +74,37 @@ void cborEncoding(benchmark::State& state) {
     benchmark::DoNotOptimize(cbor.data());
   }
   state.counters["MB"] = static_cast<double>(bytes) / 1e6;
+}
+
+// The floor under `encoding`: every number of the same response written by writeJsonNumber
+// (std::to_chars) into one buffer, with a comma each, and no document around them.
+void numbersOnly(benchmark::State& state) {
+  const json document = json::from_cbor(api::energyCbor(seedEvaluation(), std::size_t(1) << 30), true, true,
+                                        json::cbor_tag_handler_t::ignore);
+  std::vector<double> numbers;
+  const auto collect = [&numbers](const auto& self, const json& node) -> void {
+    if (node.is_binary()) {
+      const std::size_t first = numbers.size();
+      numbers.resize(first + node.get_binary().size() / sizeof(double));
+      std::memcpy(numbers.data() + first, node.get_binary().data(), node.get_binary().size());
+    }
+    if (node.is_object())
+      for (const json& member : node) self(self, member);
+  };
+  collect(collect, document);
+  std::string text(api::jsonArrayBound(numbers.size(), 1), ' ');
+  std::size_t bytes = 0;
+  for (auto _ : state) {
+    char* at = text.data();
+    for (const double x : numbers) {
+      at = api::writeJsonNumber(at, x);
+      *at++ = ',';
+    }
+    bytes = static_cast<std::size_t>(at - text.data());
+    benchmark::DoNotOptimize(text.data());
+  }
+  state.counters["MB"] = static_cast<double>(bytes) / 1e6;
+  state.counters["numbers"] = static_cast<double>(numbers.size());
 }
 
 // The seed's preset at the shortest duration joint 3's speed limit allows, request to text:
@@ -138,6 +171,7 @@ const bool kRegistered = [] {
   add("BM_SeedRequest10001/total", [](benchmark::State& s) { total(s, 0); });
   add("BM_SeedRequest10001/encoding/precision:6", [](benchmark::State& s) { encoding(s, 6); });
   add("BM_SeedRequest10001/total/precision:6", [](benchmark::State& s) { total(s, 6); });
+  add("BM_SeedRequest10001/numbers_only", numbersOnly);
   add("BM_SeedRequest10001/tree_encoding", treeEncoding);
   add("BM_SeedRequest10001/cbor_encoding", cborEncoding);
   add("BM_TuneDuration/negrean2015", tuneDuration);
