@@ -8,8 +8,8 @@
 
 #include "engine/lanes.hpp"
 
-// Built without AVX (APPELL_NATIVE=OFF), GCC notes that returning these 4-double vectors has
-// another calling convention; every caller is in the kernel's own file, built the same way.
+// In files built without AVX (all but the kernel's), GCC notes that returning the 4- and
+// 8-double vectors has another calling convention; every caller is in the kernel's own file.
 // (Not popped: GCC reports it where the kernel's templates are instantiated, at its end.)
 #pragma GCC diagnostic ignored "-Wpsabi"
 
@@ -152,6 +152,10 @@ inline S kineticOf(double mass, const double (&sigma)[3], const Vec3<S>& comRate
 
 // One sample's 3-vector in one register, (x, y, z, 0): a sum or a scaling is one
 // instruction, a cross product three shuffles and two multiplies. The fourth lane stays 0.
+// Only where 4-double registers exist (AVX: the build's 4 or 8 lanes, for every file alike);
+// with SSE2 alone they would be emulated in pairs and passed through memory, several times
+// slower than the three scalars of the general Vec3.
+#if APPELL_LANES >= 4
 template <>
 struct alignas(4 * sizeof(double)) Vec3<double> {
   typedef double Register __attribute__((vector_size(4 * sizeof(double))));
@@ -238,5 +242,6 @@ inline double kineticOf(double mass, const double (&sigma)[3], const Packed& com
   return 0.5 * sum3(mass * comRate.p * comRate.p + sigma[0] * a.col[0].p * a.col[0].p +
                     sigma[1] * a.col[1].p * a.col[1].p + sigma[2] * a.col[2].p * a.col[2].p);
 }
+#endif  // APPELL_LANES >= 4
 
 }  // namespace appell::engine
