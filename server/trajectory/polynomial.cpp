@@ -45,7 +45,11 @@ PolynomialMove::PolynomialMove(int degree, double duration, const Eigen::MatrixX
     x += lu.solve(rhs - system * x);  // one step of iterative refinement: degree 9 is ill-conditioned
     coefficients_.row(i) = x.transpose();
   }
-  for (int k = 0; k <= degree; ++k) timeScale_[k] = std::pow(duration, -k);
+  for (int k = 0; k <= degree; ++k) {
+    timeScale_[k] = std::pow(duration, -k);
+    Eigen::MatrixXd& d = derivativeCoefficients_.emplace_back(Eigen::MatrixXd::Zero(degree + 1, start.rows()));
+    for (int c = k; c <= degree; ++c) d.row(c) = coefficients_.col(c).transpose() * fallingFactorial(c, k);
+  }
 }
 
 PolynomialMove PolynomialMove::restToRest(int degree, double duration, const Eigen::VectorXd& start,
@@ -61,13 +65,15 @@ PolynomialMove PolynomialMove::restToRest(int degree, double duration, const Eig
 
 void PolynomialMove::derivativesInto(double t, int maxOrder, Eigen::Ref<Eigen::MatrixXd> out) const {
   const double s = t / duration_;
+  const int n = dof(), degree = this->degree();
   out.setZero();
-  for (int k = 0; k <= std::min(maxOrder, degree()); ++k) {
-    const double timeScale = timeScale_[k];  // T^−k: d/dt = (1/T) d/ds
-    for (int c = degree(); c >= k; --c) {               // Horner in s
-      out.col(k) = out.col(k) * s + coefficients_.col(c) * fallingFactorial(c, k);
+  for (int k = 0; k <= std::min(maxOrder, degree); ++k) {
+    const Eigen::MatrixXd& d = derivativeCoefficients_[k];
+    for (int i = 0; i < n; ++i) {
+      double value = 0;
+      for (int c = degree; c >= k; --c) value = value * s + d(c, i);  // Horner in s
+      out(i, k) = value * timeScale_[k];                               // T^−k: d/dt = (1/T) d/ds
     }
-    out.col(k) *= timeScale;
   }
 }
 
