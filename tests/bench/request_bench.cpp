@@ -1,7 +1,9 @@
 // Google Benchmark of one v1 energy request: the seed's experiment at 10,001 samples with
-// every series (and one request with duration tuning, a simulation, motion design). engine: the evaluation alone (evaluateSeries); encoding: the response text
-// of an evaluated request (energyText); total: request to text (energyResponseText), as
-// `appell energy` and POST /api/v1/energy answer it. The tree route (a nlohmann::json
+// every series (and one request with duration tuning, a simulation, motion design). engine: the
+// evaluation alone (evaluateSeries); encoding: the response text of an evaluated request
+// (energyText); total: request to text (energyResponseText), as `appell energy` and POST
+// /api/v1/energy answer it; cbor_encoding and cbor_total the same for CBOR; numbers_only the
+// response's numbers formatted with nothing around them. The tree route (a nlohmann::json
 // document, then dump) is kept for comparison.
 #include <benchmark/benchmark.h>
 
@@ -70,6 +72,19 @@ void cborEncoding(benchmark::State& state) {
   std::size_t bytes = 0;
   for (auto _ : state) {
     const std::vector<std::uint8_t> cbor = api::energyCbor(evaluation, std::size_t(1) << 30);
+    bytes = cbor.size();
+    benchmark::DoNotOptimize(cbor.data());
+  }
+  state.counters["MB"] = static_cast<double>(bytes) / 1e6;
+}
+
+// Request to CBOR bytes, as POST /api/v1/energy answers `Accept: application/cbor`.
+void cborTotal(benchmark::State& state) {
+  const json request = seedRequest();
+  std::size_t bytes = 0;
+  for (auto _ : state) {
+    const std::vector<std::uint8_t> cbor =
+        api::energyCbor(api::evaluateEnergy(api::readEnergyRequest(request, test::bundledCatalog())), std::size_t(1) << 30);
     bytes = cbor.size();
     benchmark::DoNotOptimize(cbor.data());
   }
@@ -171,6 +186,7 @@ const bool kRegistered = [] {
   add("BM_SeedRequest10001/total", [](benchmark::State& s) { total(s, 0); });
   add("BM_SeedRequest10001/encoding/precision:6", [](benchmark::State& s) { encoding(s, 6); });
   add("BM_SeedRequest10001/total/precision:6", [](benchmark::State& s) { total(s, 6); });
+  add("BM_SeedRequest10001/cbor_total", cborTotal);
   add("BM_SeedRequest10001/numbers_only", numbersOnly);
   add("BM_SeedRequest10001/tree_encoding", treeEncoding);
   add("BM_SeedRequest10001/cbor_encoding", cborEncoding);
