@@ -10,8 +10,9 @@
 //
 // Run: build/tests/appell_flops [robot=ns ...]  with the batched ns per sample that
 // appell_bench printed for a robot (fanuc_lrmate200ic5h, chain7, ...), it also prints the
-// rate and its fraction of the peak, kLanes × 2 FMA units × 2 FLOPs × the clock of
-// /proc/cpuinfo (pass --ghz=G to set the clock).
+// rate and its fraction of the peak, kLanes × 2 FMA units × 2 FLOPs × the clock, measured by
+// a chain of dependent adds (one per cycle; pass --ghz=G to set it instead).
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -45,7 +46,8 @@ engine::Model serialChain(int n) {
   return engine::buildModel(joints, engine::Vector3(0, 0, -9.81));
 }
 
-double clockGhz() {
+// The clock /proc/cpuinfo states (in a virtual machine the nominal one, not the boost clock).
+double statedClockGhz() {
   std::ifstream in("/proc/cpuinfo");
   std::string line;
   while (std::getline(in, line))
@@ -53,10 +55,28 @@ double clockGhz() {
   return 0;
 }
 
+// The clock the core runs at now: a chain of dependent integer adds retires one per cycle.
+double measuredClockGhz() {
+#if defined(__x86_64__)
+  constexpr long kAdds = 1'000'000'000;
+  const auto start = std::chrono::steady_clock::now();
+  long counter = kAdds, sum = 0;
+  __asm__ volatile(
+      "1:\n\t"
+      "add $1, %1\n\tadd $1, %1\n\tadd $1, %1\n\tadd $1, %1\n\t"
+      "sub $4, %0\n\tjnz 1b"
+      : "+r"(counter), "+r"(sum));
+  return kAdds / std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - start).count();
+#else
+  return 0;
+#endif
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  double ghz = clockGhz();
+  const double stated = statedClockGhz(), measured = measuredClockGhz();
+  double ghz = measured > 0 ? measured : stated;
   std::map<std::string, double> nsPerSample;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
@@ -68,7 +88,8 @@ int main(int argc, char** argv) {
     (arg.rfind("--ghz=", 0) == 0 ? ghz : nsPerSample[arg.substr(0, eq)]) = std::atof(arg.c_str() + eq + 1);
   }
   const double peak = engine::kLanes * 2 * 2 * ghz;  // FLOPs per ns on one core
-  std::printf("batched full evaluation, %d lanes; peak %d x 2 FMA x 2 x %.3f GHz = %.1f GFLOP/s per core\n",
+  std::printf("clock: %.2f GHz measured (dependent adds), %.2f GHz stated by /proc/cpuinfo\n", measured, stated);
+  std::printf("batched full evaluation, %d lanes; peak %d x 2 FMA x 2 x %.2f GHz = %.1f GFLOP/s per core\n",
               engine::kLanes, engine::kLanes, ghz, peak);
   std::printf("%-20s %8s %14s %12s %10s\n", "robot", "joints", "FLOPs/sample", "sin+cos", "of peak");
   const std::pair<const char*, int> robots[] = {
