@@ -92,8 +92,10 @@ struct Orders {
 
 using Body = EvaluatorLayout::Body;
 
-// The stages of one body's forward pass take and fill arrays that are locals of the pass
-// (no aliasing with the scratch), in MATH.md's symbols:
+// The stages of one body's forward pass take and fill arrays, in MATH.md's symbols: Y, V, U and
+// G are the body's own rows of the scratch (what its children and the backward pass read,
+// written in place, restrict-qualified: no other pointer reaches them), the others locals of
+// the pass. Each sum is taken in a local and stored once:
 //   H, p     the joint frame H_i now: its rotation and origin (a point of the joint axis), base frame
 //   Y[l]     Ŷ_i^(l): the joint's twist (ω, v) in the base frame and its time derivatives (§2)
 //   V[l]     V_i^(l): the body's twist and its time derivatives (§3)
@@ -143,8 +145,7 @@ template <class S>
 APPELL_STAGE void twistDerivatives(const Twist<S>* __restrict Vp, const S* q, int stride, const Orders& o,
                                    Twist<S>* __restrict Y, Twist<S>* __restrict V) {
   const auto& bin = kBinomial.c;
-  // Each sum is taken in a local and stored once, and starts from its first term, not from zero.
-  for (int l = 0; l < o.derivatives; ++l) {
+  for (int l = 0; l < o.derivatives; ++l) {  // each sum starts from its first term, not from zero
     if (l > 0) {
       Twist<S> y = zeroTwist<S>();
       if (Vp) {
@@ -181,7 +182,7 @@ APPELL_STAGE void rotationDerivatives(const Body& b, const Mat3<S>& H, const Twi
   R = timesConstant(H, b.principal);
   for (int k = 0; k < o.derivatives; ++k) Omega[k] = transposeTimes(R, V[k].w);
   for (int k = 0; k < o.derivatives; ++k) {
-    Mat3<S> next = skew(Omega[k]);  // summed here, stored once
+    Mat3<S> next = skew(Omega[k]);
     for (int l = 0; l < k; ++l) {
       // (Ω_l×) Z_1 = (Ω_l×)(Ω_0×) = Ω_0 Ω_lᵀ − (Ω_l·Ω_0) 𝟙
       const Mat3<S> term = k - l == 1 ? skewTimesSkew(Omega[l], Omega[0]) : crossColumns(Omega[l], Z[k - l]);
@@ -241,7 +242,7 @@ APPELL_STAGE void forceWrenches(const Body& b, const Vec3<S>* c, const Mat3<S>& 
   const auto& bin = kBinomial.c;
   const double m = b.mass;
   const Vec3<S> mc = m * c[0];
-  for (int k = 0; k < o.forces; ++k) {  // each wrench summed in a local, stored once
+  for (int k = 0; k < o.forces; ++k) {
     Twist<S> w = k + 1 < o.energies ? G[k + 1] : fieldWrench(b, mc, c, R, Z, k + 2);
     Vec3<S> moment = -m * cross(c[k], g);
     Vec3<S> bodyMoment;  // in the body frame; none at k = 0
