@@ -257,12 +257,15 @@ void printRatios(const std::map<std::string, double>& ns) {
   std::printf("%-20s %8s %18s %18s %18s %18s\n", "robot", "KdlRne", "order 1", "order 2", "order 3", "KDL FdSolver");
   for (const std::string name : kRobots) {
     const double kdl = get("BM_KdlRne/" + name);
-    if (kdl <= 0) continue;
+    if (kdl <= 0 || get("BM_ForwardDynamics/1/" + name) < 0) continue;
     std::printf("%-20s %8.0f", name.c_str(), kdl);
     for (const std::string route : {"BM_ForwardDynamics/1/", "BM_ForwardDynamics/2/", "BM_ForwardDynamics/3/",
                                     "BM_KdlForwardDynamics/"}) {
       const double t = get(route + name);
-      std::printf(" %9.0f (%5.2fx)", t, t / kdl);
+      if (t < 0)
+        std::printf(" %18s", "-");
+      else
+        std::printf(" %9.0f (%5.2fx)", t, t / kdl);
     }
     std::printf("\n");
   }
