@@ -12,13 +12,13 @@
 // appell_bench printed for a robot (fanuc_lrmate200ic5h, chain7, ...), it also prints the
 // rate and its fraction of the peak, kLanes × 2 FMA units × 2 FLOPs × the clock, measured by
 // a chain of dependent adds (one per cycle; pass --ghz=G to set it instead).
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <map>
 #include <random>
 #include <string>
+#include <time.h>
 
 #include "engine/evaluator.hpp"
 #include "engine/model.hpp"
@@ -55,18 +55,25 @@ double statedClockGhz() {
   return 0;
 }
 
+// This thread's processor time, ns (time-slices given to others do not count).
+double threadNanoseconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e9 * static_cast<double>(t.tv_sec) + static_cast<double>(t.tv_nsec);
+}
+
 // The clock the core runs at now: a chain of dependent integer adds retires one per cycle.
 double measuredClockGhz() {
 #if defined(__x86_64__)
   constexpr long kAdds = 1'000'000'000;
-  const auto start = std::chrono::steady_clock::now();
+  const double start = threadNanoseconds();
   long counter = kAdds, sum = 0;
   __asm__ volatile(
       "1:\n\t"
       "add $1, %1\n\tadd $1, %1\n\tadd $1, %1\n\tadd $1, %1\n\t"
       "sub $4, %0\n\tjnz 1b"
       : "+r"(counter), "+r"(sum));
-  return kAdds / std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - start).count();
+  return kAdds / (threadNanoseconds() - start);
 #else
   return 0;
 #endif
