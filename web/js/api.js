@@ -33,9 +33,15 @@ async function call(path, options = {}) {
   return read(res);
 }
 
+// A response's body is read as a Blob first: Chromium then drains the network's pipe in its
+// browser process, which for megabytes takes half the time of res.arrayBuffer() or res.json()
+// (headless, 2 cores: the 10,001-sample answer, 7.1 MB of CBOR, 80 ms instead of 155; 13.4 MB
+// of JSON, 400 ms instead of 715 with the parse).
+const jsonOf = async (res) => JSON.parse(await (await res.blob()).text());
+
 async function read(res) {
   const type = res.headers.get('content-type') ?? '';
-  const body = type.includes('json') ? await res.json().catch(() => null) : await res.blob();
+  const body = type.includes('json') ? await jsonOf(res).catch(() => null) : await res.blob();
   if (!res.ok) throw new ApiError(res.status, type.includes('json') ? body : null);
   return body;
 }
@@ -51,7 +57,7 @@ async function energy(request) {
   if (!(res.headers.get('content-type') ?? '').includes('cbor')) return read(res);
   let doc = null;
   try {
-    doc = energyFromCbor(await res.arrayBuffer());
+    doc = energyFromCbor(await (await res.blob()).arrayBuffer());
   } catch (err) {
     console.warn(`the CBOR answer of /energy does not decode (${err.message}): asking for JSON`);
   }

@@ -20,6 +20,9 @@ export function poseMatrix(pose) {
   return m;
 }
 
+const scratchPoint = new THREE.Vector3();
+const scratchMotion = new THREE.Matrix4();
+
 export class Kinematics {
   constructor(model) {
     this.model = model;
@@ -80,14 +83,19 @@ export class Kinematics {
     // Rotation by q about the line through `point` along `axis`: t = p − R p.
     out.makeRotationAxis(joint.axis, q);
     const p = joint.point;
-    const rp = p.clone().applyMatrix4(out);
+    const rp = scratchPoint.copy(p).applyMatrix4(out);
     out.setPosition(p.x - rp.x, p.y - rp.y, p.z - rp.z);
     return out;
   }
 
+  // The motion of joint j at coordinates q (a mimic joint's from its leader's).
+  static motionAt(j, q, out) {
+    return Kinematics.jointMotion(j, j.multiplier * (q[j.coordinate] ?? 0) + j.offset, out);
+  }
+
   // Body poses (one per joint, mimic joints' too, in the base frame) at coordinates q.
   bodyPoses(q) {
-    const motions = this.joints.map((j) => Kinematics.jointMotion(j, j.multiplier * (q[j.coordinate] ?? 0) + j.offset));
+    const motions = this.joints.map((j) => Kinematics.motionAt(j, q));
     return this.joints.map((j) => {
       const m = new THREE.Matrix4();
       for (const c of j.chain) m.multiply(motions[c.index]);
@@ -104,6 +112,18 @@ export class Kinematics {
       out.set(l.name, base.multiply(l.placement));
     }
     return out;
+  }
+
+  // One link frame's pose at coordinates q (linkPoses(q).get(name), without the other links'
+  // and without allocating: for a path of many samples), into `out`.
+  linkPose(name, q, out = new THREE.Matrix4()) {
+    const l = this.linkByName.get(name);
+    out.identity();
+    if (l.movedBy) {
+      for (const c of l.movedBy.chain) out.multiply(Kinematics.motionAt(c, q, scratchMotion));
+      out.multiply(l.movedBy.origin);
+    }
+    return out.multiply(l.placement);
   }
 
   // The joint value that takes link pose `parent0 → child0` (at q = 0) to `parent → child`:

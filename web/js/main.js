@@ -7,7 +7,8 @@ import { Plots } from './plots.js';
 import { renderSummary, readSummary } from './summary.js';
 import { requestFromHash, hashForRequest, download, resultToCsv } from './export.js';
 import { fmt, escapeHtml } from './format.js';
-import { plainDocument, encodingOf } from './series.js';
+import { plainDocument, encodingOf, samplesOf, hasSeries } from './series.js';
+import { valueAt } from './decimate.js';
 import { OptimizePanel, objectiveName, unavailableReason } from './optimize.js';
 import { RecordingPanel } from './recording.js';
 
@@ -415,8 +416,24 @@ function markPlotsShown(t0, encoding) {
   });
 }
 
+// What a Compute shows while it runs (the buttons disabled, "Computing…", the spinner, the
+// plots dimmed, the status) appears only once it has taken BUSY_VISUALS_MS: a quick one goes
+// straight to its result, without flashing them, and without the frames they cost (composited
+// in software in headless Chromium, some 30 ms of a core each, which slows the answer's
+// download). state.busy, which keeps a second Compute out, is set at once.
+const BUSY_VISUALS_MS = 300;
+let busyTimer = null;
+let busyShown = false;
 function setBusy(on, optimizing = false) {
   state.busy = on;
+  $('plots').setAttribute('aria-busy', String(on));
+  clearTimeout(busyTimer);
+  if (on) busyTimer = setTimeout(() => showBusy(true, optimizing), BUSY_VISUALS_MS);
+  else if (busyShown) showBusy(false);
+}
+
+function showBusy(on, optimizing = false) {
+  busyShown = on;
   for (const [id, label, busyLabel] of [['compute', 'Compute', 'Computing…'], ['optimize', 'Optimize', 'Optimizing…']]) {
     const b = $(id);
     b.disabled = on || (id === 'optimize' && b.dataset.unavailable === 'true');
@@ -425,7 +442,6 @@ function setBusy(on, optimizing = false) {
     b.querySelector('.label').textContent = mine ? busyLabel : label;
   }
   document.body.classList.toggle('busy', on);
-  $('plots').setAttribute('aria-busy', String(on));
   if (on) setStatus(optimizing ? 'optimizing…' : 'computing…');
 }
 
@@ -444,7 +460,7 @@ function showResult() {
   $('export-json').disabled = !result;
   $('export-joint-trajectory').disabled = !result;
   $('export-png').disabled = !result;
-  view.setPath(result?.q);
+  view.setPath(hasSeries(result, 'q') ? samplesOf(result, 'q') : null);
   // the first result of a model frames the camera on the whole move
   if (result && state.framed !== state.modelId) {
     view.resetView();
@@ -468,8 +484,9 @@ function qAt(t) {
   const r = state.current?.result;
   if (!r) return null;
   const ts = r.time;
-  if (t <= ts[0]) return Array.from(r.q[0]);
-  if (t >= ts[ts.length - 1]) return Array.from(r.q[ts.length - 1]);
+  const q = samplesOf(r, 'q');
+  if (t <= ts[0]) return Array.from(q.at(0));
+  if (t >= ts[ts.length - 1]) return Array.from(q.at(ts.length - 1));
   let lo = 0, hi = ts.length - 1;
   while (hi - lo > 1) {
     const mid = (lo + hi) >> 1;
@@ -477,7 +494,8 @@ function qAt(t) {
     else hi = mid;
   }
   const a = (t - ts[lo]) / (ts[hi] - ts[lo] || 1);
-  return Array.from(r.q[lo], (v, j) => v + a * (r.q[hi][j] - v));
+  const next = q.at(hi);
+  return Array.from(q.at(lo), (v, j) => v + a * (next[j] - v));
 }
 
 function setTime(t, { pause: doPause = false, fromScrub = false } = {}) {
@@ -839,8 +857,20 @@ window.appell = {
   // the current (or previous) result as its JSON document, and how it came (cbor or json)
   resultDocument: (which = 'current') => plainDocument(state[which]?.result),
   resultEncoding: (which = 'current') => encodingOf(state[which]?.result),
-  // what a chart plots: its uPlot data series `series` (0: time) at index i
-  plotted: (chart, series, i) => plots.charts.find((c) => c.id === chart)?.u.data[series]?.[i],
+  // what a chart plots: series `series` (0: time) of its full table (every sample, before the
+  // decimation for drawing) at index i
+  plotted: (chart, series, i) => {
+    const col = plots.charts.find((c) => c.id === chart)?.full[series];
+    return col && valueAt(col, i);
+  },
+  // what a chart draws: its uPlot data (the full table decimated to its width), { x, y }, and
+  // the time range shown, { min, max }
+  drawn: (chart, series) => {
+    const u = plots.charts.find((c) => c.id === chart)?.u;
+    return u && { x: Array.from(u.data[0]), y: Array.from(u.data[series], (v) => v ?? null), min: u.scales.x.min, max: u.scales.x.max };
+  },
+  // a chart's legend as shown, and the sample it reads (full table): { index, values, legend }
+  readout: (chart) => plots.readout(chart),
   timeShown: () => Number($('time-now').textContent),
   setTime: (t) => setTime(t, { pause: true }),
   pause,

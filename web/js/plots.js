@@ -1,9 +1,16 @@
 // The plots (uPlot): energies, per-link shares, generalized forces, joint motion and the
 // accelerometer. One time cursor for all of them: the timeline sets it; hovering any chart
-// moves the timeline (and so the arm and every other cursor).
+// moves the timeline (and so the arm and every other cursor). One time axis too: every chart
+// spans the same times, and a zoom (drag) on one applies to all.
+//
+// A chart keeps its full table (`full`: every sample, what the legend reads and
+// window.appell.plotted() gives) and draws it min/max-decimated to its width (decimate.js),
+// decimated again for the range shown when zoomed and when resized. A chart made again the
+// same way (the next Compute's) keeps its uPlot, given the new table.
 import uPlot from 'uplot';
 import { fmt, tick, prettyUnit, orderLabel, ORDER_NAMES, unitFor } from './format.js';
-import { column } from './series.js';
+import { column, hasSeries } from './series.js';
+import { decimate, pick, whole, valueAt, valuesOf } from './decimate.js';
 
 export const PALETTE = ['#1f77b4', '#e8710a', '#2ca02c', '#d62728', '#9467bd', '#8c564b', '#e377c2', '#7f7f7f', '#bcbd22', '#17becf'];
 const ORDER_COLORS = ['#2b6cb0', '#2f855a', '#c05621', '#9b2c2c', '#6b46c1', '#b83280', '#4a5568'];
@@ -34,7 +41,9 @@ export class Plots {
   constructor(root, { onHoverTime }) {
     this.root = root;
     this.onHoverTime = onHoverTime;
-    this.charts = []; // { id, u, el }
+    this.charts = []; // { id, u, el, body, key, full, … }
+    this.reusable = null; // while charts are made: the former ones by id, { id: chart }
+    this.placed = new Map(); // while charts are made: host → the last figure put in it
     this.t = 0;
     this.logScale = {}; // chart id -> bool
     this.highest = {}; // chart id -> bool: the highest-derivative part drawn
@@ -42,15 +51,29 @@ export class Plots {
     this.shareMode = 'stacked';
     this.programmatic = false;
     this.zoomSync = false;
+    this.zoom = null; // the time range shown, { min, max }, when zoomed
+    this.extent = [0, 1]; // the times every chart spans (the current result's, the ghost's)
+    this.hovered = null; // the uPlot under the mouse
+    this.chartWidth = null; // the charts' width, read once (a layout) until the plots resize
     this.resizeObserver = new ResizeObserver(() => this.resize());
     this.resizeObserver.observe(root);
   }
 
-  clear() {
-    for (const c of this.charts) c.u.destroy();
-    this.charts = [];
-    for (const id of ['energy-plots', 'share-plots', 'force-plots', 'motion-plots', 'sensor-plots'])
-      document.getElementById(id).replaceChildren();
+  // Charts made again by make() (its addChart calls) out of the current ones `old`: those
+  // it does not make are removed.
+  remake(old, make) {
+    this.reusable = new Map(old.map((c) => [c.id, c]));
+    this.placed = new Map();
+    try {
+      make();
+    } finally {
+      for (const c of this.reusable.values()) {
+        if (this.hovered === c.u) this.hovered = null;
+        c.u.destroy();
+        c.el.remove();
+      }
+      this.reusable = null;
+    }
   }
 
   // result: the API response; ghost: { result, label } or null; label: the current one's name.
@@ -58,8 +81,19 @@ export class Plots {
     this.result = result;
     this.ghost = ghost;
     this.label = label;
-    this.clear();
+    this.zoom = null;
+    const old = this.charts;
+    this.charts = [];
+    this.remake(old, () => result && this.renderAll(result, ghost, label));
     if (!result) return;
+    // one time axis: the span of every chart's times
+    const xs = this.charts.map((c) => c.full[0].data);
+    this.extent = [Math.min(...xs.map((x) => x[0])), Math.max(...xs.map((x) => x[x.length - 1]))];
+    for (const c of this.charts) c.u.setScale('x', this.range());
+    this.setCursorTime(this.t);
+  }
+
+  renderAll(result, ghost, label) {
     const time = result.time;
     const orders = Object.keys(result.energy ?? {}).sort((a, b) => a - b);
 
@@ -92,33 +126,32 @@ export class Plots {
     const shareSelect = document.getElementById('share-order');
     const byLink = result.energy_by_link ?? {};
     const shareOrders = Object.keys(byLink).sort((a, b) => a - b);
-    shareSelect.replaceChildren(...shareOrders.map((p) => new Option(orderLabel(p), p)));
+    if ([...shareSelect.options].map((o) => o.value).join() !== shareOrders.join()) shareSelect.replaceChildren(...shareOrders.map((p) => new Option(orderLabel(p), p)));
     if (!shareOrders.includes(this.shareOrder)) this.shareOrder = shareOrders.includes('2') ? '2' : shareOrders[0];
     shareSelect.value = this.shareOrder ?? '';
-    if (this.shareOrder != null) this.renderShare();
+    if (this.shareOrder != null) this.shareChart();
 
     // Generalized forces and their rates, one series per joint.
     const joints = result.joints;
     for (const k of Object.keys(result.generalized_force ?? {}).sort()) {
-      const rows = result.generalized_force[k];
       const [sym, name] = FORCE_NAMES[k] ?? [`Q^(${k})`, `order ${k}`];
       this.addChart('force-plots', {
         id: `force-${k}`,
         title: `${sym} · ${name}`,
         yLabel: `${sym} [${prettyUnit(unitFor(result.units?.generalized_force?.[k], result.joint_types))}]`,
-        tables: [[time, ...joints.map((_, j) => column(rows, j))]],
+        tables: [[time, ...joints.map((_, j) => column(result.generalized_force, k, j))]],
         series: joints.map((name, j) => ({ label: name, stroke: PALETTE[j % PALETTE.length], width: 1.5 })),
       });
     }
 
     // Joint positions and their derivatives; the previous positions dashed (same joints only).
-    const ghostQ = ghost?.result?.q && JSON.stringify(ghost.result.joints) === JSON.stringify(joints);
+    const ghostQ = hasSeries(ghost?.result, 'q') && JSON.stringify(ghost.result.joints) === JSON.stringify(joints);
     for (const [key, sym, k, name] of DERIVATIVES) {
-      if (!result[key]) continue;
-      const tables = [[time, ...joints.map((_, j) => column(result[key], j))]];
+      if (!hasSeries(result, key)) continue;
+      const tables = [[time, ...joints.map((_, j) => column(result, key, j))]];
       const series = joints.map((name, j) => ({ label: name, stroke: PALETTE[j % PALETTE.length], width: 1.5 }));
       if (key === 'q' && ghostQ) {
-        tables.push([ghost.result.time, ...joints.map((_, j) => column(ghost.result.q, j))]);
+        tables.push([ghost.result.time, ...joints.map((_, j) => column(ghost.result, 'q', j))]);
         series.push(...joints.map((name, j) => ({ label: `${name} (prev.)`, stroke: alpha(PALETTE[j % PALETTE.length], 0.6), width: 1.2, dash: [5, 4] })));
       }
       this.addChart('motion-plots', {
@@ -151,39 +184,44 @@ export class Plots {
         series,
       });
     }
+  }
+
+  // The share chart again (another order or mode chosen).
+  renderShare() {
+    const old = this.charts.filter((c) => c.id === 'share');
+    this.charts = this.charts.filter((c) => c.id !== 'share');
+    this.remake(old, () => this.shareChart());
+    this.charts.find((c) => c.id === 'share')?.u.setScale('x', this.range());
     this.setCursorTime(this.t);
   }
 
-  renderShare() {
+  shareChart() {
     const result = this.result;
     const p = this.shareOrder;
-    const host = document.getElementById('share-plots');
-    for (const c of this.charts.filter((c) => c.el.parentElement === host)) c.u.destroy();
-    this.charts = this.charts.filter((c) => c.el.parentElement !== host);
-    host.replaceChildren();
-    const rows = result.energy_by_link[p];
     const links = result.links;
     const percent = this.shareMode === 'percent';
-    const n = rows.length;
-    const raw = links.map((_, j) => column(rows, j));
+    const n = result.time.length;
+    const raw = links.map((_, j) => column(result.energy_by_link, p, j));
     const totals = new Float64Array(n);
-    for (const col of raw) for (let i = 0; i < n; i++) totals[i] += col[i];
+    for (const { data, offset, stride } of raw) for (let i = 0; i < n; i++) totals[i] += data[offset + i * stride];
     const cum = [];
     let acc = new Float64Array(n);
-    raw.forEach((col) => {
+    for (const { data, offset, stride } of raw) {
       const next = new Float64Array(n);
-      for (let i = 0; i < n; i++) next[i] = acc[i] + (percent ? (totals[i] > 0 ? (100 * col[i]) / totals[i] : 0) : col[i]);
+      for (let i = 0; i < n; i++) {
+        const v = data[offset + i * stride];
+        next[i] = acc[i] + (percent ? (totals[i] > 0 ? (100 * v) / totals[i] : 0) : v);
+      }
       cum.push((acc = next));
-    });
+    }
     const series = links.map((name, j) => ({
       label: name,
       stroke: PALETTE[j % PALETTE.length],
       width: 1,
       // the legend shows each link's own share, not the running sum
-      value: (u, v, si, idx) => {
-        if (idx == null) return '—';
-        const own = raw[j][idx];
-        return percent ? `${totals[idx] > 0 ? ((100 * own) / totals[idx]).toFixed(1) : '0'} %` : fmt(own, 3);
+      readout: (k) => {
+        const own = valueAt(raw[j], k);
+        return percent ? `${totals[k] > 0 ? ((100 * own) / totals[k]).toFixed(1) : '0'} %` : fmt(own, 3);
       },
     }));
     // series 1 fills down to zero; each next one fills the band down to the one below it
@@ -198,11 +236,43 @@ export class Plots {
       bands,
       yRange: percent ? [0, 100] : null,
     });
-    this.setCursorTime(this.t);
   }
 
+  // Puts figure el in host after the one put there before it (none moved that is in place: a
+  // move restyles the page).
+  place(host, el) {
+    const before = this.placed.get(host);
+    if (before ? before.nextElementSibling !== el : host.firstElementChild !== el) before ? before.after(el) : host.prepend(el);
+    this.placed.set(host, el);
+  }
+
+  // A chart of spec (id, title, yLabel, tables [[x, ys…], …] joined on x, each y an array or a
+  // decimate.js column, series, …): the former chart of its id when it was made the same way,
+  // its data replaced, else a new one.
   addChart(hostId, spec) {
     const host = document.getElementById(hostId);
+    const log = !!this.logScale[spec.id];
+    let full = joined(spec.tables);
+    // (Array.from: a series may be a Float64Array, which cannot hold the gaps)
+    if (log) full = [full[0], ...full.slice(1).map((col) => whole(Array.from(valuesOf(col), (v) => (v != null && v > 0 ? v : null))))];
+    // what makes the uPlot (functions aside: a series' `readout` is read from the chart)
+    const key = JSON.stringify([spec.title, spec.yLabel, spec.series, spec.bands, spec.yRange, spec.height, spec.logToggle, spec.highestToggle, log]);
+    const former = this.reusable?.get(spec.id);
+    this.reusable?.delete(spec.id);
+    if (former?.key === key) {
+      Object.assign(former, { full, readouts: spec.series.map((s) => s.readout) });
+      const peak = former.el.querySelector('.chart-peak');
+      if (peak && spec.peak) this.showPeak(peak, spec.peak);
+      this.place(host, former.el);
+      former.u.setData(this.shown(former));
+      this.charts.push(former);
+      return former.u;
+    }
+    if (former) {
+      if (this.hovered === former.u) this.hovered = null;
+      former.u.destroy();
+      former.el.remove();
+    }
     const el = document.createElement('figure');
     el.className = 'chart';
     el.dataset.chart = spec.id;
@@ -212,8 +282,7 @@ export class Plots {
     if (spec.peak) {
       const peak = document.createElement('span');
       peak.className = 'chart-peak';
-      peak.textContent = `peak ${fmt(spec.peak.peak)} @ ${fmt(spec.peak.peak_time)} s`;
-      peak.title = `peak ${spec.peak.peak} at t = ${spec.peak.peak_time} s; integral ${spec.peak.integral}`;
+      this.showPeak(peak, spec.peak);
       head.append(peak);
     }
     if (spec.highestToggle) {
@@ -248,13 +317,17 @@ export class Plots {
     el.append(head);
     const body = document.createElement('div');
     el.append(body);
-    host.append(el);
+    this.place(host, el);
 
-    const log = !!this.logScale[spec.id];
-    let data = spec.tables.length > 1 ? uPlot.join(spec.tables) : spec.tables[0];
-    // (Array.from: a series may be a Float64Array, which cannot hold the gaps)
-    if (log) data = [data[0], ...data.slice(1).map((s) => Array.from(s, (v) => (v != null && v > 0 ? v : null)))];
-    const width = Math.max(200, body.clientWidth || host.clientWidth || 400);
+    // every chart is as wide as the first (one column): no layout read per chart
+    const width = (this.chartWidth ??= Math.max(200, body.clientWidth || host.clientWidth || 400));
+    // series drawn as points keep every one (decimation is for lines)
+    const c = { id: spec.id, el, body, key, full, readouts: spec.series.map((s) => s.readout), keep: [false, ...spec.series.map((s) => !!s.points?.show)], buckets: bucketsFor(width) };
+    // the legend: the sample nearest the cursor, at full resolution (not the decimated point)
+    const readout = (format) => (u, v, si, idx) => {
+      const k = idx == null || !c.u ? null : this.sampleAtCursor(c);
+      return k == null ? '—' : format(k);
+    };
     const opts = {
       width,
       height: spec.height ?? 132,
@@ -268,63 +341,156 @@ export class Plots {
         { label: spec.yLabel, labelSize: 16, labelFont: LABEL_FONT, font: FONT, size: 50, gap: 3, values: (u, vals) => (log ? sparse(vals) : vals.map(tick)), grid: { stroke: '#e6e9ee', width: 1 }, ticks: { stroke: '#c9cfd6', width: 1, size: 4 } },
       ],
       series: [
-        { label: 't', value: (u, v) => (v == null ? '—' : `${v.toFixed(3)} s`) },
-        ...spec.series.map((s) => ({ spanGaps: true, value: (u, v) => fmt(v, 4), points: { show: false }, ...s, ...(log ? { fill: undefined } : {}) })),
+        { label: 't', value: readout((k) => `${valueAt(c.full[0], k).toFixed(3)} s`) },
+        ...spec.series.map(({ readout: own, ...s }, i) => ({
+          spanGaps: true,
+          points: { show: false },
+          ...s,
+          value: readout((k) => c.readouts[i]?.(k) ?? fmt(valueAt(c.full[i + 1], k), 4)),
+          ...(log ? { fill: undefined } : {}),
+        })),
       ],
       bands: spec.bands,
       cursor: {
         y: false,
         drag: { x: true, y: false, setScale: true },
         points: { size: 6 },
+        // double-click: every chart back to the whole time range (uPlot's own would fit this
+        // chart to the samples it draws, which a zoom decimated to the range shown)
+        bind: { dblclick: () => (e) => e.button === 0 && this.zoom && this.setZoom(null) },
       },
       legend: { live: true },
       hooks: {
         setCursor: [(u) => this.onCursor(u)],
         setScale: [(u, key) => this.onScale(u, key)],
+        // drawn (the first time, or on another time axis or size): the cursor at the timeline's time
+        draw: [() => this.placeCursor(c)],
       },
     };
-    const u = new uPlot(opts, data, body);
+    const u = (c.u = new uPlot(opts, this.shown(c), body));
     if (spec.highestToggle && !this.highest[spec.id]) u.root.querySelectorAll('.u-legend .u-series')[2]?.classList.add('hidden-series');
-    this.charts.push({ id: spec.id, u, el, body });
+    u.over.addEventListener('mouseenter', () => (this.hovered = u));
+    u.over.addEventListener('mouseleave', () => {
+      this.hovered = null;
+      // the mouse left the chart: put its cursor back at the timeline's time
+      requestAnimationFrame(() => this.setCursorTime(this.t));
+    });
+    this.charts.push(c);
     // the axis labels are drawn on the canvas; the figure names them too (and the tests read them)
     el.dataset.axes = JSON.stringify(u.axes.map((a) => a.label));
     el.setAttribute('aria-label', `${spec.title}: ${u.axes.map((a) => a.label).join(' against ')}`);
     return u;
   }
 
+  showPeak(el, peak) {
+    const text = `peak ${fmt(peak.peak)} @ ${fmt(peak.peak_time)} s`;
+    const title = `peak ${peak.peak} at t = ${peak.peak_time} s; integral ${peak.integral}`;
+    // (unchanged, left alone: a text set restyles the page)
+    if (el.textContent !== text) el.textContent = text;
+    if (el.title !== title) el.title = title;
+  }
+
+  // The mouse over a chart moves the timeline. (uPlot reports cursor moves of its own too, e.g.
+  // at a chart's first draw: not the user's.)
   onCursor(u) {
-    if (this.programmatic) return;
+    if (this.programmatic || this.hovered !== u) return;
     const left = u.cursor.left;
-    if (left == null || left < 0) {
-      // the mouse left the chart: put its cursor back at the timeline's time
-      requestAnimationFrame(() => this.setCursorTime(this.t));
-      return;
-    }
+    if (left == null || left < 0) return;
     const t = u.posToVal(left, 'x');
     if (Number.isFinite(t)) this.onHoverTime?.(t);
   }
 
-  // A zoom (drag) on one chart applies to all of them; double-click resets.
+  // The time range shown: the zoom's, or every chart's whole span.
+  range() {
+    return this.zoom ? { ...this.zoom } : { min: this.extent[0], max: this.extent[1] };
+  }
+
+  // What chart c draws: its full table over the range shown (and the sample beyond each end of
+  // it, for the lines to reach the edges), decimated to its width.
+  shown(c) {
+    const x = c.full[0].data;
+    let first = 0, last = x.length - 1;
+    if (this.zoom) {
+      first = searchSorted(x, this.zoom.min);
+      last = searchSorted(x, this.zoom.max, true) - 1;
+    }
+    const decimated = decimate(c.full, c.buckets, first, last, c.keep);
+    c.decimated = !!decimated;
+    const from = Math.max(0, first - 1), to = Math.min(x.length - 1, last + 1);
+    const indices = decimated ?? Array.from({ length: to - from + 1 }, (_, k) => from + k);
+    if (decimated && first > 0) indices.unshift(first - 1);
+    if (decimated && last < x.length - 1) indices.push(last + 1);
+    return pick(c.full, indices);
+  }
+
+  // Chart c drawn again for the range shown (after a zoom, or at another width).
+  redraw(c) {
+    this.zoomSync = true;
+    try {
+      c.u.setData(this.shown(c), false);
+      c.u.setScale('x', this.range());
+    } finally {
+      this.zoomSync = false;
+    }
+  }
+
+  // A zoom (drag) on one chart applies to all of them; double-click resets (setZoom(null)).
   onScale(u, key) {
     if (key !== 'x' || this.zoomSync || this.programmatic) return;
-    this.zoomSync = true;
     const { min, max } = u.scales.x;
-    for (const c of this.charts) if (c.u !== u) c.u.setScale('x', { min, max });
-    this.zoomSync = false;
+    const zoom = min <= this.extent[0] && max >= this.extent[1] ? null : { min, max };
+    // a chart's own first draw (or any redraw at the range shown) is no zoom
+    if (zoom?.min === this.zoom?.min && zoom?.max === this.zoom?.max) return;
+    this.setZoom(zoom);
+  }
+
+  setZoom(zoom) {
+    this.zoom = zoom;
+    for (const c of this.charts) this.redraw(c);
     this.setCursorTime(this.t);
+  }
+
+  // The full table's sample nearest chart c's cursor.
+  sampleAtCursor(c) {
+    const x = c.full[0].data;
+    const t = c.u.posToVal(c.u.cursor.left, 'x');
+    if (!(x.length > 0) || !Number.isFinite(t)) return null;
+    const k = searchSorted(x, t);
+    return k === 0 || (k < x.length && x[k] - t < t - x[k - 1]) ? k : k - 1;
   }
 
   setCursorTime(t) {
     this.t = t;
+    for (const c of this.charts) this.placeCursor(c);
+  }
+
+  // Chart c's cursor at the timeline's time, once it has a time axis (from its first draw on;
+  // placed again at each draw, its axis and size then final).
+  placeCursor(c) {
+    const u = c.u;
+    if (u.scales.x.min == null) return;
     this.programmatic = true;
     try {
-      for (const c of this.charts) {
-        const left = c.u.valToPos(t, 'x');
-        c.u.setCursor({ left, top: c.u.bbox.height / (2 * (window.devicePixelRatio || 1)) });
-      }
+      u.setCursor({ left: u.valToPos(this.t, 'x'), top: u.bbox.height / (2 * (window.devicePixelRatio || 1)) });
+      // uPlot updates the legend when the cursor reaches another point it draws; the legend
+      // reads the full table, whose nearest sample may change in between
+      if (c.decimated) u.setLegend();
     } finally {
       this.programmatic = false;
     }
+  }
+
+  // A chart's legend: the index in its full table of the sample it shows (nearest the cursor),
+  // that sample's values (time first) and the legend's texts (series by series).
+  readout(id) {
+    const c = this.charts.find((c) => c.id === id);
+    if (!c) return null;
+    const k = c.u.cursor.left >= 0 ? this.sampleAtCursor(c) : null;
+    return {
+      index: k,
+      values: k == null ? null : c.full.map((col) => valueAt(col, k) ?? null),
+      legend: [...c.u.root.querySelectorAll('.u-legend .u-series .u-value')].map((e) => e.textContent),
+    };
   }
 
   // Each chart's cursor, read back from uPlot: { chart id: time in s }.
@@ -338,12 +504,41 @@ export class Plots {
   }
 
   resize() {
+    this.chartWidth = null;
     for (const c of this.charts) {
       const w = c.body.clientWidth;
-      if (w > 0 && Math.abs(w - c.u.width) > 1) c.u.setSize({ width: w, height: c.u.height });
+      if (w > 0 && Math.abs(w - c.u.width) > 1) {
+        c.u.setSize({ width: w, height: c.u.height });
+        c.buckets = bucketsFor(w);
+        this.redraw(c);
+      }
     }
     this.setCursorTime(this.t);
   }
+}
+
+// Tables [[x, ys…], …] (each y an array or a decimate.js column) as one table of columns on
+// the union of their x (uPlot.join); on the same x (the ghost of a move sampled alike), the
+// columns are kept as they are.
+function joined(tables) {
+  const x = tables[0][0];
+  const asColumn = (y) => (Array.isArray(y) || ArrayBuffer.isView(y) ? whole(y) : y);
+  if (tables.every(([t]) => t === x || (t.length === x.length && t.every((v, i) => v === x[i])))) return [whole(x), ...tables.flatMap(([, ...ys]) => ys.map(asColumn))];
+  return uPlot.join(tables.map(([t, ...ys]) => [t, ...ys.map((y) => valuesOf(asColumn(y)))])).map(whole);
+}
+
+// Decimation buckets for a chart `width` CSS pixels wide: one a device pixel.
+const bucketsFor = (width) => Math.ceil(width * (window.devicePixelRatio || 1));
+
+// The first index of ascending xs whose value is ≥ x (after: > x); xs.length if none.
+function searchSorted(xs, x, after = false) {
+  let lo = 0, hi = xs.length;
+  while (lo < hi) {
+    const mid = (lo + hi) >> 1;
+    if (after ? xs[mid] <= x : xs[mid] < x) lo = mid + 1;
+    else hi = mid;
+  }
+  return lo;
 }
 
 // A log axis over five decades below the largest value (the move's rest ends go to zero).

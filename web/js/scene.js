@@ -88,25 +88,23 @@ export class ArmView {
     this.showFrames = false;
     this.showPath = true;
     this.loader = new GLTFLoader();
-    this.dirty = true;
     this.q = [];
+    this.raf = null; // the frame that renders what changed
 
     this.resizeObserver = new ResizeObserver(() => this.resize());
     this.resizeObserver.observe(container);
     this.resize();
-    const loop = () => {
-      if (this.dirty) this.renderNow();
-      this.raf = requestAnimationFrame(loop);
-    };
-    this.raf = requestAnimationFrame(loop);
   }
 
+  // Renders at the next frame, once however many changes come before it (no frames asked for
+  // while nothing changes: each one costs the page a frame, composited in software headless).
   requestRender() {
-    this.dirty = true;
+    this.raf ??= requestAnimationFrame(() => this.renderNow());
   }
 
   renderNow() {
-    this.dirty = false;
+    if (this.raf != null) cancelAnimationFrame(this.raf);
+    this.raf = null;
     this.renderer.render(this.scene, this.camera);
   }
 
@@ -227,8 +225,8 @@ export class ArmView {
     const box = new THREE.Box3();
     const saved = this.q.slice();
     const step = Math.max(1, Math.floor(qs.length / 12));
-    for (let i = 0; i < qs.length; i += step) this.addPoseBox(box, qs[i]);
-    this.addPoseBox(box, qs[qs.length - 1]);
+    for (let i = 0; i < qs.length; i += step) this.addPoseBox(box, qs.at(i));
+    this.addPoseBox(box, qs.at(qs.length - 1));
     this.pose(saved);
     this.root.updateMatrixWorld(true);
     return box;
@@ -414,15 +412,23 @@ export class ArmView {
     this.requestRender();
   }
 
-  // The path of the last link's origin along the computed trajectory.
+  // The path of the last link's origin along the computed trajectory; qs: the samples' joint
+  // values, { length, at(i) } (an Array, or series.js samplesOf()).
   setPath(qs) {
     this.pathQs = qs ?? null;
     this.path?.removeFromParent();
     this.path = null;
     if (!qs?.length || !this.kin) return;
     const tip = this.kin.links[this.kin.links.length - 1].name;
-    const pts = qs.map((q) => new THREE.Vector3().setFromMatrixPosition(this.kin.linkPoses(q).get(tip)));
-    const geom = new THREE.BufferGeometry().setFromPoints(pts);
+    const pose = new THREE.Matrix4();
+    const points = new Float32Array(3 * qs.length);
+    for (let i = 0; i < qs.length; i++) {
+      const e = this.kin.linkPose(tip, qs.at(i), pose).elements; // column-major: the position is 12..14
+      points[3 * i] = e[12];
+      points[3 * i + 1] = e[13];
+      points[3 * i + 2] = e[14];
+    }
+    const geom = new THREE.BufferGeometry().setAttribute('position', new THREE.BufferAttribute(points, 3));
     this.path = new THREE.Line(geom, new THREE.LineBasicMaterial({ color: 0x1f6fd1, transparent: true, opacity: 0.85 }));
     this.path.visible = this.showPath;
     this.root.add(this.path);

@@ -7,12 +7,38 @@
 //
 // The page reads both the same way, result.q[i][j] and result.energy[p][i]: a CBOR series of
 // one number per sample stays its Float64Array, the others become an Array of per-sample
-// Float64Array.subarray views into the one decoded buffer (no copy); column() reads a joint's
-// (or link's) column strided from that buffer. plainDocument() gives back the JSON document.
-import { decode } from 'cbor-x';
+// Float64Array.subarray views into the one decoded buffer (no copy), built on first read (at
+// 10,001 samples the views are ~200,000 objects, which the plots never need); column() reads
+// a joint's (or link's) column strided from the buffer without building them.
+// plainDocument() gives back the JSON document.
+import { decode, addExtension } from 'cbor-x';
+import { whole } from './decimate.js';
 
-const FLAT = Symbol('flat'); // an Array of rows: the flat Float64Array they view, and its stride
 const ENCODING = Symbol('encoding');
+// owner (the document, or one of its objects keyed by order) → { key: { flat, stride } } of
+// its [sample][…] CBOR series
+const FLATS = new WeakMap();
+
+// A float64 typed array (tag 86) whose bytes do not start at a multiple of 8 in the answer
+// (the server does not pad them: most of them do not) cannot be a Float64Array view of the
+// answer's buffer, and cbor-x copies it, 6.5 MB in 25 allocations at 10,001 samples. Instead,
+// its bytes are moved back by up to 7, over the tag and byte-string head just before them
+// (already read by then, and at least 7 bytes long for an array of 64 KiB or more), where a
+// view can start. (Little-endian machines, as every browser's: else cbor-x's own decoding.)
+const LITTLE_ENDIAN = new Uint8Array(new Uint16Array([1]).buffer)[0] === 1;
+if (LITTLE_ENDIAN)
+  addExtension({
+    tag: 86,
+    decode(bytes) {
+      const n = bytes.length;
+      const shift = bytes.byteOffset & 7;
+      const head = 2 + (n < 24 ? 1 : n < 256 ? 2 : n < 65536 ? 3 : 5); // the shortest encoding of both
+      if (shift > head) return new Float64Array(bytes.slice().buffer);
+      const start = bytes.byteOffset - shift;
+      if (shift) new Uint8Array(bytes.buffer).copyWithin(start, bytes.byteOffset, bytes.byteOffset + n);
+      return new Float64Array(bytes.buffer, start, n / 8);
+    },
+  });
 
 // Series holding one value per sample, or [sample][…]; keyed by order ("0", "1", …) for those
 // in ORDERED.
@@ -23,28 +49,48 @@ const ONE_PER_SAMPLE = new Set(['time', 'energy', 'energy_highest']);
 function rowsOf(flat, samples, width) {
   const rows = new Array(samples);
   for (let i = 0; i < samples; i++) rows[i] = flat.subarray(i * width, (i + 1) * width);
-  Object.defineProperty(rows, FLAT, { value: { flat, stride: width } });
   return rows;
 }
 
-// A flat series of `samples` samples: the Float64Array itself for one value a sample, else its
-// per-sample views (mass_matrix: each sample's rows too).
-function shape(key, flat, samples, dof) {
-  if (!(flat instanceof Float64Array)) throw new Error(`series ${key} is not a float64 typed array`);
-  if (ONE_PER_SAMPLE.has(key)) {
-    if (flat.length !== samples) throw new Error(`series ${key} has ${flat.length} numbers for ${samples} samples`);
-    return flat;
+// Shapes owner[key], the flat CBOR series `name` (energy["2"]: owner energy, key "2") of
+// `samples` samples: the Float64Array itself for one value a sample, else its per-sample
+// views, built on first read (mass_matrix: each sample's rows too).
+function shape(owner, key, name, samples, dof) {
+  const flat = owner[key];
+  if (!(flat instanceof Float64Array)) throw new Error(`series ${name} is not a float64 typed array`);
+  if (ONE_PER_SAMPLE.has(name)) {
+    if (flat.length !== samples) throw new Error(`series ${name} has ${flat.length} numbers for ${samples} samples`);
+    return;
   }
-  if (samples === 0) return [];
-  if (flat.length % samples) throw new Error(`series ${key} has ${flat.length} numbers, not a multiple of ${samples} samples`);
+  if (samples === 0) {
+    owner[key] = [];
+    return;
+  }
+  if (flat.length % samples) throw new Error(`series ${name} has ${flat.length} numbers, not a multiple of ${samples} samples`);
   const width = flat.length / samples;
-  const rows = rowsOf(flat, samples, width);
-  if (key === 'mass_matrix' && dof > 0 && width === dof * dof) return rows.map((m) => rowsOf(m, dof, dof));
-  return rows;
+  if (!FLATS.has(owner)) FLATS.set(owner, {});
+  FLATS.get(owner)[key] = { flat, stride: width };
+  let rows = null;
+  Object.defineProperty(owner, key, {
+    get: () => {
+      if (!rows) {
+        rows = rowsOf(flat, samples, width);
+        if (name === 'mass_matrix' && dof > 0 && width === dof * dof) rows = rows.map((m) => rowsOf(m, dof, dof));
+      }
+      return rows;
+    },
+    // a series put in its place is a plain property, which column() then reads
+    set: (value) => {
+      delete FLATS.get(owner)[key];
+      Object.defineProperty(owner, key, { value, writable: true, enumerable: true, configurable: true });
+    },
+    enumerable: true,
+    configurable: true,
+  });
 }
 
-// The energy response from its CBOR bytes, its series as views (see above); throws when the
-// bytes are not such a document.
+// The energy response from its CBOR bytes, its series as views of them (see above: the bytes
+// are rearranged, not to be used again); throws when the bytes are not such a document.
 export function energyFromCbor(bytes) {
   const doc = decode(bytes instanceof Uint8Array ? bytes : new Uint8Array(bytes));
   if (!doc || typeof doc !== 'object' || Array.isArray(doc)) throw new Error('the CBOR answer is not a map');
@@ -52,12 +98,12 @@ export function energyFromCbor(bytes) {
   if (!(doc.time instanceof Float64Array)) throw new Error('the CBOR answer has no float64 time series');
   const samples = doc.time.length;
   const dof = doc.joints?.length ?? 0;
-  for (const key of TOP) if (doc[key] != null) doc[key] = shape(key, doc[key], samples, dof);
+  for (const key of TOP) if (doc[key] != null) shape(doc, key, key, samples, dof);
   for (const key of ORDERED) {
     const byOrder = doc[key];
     if (byOrder == null) continue;
     if (typeof byOrder !== 'object' || Array.isArray(byOrder)) throw new Error(`series ${key} is not keyed by order`);
-    for (const p of Object.keys(byOrder)) byOrder[p] = shape(key, byOrder[p], samples, dof);
+    for (const p of Object.keys(byOrder)) shape(byOrder, p, key, samples, dof);
   }
   Object.defineProperty(doc, ENCODING, { value: 'cbor' });
   return doc;
@@ -66,15 +112,31 @@ export function energyFromCbor(bytes) {
 // The encoding the response came in: 'cbor' or 'json'.
 export const encodingOf = (result) => result?.[ENCODING] ?? 'json';
 
-// Column j of a [sample][j] series (rows of views, or JSON's nested arrays).
-export function column(rows, j) {
-  const f = rows?.[FLAT];
-  if (!f) return rows.map((r) => r[j]);
+// The samples of the [sample][…] series owner[key] as { length, at(i) } (which an Array has
+// too): a CBOR sample's view made when asked for, without building every sample's.
+export function samplesOf(owner, key) {
+  const f = FLATS.get(owner)?.[key];
+  if (!f) return owner[key];
   const { flat, stride } = f;
-  const out = new Float64Array(rows.length);
-  for (let i = 0, k = j; i < out.length; i++, k += stride) out[i] = flat[k];
-  return out;
+  return { length: flat.length / stride, at: (i) => flat.subarray(i * stride, (i + 1) * stride) };
 }
+
+// Column j of the [sample][j] series owner[key] (e.g. column(result, 'q', 1),
+// column(result.generalized_force, '0', j)) as a decimate.js column: a CBOR series read in
+// place, strided in its buffer; a JSON one's gathered from its nested arrays (kept: a result
+// shown again, as the ghost, reuses it).
+const GATHERED = new WeakMap(); // owner → Map(key → [column j])
+export function column(owner, key, j) {
+  const f = FLATS.get(owner)?.[key];
+  if (f) return { data: f.flat, offset: j, stride: f.stride, length: f.flat.length / f.stride };
+  if (!GATHERED.has(owner)) GATHERED.set(owner, new Map());
+  const byKey = GATHERED.get(owner);
+  if (!byKey.has(key)) byKey.set(key, []);
+  return (byKey.get(key)[j] ??= whole(owner[key].map((r) => r[j])));
+}
+
+// Whether owner has the series `key` (without building a CBOR series' samples).
+export const hasSeries = (owner, key) => !!FLATS.get(owner)?.[key] || owner?.[key] != null;
 
 // The JSON document of a result: its numbers in nested arrays as the JSON answer has them
 // (NaN and infinities as null, as JSON has them; −0 kept): what the exports write.
