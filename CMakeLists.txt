@@ -32,12 +32,15 @@ if(APPELL_NATIVE)
   check_cxx_source_compiles("#ifndef __AVX512F__\n#error\n#endif\nint main() {}" APPELL_HAS_AVX512)
   check_cxx_source_compiles("#ifndef __AVX2__\n#error\n#endif\nint main() {}" APPELL_HAS_AVX2)
   unset(CMAKE_REQUIRED_FLAGS)
+  set(APPELL_KERNEL_OPTIONS -march=native)
   if(APPELL_HAS_AVX512)
     set(APPELL_LANES 8)
   elseif(APPELL_HAS_AVX2)
     set(APPELL_LANES 4)
+    # AVX2's instructions and 16 vector registers only, also where AVX-512 is there but turned
+    # off (-DAPPELL_HAS_AVX512=OFF): else its 32 registers would serve the 4-lane kernel.
+    list(APPEND APPELL_KERNEL_OPTIONS -mno-avx512f)
   endif()
-  set(APPELL_KERNEL_OPTIONS -march=native)
 endif()
 message(STATUS "appell: evaluator kernel with ${APPELL_LANES} lanes")
 

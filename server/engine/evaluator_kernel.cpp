@@ -92,10 +92,11 @@ struct Orders {
 
 using Body = EvaluatorLayout::Body;
 
-// The stages of one body's forward pass take and fill arrays, in MATH.md's symbols: Y, V, U and
-// G are the body's own rows of the scratch (what its children and the backward pass read,
-// written in place, restrict-qualified: no other pointer reaches them), the others locals of
-// the pass. Each sum is taken in a local and stored once:
+// The stages of one body's forward pass take and fill arrays, in MATH.md's symbols: Y, V, U, G
+// (and the force wrenches W and energy shares) are the body's own rows of the scratch, what
+// its children and the backward pass read, written in place and restrict-qualified (no other
+// pointer reaches them); the others are locals of the pass. Each sum is taken in a local and
+// stored once:
 //   H, p     the joint frame H_i now: its rotation and origin (a point of the joint axis), base frame
 //   Y[l]     Ŷ_i^(l): the joint's twist (ω, v) in the base frame and its time derivatives (§2)
 //   V[l]     V_i^(l): the body's twist and its time derivatives (§3)
@@ -245,16 +246,16 @@ APPELL_STAGE void forceWrenches(const Body& b, const Vec3<S>* c, const Mat3<S>& 
   for (int k = 0; k < o.forces; ++k) {
     Twist<S> w = k + 1 < o.energies ? G[k + 1] : fieldWrench(b, mc, c, R, Z, k + 2);
     Vec3<S> moment = -m * cross(c[k], g);
-    Vec3<S> bodyMoment;  // in the body frame; none at k = 0
-    bool bodyTerms = false;
-    for (int l = 1; l <= k; ++l) {
-      if (2 * l == k + 2) continue;  // x^(l) × x^(l) = 0
-      const Vec3<S> term = bin[k][l] * momentOfColumns(b.sigma, Z[l], Z[k + 2 - l]);
-      bodyMoment = bodyTerms ? bodyMoment + term : term;
-      bodyTerms = true;
-      moment += (bin[k][l] * m) * cross(c[l], c[k + 2 - l]);
+    if (k > 0) {  // the terms a = 1..k (a = 1 is never x^(a) × x^(a) for k ≥ 1); their body part in the body frame
+      Vec3<S> bodyMoment = bin[k][1] * momentOfColumns(b.sigma, Z[1], Z[k + 1]);
+      moment += (bin[k][1] * m) * cross(c[1], c[k + 1]);
+      for (int l = 2; l <= k; ++l) {
+        if (2 * l == k + 2) continue;  // x^(l) × x^(l) = 0
+        bodyMoment += bin[k][l] * momentOfColumns(b.sigma, Z[l], Z[k + 2 - l]);
+        moment += (bin[k][l] * m) * cross(c[l], c[k + 2 - l]);
+      }
+      moment += R * bodyMoment;
     }
-    if (bodyTerms) moment += R * bodyMoment;
     w.w += moment;
     if (k == 0) w.v = w.v - m * g;
     W[k] = w;

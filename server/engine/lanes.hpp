@@ -22,8 +22,10 @@ struct alignas(kLanes * sizeof(double)) Lanes {
 
 // The floating-point operations of the kernel, counted: a build with APPELL_COUNT_FLOPS (the
 // tool appell_flops, tests/bench/flop_count.cpp) adds each lane-wide +, − or × here, kLanes
-// FLOPs each (a fused multiply-add is two), but a scaling by 1 (a binomial coefficient C(n, 0),
-// which the compiler folds); otherwise the count compiles away.
+// FLOPs each (a fused multiply-add is two), but a scaling by exactly 1: the binomial
+// coefficients C(n, 0) = C(n, n), constants the unrolled pass folds. (A model's own constants
+// that are exactly 1 are multiplied all the same and would go uncounted: the tool counts
+// random chains, which have none.) Otherwise the count compiles away.
 #ifdef APPELL_COUNT_FLOPS
 inline long long laneOperations = 0;
 #define APPELL_COUNT_LANE_OPERATION() (++::appell::engine::laneOperations)

@@ -1,7 +1,7 @@
 // Small 3D types over a scalar S that is either double (one sample) or Lanes (kLanes
 // samples side by side in one SIMD register, lanes.hpp): the fused evaluation is written once
-// for both. One sample's 3-vectors are packed too: Vec3<double> holds (x, y, z, 0) in one
-// 4-double register, with its own operations at the end. Included by the evaluator's files
+// for both. With AVX (4 or 8 lanes) one sample's 3-vectors are packed too: Vec3<double> holds
+// (x, y, z, 0) in one 4-double register, with its own operations at the end. Included by the evaluator's files
 // only; the packed operations return vector registers, whose calling convention depends on
 // the instruction set a file is built for, so they are called from the kernel alone.
 #pragma once
@@ -15,8 +15,8 @@
 
 namespace appell::engine {
 
-// A 3-vector: for Lanes, one register per component (kLanes samples); for one sample,
-// Vec3<double> below packs (x, y, z, 0) into one 4-double register.
+// A 3-vector: for Lanes, one register per component (kLanes samples); for one sample with
+// AVX, Vec3<double> below packs (x, y, z, 0) into one 4-double register.
 template <class S>
 struct Vec3 {
   S x, y, z;

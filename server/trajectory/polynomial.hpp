@@ -33,7 +33,7 @@ class PolynomialMove final : public Trajectory {
   double duration_;
   Eigen::MatrixXd coefficients_;  // n × (degree + 1): q_i(s) = Σ_c coefficients_(i, c) s^c, s = t/T
   // [k]: (degree + 1) × n, row c = coefficients_.col(c) · c (c−1) … (c−k+1), the coefficients of
-  // d^k q/ds^k (rows below k unused): row-major per joint, for Horner's rule joint by joint.
+  // d^k q/ds^k (rows below k unused): a joint's a column, contiguous for Horner's rule.
   std::vector<Eigen::MatrixXd> derivativeCoefficients_;
   double timeScale_[10] = {};     // T^−k, k ≤ degree
 };

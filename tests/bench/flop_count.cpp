@@ -5,8 +5,9 @@
 // lane-wide operation is one operation per sample; a fused multiply-add counts as two.
 // sin and cos (libmvec, two calls per joint) are listed apart, not counted.
 //
-// The count depends on the tree's shape and the orders only, not on the numbers: a serial
-// chain of 5 revolute joints has the FANUC's count.
+// What the pass executes depends on the tree's shape and the orders only, not on the numbers:
+// a serial chain of 5 revolute joints executes what the FANUC does. The chains here are random
+// (no constant exactly 1, which the counter would take for a folded binomial: lanes.hpp).
 //
 // Run: build/tests/appell_flops [robot=ns ...]  with the batched ns per sample that
 // appell_bench printed for a robot (fanuc_lrmate200ic5h, chain7, ...), it also prints the

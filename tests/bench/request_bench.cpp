@@ -91,8 +91,8 @@ void cborTotal(benchmark::State& state) {
   state.counters["MB"] = static_cast<double>(bytes) / 1e6;
 }
 
-// The floor under `encoding`: every number of the same response written by writeJsonNumber
-// (std::to_chars) into one buffer, with a comma each, and no document around them.
+// The floor under `encoding`: every number of the same response's series written by
+// writeJsonNumber (std::to_chars) into one buffer, with a comma each, and no document around them.
 void numbersOnly(benchmark::State& state) {
   const json document = json::from_cbor(api::energyCbor(seedEvaluation(), std::size_t(1) << 30), true, true,
                                         json::cbor_tag_handler_t::ignore);
