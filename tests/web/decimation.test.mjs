@@ -5,7 +5,11 @@
 // resolution again (each sample of it). Numbers are compared with the API's JSON answer to the same request.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { liveServerAndBrowser, openPage, idle, postEnergy } from './harness.mjs';
+import { createRequire } from 'node:module';
+import path from 'node:path';
+import { liveServerAndBrowser, openPage, idle, postEnergy, WEB } from './harness.mjs';
+
+const uPlot = createRequire(path.join(WEB, 'package.json'))('uplot');
 
 const live = liveServerAndBrowser();
 
@@ -67,6 +71,17 @@ function nearest(time, t) {
   let best = 0;
   for (let i = 1; i < time.length; i++) if (Math.abs(time[i] - t) < Math.abs(time[best] - t)) best = i;
   return best;
+}
+
+// A chart's y range of its values min..max (web/js/plots.js padRange).
+function padRange(min, max) {
+  if (min === max) {
+    const d = Math.abs(min) > 0 ? Math.abs(min) * 0.1 : 1;
+    return [min - d, max + d];
+  }
+  const pad = (max - min) * 0.06;
+  const lo = min >= 0 && min - pad < 0 ? 0 : min - pad;
+  return uPlot.rangeNum(lo, max + pad, 0, true);
 }
 
 test('decimated for drawing, every series keeps its exact minimum and maximum, and draws real samples only', async () => {
@@ -197,6 +212,109 @@ test('the legend reads the full-resolution sample nearest the cursor, hovered or
   assert.ok(whole.x.length < SAMPLES / 4, `${whole.x.length} points drawn`);
   assert.equal(min(whole.y), min(q0));
   assert.equal(max(whole.y), max(q0));
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+// uPlot fires its setScale hook (where a drag's zoom is taken) inside the dragged chart's own
+// commit: what the chart paints is read back, the rows of its data it drew and its y range.
+test('a drag-zoom paints the chart dragged and the others over the samples of the range shown, their y range from those samples', async () => {
+  const { page, problems } = await seedPageAt(SAMPLES);
+  const request = await page.evaluate(() => window.appell.state.request);
+  const { body } = await postEnergy(live.server, request);
+  const api = apiTables(body);
+  const over = await page.locator('figure[data-chart="energy-2"] .u-over').boundingBox();
+  const y = over.y + over.height / 2;
+  const drag = async (from, to) => {
+    await page.mouse.move(over.x + over.width * from, y);
+    await page.mouse.down();
+    await page.mouse.move(over.x + over.width * to, y, { steps: 5 });
+    await page.mouse.up();
+  };
+  // what chart id paints over the range shown: every series from its first sample in the
+  // range to its last, the y scale padRange of the shown series' samples there
+  const checkPainted = async (id, label) => {
+    const cols = await page.evaluate((id) => {
+      let s = 1;
+      while (window.appell.plotted(id, s, 0) !== undefined) s++;
+      return s - 1;
+    }, id);
+    let lo = Infinity, hi = -Infinity, range = null;
+    for (let s = 1; s <= cols; s++) {
+      const d = await page.evaluate(({ id, s }) => window.appell.drawn(id, s), { id, s });
+      range ??= { min: d.min, max: d.max };
+      const inRange = body.time.flatMap((t, i) => (t >= d.min && t <= d.max ? [i] : []));
+      assert.deepEqual(d.idxs, [d.x.indexOf(body.time[inRange[0]]), d.x.indexOf(body.time[inRange[inRange.length - 1]])], `${label}: ${id}, series ${s}: the rows painted (${d.x.length} drawn)`);
+      assert.ok(d.idxs[0] >= 0 && d.idxs[1] > d.idxs[0]);
+      if (d.shown) for (const i of inRange) (lo = Math.min(lo, api[id][s][i])), (hi = Math.max(hi, api[id][s][i]));
+      if (s === cols) assert.deepEqual([d.ymin, d.ymax], padRange(lo, hi), `${label}: ${id}, the y range of the samples shown (${lo} … ${hi})`);
+    }
+    return range;
+  };
+  const ids = ['energy-2', 'force-0', 'motion-qdd'];
+  for (const [from, to] of [[0.4, 0.44], [0.2, 0.6], [0.02, 0.03]]) {
+    await drag(from, to);
+    const label = `zoomed over ${from}..${to} of the width`;
+    const ranges = [];
+    for (const id of ids) ranges.push(await checkPainted(id, label));
+    for (const r of ranges) assert.deepEqual(r, ranges[0], `${label}: one range shown`);
+    assert.ok(ranges[0].min > body.time[0] && ranges[0].max < body.time[SAMPLES - 1], `${label}: ${ranges[0].min} … ${ranges[0].max}`);
+    // double-click: the whole move again, painted whole
+    await page.mouse.dblclick(over.x + over.width * 0.5, y);
+    for (const id of ids) {
+      const r = await checkPainted(id, `${label}, then double-clicked`);
+      assert.deepEqual(r, { min: body.time[0], max: body.time[SAMPLES - 1] });
+    }
+  }
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+// A joined table (the ghost on other times, a measurement) has no value for a series at the
+// other tables' times: each series reads its own sample nearest the cursor.
+test('with the ghost on other times (another sample count, then another duration) and a measurement, every series reads its own sample nearest the cursor', async () => {
+  const presets = await (await fetch(live.server.url + 'api/v1/presets')).json();
+  const request = structuredClone(presets.find((p) => p.id === 'negrean2015').request);
+  const times = Array.from({ length: 15 }, (_, k) => 0.0137 + 0.05 * k);
+  request.sensor = { link: 'flange', point: [0, 0, 0], axis: [0, 0, 1], measured: { times, values: times.map((t) => 9.81 + Math.sin(7 * t)) } };
+  const hash = Buffer.from(JSON.stringify(request)).toString('base64url');
+  const { page, problems } = await openPage(live.browser.context, `${live.server.url}#request=${hash}`);
+  await idle(page);
+  assert.ok(await page.isChecked('#compare'));
+  // E(2) on a log axis too (its values ≤ 0 are gaps, null, not a table's holes)
+  await page.click('figure[data-chart="energy-2"] .log-toggle');
+  for (const [field, value] of [['#traj-samples', '151'], ['#traj-duration', '0.9']]) {
+    await page.fill(field, value);
+    await page.click('#compute');
+    await idle(page);
+    const requests = await page.evaluate(() => ({ now: window.appell.state.request, ghost: window.appell.state.ghost?.request }));
+    const now = (await postEnergy(live.server, requests.now)).body;
+    const ghost = (await postEnergy(live.server, requests.ghost)).body;
+    assert.notEqual(now.time.length === ghost.time.length && now.time.every((t, i) => t === ghost.time[i]), true, 'the ghost on other times');
+    // each chart's series (after time): [its times, its values]
+    const joints = now.joints.map((_, j) => j);
+    const expected = { sensor: [[now.time, now.sensor.reading], [now.sensor.measured.time, now.sensor.measured.value], [now.sensor.measured.time, now.sensor.measured.model]] };
+    for (const p of Object.keys(now.energy)) expected[`energy-${p}`] = [[now.time, now.energy[p]], [now.time, now.energy_highest[p]], [ghost.time, ghost.energy[p]]];
+    expected['energy-2'] = expected['energy-2'].map(([t, v]) => [t, v.map((x) => (x > 0 ? x : null))]);
+    expected['motion-q'] = [...joints.map((j) => [now.time, col(now.q, j)]), ...joints.map((j) => [ghost.time, col(ghost.q, j)])];
+    const end = now.time[now.time.length - 1];
+    for (let n = 0; n < 40; n++) {
+      await page.evaluate((t) => window.appell.setTime(t), (end * (n + 0.37)) / 40);
+      const read = await page.evaluate((ids) => Object.fromEntries(ids.map((id) => [id, { r: window.appell.readout(id), at: window.appell.cursorTimes()[id] }])), Object.keys(expected));
+      for (const [id, series] of Object.entries(expected)) {
+        const { r, at } = read[id];
+        assert.equal(r.values.length, series.length + 1, id);
+        for (const [s, [t, v]] of series.entries()) {
+          const want = v[nearest(t, at)];
+          const where = `${field} ${value}, ${id}, series ${s + 1} at t = ${at}`;
+          assert.equal(r.values[s + 1], want, `${where}: the value read`);
+          const shown = r.legend[s + 1];
+          if (want == null) assert.equal(shown, '—', where);
+          else assert.ok(Math.abs(Number(shown) - want) <= 5e-4 * Math.abs(want), `${where}: legend ${shown}, API ${want}`);
+        }
+      }
+    }
+  }
   assert.deepEqual(problems, []);
   await page.close();
 });

@@ -300,3 +300,20 @@ test('knots 40 shows the server’s refusal (422 invalid_value) by the knots fie
   assert.deepEqual(unexpected(problems, api.status), []);
   await page.close();
 });
+
+test('an edit while a Compute runs disables Optimize only as long as it runs', async () => {
+  const { page, problems } = await seedPage();
+  const seen = await page.evaluate(async () => {
+    const optimize = document.getElementById('optimize');
+    document.getElementById('compute').click();
+    // an edit (the same value) while it runs: syncOptimize keeps Optimize off while busy
+    document.querySelector('input[data-field="/trajectory/goal/2"]').dispatchEvent(new Event('input', { bubbles: true }));
+    const during = { busy: window.appell.state.busy, disabled: optimize.disabled };
+    await window.appell.idle();
+    return { during, after: optimize.disabled, unavailable: optimize.dataset.unavailable };
+  });
+  assert.deepEqual(seen, { during: { busy: true, disabled: true }, after: false, unavailable: 'false' });
+  assert.ok(await page.isEnabled('#optimize'));
+  assert.deepEqual(problems, []);
+  await page.close();
+});

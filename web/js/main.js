@@ -430,6 +430,8 @@ function setBusy(on, optimizing = false) {
   clearTimeout(busyTimer);
   if (on) busyTimer = setTimeout(() => showBusy(true, optimizing), BUSY_VISUALS_MS);
   else if (busyShown) showBusy(false);
+  // (an edit while it ran disabled Optimize: syncOptimize reads state.busy)
+  else $('optimize').disabled = $('optimize').dataset.unavailable === 'true';
 }
 
 function showBusy(on, optimizing = false) {
@@ -863,11 +865,12 @@ window.appell = {
     const col = plots.charts.find((c) => c.id === chart)?.full[series];
     return col && valueAt(col, i);
   },
-  // what a chart draws: its uPlot data (the full table decimated to its width), { x, y }, and
-  // the time range shown, { min, max }
+  // what a chart draws: its uPlot data (the full table decimated to its width), { x, y }, the
+  // time range shown, { min, max }, the rows of the data uPlot painted for the series last,
+  // idxs [first, last], whether it is shown and the y scale, { ymin, ymax }
   drawn: (chart, series) => {
     const u = plots.charts.find((c) => c.id === chart)?.u;
-    return u && { x: Array.from(u.data[0]), y: Array.from(u.data[series], (v) => v ?? null), min: u.scales.x.min, max: u.scales.x.max };
+    return u && { x: Array.from(u.data[0]), y: Array.from(u.data[series], (v) => v ?? null), min: u.scales.x.min, max: u.scales.x.max, idxs: [...u.series[series].idxs], shown: u.series[series].show, ymin: u.scales.y.min, ymax: u.scales.y.max };
   },
   // a chart's legend as shown, and the sample it reads (full table): { index, values, legend }
   readout: (chart) => plots.readout(chart),

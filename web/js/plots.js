@@ -252,15 +252,17 @@ export class Plots {
   addChart(hostId, spec) {
     const host = document.getElementById(hostId);
     const log = !!this.logScale[spec.id];
-    let full = joined(spec.tables);
+    const holes = !sameTimes(spec.tables); // (joined on the union of the tables' times)
+    let full = joined(spec.tables, !holes);
     // (Array.from: a series may be a Float64Array, which cannot hold the gaps)
-    if (log) full = [full[0], ...full.slice(1).map((col) => whole(Array.from(valuesOf(col), (v) => (v != null && v > 0 ? v : null))))];
+    // (a joined table's holes, undefined, kept as such: sampleAtCursor steps over them)
+    if (log) full = [full[0], ...full.slice(1).map((col) => whole(Array.from(valuesOf(col), (v) => (v === undefined ? v : v > 0 ? v : null))))];
     // what makes the uPlot (functions aside: a series' `readout` is read from the chart)
     const key = JSON.stringify([spec.title, spec.yLabel, spec.series, spec.bands, spec.yRange, spec.height, spec.logToggle, spec.highestToggle, log]);
     const former = this.reusable?.get(spec.id);
     this.reusable?.delete(spec.id);
     if (former?.key === key) {
-      Object.assign(former, { full, readouts: spec.series.map((s) => s.readout) });
+      Object.assign(former, { full, holes, readouts: spec.series.map((s) => s.readout) });
       const peak = former.el.querySelector('.chart-peak');
       if (peak && spec.peak) this.showPeak(peak, spec.peak);
       this.place(host, former.el);
@@ -322,10 +324,10 @@ export class Plots {
     // every chart is as wide as the first (one column): no layout read per chart
     const width = (this.chartWidth ??= Math.max(200, body.clientWidth || host.clientWidth || 400));
     // series drawn as points keep every one (decimation is for lines)
-    const c = { id: spec.id, el, body, key, full, readouts: spec.series.map((s) => s.readout), keep: [false, ...spec.series.map((s) => !!s.points?.show)], buckets: bucketsFor(width) };
-    // the legend: the sample nearest the cursor, at full resolution (not the decimated point)
-    const readout = (format) => (u, v, si, idx) => {
-      const k = idx == null || !c.u ? null : this.sampleAtCursor(c);
+    const c = { id: spec.id, el, body, key, full, holes, readouts: spec.series.map((s) => s.readout), keep: [false, ...spec.series.map((s) => !!s.points?.show)], buckets: bucketsFor(width) };
+    // the legend: series s's sample nearest the cursor, at full resolution (not the decimated point)
+    const readout = (s, format) => (u, v, si, idx) => {
+      const k = idx == null || !c.u ? null : this.sampleAtCursor(c, s);
       return k == null ? '—' : format(k);
     };
     const opts = {
@@ -341,12 +343,12 @@ export class Plots {
         { label: spec.yLabel, labelSize: 16, labelFont: LABEL_FONT, font: FONT, size: 50, gap: 3, values: (u, vals) => (log ? sparse(vals) : vals.map(tick)), grid: { stroke: '#e6e9ee', width: 1 }, ticks: { stroke: '#c9cfd6', width: 1, size: 4 } },
       ],
       series: [
-        { label: 't', value: readout((k) => `${valueAt(c.full[0], k).toFixed(3)} s`) },
+        { label: 't', value: readout(0, (k) => `${valueAt(c.full[0], k).toFixed(3)} s`) },
         ...spec.series.map(({ readout: own, ...s }, i) => ({
           spanGaps: true,
           points: { show: false },
           ...s,
-          value: readout((k) => c.readouts[i]?.(k) ?? fmt(valueAt(c.full[i + 1], k), 4)),
+          value: readout(i + 1, (k) => c.readouts[i]?.(k) ?? fmt(valueAt(c.full[i + 1], k), 4)),
           ...(log ? { fill: undefined } : {}),
         })),
       ],
@@ -423,12 +425,17 @@ export class Plots {
     return pick(c.full, indices);
   }
 
-  // Chart c drawn again for the range shown (after a zoom, or at another width).
-  redraw(c) {
+  // Chart c drawn again for the range shown (after a zoom, or at another width: size), at
+  // once: in uPlot's batch() its commit, and so its setScale hook, runs within, where
+  // zoomSync tells onScale that this is no zoom of the user's.
+  redraw(c, size = null) {
     this.zoomSync = true;
     try {
-      c.u.setData(this.shown(c), false);
-      c.u.setScale('x', this.range());
+      c.u.batch(() => {
+        if (size) c.u.setSize(size);
+        c.u.setData(this.shown(c), false);
+        c.u.setScale('x', this.range());
+      });
     } finally {
       this.zoomSync = false;
     }
@@ -441,7 +448,9 @@ export class Plots {
     const zoom = min <= this.extent[0] && max >= this.extent[1] ? null : { min, max };
     // a chart's own first draw (or any redraw at the range shown) is no zoom
     if (zoom?.min === this.zoom?.min && zoom?.max === this.zoom?.max) return;
-    this.setZoom(zoom);
+    // uPlot fires this hook inside u's own commit (setScales()), which would drop the data and
+    // scale set on u now and draw its new data at the old data's indices: zoom once it is done
+    queueMicrotask(() => this.setZoom(zoom));
   }
 
   setZoom(zoom) {
@@ -450,13 +459,23 @@ export class Plots {
     this.setCursorTime(this.t);
   }
 
-  // The full table's sample nearest chart c's cursor.
-  sampleAtCursor(c) {
+  // The row of chart c's full table nearest its cursor (s = 0), or the row of series s's own
+  // sample nearest it: a table joined of tables on other times (the ghost's, a measurement's)
+  // has no value (undefined) for s in the rows of the others' times, so the rows are stepped
+  // out from the nearest one each way to s's nearest sample on either side.
+  sampleAtCursor(c, s = 0) {
     const x = c.full[0].data;
     const t = c.u.posToVal(c.u.cursor.left, 'x');
     if (!(x.length > 0) || !Number.isFinite(t)) return null;
+    const nearer = (a, b) => (b < x.length && (a < 0 || x[b] - t < t - x[a]) ? b : a); // ties: a, the earlier
     const k = searchSorted(x, t);
-    return k === 0 || (k < x.length && x[k] - t < t - x[k - 1]) ? k : k - 1;
+    const row = nearer(k - 1, k);
+    const col = c.full[s];
+    if (s === 0 || valueAt(col, row) !== undefined) return row;
+    let a = k - 1, b = k;
+    while (a >= 0 && valueAt(col, a) === undefined) a--;
+    while (b < x.length && valueAt(col, b) === undefined) b++;
+    return a < 0 && b >= x.length ? null : nearer(a, b);
   }
 
   setCursorTime(t) {
@@ -473,8 +492,9 @@ export class Plots {
     try {
       u.setCursor({ left: u.valToPos(this.t, 'x'), top: u.bbox.height / (2 * (window.devicePixelRatio || 1)) });
       // uPlot updates the legend when the cursor reaches another point it draws; the legend
-      // reads the full table, whose nearest sample may change in between
-      if (c.decimated) u.setLegend();
+      // reads the full table, whose nearest sample (a series' own, in a joined one) may change
+      // in between
+      if (c.decimated || c.holes) u.setLegend();
     } finally {
       this.programmatic = false;
     }
@@ -488,7 +508,8 @@ export class Plots {
     const k = c.u.cursor.left >= 0 ? this.sampleAtCursor(c) : null;
     return {
       index: k,
-      values: k == null ? null : c.full.map((col) => valueAt(col, k) ?? null),
+      // (each series' at its own nearest sample: see sampleAtCursor)
+      values: k == null ? null : c.full.map((col, s) => valueAt(col, this.sampleAtCursor(c, s)) ?? null),
       legend: [...c.u.root.querySelectorAll('.u-legend .u-series .u-value')].map((e) => e.textContent),
     };
   }
@@ -505,12 +526,13 @@ export class Plots {
 
   resize() {
     this.chartWidth = null;
-    for (const c of this.charts) {
-      const w = c.body.clientWidth;
+    // (every width read before any chart is redrawn, which resizes it at once: one layout)
+    const widths = this.charts.map((c) => c.body.clientWidth);
+    for (const [n, c] of this.charts.entries()) {
+      const w = widths[n];
       if (w > 0 && Math.abs(w - c.u.width) > 1) {
-        c.u.setSize({ width: w, height: c.u.height });
         c.buckets = bucketsFor(w);
-        this.redraw(c);
+        this.redraw(c, { width: w, height: c.u.height });
       }
     }
     this.setCursorTime(this.t);
@@ -520,11 +542,17 @@ export class Plots {
 // Tables [[x, ys…], …] (each y an array or a decimate.js column) as one table of columns on
 // the union of their x (uPlot.join); on the same x (the ghost of a move sampled alike), the
 // columns are kept as they are.
-function joined(tables) {
+function joined(tables, same = sameTimes(tables)) {
   const x = tables[0][0];
   const asColumn = (y) => (Array.isArray(y) || ArrayBuffer.isView(y) ? whole(y) : y);
-  if (tables.every(([t]) => t === x || (t.length === x.length && t.every((v, i) => v === x[i])))) return [whole(x), ...tables.flatMap(([, ...ys]) => ys.map(asColumn))];
+  if (same) return [whole(x), ...tables.flatMap(([, ...ys]) => ys.map(asColumn))];
   return uPlot.join(tables.map(([t, ...ys]) => [t, ...ys.map((y) => valuesOf(asColumn(y)))])).map(whole);
+}
+
+// Whether tables [[x, ys…], …] are all on the same x.
+function sameTimes(tables) {
+  const x = tables[0][0];
+  return tables.every(([t]) => t === x || (t.length === x.length && t.every((v, i) => v === x[i])));
 }
 
 // Decimation buckets for a chart `width` CSS pixels wide: one a device pixel.
