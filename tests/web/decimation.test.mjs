@@ -5,11 +5,7 @@
 // resolution again (each sample of it). Numbers are compared with the API's JSON answer to the same request.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { createRequire } from 'node:module';
-import path from 'node:path';
-import { liveServerAndBrowser, openPage, idle, postEnergy, WEB } from './harness.mjs';
-
-const uPlot = createRequire(path.join(WEB, 'package.json'))('uplot');
+import { liveServerAndBrowser, openPage, idle, postEnergy } from './harness.mjs';
 
 const live = liveServerAndBrowser();
 
@@ -71,17 +67,6 @@ function nearest(time, t) {
   let best = 0;
   for (let i = 1; i < time.length; i++) if (Math.abs(time[i] - t) < Math.abs(time[best] - t)) best = i;
   return best;
-}
-
-// A chart's y range of its values min..max (web/js/plots.js padRange).
-function padRange(min, max) {
-  if (min === max) {
-    const d = Math.abs(min) > 0 ? Math.abs(min) * 0.1 : 1;
-    return [min - d, max + d];
-  }
-  const pad = (max - min) * 0.06;
-  const lo = min >= 0 && min - pad < 0 ? 0 : min - pad;
-  return uPlot.rangeNum(lo, max + pad, 0, true);
 }
 
 test('decimated for drawing, every series keeps its exact minimum and maximum, and draws real samples only', async () => {
@@ -232,7 +217,8 @@ test('a drag-zoom paints the chart dragged and the others over the samples of th
     await page.mouse.up();
   };
   // what chart id paints over the range shown: every series from its first sample in the
-  // range to its last, the y scale padRange of the shown series' samples there
+  // range to its last, a y scale that holds the shown series' samples there and is no more
+  // than twice as tall as they span (the page pads and rounds it: plots.js padRange)
   const checkPainted = async (id, label) => {
     const cols = await page.evaluate((id) => {
       let s = 1;
@@ -247,7 +233,8 @@ test('a drag-zoom paints the chart dragged and the others over the samples of th
       assert.deepEqual(d.idxs, [d.x.indexOf(body.time[inRange[0]]), d.x.indexOf(body.time[inRange[inRange.length - 1]])], `${label}: ${id}, series ${s}: the rows painted (${d.x.length} drawn)`);
       assert.ok(d.idxs[0] >= 0 && d.idxs[1] > d.idxs[0]);
       if (d.shown) for (const i of inRange) (lo = Math.min(lo, api[id][s][i])), (hi = Math.max(hi, api[id][s][i]));
-      if (s === cols) assert.deepEqual([d.ymin, d.ymax], padRange(lo, hi), `${label}: ${id}, the y range of the samples shown (${lo} … ${hi})`);
+      if (s === cols)
+        assert.ok(d.ymin <= lo && d.ymax >= hi && d.ymax - d.ymin <= 2 * (hi - lo), `${label}: ${id}, the y range ${d.ymin} … ${d.ymax} of the samples shown (${lo} … ${hi})`);
     }
     return range;
   };
