@@ -9,6 +9,7 @@
 #include <map>
 #include <set>
 #include <span>
+#include <system_error>
 
 #include "api/json_fields.hpp"
 #include "api/json_text.hpp"
@@ -535,7 +536,8 @@ json energyDocument(const EnergyEvaluation& e) {
 
 // The members in key order, as nlohmann::json (a sorted map) writes them: literal text, and the
 // series' arrays, written a block of samples at a time.
-EnergyTextStream::EnergyTextStream(std::shared_ptr<const EnergyEvaluation> evaluation) : e_(std::move(evaluation)) {
+EnergyTextStream::EnergyTextStream(std::shared_ptr<const EnergyEvaluation> evaluation, std::size_t pieceBytes)
+    : e_(std::move(evaluation)), pieceBytes_(std::max<std::size_t>(1, pieceBytes)) {
   const EnergyEvaluation& e = *e_;
   std::map<std::string, std::vector<Step>> members;
   for (const auto& [key, value] : e.fixed.items()) members[key].push_back({jsonText(value), {}});
@@ -569,31 +571,75 @@ EnergyTextStream::EnergyTextStream(std::shared_ptr<const EnergyEvaluation> evalu
   steps_.push_back({"}", {}});
 }
 
-EnergyTextStream::~EnergyTextStream() = default;
+EnergyTextStream::~EnergyTextStream() {
+  if (ahead_.valid()) ahead_.wait();
+}
 
-bool EnergyTextStream::next(std::string& out, std::size_t bytes) {
-  const std::size_t start = out.size();
+// The end of the piece that starts at `from`: about pieceBytes_ of text, at ~20 bytes a number.
+EnergyTextStream::Cursor EnergyTextStream::pieceEnd(Cursor from) const {
   const std::size_t samples = e_->time.size();
-  while (step_ < steps_.size() && out.size() - start < bytes) {
-    const Step& step = steps_[step_];
+  std::size_t bytes = 0;
+  Cursor c = from;
+  while (c.step < steps_.size() && bytes < pieceBytes_) {
+    const Step& step = steps_[c.step];
     if (!step.part.holdsSeries()) {
-      out += step.text;
-      ++step_;
+      bytes += step.text.size();
+      c = {c.step + 1, 0};
       continue;
     }
-    if (sample_ == 0) out += '[';
     const std::size_t perSample = numbersPerSample(step.part) * 20 + 2;
-    const std::size_t block = std::max<std::size_t>(1, (bytes - std::min(bytes, out.size() - start)) / perSample);
-    const std::size_t to = std::min(samples, sample_ + block);
-    appendSamples(out, step.part, sample_, to, step.part.values == &time_ ? kShortestDigits : e_->precision);
-    sample_ = to;
-    if (sample_ == samples) {
-      out += ']';
-      sample_ = 0;
-      ++step_;
+    const std::size_t to = std::min(samples, c.sample + std::max<std::size_t>(1, (pieceBytes_ - bytes) / perSample));
+    bytes += (to - c.sample) * perSample;
+    c = to == samples ? Cursor{c.step + 1, 0} : Cursor{c.step, to};
+  }
+  return c;
+}
+
+// The text from `from` up to `to`: literal steps whole, series from their samples on.
+void EnergyTextStream::write(Cursor from, Cursor to, std::string& out) const {
+  const std::size_t samples = e_->time.size();
+  for (Cursor c = from; c.step < to.step || (c.step == to.step && c.sample < to.sample);) {
+    const Step& step = steps_[c.step];
+    if (!step.part.holdsSeries()) {
+      out += step.text;
+      c = {c.step + 1, 0};
+      continue;
+    }
+    const std::size_t end = c.step == to.step ? to.sample : samples;
+    if (c.sample == 0) out += '[';
+    appendSamples(out, step.part, c.sample, end, step.part.values == &time_ ? kShortestDigits : e_->precision);
+    if (end < samples) {
+      c.sample = end;
+      continue;
+    }
+    out += ']';
+    c = {c.step + 1, 0};
+  }
+}
+
+bool EnergyTextStream::next(std::string& out) {
+  if (ahead_.valid()) {  // written meanwhile
+    if (out.empty()) out = ahead_.get();
+    else out += ahead_.get();
+    cursor_ = aheadEnd_;
+    return true;
+  }
+  if (cursor_.step >= steps_.size()) return false;
+  const Cursor end = pieceEnd(cursor_);
+  if (end.step < steps_.size()) {
+    aheadEnd_ = pieceEnd(end);
+    try {
+      ahead_ = std::async(std::launch::async, [this, end, to = aheadEnd_] {
+        std::string piece;
+        write(end, to, piece);
+        return piece;
+      });
+    } catch (const std::system_error&) {  // no thread to be had: this piece alone, here
     }
   }
-  return out.size() > start;
+  write(cursor_, end, out);
+  cursor_ = end;
+  return true;
 }
 
 std::size_t EnergyTextStream::bound() const {
@@ -610,7 +656,7 @@ std::string energyText(const EnergyEvaluation& evaluation) {
   EnergyTextStream stream(std::shared_ptr<const EnergyEvaluation>(&evaluation, [](const EnergyEvaluation*) {}));
   std::string out;
   out.reserve(stream.bound());
-  while (stream.next(out, std::numeric_limits<std::size_t>::max())) {
+  while (stream.next(out)) {
   }
   return out;
 }

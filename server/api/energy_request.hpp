@@ -5,6 +5,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <cstdint>
+#include <future>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -91,26 +92,36 @@ std::string energyText(const EnergyEvaluation& evaluation);
 
 struct SeriesPart;  // energy_request.cpp: one series (or one order of it) over the samples
 
-// The same text in pieces, for a response streamed as it is written (a piece holds whole
-// blocks of samples): what energyText concatenates.
+// The same text in pieces, for a response streamed as it is written: what energyText
+// concatenates. A piece holds whole samples of a series and is about pieceBytes long (at least
+// one sample); each second piece is written on another thread while the one before it is
+// written and sent, so that formatting the numbers (std::to_chars, most of the time) takes two cores.
 class EnergyTextStream {
  public:
-  explicit EnergyTextStream(std::shared_ptr<const EnergyEvaluation> evaluation);
-  ~EnergyTextStream();
+  explicit EnergyTextStream(std::shared_ptr<const EnergyEvaluation> evaluation, std::size_t pieceBytes = std::size_t{1} << 20);
+  ~EnergyTextStream();  // waits for a piece being written ahead
   EnergyTextStream(const EnergyTextStream&) = delete;
   EnergyTextStream& operator=(const EnergyTextStream&) = delete;
-  // Appends the next piece, about `bytes` long (at least one sample of a series); false, with
-  // nothing appended, once the text is complete.
-  bool next(std::string& out, std::size_t bytes = std::size_t{1} << 20);
+  // Appends the next piece; false, with nothing appended, once the text is complete.
+  bool next(std::string& out);
   // The most the whole text can take (bytes).
   std::size_t bound() const;
 
  private:
   struct Step;
+  struct Cursor {  // what comes next: steps_[step], from sample `sample` of a series
+    std::size_t step = 0, sample = 0;
+  };
+  Cursor pieceEnd(Cursor from) const;
+  void write(Cursor from, Cursor to, std::string& out) const;
+
   std::shared_ptr<const EnergyEvaluation> e_;
+  std::size_t pieceBytes_;
   Eigen::VectorXd time_;
   std::vector<Step> steps_;
-  std::size_t step_ = 0, sample_ = 0;
+  Cursor cursor_;
+  std::future<std::string> ahead_;  // the piece after the last one returned, being written; it ends at aheadEnd_
+  Cursor aheadEnd_;
 };
 
 // The response as CBOR (RFC 8949): the same document, every series one typed array (RFC 8746

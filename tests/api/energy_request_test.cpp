@@ -366,6 +366,35 @@ TEST(EnergyResponseText, ParsesToTheDocumentBitForBit) {
   EXPECT_TRUE(energyOf(tuned).contains("tuning"));
 }
 
+// Pieces written on two threads, of any size, join to the one text: every boundary (inside a
+// series, between series, in the literal text) falls somewhere in these.
+TEST(EnergyResponseText, PiecesOfAnySizeJoinToTheText) {
+  json rounded = fanucRequest(201);
+  rounded["precision"] = 5;
+  for (const json& request : {fanucRequest(201), rounded}) {
+    const auto evaluation =
+        std::make_shared<const api::EnergyEvaluation>(api::evaluateEnergy(api::readEnergyRequest(request, bundledCatalog())));
+    const std::string text = api::energyText(*evaluation);
+    ASSERT_GT(text.size(), 100'000u);
+    for (const std::size_t pieceBytes : {std::size_t{1}, std::size_t{333}, std::size_t{4096}, std::size_t{65'536}}) {
+      api::EnergyTextStream stream(evaluation, pieceBytes);
+      std::string joined, piece;
+      int pieces = 0;
+      for (; stream.next(piece); piece.clear(), ++pieces) {
+        ASSERT_FALSE(piece.empty());
+        joined += piece;
+      }
+      EXPECT_EQ(joined, text) << pieceBytes << " bytes a piece";
+      EXPECT_GT(pieces, static_cast<int>(text.size() / (4 * pieceBytes + 200))) << pieceBytes;
+      EXPECT_FALSE(stream.next(piece));
+    }
+    api::EnergyTextStream abandoned(evaluation, 4096);  // one piece taken, one being written: the destructor waits
+    std::string first;
+    ASSERT_TRUE(abandoned.next(first));
+    EXPECT_EQ(first, text.substr(0, first.size()));
+  }
+}
+
 TEST(EnergyResponseText, WithoutOutputsEverySeriesIsSent) {
   const json r = textOf(fanucRequest(5));
   std::set<std::string> expected = kAlwaysPresent;
