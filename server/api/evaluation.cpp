@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "api/errors.hpp"
@@ -9,13 +10,24 @@
 namespace appell::api {
 namespace {
 
+bool allFinite(const engine::Evaluator::JointValues& values) {
+  for (int i = 0; i < values.size(); ++i)
+    if (!std::isfinite(values[i])) return false;
+  return true;
+}
+
 // Every result of one sample finite, or a 422 naming the input it overflowed from: gravity
 // enters the generalized forces alone, so forces that overflow where the energies and their
 // gradients do not come from it; everything else grows with the motion (and the masses).
-void requireFinite(const engine::Model& model, const engine::SampleResult& r, double t) {
-  const bool energies = r.energy.allFinite() && r.energyHighest.allFinite() && r.bodyEnergy.allFinite();
-  const bool gradients = r.energyGradient.allFinite();
-  if (energies && gradients && r.generalizedForce.allFinite()) return;
+void requireFinite(const engine::Model& model, const engine::Evaluator& evaluator, int sample, int maxOrder, double t) {
+  bool energies = true, gradients = true, forces = true;
+  for (int p = 0; p <= maxOrder; ++p) {
+    energies = energies && std::isfinite(evaluator.energy(p, sample)) && std::isfinite(evaluator.energyHighest(p, sample)) &&
+               allFinite(evaluator.bodyEnergy(p, sample));
+    gradients = gradients && allFinite(evaluator.energyGradient(p, sample));
+  }
+  for (int k = 0; k <= kForceOrder; ++k) forces = forces && allFinite(evaluator.generalizedForce(k, sample));
+  if (energies && gradients && forces) return;
   const std::string at = " is not finite at t = " + nlohmann::json(t).dump() + " s";
   if (energies && gradients && model.gravity.squaredNorm() > 0)
     throw ApiError(422, "non_finite_result", "/gravity",
@@ -82,18 +94,18 @@ Series evaluateSeries(const engine::Model& model, const SampledTrajectory& traje
     for (int l = 0; l < lanes; ++l) {
       const int j = first + l;
       const double t = trajectory.time[j];
-      const engine::SampleResult& r = evaluator.result(l);
-      requireFinite(model, r, t);
+      requireFinite(model, evaluator, l, maxOrder, t);
       for (int p = 0; p <= maxOrder; ++p) {
-        s.energy[p](j) = r.energy(p);
-        s.highest[p](j) = r.energyHighest(p);
-        engine::toDocumentOrder(model, r.bodyEnergy.col(p), s.byLink[p].row(j));
-        engine::toCoordinateForces(model, r.energyGradient.col(p), s.gradient[p].row(j));
+        s.energy[p](j) = evaluator.energy(p, l);
+        s.highest[p](j) = evaluator.energyHighest(p, l);
+        engine::toDocumentOrder(model, evaluator.bodyEnergy(p, l), s.byLink[p].row(j));
+        engine::toCoordinateForces(model, evaluator.energyGradient(p, l), s.gradient[p].row(j));
       }
-      for (int k = 0; k <= kForceOrder; ++k) engine::toCoordinateForces(model, r.generalizedForce.col(k), s.force[k].row(j));
+      for (int k = 0; k <= kForceOrder; ++k)
+        engine::toCoordinateForces(model, evaluator.generalizedForce(k, l), s.force[k].row(j));
       if (!withMass) continue;
       // ∂E^(p)/∂q^(p+1) = M q^(p+1) + (the rest): the rest is the paper's V, D, H, K, N terms contracted.
-      engine::toCoordinateMatrix(model, r.massMatrix, mass);
+      engine::toCoordinateMatrix(model, evaluator.result(l).massMatrix, mass);
       s.massMatrix.col(j) = mass.reshaped();
       for (int p = 0; p <= maxOrder; ++p)
         s.equationTerms[p].row(j) = s.gradient[p].row(j) - (mass * s.motion[p + 1].row(j).transpose()).transpose();

@@ -2,7 +2,6 @@
 
 #include <Eigen/Eigenvalues>
 #include <stdexcept>
-#include <type_traits>
 
 #include "engine/evaluator_layout.hpp"
 #include "engine/spatial.hpp"
@@ -132,7 +131,8 @@ void Evaluator::evaluate(const Eigen::Ref<const Eigen::MatrixXd>& qk) {
       for (int i = 0; i < nq_; ++i) input_[k * nq_ + i] = qk(i, k);
     dispatch(input_.data(), nq_);
   }
-  store(*one_, 1);
+  inPlace_ = inPlaceOf(*one_);
+  stored_ = 0;
 }
 
 void Evaluator::evaluateLanes(const Eigen::MatrixXd* qk, int count) {
@@ -152,32 +152,47 @@ void Evaluator::evaluateLanes(const Eigen::MatrixXd* qk, int count) {
     inputLanes_[j] = x;
   }
   dispatch(inputLanes_.data(), nq_);
-  store(*lanes_, count);
+  inPlace_ = inPlaceOf(*lanes_);
+  stored_ = 0;
 }
 
 template <class S>
-void Evaluator::store(const EvaluatorScratch<S>& s, int count) {
-  const int energies = maxEnergyOrder_ + 1, forces = forceOrder_ + 1;
-  for (int l = 0; l < count; ++l) {
-    SampleResult& r = results_[l];
-    for (int p = 0; p < energies; ++p) {
-      r.energy(p) = lane(s.energy[p], l);
-      if (highestParts_) r.energyHighest(p) = lane(s.highest[p], l);
-      for (int i = 0; i < nq_; ++i) {
-        r.bodyEnergy(i, p) = lane(s.bodyEnergy[i * energies + p], l);
-        r.energyGradient(i, p) = lane(s.gradient[i * energies + p], l);
-      }
-    }
-    for (int k = 0; k < forces; ++k)
-      for (int i = 0; i < nq_; ++i) r.generalizedForce(i, k) = lane(s.force[i * forces + k], l);
-    for (std::size_t k = 0; k < sensorOrder_.size(); ++k) r.accelerometer(sensorOrder_[k]) = lane(s.sensor[k], l);
-    if (massMatrix_) {
-      if constexpr (std::is_same_v<S, double>) r.massMatrix = Eigen::Map<const Eigen::MatrixXd>(s.mass.data(), nq_, nq_);
-      else
-        for (int i = 0; i < nq_; ++i)
-          for (int j = 0; j < nq_; ++j) r.massMatrix(i, j) = lane(s.mass[i * nq_ + j], l);
+Evaluator::InPlace Evaluator::inPlaceOf(const EvaluatorScratch<S>& s) {
+  // Lanes hold their doubles side by side (GCC's vector types may be read through their element type).
+  const auto doubles = [](const std::vector<S>& v) { return reinterpret_cast<const double*>(v.data()); };
+  return {doubles(s.energy), doubles(s.highest), doubles(s.bodyEnergy), doubles(s.gradient), doubles(s.force),
+          doubles(s.sensor), doubles(s.mass), static_cast<int>(sizeof(S) / sizeof(double))};
+}
+
+const SampleResult& Evaluator::result(int sample) const {
+  assert(sample >= 0 && sample < kLanes);
+  if (inPlace_.energy != nullptr && sample < inPlace_.width && !(stored_ >> sample & 1u)) {
+    store(sample);
+    stored_ |= 1u << sample;
+  }
+  return results_[sample];
+}
+
+void Evaluator::store(int l) const {
+  SampleResult& r = results_[l];
+  for (int p = 0; p <= maxEnergyOrder_; ++p) {
+    r.energy(p) = energy(p, l);
+    if (highestParts_) r.energyHighest(p) = energyHighest(p, l);
+    const JointValues shares = bodyEnergy(p, l), gradient = energyGradient(p, l);
+    for (int i = 0; i < nq_; ++i) {
+      r.bodyEnergy(i, p) = shares[i];
+      r.energyGradient(i, p) = gradient[i];
     }
   }
+  for (int k = 0; k <= forceOrder_; ++k) {
+    const JointValues force = generalizedForce(k, l);
+    for (int i = 0; i < nq_; ++i) r.generalizedForce(i, k) = force[i];
+  }
+  for (std::size_t k = 0; k < sensorOrder_.size(); ++k)
+    r.accelerometer(sensorOrder_[k]) = at(inPlace_.sensor, static_cast<int>(k), l);
+  if (massMatrix_)
+    for (int i = 0; i < nq_; ++i)
+      for (int j = 0; j < nq_; ++j) r.massMatrix(i, j) = at(inPlace_.mass, i * nq_ + j, l);
 }
 
 }  // namespace appell::engine

@@ -71,24 +71,52 @@ class Evaluator {
   int derivativeOrder() const { return derivativeOrder_; }
   bool computesMassMatrix() const { return massMatrix_; }
 
-  // One sample: qk is nq × (K+1) in model order, column k = q^(k). Result in result(0).
+  // One sample: qk is nq × (K+1) in model order, column k = q^(k). Its results are sample 0's.
   void evaluate(const Eigen::Ref<const Eigen::MatrixXd>& qk);
 
-  // 1..kLanes samples at once: qk[s] as above; results in result(s), s < count.
+  // 1..kLanes samples at once: qk[s] as above; results are sample s's, s < count.
   void evaluateLanes(const Eigen::MatrixXd* qk, int count);
 
-  const SampleResult& result(int sample) const {
-    assert(sample >= 0 && sample < kLanes);
-    return results_[sample];
-  }
+  // A sample's values per joint (model order), read where the last evaluation left them.
+  class JointValues {
+   public:
+    JointValues(const double* first, int stride, int size) : first_(first), stride_(stride), size_(size) {}
+    double operator[](int joint) const { return first_[joint * stride_]; }
+    int size() const { return size_; }
+
+   private:
+    const double* first_;
+    int stride_, size_;
+  };
+  // The last evaluation's results for `sample`, in place (valid until the next evaluation):
+  // what result(sample) holds, without its copy.
+  double energy(int p, int sample) const { return at(inPlace_.energy, p, sample); }
+  double energyHighest(int p, int sample) const { return at(inPlace_.highest, p, sample); }
+  JointValues bodyEnergy(int p, int sample) const { return joints(inPlace_.bodyEnergy, p, maxEnergyOrder_ + 1, sample); }
+  JointValues energyGradient(int p, int sample) const { return joints(inPlace_.gradient, p, maxEnergyOrder_ + 1, sample); }
+  JointValues generalizedForce(int k, int sample) const { return joints(inPlace_.force, k, forceOrder_ + 1, sample); }
+
+  // Every result of `sample` as one SampleResult, copied on the first call after an evaluation.
+  const SampleResult& result(int sample) const;
 
  private:
   template <class S, int kK, int kP, int kF>
   void run(const S* q, int stride);
   template <class S>
   void dispatch(const S* q, int stride);
+  // The scratch of the last evaluation seen as doubles: value v of sample s at [v · width + s].
+  struct InPlace {
+    const double *energy = nullptr, *highest = nullptr, *bodyEnergy = nullptr, *gradient = nullptr, *force = nullptr,
+                 *sensor = nullptr, *mass = nullptr;
+    int width = 1;  // samples side by side: 1 or kLanes
+  };
   template <class S>
-  void store(const EvaluatorScratch<S>& scratch, int count);
+  static InPlace inPlaceOf(const EvaluatorScratch<S>& scratch);
+  double at(const double* values, int index, int sample) const { return values[index * inPlace_.width + sample]; }
+  JointValues joints(const double* values, int order, int orders, int sample) const {
+    return {values + order * inPlace_.width + sample, orders * inPlace_.width, nq_};
+  }
+  void store(int sample) const;
 
   int nq_, maxEnergyOrder_, forceOrder_, derivativeOrder_;
   bool highestParts_, massMatrix_;
@@ -100,7 +128,9 @@ class Evaluator {
   std::vector<double> input_;       // q[k][i] of one sample
   std::vector<Lanes> inputLanes_;   // q[k][i] across lanes
   std::vector<int> sensorOrder_;    // per layout sensor: its index in the accelerometers given
-  SampleResult results_[kLanes];
+  InPlace inPlace_;
+  mutable SampleResult results_[kLanes];
+  mutable unsigned stored_ = 0;  // bit s: results_[s] holds the last evaluation's sample s
 };
 
 }  // namespace appell::engine

@@ -86,7 +86,7 @@ void BM_FullEvaluation(benchmark::State& state, const std::string& name, bool hi
   int s = 0;
   for (auto _ : state) {
     evaluator.evaluate(r.states[s++ % kStates]);
-    benchmark::DoNotOptimize(evaluator.result(0).generalizedForce.data());
+    benchmark::DoNotOptimize(evaluator.generalizedForce(0, 0)[0]);  // read in place
   }
 }
 
@@ -98,7 +98,7 @@ void BM_FullEvaluationBatch(benchmark::State& state, const std::string& name) {
   for (auto _ : state) {
     evaluator.evaluateLanes(&r.states[s], engine::kLanes);
     s = (s + engine::kLanes) % kStates;
-    benchmark::DoNotOptimize(evaluator.result(0).generalizedForce.data());
+    benchmark::DoNotOptimize(evaluator.generalizedForce(0, engine::kLanes - 1)[0]);  // read in place
   }
   state.SetItemsProcessed(state.iterations() * engine::kLanes);
 }
