@@ -56,10 +56,14 @@ set(APPELL_ENGINE_SOURCES
 add_library(appell_engine ${APPELL_ENGINE_SOURCES})
 target_include_directories(appell_engine PUBLIC server)
 # The kernel: the machine's vectors, FMAs; the auto-vectorizers off, since the packing is
-# explicit (one sample's 3-vectors: packed.hpp; samples side by side: lanes.hpp) and GCC's own
-# packing of scalar 3-vectors stalled on store forwarding.
+# explicit (one sample's 3-vectors: vec3.hpp; samples side by side: lanes.hpp) and GCC's own
+# packing of scalar 3-vectors stalled on store forwarding. Loops over the derivative orders,
+# where these are constants (the unrolled passes), are unrolled whole: at GCC's default limit
+# (200 instructions a loop) the longer ones stayed loops that indexed the locals through memory,
+# read the binomials from a table and branched on the order; whole, the batched pass is 15 %
+# faster.
 set_source_files_properties(server/engine/evaluator_kernel.cpp PROPERTIES COMPILE_OPTIONS
-  "${APPELL_KERNEL_OPTIONS};-ffp-contract=fast;-fno-tree-slp-vectorize;-fno-tree-loop-vectorize")
+  "${APPELL_KERNEL_OPTIONS};-ffp-contract=fast;-fno-tree-slp-vectorize;-fno-tree-loop-vectorize;--param=max-completely-peeled-insns=2000")
 target_compile_definitions(appell_engine PUBLIC APPELL_LANES=${APPELL_LANES})
 # libmvec: glibc's vector sin/cos for the SIMD lanes (engine/lanes.hpp)
 target_link_libraries(appell_engine PUBLIC Eigen3::Eigen mvec)
