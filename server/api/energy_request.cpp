@@ -661,53 +661,121 @@ std::string energyText(const EnergyEvaluation& evaluation) {
   return out;
 }
 
+namespace {
+
+// The energy response as CBOR, written member by member: nlohmann's encoding for the members
+// that are not series; each series' typed array with its bytes at a multiple of 8 in the answer,
+// so that a decoder can hand out a float64 view of the answer itself (JavaScript's Float64Array
+// must be aligned). What aligns them is the width of the heads before them: a length or a tag
+// may be written in more bytes than it needs (RFC 8949 §3: "preferred serialization" is a
+// recommendation; every decoder reads the longer forms).
+class AlignedCborWriter {
+ public:
+  std::vector<std::uint8_t> out;
+
+  void mapHead(std::size_t members) { head(kMap, members, shortestWidth(members)); }
+  void key(std::string_view text) { keyWithWidth(text, shortestWidth(text.size())); }
+  void value(const json& v) { json::to_cbor(v, out); }
+  // key, then tag 86 and the byte string of `values`, its first byte at a multiple of 8
+  template <class Fill>
+  void typedArrayMember(std::string_view keyText, std::size_t values, Fill fill) {
+    const std::size_t bytes = values * sizeof(double);
+    int keyWidth = -1, tagWidth = -1, lengthWidth = -1;
+    std::size_t fewest = std::numeric_limits<std::size_t>::max();
+    for (int k : kWidths)
+      for (int t : kWidths)
+        for (int l : kWidths) {
+          if (k < shortestWidth(keyText.size()) || t < shortestWidth(kFloat64LittleEndian) || l < shortestWidth(bytes)) continue;
+          const std::size_t heads = 3 + k + keyText.size() + t + l;
+          if ((out.size() + heads) % 8 == 0 && heads < fewest) {
+            fewest = heads;
+            keyWidth = k, tagWidth = t, lengthWidth = l;
+          }
+        }
+    keyWithWidth(keyText, keyWidth);  // widths of 0, 1, 2, 4 and 8 reach every residue: one was found
+    head(kTag, kFloat64LittleEndian, tagWidth);
+    head(kBytes, bytes, lengthWidth);
+    const std::size_t first = out.size();
+    out.resize(first + bytes);
+    fill(out.data() + first);
+  }
+
+ private:
+  static constexpr std::uint8_t kBytes = 2, kText = 3, kMap = 5, kTag = 6;  // major types
+  static constexpr std::uint64_t kFloat64LittleEndian = 86;                 // RFC 8746
+  static constexpr int kWidths[] = {0, 1, 2, 4, 8};                          // bytes after the initial one
+
+  static int shortestWidth(std::uint64_t v) { return v < 24 ? 0 : v < 256 ? 1 : v < 65536 ? 2 : v < (1ull << 32) ? 4 : 8; }
+  void head(std::uint8_t major, std::uint64_t v, int width) {
+    const std::uint8_t info = width == 0 ? static_cast<std::uint8_t>(v) : width == 1 ? 24 : width == 2 ? 25 : width == 4 ? 26 : 27;
+    out.push_back(static_cast<std::uint8_t>(major << 5 | info));
+    for (int b = width - 1; b >= 0; --b) out.push_back(static_cast<std::uint8_t>(v >> (8 * b)));  // big endian
+  }
+  void keyWithWidth(std::string_view text, int width) {
+    head(kText, text.size(), width);
+    out.insert(out.end(), text.begin(), text.end());
+  }
+};
+
+}  // namespace
+
 std::vector<std::uint8_t> energyCbor(const EnergyEvaluation& e, std::size_t maxBytes) {
   static_assert(std::endian::native == std::endian::little, "typed arrays are written little endian");
-  constexpr std::uint64_t kFloat64LittleEndian = 86;  // RFC 8746
   const std::size_t samples = e.time.size();
   const Eigen::VectorXd time = Eigen::Map<const Eigen::VectorXd>(e.time.data(), static_cast<Eigen::Index>(samples));
-  const auto typedArray = [&](const SeriesPart& part) {
-    const std::size_t width = numbersPerSample(part);
-    std::vector<std::uint8_t> bytes(samples * width * sizeof(double));
-    auto* at = bytes.data();
-    const auto put = [&at](double v) {
-      std::memcpy(at, &v, sizeof v);
-      at += sizeof v;
-    };
-    for (std::size_t j = 0; j < samples; ++j) {
-      const auto s = static_cast<Eigen::Index>(j);
-      for (std::size_t c = 0; c < width; ++c) {
-        const auto k = static_cast<Eigen::Index>(c);
-        put(part.values != nullptr ? (*part.values)(s) : part.rows != nullptr ? (*part.rows)(s, k) : (*part.squares)(k, s));
-      }
-    }
-    return json::binary(std::move(bytes), kFloat64LittleEndian);
-  };
-  // The arrays are built, then encoded: twice their size besides the series.
   std::size_t numbers = samples;
   for (const std::string& key : e.outputs)
     for (const SeriesPart& part : partsOf(e, key)) numbers += samples * numbersPerSample(part);
-  if (2 * 8 * static_cast<double>(numbers) > static_cast<double>(maxBytes))
+  if (8 * static_cast<double>(numbers) > static_cast<double>(maxBytes))
     throw ApiError(413, "response_too_large", "/trajectory/samples",
-                   "the CBOR response would take about " + trajectory::formatNumber(16e-6 * static_cast<double>(numbers), 3) +
-                       " MB to make, above this server's " + trajectory::formatNumber(1e-6 * static_cast<double>(maxBytes), 3) +
+                   "the CBOR response would take about " + trajectory::formatNumber(8e-6 * static_cast<double>(numbers), 3) +
+                       " MB, above this server's " + trajectory::formatNumber(1e-6 * static_cast<double>(maxBytes), 3) +
                        " MB; ask for fewer \"samples\", fewer \"outputs\" or fewer \"orders\"");
-  json document = e.fixed;
-  document["units"]["encoding"] =
-      "CBOR: every series is one RFC 8746 typed array (tag 86, float64 little endian) of its numbers sample by sample "
-      "([sample][joint]; mass_matrix [sample][row][column]); precision does not apply";
-  document["time"] = typedArray(SeriesPart{"", &time});
-  for (const std::string& key : e.outputs) {
-    const std::vector<SeriesPart> parts = partsOf(e, key);
-    if (parts.size() == 1 && parts[0].order.empty()) {
-      document[key] = typedArray(parts[0]);
-      continue;
-    }
-    json byOrder = json::object();
-    for (const SeriesPart& part : parts) byOrder[part.order] = typedArray(part);
-    document[key] = std::move(byOrder);
-  }
-  return json::to_cbor(document);
+  AlignedCborWriter w;
+  w.out.reserve(8 * numbers + (std::size_t{64} << 10));
+  // a part's numbers sample by sample, little endian
+  const auto member = [&](std::string_view key, const SeriesPart& part) {
+    const std::size_t width = numbersPerSample(part);
+    w.typedArrayMember(key, samples * width, [&](std::uint8_t* at) {
+      const auto put = [&at](double v) {
+        std::memcpy(at, &v, sizeof v);
+        at += sizeof v;
+      };
+      for (std::size_t j = 0; j < samples; ++j) {
+        const auto s = static_cast<Eigen::Index>(j);
+        for (std::size_t c = 0; c < width; ++c) {
+          const auto k = static_cast<Eigen::Index>(c);
+          put(part.values != nullptr ? (*part.values)(s) : part.rows != nullptr ? (*part.rows)(s, k) : (*part.squares)(k, s));
+        }
+      }
+    });
+  };
+  // The members in the order of a JSON object's keys (nlohmann's, sorted): the fixed ones, time, the series.
+  std::map<std::string, std::function<void(const std::string&)>> members;
+  for (const auto& [key, value] : e.fixed.items())
+    members[key] = [&w, &value = value](const std::string& k) {
+      w.key(k);
+      if (k != "units") return w.value(value);
+      json units = value;
+      units["encoding"] =
+          "CBOR: every series is one RFC 8746 typed array (tag 86, float64 little endian) of its numbers sample by sample "
+          "([sample][joint]; mass_matrix [sample][row][column]), its bytes at a multiple of 8 in the answer; precision does "
+          "not apply";
+      w.value(units);
+    };
+  members["time"] = [&](const std::string& k) { member(k, SeriesPart{"", &time}); };
+  for (const std::string& key : e.outputs)
+    members[key] = [&](const std::string& k) {
+      std::vector<SeriesPart> parts = partsOf(e, k);
+      if (parts.size() == 1 && parts[0].order.empty()) return member(k, parts[0]);
+      std::sort(parts.begin(), parts.end(), [](const SeriesPart& a, const SeriesPart& b) { return a.order < b.order; });
+      w.key(k);
+      w.mapHead(parts.size());
+      for (const SeriesPart& part : parts) member(part.order, part);
+    };
+  w.mapHead(members.size());
+  for (const auto& [key, write] : members) write(key);
+  return std::move(w.out);
 }
 
 json energy(const json& request, const model::ModelCatalog& catalog, const EnergyLimits& limits, UrdfCache* urdfCache) {

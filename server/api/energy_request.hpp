@@ -126,7 +126,8 @@ class EnergyTextStream {
 
 // The response as CBOR (RFC 8949): the same document, every series one typed array (RFC 8746
 // tag 86: float64, little endian) of its numbers sample by sample ([sample][joint], for
-// mass_matrix [sample][row][column]); "precision" does not apply (units.encoding says so).
+// mass_matrix [sample][row][column]), its bytes at a multiple of 8 in the answer; "precision"
+// does not apply (units.encoding says so).
 // Throws ApiError 413 when the arrays and their encoding would take more than maxBytes.
 std::vector<std::uint8_t> energyCbor(const EnergyEvaluation& evaluation, std::size_t maxBytes);
 

@@ -378,7 +378,8 @@ json paths() {
        "them takes longer than sending them on most links (\"precision\" and \"outputs\" make them smaller), and "
        "streamed (chunked) as they are written. With Accept: application/cbor the answer is CBOR (RFC 8949): the "
        "same document, every series one typed array (RFC 8746 tag 86, float64 little endian) of its numbers sample "
-       "by sample; \"precision\" does not apply (units.encoding says so)."},
+       "by sample, its bytes at a multiple of 8 in the answer (so that it can be read in place as a Float64Array); "
+       "\"precision\" does not apply (units.encoding says so)."},
       {"requestBody", {{"required", true}, {"content", jsonContent(ref("EnergyRequest"))}}},
       {"responses",
        withCommonErrors({{"200", [] {

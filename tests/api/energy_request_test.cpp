@@ -2,6 +2,7 @@
 // bad request's error (code, status, field).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -624,6 +625,28 @@ TEST(EnergyRequest, CborIsTheSameDocumentWithTypedArrays) {
   EXPECT_EQ(float64s(cbor["generalized_force"]["1"]), force);
   EXPECT_EQ(float64s(cbor["mass_matrix"]), mass);
   EXPECT_EQ(mass.size(), 7u * 25u);
+  // Every typed array's bytes start at a multiple of 8 in the answer, short or long (4-byte lengths).
+  for (const int samples : {7, 33, 9'000}) {
+    request["trajectory"]["samples"] = samples;
+    request["outputs"] = {"q", "qd", "energy", "energy_by_link", "generalized_force", "mass_matrix"};
+    const std::vector<std::uint8_t> answer =
+        api::energyCbor(api::evaluateEnergy(api::readEnergyRequest(request, bundledCatalog())), std::size_t(1) << 30);
+    const json decoded = json::from_cbor(answer, true, true, json::cbor_tag_handler_t::store);
+    int arrays = 0;
+    const auto check = [&](const auto& self, const json& node, const std::string& at) -> void {
+      if (node.is_object())
+        for (const auto& [key, member] : node.items()) self(self, member, at + "/" + key);
+      if (!node.is_binary()) return;
+      ++arrays;
+      const auto& bytes = node.get_binary();
+      const auto found = std::search(answer.begin(), answer.end(), bytes.begin(), bytes.end());
+      ASSERT_NE(found, answer.end()) << at;
+      EXPECT_EQ((found - answer.begin()) % 8, 0) << at << " at " << samples << " samples";
+    };
+    check(check, decoded, "");
+    EXPECT_EQ(arrays, 1 + 2 + 4 + 4 + 3 + 1) << samples;
+    EXPECT_EQ(decoded["energy"]["3"].get_binary().size(), samples * 8u);
+  }
   try {
     api::energyCbor(evaluation, 1000);
     FAIL() << "no error";

@@ -19,6 +19,8 @@ function shown(page, k, j) {
         request: a.state.request,
         encoding: a.resultEncoding(),
         typed: { time: ArrayBuffer.isView(r.time), energy: ArrayBuffer.isView(r.energy['2']), qRow: ArrayBuffer.isView(r.q[k]) },
+        // views of the one answer, not copies (the server aligns the arrays' bytes)
+        inPlace: r.time.buffer === r.energy['2'].buffer && r.energy['2'].buffer.byteLength > 10 * r.energy['2'].byteLength,
         samples: r.time.length,
         time: a.plotted('energy-2', 0, k),
         energy2: a.plotted('energy-2', 1, k),
@@ -57,6 +59,7 @@ test('Compute asks for CBOR, gets CBOR, keeps typed arrays and plots the JSON an
   const s = await shown(page, k, j);
   assert.equal(s.encoding, 'cbor');
   assert.deepEqual(s.typed, { time: true, energy: true, qRow: true });
+  assert.equal(s.inPlace, true);
   const json = await postEnergy(live.server, s.request);
   assert.equal(json.status, 200);
   assertMatchesJson(s, json.body, k, j);

@@ -19,24 +19,17 @@ const ENCODING = Symbol('encoding');
 // its [sample][…] CBOR series
 const FLATS = new WeakMap();
 
-// A float64 typed array (tag 86) whose bytes do not start at a multiple of 8 in the answer
-// (the server does not pad them: most of them do not) cannot be a Float64Array view of the
-// answer's buffer, and cbor-x copies it, 6.5 MB in 25 allocations at 10,001 samples. Instead,
-// its bytes are moved back by up to 7, over the tag and byte-string head just before them
-// (already read by then, and at least 7 bytes long for an array of 64 KiB or more), where a
-// view can start. (Little-endian machines, as every browser's: else cbor-x's own decoding.)
+// A float64 typed array (tag 86) is a Float64Array view of the answer's buffer, not a copy:
+// the server writes each one's bytes at a multiple of 8 in the answer (units.encoding says so),
+// where a view can start. One that is not (another server's) is copied. (Little-endian
+// machines, as every browser's: else cbor-x's own decoding.)
 const LITTLE_ENDIAN = new Uint8Array(new Uint16Array([1]).buffer)[0] === 1;
 if (LITTLE_ENDIAN)
   addExtension({
     tag: 86,
     decode(bytes) {
-      const n = bytes.length;
-      const shift = bytes.byteOffset & 7;
-      const head = 2 + (n < 24 ? 1 : n < 256 ? 2 : n < 65536 ? 3 : 5); // the shortest encoding of both
-      if (shift > head) return new Float64Array(bytes.slice().buffer);
-      const start = bytes.byteOffset - shift;
-      if (shift) new Uint8Array(bytes.buffer).copyWithin(start, bytes.byteOffset, bytes.byteOffset + n);
-      return new Float64Array(bytes.buffer, start, n / 8);
+      if (bytes.byteOffset % 8 === 0) return new Float64Array(bytes.buffer, bytes.byteOffset, bytes.length / 8);
+      return new Float64Array(bytes.slice().buffer);
     },
   });
 
