@@ -637,7 +637,13 @@ bool EnergyTextStream::next(std::string& out) {
     } catch (const std::system_error&) {  // no thread to be had: this piece alone, here
     }
   }
-  write(cursor_, end, out);
+  try {
+    write(cursor_, end, out);
+  } catch (...) {  // the piece ahead does not follow a piece never returned
+    if (ahead_.valid()) ahead_.wait();
+    ahead_ = {};
+    throw;
+  }
   cursor_ = end;
   return true;
 }
@@ -671,7 +677,7 @@ namespace {
 // recommendation; every decoder reads the longer forms).
 class AlignedCborWriter {
  public:
-  std::vector<std::uint8_t> out;
+  std::string out;  // bytes
 
   void mapHead(std::size_t members) { head(kMap, members, shortestWidth(members)); }
   void key(std::string_view text) { keyWithWidth(text, shortestWidth(text.size())); }
@@ -692,12 +698,14 @@ class AlignedCborWriter {
             keyWidth = k, tagWidth = t, lengthWidth = l;
           }
         }
-    keyWithWidth(keyText, keyWidth);  // widths of 0, 1, 2, 4 and 8 reach every residue: one was found
+    // With a 4-byte length (arrays below 4 GiB, which energyCbor ensures) every residue is reached.
+    if (keyWidth < 0) throw std::logic_error("CBOR: no head widths align a typed array");
+    keyWithWidth(keyText, keyWidth);
     head(kTag, kFloat64LittleEndian, tagWidth);
     head(kBytes, bytes, lengthWidth);
     const std::size_t first = out.size();
     out.resize(first + bytes);
-    fill(out.data() + first);
+    fill(reinterpret_cast<std::uint8_t*>(out.data() + first));
   }
 
  private:
@@ -708,8 +716,8 @@ class AlignedCborWriter {
   static int shortestWidth(std::uint64_t v) { return v < 24 ? 0 : v < 256 ? 1 : v < 65536 ? 2 : v < (1ull << 32) ? 4 : 8; }
   void head(std::uint8_t major, std::uint64_t v, int width) {
     const std::uint8_t info = width == 0 ? static_cast<std::uint8_t>(v) : width == 1 ? 24 : width == 2 ? 25 : width == 4 ? 26 : 27;
-    out.push_back(static_cast<std::uint8_t>(major << 5 | info));
-    for (int b = width - 1; b >= 0; --b) out.push_back(static_cast<std::uint8_t>(v >> (8 * b)));  // big endian
+    out.push_back(static_cast<char>(major << 5 | info));
+    for (int b = width - 1; b >= 0; --b) out.push_back(static_cast<char>(v >> (8 * b)));  // big endian
   }
   void keyWithWidth(std::string_view text, int width) {
     head(kText, text.size(), width);
@@ -719,18 +727,23 @@ class AlignedCborWriter {
 
 }  // namespace
 
-std::vector<std::uint8_t> energyCbor(const EnergyEvaluation& e, std::size_t maxBytes) {
+std::string energyCbor(const EnergyEvaluation& e, std::size_t maxBytes) {
   static_assert(std::endian::native == std::endian::little, "typed arrays are written little endian");
   const std::size_t samples = e.time.size();
   const Eigen::VectorXd time = Eigen::Map<const Eigen::VectorXd>(e.time.data(), static_cast<Eigen::Index>(samples));
-  std::size_t numbers = samples;
+  std::size_t numbers = samples, widest = 1;
   for (const std::string& key : e.outputs)
-    for (const SeriesPart& part : partsOf(e, key)) numbers += samples * numbersPerSample(part);
-  if (8 * static_cast<double>(numbers) > static_cast<double>(maxBytes))
+    for (const SeriesPart& part : partsOf(e, key)) {
+      numbers += samples * numbersPerSample(part);
+      widest = std::max(widest, numbersPerSample(part));
+    }
+  // Twice the numbers' bytes: the answer, and a copy while it grows or is sent.
+  if (2 * 8 * static_cast<double>(numbers) > static_cast<double>(maxBytes) ||
+      8 * static_cast<double>(samples * widest) >= 4294967296.0)  // one typed array of 4 GiB or more
     throw ApiError(413, "response_too_large", "/trajectory/samples",
-                   "the CBOR response would take about " + trajectory::formatNumber(8e-6 * static_cast<double>(numbers), 3) +
-                       " MB, above this server's " + trajectory::formatNumber(1e-6 * static_cast<double>(maxBytes), 3) +
-                       " MB; ask for fewer \"samples\", fewer \"outputs\" or fewer \"orders\"");
+                   "the CBOR response would take about " + trajectory::formatNumber(16e-6 * static_cast<double>(numbers), 3) +
+                       " MB to make, above this server's " + trajectory::formatNumber(1e-6 * static_cast<double>(maxBytes), 3) +
+                       " MB (or one of its series 4 GiB); ask for fewer \"samples\", fewer \"outputs\" or fewer \"orders\"");
   AlignedCborWriter w;
   w.out.reserve(8 * numbers + (std::size_t{64} << 10));
   // a part's numbers sample by sample, little endian

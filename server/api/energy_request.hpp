@@ -128,8 +128,9 @@ class EnergyTextStream {
 // tag 86: float64, little endian) of its numbers sample by sample ([sample][joint], for
 // mass_matrix [sample][row][column]), its bytes at a multiple of 8 in the answer; "precision"
 // does not apply (units.encoding says so).
-// Throws ApiError 413 when the arrays and their encoding would take more than maxBytes.
-std::vector<std::uint8_t> energyCbor(const EnergyEvaluation& evaluation, std::size_t maxBytes);
+// Throws ApiError 413 when making it would take more than maxBytes (twice its numbers), or when
+// one series would be 4 GiB.
+std::string energyCbor(const EnergyEvaluation& evaluation, std::size_t maxBytes);  // the bytes
 
 // readEnergyRequest, evaluateEnergy, then energyDocument.
 nlohmann::json energy(const nlohmann::json& request, const model::ModelCatalog& catalog,

@@ -138,8 +138,8 @@ int energyCommand(std::vector<std::string> args) {
     const auto evaluation = std::make_shared<const appell::api::EnergyEvaluation>(
         appell::api::evaluateEnergy(appell::api::readEnergyRequest(request, catalog())));
     if (cbor) {
-      const std::vector<std::uint8_t> bytes = appell::api::energyCbor(*evaluation, appell::api::EnergyLimits{}.maxResponseBytes);
-      std::cout.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+      const std::string bytes = appell::api::energyCbor(*evaluation, appell::api::EnergyLimits{}.maxResponseBytes);
+      std::cout.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
       return 0;
     }
     appell::api::EnergyTextStream response(evaluation);

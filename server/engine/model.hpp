@@ -150,10 +150,12 @@ void toJointValues(const Model& model, const Coordinates& u, int order, Joints&&
 template <class Joints, class Coordinates>
 void toCoordinateForces(const Model& model, const Joints& perJoint, Coordinates&& out) {
   assert(static_cast<int>(out.size()) == model.dof && static_cast<int>(perJoint.size()) == model.nq);
-  for (int c = 0; c < model.dof; ++c) out[c] = perJoint[model.leader[c]];  // a leader's multiplier is 1
-  if (model.dof == model.nq) return;  // no mimic joints
-  for (int i = 0; i < model.nq; ++i)
-    if (model.leader[model.coordinate[i]] != i) out[model.coordinate[i]] += model.multiplier[i] * perJoint[i];
+  if (model.dof == model.nq) {  // no mimic joints: each coordinate is one joint, its multiplier 1
+    for (int c = 0; c < model.dof; ++c) out[c] = 0.0 + perJoint[model.leader[c]];  // the same bits as the sum below
+    return;
+  }
+  for (int c = 0; c < model.dof; ++c) out[c] = 0;
+  for (int i = 0; i < model.nq; ++i) out[model.coordinate[i]] += model.multiplier[i] * perJoint[i];
 }
 // A joint-space matrix of the kinetic energy's form (the mass matrix) as that of the
 // coordinates: Sᵀ M S, with S_ic = multiplier[i] where coordinate[i] = c.

@@ -153,8 +153,7 @@ Reply postEnergy(const Context& context, const std::string& contentType, const s
                             clientGone));
     const std::vector<std::pair<std::string, std::string>> vary = {{"Vary", "Accept"}};  // JSON or CBOR by Accept
     if (lower(accept).find("application/cbor") != std::string::npos) {
-      const std::vector<std::uint8_t> cbor = api::energyCbor(*evaluation, context.limits.energy.maxResponseBytes);
-      return {200, "application/cbor", std::string(cbor.begin(), cbor.end()), vary, nullptr};
+      return {200, "application/cbor", api::energyCbor(*evaluation, context.limits.energy.maxResponseBytes), vary, nullptr};
     }
     const auto text = std::make_shared<api::EnergyTextStream>(evaluation);
     Reply reply{200, "application/json", "", vary, nullptr};

@@ -629,7 +629,7 @@ TEST(EnergyRequest, CborIsTheSameDocumentWithTypedArrays) {
   for (const int samples : {7, 33, 9'000}) {
     request["trajectory"]["samples"] = samples;
     request["outputs"] = {"q", "qd", "energy", "energy_by_link", "generalized_force", "mass_matrix"};
-    const std::vector<std::uint8_t> answer =
+    const std::string answer =
         api::energyCbor(api::evaluateEnergy(api::readEnergyRequest(request, bundledCatalog())), std::size_t(1) << 30);
     const json decoded = json::from_cbor(answer, true, true, json::cbor_tag_handler_t::store);
     int arrays = 0;
@@ -639,7 +639,8 @@ TEST(EnergyRequest, CborIsTheSameDocumentWithTypedArrays) {
       if (!node.is_binary()) return;
       ++arrays;
       const auto& bytes = node.get_binary();
-      const auto found = std::search(answer.begin(), answer.end(), bytes.begin(), bytes.end());
+      const auto found = std::search(answer.begin(), answer.end(), bytes.begin(), bytes.end(),
+                                     [](char a, std::uint8_t b) { return static_cast<std::uint8_t>(a) == b; });
       ASSERT_NE(found, answer.end()) << at;
       EXPECT_EQ((found - answer.begin()) % 8, 0) << at << " at " << samples << " samples";
     };

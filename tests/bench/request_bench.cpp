@@ -71,7 +71,7 @@ void cborEncoding(benchmark::State& state) {
   const api::EnergyEvaluation evaluation = seedEvaluation();
   std::size_t bytes = 0;
   for (auto _ : state) {
-    const std::vector<std::uint8_t> cbor = api::energyCbor(evaluation, std::size_t(1) << 30);
+    const std::string cbor = api::energyCbor(evaluation, std::size_t(1) << 30);
     bytes = cbor.size();
     benchmark::DoNotOptimize(cbor.data());
   }
@@ -83,7 +83,7 @@ void cborTotal(benchmark::State& state) {
   const json request = seedRequest();
   std::size_t bytes = 0;
   for (auto _ : state) {
-    const std::vector<std::uint8_t> cbor =
+    const std::string cbor =
         api::energyCbor(api::evaluateEnergy(api::readEnergyRequest(request, test::bundledCatalog())), std::size_t(1) << 30);
     bytes = cbor.size();
     benchmark::DoNotOptimize(cbor.data());

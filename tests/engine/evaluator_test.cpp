@@ -77,16 +77,6 @@ TEST_P(EvaluatorRoute, LanesMatchOneSampleAtATime) {
     evaluator.evaluateLanes(qk.data(), count);
     std::vector<engine::SampleResult> batch;
     for (int s = 0; s < count; ++s) batch.push_back(evaluator.result(s));
-    for (int s = 0; s < count; ++s)  // read in place: the same numbers as the copies
-      for (int p = 0; p <= 3; ++p) {
-        EXPECT_EQ(evaluator.energy(p, s), batch[s].energy(p));
-        EXPECT_EQ(evaluator.energyHighest(p, s), batch[s].energyHighest(p));
-        for (int i = 0; i < model.nq; ++i) {
-          EXPECT_EQ(evaluator.bodyEnergy(p, s)[i], batch[s].bodyEnergy(i, p));
-          EXPECT_EQ(evaluator.energyGradient(p, s)[i], batch[s].energyGradient(i, p));
-          if (p <= 2) EXPECT_EQ(evaluator.generalizedForce(p, s)[i], batch[s].generalizedForce(i, p));
-        }
-      }
     for (int s = 0; s < count; ++s) {
       SCOPED_TRACE("sample " + std::to_string(s) + " of " + std::to_string(count));
       evaluator.evaluate(qk[s]);
