@@ -35,6 +35,12 @@ if(APPELL_NATIVE)
   set(APPELL_KERNEL_OPTIONS -march=native)
   if(APPELL_HAS_AVX512)
     set(APPELL_LANES 8)
+    # Loops over the derivative orders, where these are constants (the unrolled passes), unrolled
+    # whole: at GCC's default limit (200 instructions a loop) the longer ones stayed loops that
+    # indexed their locals through memory, read the binomials from a table and branched on the
+    # order. With 32 registers the batched pass is then 15 % faster; with 16 (AVX2, SSE2) the
+    # whole stages spill more, and the 2-lane batch was 20 % slower, so those keep the default.
+    list(APPEND APPELL_KERNEL_OPTIONS --param=max-completely-peeled-insns=2000)
   elseif(APPELL_HAS_AVX2)
     set(APPELL_LANES 4)
     # AVX2's instructions and 16 vector registers only, also where AVX-512 is there but turned
@@ -57,13 +63,9 @@ add_library(appell_engine ${APPELL_ENGINE_SOURCES})
 target_include_directories(appell_engine PUBLIC server)
 # The kernel: the machine's vectors, FMAs; the auto-vectorizers off, since the packing is
 # explicit (one sample's 3-vectors: vec3.hpp; samples side by side: lanes.hpp) and GCC's own
-# packing of scalar 3-vectors stalled on store forwarding. Loops over the derivative orders,
-# where these are constants (the unrolled passes), are unrolled whole: at GCC's default limit
-# (200 instructions a loop) the longer ones stayed loops that indexed the locals through memory,
-# read the binomials from a table and branched on the order; whole, the batched pass is 15 %
-# faster.
+# packing of scalar 3-vectors stalled on store forwarding.
 set_source_files_properties(server/engine/evaluator_kernel.cpp PROPERTIES COMPILE_OPTIONS
-  "${APPELL_KERNEL_OPTIONS};-ffp-contract=fast;-fno-tree-slp-vectorize;-fno-tree-loop-vectorize;--param=max-completely-peeled-insns=2000")
+  "${APPELL_KERNEL_OPTIONS};-ffp-contract=fast;-fno-tree-slp-vectorize;-fno-tree-loop-vectorize")
 target_compile_definitions(appell_engine PUBLIC APPELL_LANES=${APPELL_LANES})
 # libmvec: glibc's vector sin/cos for the SIMD lanes (engine/lanes.hpp)
 target_link_libraries(appell_engine PUBLIC Eigen3::Eigen mvec)
