@@ -20,7 +20,7 @@ function shown(page, k, j) {
         encoding: a.resultEncoding(),
         typed: { time: ArrayBuffer.isView(r.time), energy: ArrayBuffer.isView(r.energy['2']), qRow: ArrayBuffer.isView(r.q[k]) },
         // views of the one answer, not copies (the server aligns the arrays' bytes)
-        inPlace: r.time.buffer === r.energy['2'].buffer && r.energy['2'].buffer.byteLength > 10 * r.energy['2'].byteLength,
+        inPlace: ArrayBuffer.isView(r.time) && r.time.buffer === r.energy['2'].buffer && r.time.buffer.byteLength > 10 * r.time.byteLength,
         samples: r.time.length,
         time: a.plotted('energy-2', 0, k),
         energy2: a.plotted('energy-2', 1, k),
