@@ -33,16 +33,18 @@ if(APPELL_NATIVE)
   check_cxx_source_compiles("#ifndef __AVX2__\n#error\n#endif\nint main() {}" APPELL_HAS_AVX2)
   unset(CMAKE_REQUIRED_FLAGS)
   set(APPELL_KERNEL_OPTIONS -march=native)
+  # Loops over the derivative orders, where these are constants (the unrolled passes), unrolled
+  # whole: at GCC's default limit (200 instructions a loop) the longer ones stayed loops that
+  # indexed their locals through memory, read the binomials from a table and branched on the
+  # order. The batched pass is then 15 % faster with AVX-512's 32 registers and 4 % with AVX2's
+  # 16; a 2-lane kernel (16 registers, no FMA) spills more and was 20 % slower, so it keeps
+  # the default.
   if(APPELL_HAS_AVX512)
     set(APPELL_LANES 8)
-    # Loops over the derivative orders, where these are constants (the unrolled passes), unrolled
-    # whole: at GCC's default limit (200 instructions a loop) the longer ones stayed loops that
-    # indexed their locals through memory, read the binomials from a table and branched on the
-    # order. With 32 registers the batched pass is then 15 % faster; with 16 (AVX2, SSE2) the
-    # whole stages spill more, and the 2-lane batch was 20 % slower, so those keep the default.
     list(APPEND APPELL_KERNEL_OPTIONS --param=max-completely-peeled-insns=2000)
   elseif(APPELL_HAS_AVX2)
     set(APPELL_LANES 4)
+    list(APPEND APPELL_KERNEL_OPTIONS --param=max-completely-peeled-insns=2000)
     # AVX2's instructions and 16 vector registers only, also where AVX-512 is there but turned
     # off (-DAPPELL_HAS_AVX512=OFF): else its 32 registers would serve the 4-lane kernel.
     list(APPEND APPELL_KERNEL_OPTIONS -mno-avx512f)
