@@ -39,12 +39,13 @@ if(APPELL_NATIVE)
   # order. The batched pass is then 15 % faster with AVX-512's 32 registers and 4 % with AVX2's
   # 16; a 2-lane kernel (16 registers, no FMA) spills more and was 20 % slower, so it keeps
   # the default.
+  if(APPELL_HAS_AVX512 OR APPELL_HAS_AVX2)
+    list(APPEND APPELL_KERNEL_OPTIONS --param=max-completely-peeled-insns=2000)
+  endif()
   if(APPELL_HAS_AVX512)
     set(APPELL_LANES 8)
-    list(APPEND APPELL_KERNEL_OPTIONS --param=max-completely-peeled-insns=2000)
   elseif(APPELL_HAS_AVX2)
     set(APPELL_LANES 4)
-    list(APPEND APPELL_KERNEL_OPTIONS --param=max-completely-peeled-insns=2000)
     # AVX2's instructions and 16 vector registers only, also where AVX-512 is there but turned
     # off (-DAPPELL_HAS_AVX512=OFF): else its 32 registers would serve the 4-lane kernel.
     list(APPEND APPELL_KERNEL_OPTIONS -mno-avx512f)
