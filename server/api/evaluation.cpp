@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <future>
+#include <system_error>
 #include <nlohmann/json.hpp>
 
 #include "api/errors.hpp"
@@ -50,38 +52,25 @@ std::vector<Matrix> uninitialised(int number, int rows, int columns = 0) {
   return out;
 }
 
-}  // namespace
+// From this many samples on a series is computed in two halves at once.
+constexpr int kSamplesInTwoHalves = 2048;
 
-int derivativeOrderFor(int maxOrder) { return std::max(maxOrder + 1, kForceOrder + 2); }
-
-Series evaluateSeries(const engine::Model& model, const SampledTrajectory& trajectory, engine::Evaluator& evaluator,
-                      int maxOrder, const ClientGone& clientGone) {
+// Samples [from, to) of every series of `s` (sized for all samples), kLanes per engine call.
+void evaluateSamples(const engine::Model& model, const SampledTrajectory& trajectory, engine::Evaluator& evaluator,
+                     int maxOrder, int from, int to, const ClientGone& clientGone, Series& s) {
   const int n = model.dof, links = model.nq;
-  const int count = static_cast<int>(trajectory.time.size());
   const int order = derivativeOrderFor(maxOrder);  // K
-  Series s;
-  s.motion = uninitialised<Eigen::MatrixXd>(order + 1, count, n);
-  s.energy = uninitialised<Eigen::VectorXd>(maxOrder + 1, count);
-  s.highest = uninitialised<Eigen::VectorXd>(maxOrder + 1, count);
-  s.byLink = uninitialised<Eigen::MatrixXd>(maxOrder + 1, count, links);
-  s.gradient = uninitialised<Eigen::MatrixXd>(maxOrder + 1, count, n);
-  s.force = uninitialised<Eigen::MatrixXd>(kForceOrder + 1, count, n);
-  const bool withMass = evaluator.computesMassMatrix();
-  if (withMass) {
-    s.massMatrix.resize(n * n, count);
-    s.equationTerms = uninitialised<Eigen::MatrixXd>(maxOrder + 1, count, n);
-  }
-  Eigen::MatrixXd mass(n, n);
-
-  // kLanes samples per engine call (SIMD lanes), the joints in model order.
   assert(evaluator.derivativeOrder() == order);
+  const bool withMass = evaluator.computesMassMatrix();
+  Eigen::MatrixXd mass(n, n);
+  // kLanes samples per engine call (SIMD lanes), the joints in model order.
   std::vector<Eigen::MatrixXd> qk(engine::kLanes, Eigen::MatrixXd(links, order + 1));
   Eigen::MatrixXd user(n, order + 1);  // one sample of the coordinates
   constexpr int kSamplesBetweenChecks = 4096;
-  for (int first = 0; first < count; first += engine::kLanes) {
-    if (clientGone && first % kSamplesBetweenChecks == 0 && first > 0 && clientGone())
+  for (int first = from; first < to; first += engine::kLanes) {
+    if (clientGone && (first - from) % kSamplesBetweenChecks == 0 && first > from && clientGone())
       throw ApiError(499, "client_gone", "", "the client closed its connection before the response was ready");
-    const int lanes = std::min(engine::kLanes, count - first);
+    const int lanes = std::min(engine::kLanes, to - first);
     for (int l = 0; l < lanes; ++l) {
       const int j = first + l;
       trajectory.motion->derivativesInto(trajectory.time[j], order, user);
@@ -111,6 +100,44 @@ Series evaluateSeries(const engine::Model& model, const SampledTrajectory& traje
         s.equationTerms[p].row(j) = s.gradient[p].row(j) - (mass * s.motion[p + 1].row(j).transpose()).transpose();
     }
   }
+}
+
+}  // namespace
+
+int derivativeOrderFor(int maxOrder) { return std::max(maxOrder + 1, kForceOrder + 2); }
+
+Series evaluateSeries(const engine::Model& model, const SampledTrajectory& trajectory, engine::Evaluator& evaluator,
+                      int maxOrder, const ClientGone& clientGone) {
+  const int n = model.dof, links = model.nq;
+  const int count = static_cast<int>(trajectory.time.size());
+  const int order = derivativeOrderFor(maxOrder);  // K
+  Series s;
+  s.motion = uninitialised<Eigen::MatrixXd>(order + 1, count, n);
+  s.energy = uninitialised<Eigen::VectorXd>(maxOrder + 1, count);
+  s.highest = uninitialised<Eigen::VectorXd>(maxOrder + 1, count);
+  s.byLink = uninitialised<Eigen::MatrixXd>(maxOrder + 1, count, links);
+  s.gradient = uninitialised<Eigen::MatrixXd>(maxOrder + 1, count, n);
+  s.force = uninitialised<Eigen::MatrixXd>(kForceOrder + 1, count, n);
+  if (evaluator.computesMassMatrix()) {
+    s.massMatrix.resize(n * n, count);
+    s.equationTerms = uninitialised<Eigen::MatrixXd>(maxOrder + 1, count, n);
+  }
+  // A long series in two halves at once, the second by an evaluator of its own. They part at a
+  // multiple of kLanes, so the samples meet the engine in the groups one pass makes: the same bits.
+  const int half = count >= kSamplesInTwoHalves ? (count / 2 + engine::kLanes - 1) / engine::kLanes * engine::kLanes : count;
+  std::future<void> second;
+  if (half < count) {
+    try {
+      second = std::async(std::launch::async, [&, half] {
+        engine::Evaluator twin(model, evaluator.maxEnergyOrder(), evaluator.forceOrder(), evaluator.options());
+        evaluateSamples(model, trajectory, twin, maxOrder, half, count, clientGone, s);
+      });
+    } catch (const std::system_error&) {  // no thread to be had: one pass
+    }
+  }
+  // The first half's error is the earlier one; the second half's is rethrown by get().
+  evaluateSamples(model, trajectory, evaluator, maxOrder, 0, second.valid() ? half : count, clientGone, s);
+  if (second.valid()) second.get();
   return s;
 }
 

@@ -36,7 +36,9 @@ using ClientGone = std::function<bool()>;
 // Every series of `trajectory` at its evaluation times, by `evaluator` (built for `model` with
 // energy orders up to maxOrder and forces up to kForceOrder; reused across calls). Throws
 // ApiError 422 (non_finite_result, naming /gravity or /trajectory) if a result is not finite,
-// and ApiError 499 (client_gone) when clientGone says so between blocks of samples.
+// and ApiError 499 (client_gone) when clientGone says so between blocks of samples. From 2,048
+// samples on, the second half is computed on a thread of its own (clientGone is then called from
+// both threads).
 Series evaluateSeries(const engine::Model& model, const SampledTrajectory& trajectory, engine::Evaluator& evaluator,
                       int maxOrder, const ClientGone& clientGone = {});
 

@@ -70,8 +70,7 @@ Evaluator::Evaluator(const Model& model, int maxEnergyOrder, int forceOrder, con
     : nq_(model.nq),
       maxEnergyOrder_(maxEnergyOrder),
       forceOrder_(forceOrder),
-      highestParts_(options.highestParts),
-      massMatrix_(options.massMatrix) {
+      options_(options) {
   const std::vector<Accelerometer>& accelerometers = options.accelerometers;
   if (maxEnergyOrder < 0 || forceOrder < 0) throw std::invalid_argument("Evaluator: orders must be >= 0");
   for (const Accelerometer& a : accelerometers) {
@@ -104,18 +103,18 @@ Evaluator::Evaluator(const Model& model, int maxEnergyOrder, int forceOrder, con
 
   const int energies = maxEnergyOrder + 1, forces = forceOrder + 1;
   const int sensors = static_cast<int>(accelerometers.size());
-  one_ = std::make_unique<EvaluatorScratch<double>>(nq_, derivativeOrder_, energies, forces, sensors, massMatrix_);
-  lanes_ = std::make_unique<EvaluatorScratch<Lanes>>(nq_, derivativeOrder_, energies, forces, sensors, massMatrix_);
+  one_ = std::make_unique<EvaluatorScratch<double>>(nq_, derivativeOrder_, energies, forces, sensors, options_.massMatrix);
+  lanes_ = std::make_unique<EvaluatorScratch<Lanes>>(nq_, derivativeOrder_, energies, forces, sensors, options_.massMatrix);
   input_.resize(nq_ * (derivativeOrder_ + 1));
   inputLanes_.resize(nq_ * (derivativeOrder_ + 1));
   for (SampleResult& r : results_) {
     r.energy = Eigen::VectorXd::Zero(energies);
-    r.energyHighest = highestParts_ ? r.energy : Eigen::VectorXd();
+    r.energyHighest = options_.highestParts ? r.energy : Eigen::VectorXd();
     r.bodyEnergy = Eigen::MatrixXd::Zero(nq_, energies);
     r.energyGradient = r.bodyEnergy;
     r.generalizedForce = Eigen::MatrixXd::Zero(nq_, forces);
     r.accelerometer = Eigen::VectorXd::Zero(sensors);
-    if (massMatrix_) r.massMatrix = Eigen::MatrixXd::Zero(nq_, nq_);
+    if (options_.massMatrix) r.massMatrix = Eigen::MatrixXd::Zero(nq_, nq_);
   }
 }
 
@@ -177,7 +176,7 @@ void Evaluator::store(int l) const {
   SampleResult& r = results_[l];
   for (int p = 0; p <= maxEnergyOrder_; ++p) {
     r.energy(p) = energy(p, l);
-    if (highestParts_) r.energyHighest(p) = energyHighest(p, l);
+    if (options_.highestParts) r.energyHighest(p) = energyHighest(p, l);
     const JointValues shares = bodyEnergy(p, l), gradient = energyGradient(p, l);
     for (int i = 0; i < nq_; ++i) {
       r.bodyEnergy(i, p) = shares[i];
@@ -190,7 +189,7 @@ void Evaluator::store(int l) const {
   }
   for (std::size_t k = 0; k < sensorOrder_.size(); ++k)
     r.accelerometer(sensorOrder_[k]) = at(inPlace_.sensor, static_cast<int>(k), l);
-  if (massMatrix_)
+  if (options_.massMatrix)
     for (int i = 0; i < nq_; ++i)
       for (int j = 0; j < nq_; ++j) r.massMatrix(i, j) = at(inPlace_.mass, i * nq_ + j, l);
 }

@@ -69,7 +69,11 @@ class Evaluator {
 
   // K: the highest derivative of q the inputs must carry, max(P + 1, F + 2).
   int derivativeOrder() const { return derivativeOrder_; }
-  bool computesMassMatrix() const { return massMatrix_; }
+  bool computesMassMatrix() const { return options_.massMatrix; }
+  // What it was built with: Evaluator(model, maxEnergyOrder(), forceOrder(), options()) computes the same.
+  int maxEnergyOrder() const { return maxEnergyOrder_; }
+  int forceOrder() const { return forceOrder_; }
+  const EvaluatorOptions& options() const { return options_; }
 
   // One sample: qk is nq × (K+1) in model order, column k = q^(k). Its results are sample 0's.
   void evaluate(const Eigen::Ref<const Eigen::MatrixXd>& qk);
@@ -119,7 +123,7 @@ class Evaluator {
   void store(int sample) const;
 
   int nq_, maxEnergyOrder_, forceOrder_, derivativeOrder_;
-  bool highestParts_, massMatrix_;
+  EvaluatorOptions options_;
   std::shared_ptr<const EvaluatorLayout> layout_;  // the model's
   double gravity_[3];                               // m/s², base frame
   std::vector<EvaluatorSensor> sensors_;            // by body, then in the order given

@@ -367,11 +367,11 @@ void Evaluator::run(const S* q, int stride) {
     if constexpr (kK == 0)  // the unrolled pass serves evaluators without accelerometers (dispatch)
       accelerometerReadings(sensors_, i, c, R, Z, g, nextSensor, s.sensor.data());
     energiesAndHighestParts(b, qi, stride, Y[0], c, R, Z, b.parent >= 0 ? &s.highestTwist[b.parent * o.energies] : nullptr,
-                            o, highestParts_, &s.bodyEnergy[i * o.energies], energy, highest, G, U);
+                            o, options_.highestParts, &s.bodyEnergy[i * o.energies], energy, highest, G, U);
     forceWrenches(b, c, R, Z, G, g, o, &s.forceWrench[i * o.forces]);
-    if (massMatrix_) s.composite[i] = bodyInertia(b, c[0], R);
+    if (options_.massMatrix) s.composite[i] = bodyInertia(b, c[0], R);
   }
-  backwardPass(s, *layout_, q, stride, n, o, highestParts_, massMatrix_, highest);
+  backwardPass(s, *layout_, q, stride, n, o, options_.highestParts, options_.massMatrix, highest);
   for (int p = 0; p < o.energies; ++p) {
     s.energy[p] = energy[p];
     s.highest[p] = highest[p];

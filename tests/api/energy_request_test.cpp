@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -11,6 +12,7 @@
 #include <set>
 
 #include "api/energy_request.hpp"
+#include "api/evaluation.hpp"
 #include "api/errors.hpp"
 #include "api/json_text.hpp"
 #include "support/bundled_catalog.hpp"
@@ -583,7 +585,7 @@ TEST(JsonText, NumbersReadAsDoublesWithTheDigitsAsked) {
 TEST(EnergyRequest, StopsWhenTheClientHasGone) {
   const api::EnergyRequest request =
       api::readEnergyRequest(json{{"preset", "negrean2015"}, {"trajectory", {{"samples", 10'001}}}}, bundledCatalog());
-  int asked = 0;
+  std::atomic<int> asked = 0;  // asked by both halves of the series
   try {
     api::evaluateEnergy(request, [&asked] { return ++asked >= 2; });
     FAIL() << "no error";
@@ -593,6 +595,41 @@ TEST(EnergyRequest, StopsWhenTheClientHasGone) {
   }
   EXPECT_EQ(asked, 2);
   EXPECT_EQ(api::evaluateEnergy(request, [] { return false; }).time.size(), 10'001u);
+}
+
+// A long series is computed in two halves at once; each sample has the bits of a pass over
+// a part of the times that starts at a multiple of kLanes (the engine's groups are the same).
+TEST(EnergyRequest, ALongSeriesHasTheBitsOfPassesOverItsParts) {
+  const api::EnergyRequest request =
+      api::readEnergyRequest(json{{"preset", "negrean2015"}, {"trajectory", {{"samples", 2'050}}}}, bundledCatalog());
+  const int maxOrder = request.orders.back();
+  const auto seriesOf = [&](std::size_t from, std::size_t to) {
+    api::SampledTrajectory part = request.trajectory;
+    part.time.assign(request.trajectory.time.begin() + static_cast<std::ptrdiff_t>(from),
+                     request.trajectory.time.begin() + static_cast<std::ptrdiff_t>(to));
+    engine::Evaluator evaluator(*request.model, maxOrder, api::kForceOrder);
+    return api::evaluateSeries(*request.model, part, evaluator, maxOrder);
+  };
+  const std::size_t count = request.trajectory.time.size(), cut = 128 * engine::kLanes;
+  const api::Series whole = seriesOf(0, count), first = seriesOf(0, cut), rest = seriesOf(cut, count);
+  const auto expectParts = [&](const auto& w, const auto& a, const auto& b, const char* name) {
+    const auto rows = static_cast<Eigen::Index>(cut);
+    for (Eigen::Index j = 0; j < w.rows(); ++j)
+      for (Eigen::Index c = 0; c < w.cols(); ++c) {
+        const double expected = j < rows ? a(j, c) : b(j - rows, c);
+        ASSERT_EQ(std::bit_cast<std::uint64_t>(w(j, c)), std::bit_cast<std::uint64_t>(expected))
+            << name << " sample " << j << " column " << c;
+      }
+  };
+  for (int k = 0; k < static_cast<int>(whole.motion.size()); ++k) expectParts(whole.motion[k], first.motion[k], rest.motion[k], "q^(k)");
+  for (int p = 0; p <= maxOrder; ++p) {
+    expectParts(whole.energy[p], first.energy[p], rest.energy[p], "energy");
+    expectParts(whole.highest[p], first.highest[p], rest.highest[p], "energy_highest");
+    expectParts(whole.byLink[p], first.byLink[p], rest.byLink[p], "energy_by_link");
+    expectParts(whole.gradient[p], first.gradient[p], rest.gradient[p], "energy_gradient");
+  }
+  for (int k = 0; k <= api::kForceOrder; ++k) expectParts(whole.force[k], first.force[k], rest.force[k], "generalized_force");
+  EXPECT_GT(whole.energy[1].tail(static_cast<Eigen::Index>(count - cut)).maxCoeff(), 1.0);  // the second part moves
 }
 
 // The doubles of a CBOR typed array (RFC 8746 tag 86: float64, little endian).
