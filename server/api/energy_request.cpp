@@ -105,6 +105,15 @@ double timeIntegral(const std::vector<double>& time, const Eigen::VectorXd& valu
   return sum;
 }
 
+// The largest |value| and the first sample holding it (the series are finite): the maximum in
+// one vectorised pass, then its place (Eigen's maxCoeff(&index) is a scalar loop).
+std::pair<double, std::size_t> peakMagnitude(const Eigen::Ref<const Eigen::VectorXd>& values) {
+  const double peak = values.cwiseAbs().maxCoeff();
+  std::size_t at = 0;
+  while (std::abs(values(static_cast<Eigen::Index>(at))) != peak) ++at;
+  return {peak, at};
+}
+
 // Peaks and integrals of the energies; the peak |d^kQ/dt^k| of each joint.
 json summaryOf(const engine::Model& model, const std::vector<double>& time, const std::vector<int>& orders,
                const std::vector<Eigen::VectorXd>& energy, const std::vector<Eigen::MatrixXd>& force) {
@@ -119,8 +128,7 @@ json summaryOf(const engine::Model& model, const std::vector<double>& time, cons
   for (std::size_t k = 0; k < force.size(); ++k) {
     json perJoint = json::array();
     for (int u = 0; u < model.dof; ++u) {
-      Eigen::Index at;
-      const double peak = force[k].col(u).cwiseAbs().maxCoeff(&at);
+      const auto [peak, at] = peakMagnitude(force[k].col(u));
       perJoint.push_back({{"joint", names[u]}, {"peak", peak}, {"peak_time", time[at]}});
     }
     forces[std::to_string(k)] = std::move(perJoint);
@@ -319,7 +327,15 @@ std::size_t numbersPerSample(const SeriesPart& part) {
 }
 
 // Samples [from, to) of a part's array as its elements (a comma before each but the first of all).
+// The text grows by blocks of samples, each made room for (zero-filled by resize) while it is
+// in the cache.
 void appendSamples(std::string& out, const SeriesPart& part, std::size_t from, std::size_t to, int digits) {
+  constexpr std::size_t kSamplesPerBlock = 64;
+  if (to - from > kSamplesPerBlock) {
+    for (std::size_t block = from; block < to; block += kSamplesPerBlock)
+      appendSamples(out, part, block, std::min(to, block + kSamplesPerBlock), digits);
+    return;
+  }
   const std::size_t width = numbersPerSample(part);
   const std::size_t start = out.size();
   out.resize(start + (to - from) * (width * kMaxJsonNumberChars + 2 * width + 4));
@@ -598,6 +614,7 @@ EnergyTextStream::Cursor EnergyTextStream::pieceEnd(Cursor from) const {
 // The text from `from` up to `to`: literal steps whole, series from their samples on.
 void EnergyTextStream::write(Cursor from, Cursor to, std::string& out) const {
   const std::size_t samples = e_->time.size();
+  out.reserve(out.size() + 2 * pieceBytes_);  // a piece's numbers take less than twice pieceEnd's estimate
   for (Cursor c = from; c.step < to.step || (c.step == to.step && c.sample < to.sample);) {
     const Step& step = steps_[c.step];
     if (!step.part.holdsSeries()) {

@@ -1,13 +1,14 @@
 // Google Benchmark of one v1 energy request: the seed's experiment at 10,001 samples with
 // every series (and one request with duration tuning, a simulation, motion design). engine: the
-// evaluation alone (evaluateSeries); encoding: the response text of an evaluated request
-// (energyText); total: request to text (energyResponseText), as `appell energy` and POST
-// /api/v1/energy answer it; cbor_encoding and cbor_total the same for CBOR; numbers_only the
+// evaluation alone (evaluateSeries); encoding: the response text of an evaluated request, piece
+// by piece as POST /api/v1/energy and `appell energy` send it (EnergyTextStream); total: request
+// to text the same way; cbor_encoding and cbor_total the same for CBOR; numbers_only the
 // response's numbers formatted with nothing around them. The tree route (a nlohmann::json
 // document, then dump) is kept for comparison.
 #include <benchmark/benchmark.h>
 
 #include <cstring>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -44,25 +45,30 @@ api::EnergyEvaluation seedEvaluation(int precision = 0) {
   return api::evaluateEnergy(api::readEnergyRequest(seedRequest(precision), test::bundledCatalog()));
 }
 
-void encoding(benchmark::State& state, int precision) {
-  const api::EnergyEvaluation evaluation = seedEvaluation(precision);
+// The response text piece by piece, each dropped once written (sent, for the server).
+std::size_t sentBytes(std::shared_ptr<const api::EnergyEvaluation> evaluation) {
+  api::EnergyTextStream stream(std::move(evaluation));
   std::size_t bytes = 0;
-  for (auto _ : state) {
-    const std::string text = api::energyText(evaluation);
-    bytes = text.size();
-    benchmark::DoNotOptimize(text.data());
+  for (std::string piece; stream.next(piece); piece.clear()) {
+    benchmark::DoNotOptimize(piece.data());
+    bytes += piece.size();
   }
+  return bytes;
+}
+
+void encoding(benchmark::State& state, int precision) {
+  const auto evaluation = std::make_shared<const api::EnergyEvaluation>(seedEvaluation(precision));
+  std::size_t bytes = 0;
+  for (auto _ : state) bytes = sentBytes(evaluation);
   state.counters["MB"] = static_cast<double>(bytes) / 1e6;
 }
 
 void total(benchmark::State& state, int precision) {
   const json request = seedRequest(precision);
   std::size_t bytes = 0;
-  for (auto _ : state) {
-    const std::string text = api::energyResponseText(request, test::bundledCatalog());
-    bytes = text.size();
-    benchmark::DoNotOptimize(text.data());
-  }
+  for (auto _ : state)
+    bytes = sentBytes(std::make_shared<const api::EnergyEvaluation>(
+        api::evaluateEnergy(api::readEnergyRequest(request, test::bundledCatalog()))));
   state.counters["MB"] = static_cast<double>(bytes) / 1e6;
 }
 
