@@ -104,7 +104,7 @@ using Body = EvaluatorLayout::Body;
 //   R        R_i: the body's principal axes now
 //   Omega[l] Ω^(l) = R_iᵀ ω^(l): the angular velocity's derivatives in the body frame (§11)
 //   Z[k]     Z_k = R_iᵀ R_i^(k), k ≥ 1 (§11; Z_0 = 𝟙 is not stored)
-//   U[p]     U_i = Σ_{j ∈ anc(i)} Ŷ_j q_j^(p+1) (§9)
+//   U[p]     U_i = Σ_{j ∈ anc(i)} Ŷ_j q_j^(p+1) (§9), p ≥ 1
 //   G[p]     the wrench of the field x^(p+1): (∫ x × x^(p+1) dm, ∫ x^(p+1) dm)
 // q[k · stride] = q_i^(k) of the body's joint.
 
@@ -212,7 +212,8 @@ APPELL_STAGE void accelerometerReadings(const std::vector<EvaluatorSensor>& sens
 // through the field δ(x) = u + ω_u × x of U_i, so body i's highest part is
 // E − ½∫|x^(p+1) − δ|² = ∫ x^(p+1)·δ dm − ½∫|δ|² dm = U_i·G_p − ½ U_iᵀ M_i U_i. The second
 // term is taken here; summed over the bodies the first is q^(p+1)·∂E^(p)/∂q^(p+1), added in
-// the backward pass. Up = U_parent (null at the base). One loop for both: apart, the
+// the backward pass. For p = 0, U_i is the body's twist V_i, so the second term is −E^(0)_i
+// (and U_0 is not stored). Up = U_parent (null at the base). One loop for both: apart, the
 // one-sample pass took a quarter more instructions.
 template <class S>
 APPELL_STAGE void energiesAndHighestParts(const Body& b, const S* q, int stride, const Twist<S>& Y0, const Vec3<S>* c,
@@ -226,6 +227,10 @@ APPELL_STAGE void energiesAndHighestParts(const Body& b, const S* q, int stride,
     energy[p] += e;
     G[p] = fieldWrench(b, mc, c, R, Z, p + 1);
     if (!withHighest) continue;
+    if (p == 0) {  // U_i = V_i: δ is the velocity field ẋ, and ½∫|δ|² dm the body's E^(0)
+      highest[0] -= e;
+      continue;
+    }
     Twist<S> u = Up ? Up[p] : zeroTwist<S>();
     addScaled(u, q[(p + 1) * stride], Y0);
     U[p] = u;
