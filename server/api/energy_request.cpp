@@ -105,12 +105,13 @@ double timeIntegral(const std::vector<double>& time, const Eigen::VectorXd& valu
   return sum;
 }
 
-// The largest |value| and the first sample holding it (the series are finite): the maximum in
-// one vectorised pass, then its place (Eigen's maxCoeff(&index) is a scalar loop).
+// The largest |value| and the first sample holding it: the maximum in one vectorised pass,
+// then its place (Eigen's maxCoeff(&index) is a scalar loop). A NaN peak (a sum that
+// overflowed; the summary is then refused as not finite) gets the last sample.
 std::pair<double, std::size_t> peakMagnitude(const Eigen::Ref<const Eigen::VectorXd>& values) {
   const double peak = values.cwiseAbs().maxCoeff();
   std::size_t at = 0;
-  while (std::abs(values(static_cast<Eigen::Index>(at))) != peak) ++at;
+  while (at + 1 < static_cast<std::size_t>(values.size()) && std::abs(values(static_cast<Eigen::Index>(at))) != peak) ++at;
   return {peak, at};
 }
 
@@ -331,15 +332,8 @@ std::size_t numbersPerSample(const SeriesPart& part) {
 // in the cache.
 void appendSamples(std::string& out, const SeriesPart& part, std::size_t from, std::size_t to, int digits) {
   constexpr std::size_t kSamplesPerBlock = 64;
-  if (to - from > kSamplesPerBlock) {
-    for (std::size_t block = from; block < to; block += kSamplesPerBlock)
-      appendSamples(out, part, block, std::min(to, block + kSamplesPerBlock), digits);
-    return;
-  }
   const std::size_t width = numbersPerSample(part);
-  const std::size_t start = out.size();
-  out.resize(start + (to - from) * (width * kMaxJsonNumberChars + 2 * width + 4));
-  char* at = out.data() + start;
+  char* at = nullptr;
   const auto row = [&](auto value, std::size_t count) {
     *at++ = '[';
     for (std::size_t c = 0; c < count; ++c) {
@@ -348,24 +342,29 @@ void appendSamples(std::string& out, const SeriesPart& part, std::size_t from, s
     }
     *at++ = ']';
   };
-  for (std::size_t j = from; j < to; ++j) {
-    if (j > 0) *at++ = ',';
-    const auto sample = static_cast<Eigen::Index>(j);
-    if (part.values != nullptr) {
-      at = writeJsonNumber(at, (*part.values)(sample), digits);
-    } else if (part.rows != nullptr) {
-      row([&](std::size_t c) { return (*part.rows)(sample, static_cast<Eigen::Index>(c)); }, width);
-    } else {  // column j holds sample j's n × n matrix (symmetric), as n rows
-      const std::size_t n = squareSide(*part.squares);
-      *at++ = '[';
-      for (std::size_t r = 0; r < n; ++r) {
-        if (r > 0) *at++ = ',';
-        row([&](std::size_t c) { return (*part.squares)(static_cast<Eigen::Index>(r * n + c), sample); }, n);
+  for (std::size_t block = from; block < to; block += kSamplesPerBlock) {
+    const std::size_t end = std::min(to, block + kSamplesPerBlock), start = out.size();
+    out.resize(start + (end - block) * (width * kMaxJsonNumberChars + 2 * width + 4));
+    at = out.data() + start;
+    for (std::size_t j = block; j < end; ++j) {
+      if (j > 0) *at++ = ',';
+      const auto sample = static_cast<Eigen::Index>(j);
+      if (part.values != nullptr) {
+        at = writeJsonNumber(at, (*part.values)(sample), digits);
+      } else if (part.rows != nullptr) {
+        row([&](std::size_t c) { return (*part.rows)(sample, static_cast<Eigen::Index>(c)); }, width);
+      } else {  // column j holds sample j's n × n matrix (symmetric), as n rows
+        const std::size_t n = squareSide(*part.squares);
+        *at++ = '[';
+        for (std::size_t r = 0; r < n; ++r) {
+          if (r > 0) *at++ = ',';
+          row([&](std::size_t c) { return (*part.squares)(static_cast<Eigen::Index>(r * n + c), sample); }, n);
+        }
+        *at++ = ']';
       }
-      *at++ = ']';
     }
+    out.resize(static_cast<std::size_t>(at - out.data()));
   }
-  out.resize(static_cast<std::size_t>(at - out.data()));
 }
 
 }  // namespace
@@ -585,6 +584,10 @@ EnergyTextStream::EnergyTextStream(std::shared_ptr<const EnergyEvaluation> evalu
     }
   }
   steps_.push_back({"}", {}});
+  for (const Step& step : steps_)
+    bound_ += step.text.size() + (!step.part.holdsSeries()
+                                      ? 0
+                                      : e.time.size() * (numbersPerSample(step.part) * (kMaxJsonNumberChars + 2) + 4) + 2);
 }
 
 EnergyTextStream::~EnergyTextStream() {
@@ -614,7 +617,7 @@ EnergyTextStream::Cursor EnergyTextStream::pieceEnd(Cursor from) const {
 // The text from `from` up to `to`: literal steps whole, series from their samples on.
 void EnergyTextStream::write(Cursor from, Cursor to, std::string& out) const {
   const std::size_t samples = e_->time.size();
-  out.reserve(out.size() + 2 * pieceBytes_);  // a piece's numbers take less than twice pieceEnd's estimate
+  if (out.empty()) out.reserve(std::min(2 * pieceBytes_, bound_));  // a piece's numbers take less than twice pieceEnd's estimate
   for (Cursor c = from; c.step < to.step || (c.step == to.step && c.sample < to.sample);) {
     const Step& step = steps_[c.step];
     if (!step.part.holdsSeries()) {
@@ -663,15 +666,6 @@ bool EnergyTextStream::next(std::string& out) {
   }
   cursor_ = end;
   return true;
-}
-
-std::size_t EnergyTextStream::bound() const {
-  std::size_t bound = 0;
-  for (const Step& step : steps_)
-    bound += step.text.size() + (!step.part.holdsSeries()
-                                     ? 0
-                                     : e_->time.size() * (numbersPerSample(step.part) * (kMaxJsonNumberChars + 2) + 4) + 2);
-  return bound;
 }
 
 std::string energyText(const EnergyEvaluation& evaluation) {

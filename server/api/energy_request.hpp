@@ -105,7 +105,7 @@ class EnergyTextStream {
   // Appends the next piece; false, with nothing appended, once the text is complete.
   bool next(std::string& out);
   // The most the whole text can take (bytes).
-  std::size_t bound() const;
+  std::size_t bound() const { return bound_; }
 
  private:
   struct Step;
@@ -119,6 +119,7 @@ class EnergyTextStream {
   std::size_t pieceBytes_;
   Eigen::VectorXd time_;
   std::vector<Step> steps_;
+  std::size_t bound_ = 0;
   Cursor cursor_;
   std::future<std::string> ahead_;  // the piece after the last one returned, being written; it ends at aheadEnd_
   Cursor aheadEnd_;

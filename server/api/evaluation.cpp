@@ -1,9 +1,11 @@
 #include "api/evaluation.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cassert>
 #include <cmath>
 #include <future>
+#include <memory>
 #include <system_error>
 #include <nlohmann/json.hpp>
 
@@ -55,9 +57,11 @@ std::vector<Matrix> uninitialised(int number, int rows, int columns = 0) {
 // From this many samples on a series is computed in two halves at once.
 constexpr int kSamplesInTwoHalves = 2048;
 
-// Samples [from, to) of every series of `s` (sized for all samples), kLanes per engine call.
+// Samples [from, to) of every series of `s` (sized for all samples), kLanes per engine call;
+// from is a multiple of kLanes. It stops early, its part unfinished, once `failed` is set.
 void evaluateSamples(const engine::Model& model, const SampledTrajectory& trajectory, engine::Evaluator& evaluator,
-                     int maxOrder, int from, int to, const ClientGone& clientGone, Series& s) {
+                     int maxOrder, int from, int to, const ClientGone& clientGone, const std::atomic<bool>& failed,
+                     Series& s) {
   const int n = model.dof, links = model.nq;
   const int order = derivativeOrderFor(maxOrder);  // K
   assert(evaluator.derivativeOrder() == order);
@@ -68,7 +72,8 @@ void evaluateSamples(const engine::Model& model, const SampledTrajectory& trajec
   Eigen::MatrixXd user(n, order + 1);  // one sample of the coordinates
   constexpr int kSamplesBetweenChecks = 4096;
   for (int first = from; first < to; first += engine::kLanes) {
-    if (clientGone && (first - from) % kSamplesBetweenChecks == 0 && first > from && clientGone())
+    if (failed) return;
+    if (clientGone && first % kSamplesBetweenChecks == 0 && first > 0 && clientGone())
       throw ApiError(499, "client_gone", "", "the client closed its connection before the response was ready");
     const int lanes = std::min(engine::kLanes, to - first);
     for (int l = 0; l < lanes; ++l) {
@@ -124,19 +129,28 @@ Series evaluateSeries(const engine::Model& model, const SampledTrajectory& traje
   }
   // A long series in two halves at once, the second by an evaluator of its own. They part at a
   // multiple of kLanes, so the samples meet the engine in the groups one pass makes: the same bits.
+  // A half that throws stops the other at its next group of samples.
   const int half = count >= kSamplesInTwoHalves ? (count / 2 + engine::kLanes - 1) / engine::kLanes * engine::kLanes : count;
+  std::atomic<bool> failed = false;
+  const auto part = [&](engine::Evaluator& by, int from, int to) {
+    try {
+      evaluateSamples(model, trajectory, by, maxOrder, from, to, clientGone, failed, s);
+    } catch (...) {
+      failed = true;
+      throw;
+    }
+  };
+  std::unique_ptr<engine::Evaluator> twin;
   std::future<void> second;
   if (half < count) {
+    twin = std::make_unique<engine::Evaluator>(model, evaluator.maxEnergyOrder(), evaluator.forceOrder(), evaluator.options());
     try {
-      second = std::async(std::launch::async, [&, half] {
-        engine::Evaluator twin(model, evaluator.maxEnergyOrder(), evaluator.forceOrder(), evaluator.options());
-        evaluateSamples(model, trajectory, twin, maxOrder, half, count, clientGone, s);
-      });
+      second = std::async(std::launch::async, [&part, &by = *twin, half, count] { part(by, half, count); });
     } catch (const std::system_error&) {  // no thread to be had: one pass
     }
   }
   // The first half's error is the earlier one; the second half's is rethrown by get().
-  evaluateSamples(model, trajectory, evaluator, maxOrder, 0, second.valid() ? half : count, clientGone, s);
+  part(evaluator, 0, second.valid() ? half : count);
   if (second.valid()) second.get();
   return s;
 }

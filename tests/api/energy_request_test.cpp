@@ -598,21 +598,26 @@ TEST(EnergyRequest, StopsWhenTheClientHasGone) {
 }
 
 // A long series is computed in two halves at once; each sample has the bits of a pass over
-// a part of the times that starts at a multiple of kLanes (the engine's groups are the same).
+// a part of the times that starts at a multiple of kLanes (the engine's groups are the same),
+// the mass matrix and the equations' other terms too.
 TEST(EnergyRequest, ALongSeriesHasTheBitsOfPassesOverItsParts) {
   const api::EnergyRequest request =
       api::readEnergyRequest(json{{"preset", "negrean2015"}, {"trajectory", {{"samples", 2'050}}}}, bundledCatalog());
   const int maxOrder = request.orders.back();
+  engine::EvaluatorOptions withMass;
+  withMass.massMatrix = true;
   const auto seriesOf = [&](std::size_t from, std::size_t to) {
     api::SampledTrajectory part = request.trajectory;
     part.time.assign(request.trajectory.time.begin() + static_cast<std::ptrdiff_t>(from),
                      request.trajectory.time.begin() + static_cast<std::ptrdiff_t>(to));
-    engine::Evaluator evaluator(*request.model, maxOrder, api::kForceOrder);
+    engine::Evaluator evaluator(*request.model, maxOrder, api::kForceOrder, withMass);
     return api::evaluateSeries(*request.model, part, evaluator, maxOrder);
   };
   const std::size_t count = request.trajectory.time.size(), cut = 128 * engine::kLanes;
   const api::Series whole = seriesOf(0, count), first = seriesOf(0, cut), rest = seriesOf(cut, count);
+  // w's rows are samples: those of a, then those of b.
   const auto expectParts = [&](const auto& w, const auto& a, const auto& b, const char* name) {
+    ASSERT_EQ(static_cast<std::size_t>(w.rows()), count) << name;
     const auto rows = static_cast<Eigen::Index>(cut);
     for (Eigen::Index j = 0; j < w.rows(); ++j)
       for (Eigen::Index c = 0; c < w.cols(); ++c) {
@@ -621,14 +626,16 @@ TEST(EnergyRequest, ALongSeriesHasTheBitsOfPassesOverItsParts) {
             << name << " sample " << j << " column " << c;
       }
   };
-  for (int k = 0; k < static_cast<int>(whole.motion.size()); ++k) expectParts(whole.motion[k], first.motion[k], rest.motion[k], "q^(k)");
+  for (std::size_t k = 0; k < whole.motion.size(); ++k) expectParts(whole.motion[k], first.motion[k], rest.motion[k], "q^(k)");
   for (int p = 0; p <= maxOrder; ++p) {
     expectParts(whole.energy[p], first.energy[p], rest.energy[p], "energy");
     expectParts(whole.highest[p], first.highest[p], rest.highest[p], "energy_highest");
     expectParts(whole.byLink[p], first.byLink[p], rest.byLink[p], "energy_by_link");
     expectParts(whole.gradient[p], first.gradient[p], rest.gradient[p], "energy_gradient");
+    expectParts(whole.equationTerms[p], first.equationTerms[p], rest.equationTerms[p], "equation_terms");
   }
   for (int k = 0; k <= api::kForceOrder; ++k) expectParts(whole.force[k], first.force[k], rest.force[k], "generalized_force");
+  expectParts(whole.massMatrix.transpose(), first.massMatrix.transpose(), rest.massMatrix.transpose(), "mass_matrix");
   EXPECT_GT(whole.energy[1].tail(static_cast<Eigen::Index>(count - cut)).maxCoeff(), 1.0);  // the second part moves
 }
 
