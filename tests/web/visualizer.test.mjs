@@ -306,6 +306,12 @@ test('a URDF opened with its mesh folder is drawn in its colours and computes as
     if (b > r + 60 && b > g + 30) blue++;
   }
   assert.ok(orange > 500 && blue > 500, `orange ${orange}, blue ${blue} pixels`);
+  // its move as a JointTrajectory: the server is sent the URDF text, as for the energies
+  const [message] = await Promise.all([page.waitForEvent('download'), page.click('#export-joint-trajectory')]);
+  const trajectory = JSON.parse(readFileSync(await message.path(), 'utf8'));
+  assert.deepEqual(trajectory.joint_names, ['shoulder']);
+  assert.equal(trajectory.points.length, direct.body.time.length);
+  assert.deepEqual(trajectory.points.at(-1).positions, direct.body.q.at(-1));
   assert.deepEqual(problems, []);
 
   // The URDF alone, dropped on the 3D view: no meshes, so inertia boxes and link frames; it still computes.

@@ -620,7 +620,7 @@ async function exportJointTrajectory() {
   const request = optimizedRequest() ?? plainRequest(state.current.request);
   request.outputs = ['joint_trajectory'];
   try {
-    const response = await api.energy(request);
+    const response = await api.energy(withRobot(request));
     const message = plainDocument(response).joint_trajectory;
     download(`${baseName()}-joint_trajectory.json`, new Blob([JSON.stringify(message, null, 1)], { type: 'application/json' }));
   } catch (err) {
