@@ -122,13 +122,24 @@ json sensorResponse(const SensorSpec& s, const engine::Model& model, const Sampl
   if (!s.measured) return out;
 
   const std::string ptr = "/sensor/measured";
-  const Eigen::VectorXd times = s.measured->col(0), values = s.measured->col(1);
+  Eigen::VectorXd times = s.measured->col(0);
+  const Eigen::VectorXd values = s.measured->col(1);
   const double start = trajectory.motion->startTime(), end = trajectory.motion->endTime();
   const double slack = 1e-9 * std::max(1.0, end - start);
+  // A trajectory read from a log or from stamps has its times relative to its first (its
+  // fit.time_offset): measured times that all lie in its span on the log's clock (the same
+  // logger's) are taken relative to that first time too.
+  const double offset = trajectory.fit.is_object() ? trajectory.fit.value("time_offset", 0.0) : 0.0;
+  const bool onLogClock = offset != 0 && (times.array() >= start + offset - slack).all() &&
+                          (times.array() <= end + offset + slack).all();
+  if (onLogClock) times.array() -= offset;
   for (Eigen::Index i = 0; i < times.size(); ++i)
     if (times(i) < start - slack || times(i) > end + slack)
       invalidValue(ptr, "measured time " + json(times(i)).dump() + " s is outside the trajectory [" + json(start).dump() +
-                            ", " + json(end).dump() + "] s");
+                            ", " + json(end).dump() + "] s" +
+                            (offset != 0 ? " (or [" + json(start + offset).dump() + ", " + json(end + offset).dump() +
+                                               "] s on the clock of the trajectory's log, fit.time_offset on)"
+                                         : ""));
   // The model delayed by `shift` at the measured times inside the trajectory, and those measurements.
   auto modelAt = [&](double shift) {
     Eigen::VectorXd t(times.size()), y(times.size());
@@ -164,6 +175,7 @@ json sensorResponse(const SensorSpec& s, const engine::Model& model, const Sampl
     throw ApiError(422, "non_finite_result", ptr,
                    "the comparison with the measured values is not finite: they are too large for double precision");
   out["measured"] = {{"time", std::vector<double>(times.data(), times.data() + times.size())},
+                     {"time_offset", onLogClock ? offset : 0.0},  // taken from the measured times given
                      {"value", std::vector<double>(values.data(), values.data() + values.size())},
                      {"model", std::vector<double>(predicted.data(), predicted.data() + predicted.size())},
                      {"residual", std::vector<double>(residual.data(), residual.data() + residual.size())},

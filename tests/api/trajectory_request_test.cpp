@@ -138,6 +138,49 @@ TEST(Sensor, MeasuredSeriesGivesResidualsAndTheDelay) {
   EXPECT_EQ(m["residual"].size(), 201u);
 }
 
+// A joint log and an accelerometer's log from the same logger share its clock: the trajectory's
+// times are made relative to its first row (fit.time_offset), and so are the measured times.
+TEST(Sensor, MeasuredTimesOnTheClockOfTheTrajectorysLog) {
+  const auto logged = [](double clock) {
+    std::string joints = "time,joint\n", accelerations = "time,value\n";
+    for (int i = 0; i <= 100; ++i) {
+      const double t = i / 100.0;
+      joints += json(clock + t).dump() + "," + json(0.5 * std::sin(3 * t)).dump() + "\n";
+      if (i % 4 == 1) accelerations += json(clock + t).dump() + "," + json(std::cos(5 * t)).dump() + "\n";
+    }
+    return run({{"model", "pendulum"},
+                {"trajectory", {{"type", "samples"}, {"csv", joints}, {"smoothing", 0.0}, {"samples", 51}}},
+                {"sensor", {{"link", "arm"}, {"point", {0.3, 0, 0}}, {"axis", {0, 1, 0}}, {"measured", {{"csv", accelerations}}}}}});
+  };
+  const json relative = logged(0), absolute = logged(1'700'000'000.25);
+  EXPECT_EQ(relative["fit"]["time_offset"], 0.0);
+  EXPECT_EQ(absolute["fit"]["time_offset"], 1'700'000'000.25);
+  const json& a = absolute["sensor"]["measured"];
+  const json& r = relative["sensor"]["measured"];
+  EXPECT_EQ(a["time_offset"], 1'700'000'000.25);
+  EXPECT_EQ(r["time_offset"], 0.0);
+  ASSERT_EQ(a["time"].size(), 25u);
+  for (std::size_t i = 0; i < 25; ++i) {
+    EXPECT_NEAR(a["time"][i].get<double>(), r["time"][i].get<double>(), 1e-6) << i;  // the clock's double resolution
+    EXPECT_NEAR(a["model"][i].get<double>(), r["model"][i].get<double>(), 1e-4) << i;
+  }
+  EXPECT_NEAR(a["rmse"].get<double>(), r["rmse"].get<double>(), 1e-4);
+  // Measured times on neither clock are refused, with both spans named.
+  std::string joints = "time,joint\n";
+  for (int i = 0; i < 10; ++i) joints += std::to_string(100 + i) + "," + std::to_string(0.1 * i) + "\n";
+  json wrong = {{"model", "pendulum"},
+                {"trajectory", {{"type", "samples"}, {"csv", joints}, {"smoothing", 0.0}}},
+                {"sensor", {{"link", "arm"}, {"point", {0.3, 0, 0}}, {"axis", {0, 1, 0}},
+                            {"measured", {{"times", {50, 50.5, 51}}, {"values", {1, 2, 3}}}}}}};
+  try {
+    run(wrong);
+    FAIL() << "no error";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.field, "/sensor/measured");
+    EXPECT_NE(std::string(e.what()).find("[100.0, 109.0] s on the clock of the trajectory's log"), std::string::npos) << e.what();
+  }
+}
+
 TEST(DurationTuning, VelocityLimitOfADegreeFiveMoveIsFifteenEighthsDeltaOverVmax) {
   const json r = run({{"preset", "negrean2015"}, {"tune_duration", {{"velocity", true}}}});
   const double expected = 15.0 / 8.0 * std::numbers::pi / 6.9813;
