@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "api/csv_table.hpp"
 
@@ -122,23 +123,27 @@ json sensorResponse(const SensorSpec& s, const engine::Model& model, const Sampl
   if (!s.measured) return out;
 
   const std::string ptr = "/sensor/measured";
-  Eigen::VectorXd times = s.measured->col(0);
-  const Eigen::VectorXd values = s.measured->col(1);
+  const Eigen::VectorXd given = s.measured->col(0), values = s.measured->col(1);
   const double start = trajectory.motion->startTime(), end = trajectory.motion->endTime();
   const double slack = 1e-9 * std::max(1.0, end - start);
+  const auto within = [&](const Eigen::VectorXd& t, double shift, double tolerance) {
+    return (t.array() >= start + shift - tolerance).all() && (t.array() <= end + shift + tolerance).all();
+  };
   // A trajectory read from a log or from stamps has its times relative to its first (its
-  // fit.time_offset): measured times that all lie in its span on the log's clock (the same
-  // logger's) are taken relative to that first time too.
+  // fit.time_offset): measured times that lie in its span only on the log's clock (the same
+  // logger's) are taken relative to that first time too. On that clock a time near 1.7e9 s
+  // carries its rounding (a few 1e-7 s), allowed for, and the times are then clamped to the span.
   const double offset = trajectory.fit.is_object() ? trajectory.fit.value("time_offset", 0.0) : 0.0;
-  const bool onLogClock = offset != 0 && (times.array() >= start + offset - slack).all() &&
-                          (times.array() <= end + offset + slack).all();
-  if (onLogClock) times.array() -= offset;
+  const double clockSlack = slack + 8 * std::numeric_limits<double>::epsilon() * std::abs(offset);
+  const bool onLogClock = offset != 0 && !within(given, 0, slack) && within(given, offset, clockSlack);
+  Eigen::VectorXd times = given;
+  if (onLogClock) times = (given.array() - offset).cwiseMax(start).cwiseMin(end);
   for (Eigen::Index i = 0; i < times.size(); ++i)
     if (times(i) < start - slack || times(i) > end + slack)
-      invalidValue(ptr, "measured time " + json(times(i)).dump() + " s is outside the trajectory [" + json(start).dump() +
+      invalidValue(ptr, "measured time " + json(given(i)).dump() + " s is outside the trajectory [" + json(start).dump() +
                             ", " + json(end).dump() + "] s" +
-                            (offset != 0 ? " (or [" + json(start + offset).dump() + ", " + json(end + offset).dump() +
-                                               "] s on the clock of the trajectory's log, fit.time_offset on)"
+                            (offset != 0 ? " (and outside [" + json(start + offset).dump() + ", " + json(end + offset).dump() +
+                                               "] s, that span on the clock of the trajectory's log: fit.time_offset added)"
                                          : ""));
   // The model delayed by `shift` at the measured times inside the trajectory, and those measurements.
   auto modelAt = [&](double shift) {

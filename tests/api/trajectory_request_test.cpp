@@ -177,8 +177,46 @@ TEST(Sensor, MeasuredTimesOnTheClockOfTheTrajectorysLog) {
     FAIL() << "no error";
   } catch (const api::ApiError& e) {
     EXPECT_EQ(e.field, "/sensor/measured");
-    EXPECT_NE(std::string(e.what()).find("[100.0, 109.0] s on the clock of the trajectory's log"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("[100.0, 109.0] s, that span on the clock of the trajectory's log"), std::string::npos)
+        << e.what();
   }
+  // Times that fit the trajectory's own span are read on it, even where the log's clock would fit too.
+  std::string late = "time,joint\n";
+  for (int i = 0; i <= 20; ++i) late += json(0.5 + 0.05 * i).dump() + "," + json(0.1 * i).dump() + "\n";
+  json both = wrong;
+  both["trajectory"]["csv"] = late;
+  both["sensor"]["measured"] = {{"times", {0.6, 0.7, 0.8, 0.9}}, {"values", {1, 2, 3, 4}}};
+  const json read = run(both);
+  EXPECT_EQ(read["fit"]["time_offset"], 0.5);
+  EXPECT_EQ(read["sensor"]["measured"]["time_offset"], 0.0);
+  EXPECT_EQ(read["sensor"]["measured"]["time"], json({0.6, 0.7, 0.8, 0.9}));
+}
+
+// JointState stamps near 1.7e9 s: measured times equal to them, the last one included, are on
+// the trajectory after the offset's rounding.
+TEST(Sensor, MeasuredTimesAtTheStampsOfJointStates) {
+  json messages = json::array(), times = json::array(), values = json::array();
+  for (int i = 0; i <= 100; ++i) {
+    const long long ns = 123'456'789LL + 10'000'003LL * i;  // the last stamp minus the first rounds above the span
+    const double sec = 1'700'000'000.0 + static_cast<double>(ns / 1'000'000'000), nanosec = static_cast<double>(ns % 1'000'000'000);
+    messages.push_back({{"header", {{"stamp", {{"sec", sec}, {"nanosec", nanosec}}}}},
+                        {"name", {"joint"}},
+                        {"position", {0.5 * std::sin(0.03 * i)}}});
+    if (i % 4 == 0) {
+      times.push_back(sec + nanosec * 1e-9);
+      values.push_back(std::cos(0.05 * i));
+    }
+  }
+  const json response = run({{"model", "pendulum"},
+                             {"trajectory", {{"type", "samples"}, {"joint_states", messages}, {"smoothing", 0.0}, {"samples", 51}}},
+                             {"sensor", {{"link", "arm"}, {"point", {0.3, 0, 0}}, {"axis", {0, 1, 0}},
+                                         {"measured", {{"times", times}, {"values", values}}}}}});
+  const json& m = response["sensor"]["measured"];
+  EXPECT_NEAR(m["time_offset"].get<double>(), 1'700'000'000.123456789, 1e-6);
+  ASSERT_EQ(m["time"].size(), 26u);
+  EXPECT_NEAR(m["time"][0].get<double>(), 0.0, 1e-6);
+  EXPECT_LE(m["time"].back().get<double>(), response["time"].back().get<double>());
+  EXPECT_NEAR(m["time"].back().get<double>(), 1.0000003, 1e-6);
 }
 
 TEST(DurationTuning, VelocityLimitOfADegreeFiveMoveIsFifteenEighthsDeltaOverVmax) {
