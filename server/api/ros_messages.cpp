@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <map>
 
 #include "api/json_fields.hpp"
 
@@ -190,15 +191,23 @@ JointTrajectoryPoints readJointTrajectoryMessage(const json& message, const std:
   return out;
 }
 
+// The model's joints may come from several publishers on one topic (drivers, broadcasters),
+// each with its own disjoint set of them: their messages stamped alike make one sample, and a
+// stamp that not every set gives is left out (counted as skipped).
 JointStateSamples readJointStates(const json& messages, const std::string& pointer, const engine::Model& model, int maxSamples) {
   if (!messages.is_array() || messages.size() < 2 || static_cast<int>(messages.size()) > maxSamples)
     invalidValue(pointer, "expected 2.." + std::to_string(maxSamples) + " JointState messages");
   const int dof = model.dof, count = static_cast<int>(messages.size());
+  const std::vector<std::string> names = engine::coordinateNames(model);
   JointStateSamples out;
-  std::vector<double> times;
-  std::vector<Eigen::VectorXd> positions;
-  std::vector<int> firstJoints;  // the coordinates the first message that gives any gives: every such message must give them
-  RosTime first;
+  struct Sample {
+    RosTime stamp;
+    Eigen::VectorXd positions;
+    int sets = 0;  // how many sets gave it (each at most once: a set's stamps increase)
+  };
+  std::map<std::pair<double, double>, Sample> samples;  // by stamp (sec, nanosec)
+  std::vector<std::vector<int>> sets;                   // the coordinates each publisher's messages give
+  std::vector<RosTime> lastStamp;                       // per set
   for (int j = 0; j < count; ++j) {
     const std::string at = pointer + "/" + std::to_string(j);
     const json& m = expectObject(messages[j], at);
@@ -213,27 +222,56 @@ JointStateSamples readJointStates(const json& messages, const std::string& point
     std::sort(given.begin(), given.end());
     const json& header = expectObject(required(m, at, "header"), at + "/header");
     const RosTime stamp = rosTime(required(header, at + "/header", "stamp"), at + "/header/stamp");
-    if (times.empty()) first = stamp, firstJoints = given;
-    else if (given != firstJoints)
-      invalidValue(at + "/name", "names other joints of the model than the first message: every message must give the same ones");
-    const double t = stamp.since(first);
-    if (!times.empty() && !(t > times.back()))
+    const std::size_t set = std::find(sets.begin(), sets.end(), given) - sets.begin();
+    if (set == sets.size()) {
+      for (const std::vector<int>& other : sets)
+        for (int c : given)
+          if (std::binary_search(other.begin(), other.end(), c))
+            invalidValue(at + "/name", "gives " + names[c] + " with other joints of the model than an earlier message: every "
+                                       "message must give the same ones, or each publisher a set of its own");
+      sets.push_back(given);
+      lastStamp.push_back(stamp);
+    } else if (!(stamp.since(lastStamp[set]) > 0)) {
       invalidValue(at + "/header/stamp", "stamps must increase: " + json(stamp.seconds()).dump() + " s follows " +
-                                             json(times.back() + first.seconds()).dump() + " s");
+                                             json(lastStamp[set].seconds()).dump() + " s");
+    }
+    lastStamp[set] = stamp;
     const Eigen::VectorXd q = readVector(required(m, at, "position"), at + "/position", static_cast<int>(where.size()));
-    Eigen::VectorXd sample = Eigen::VectorXd::Zero(dof);
+    Sample& sample = samples.try_emplace({stamp.sec, stamp.nanosec}, Sample{stamp, Eigen::VectorXd::Zero(dof), 0}).first->second;
+    ++sample.sets;
     for (std::size_t i = 0; i < where.size(); ++i)
-      if (where[i] >= 0) sample(where[i]) = q(i);
-    times.push_back(t);
-    positions.push_back(std::move(sample));
+      if (where[i] >= 0) sample.positions(where[i]) = q(i);
   }
-  if (times.size() < 2) invalidValue(pointer, "fewer than 2 messages give joints of the model");
-  out.times = Eigen::Map<const Eigen::VectorXd>(times.data(), static_cast<Eigen::Index>(times.size()));
-  out.positions.resize(dof, static_cast<Eigen::Index>(positions.size()));
-  for (std::size_t j = 0; j < positions.size(); ++j) out.positions.col(static_cast<Eigen::Index>(j)) = positions[j];
-  const std::vector<std::string> names = engine::coordinateNames(model);
+  std::vector<const Sample*> whole;  // the stamps every set gave
+  for (const auto& [key, sample] : samples) {
+    if (sample.sets == static_cast<int>(sets.size())) whole.push_back(&sample);
+    else out.skipped += sample.sets;
+  }
+  if (sets.size() > 1 && whole.size() < 2) {
+    std::string list;
+    for (const std::vector<int>& set : sets) {
+      if (!list.empty()) list += "; ";
+      for (std::size_t k = 0; k < set.size(); ++k) list += (k > 0 ? ", " : "") + names[set[k]];
+    }
+    invalidValue(pointer, "the model's joints come in " + std::to_string(sets.size()) + " sets of messages (" + list +
+                              ") that share fewer than 2 stamps: merge them before recording (joint_state_publisher's "
+                              "source_list) or stamp each set's messages alike");
+  }
+  if (whole.size() < 2) invalidValue(pointer, "fewer than 2 messages give joints of the model");
+  // In time order (the map's is that of (sec, nanosec), which a nanosec beyond 10⁹ would not keep).
+  std::stable_sort(whole.begin(), whole.end(), [](const Sample* a, const Sample* b) { return a->stamp.since(b->stamp) < 0; });
+  const RosTime first = whole.front()->stamp;
+  out.times.resize(static_cast<Eigen::Index>(whole.size()));
+  out.positions.resize(dof, static_cast<Eigen::Index>(whole.size()));
+  for (std::size_t j = 0; j < whole.size(); ++j) {
+    out.times(static_cast<Eigen::Index>(j)) = whole[j]->stamp.since(first);
+    out.positions.col(static_cast<Eigen::Index>(j)) = whole[j]->positions;
+  }
+  std::vector<bool> given(dof, false);
+  for (const std::vector<int>& set : sets)
+    for (int c : set) given[c] = true;
   for (int c = 0; c < dof; ++c)
-    if (!std::binary_search(firstJoints.begin(), firstJoints.end(), c)) out.missing.push_back(names[c]);
+    if (!given[c]) out.missing.push_back(names[c]);
   out.timeOffset = first.seconds();
   return out;
 }

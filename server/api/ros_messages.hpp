@@ -54,7 +54,9 @@ JointTrajectoryPoints readJointTrajectoryMessage(const nlohmann::json& message, 
 // JointState messages ({"header": {"stamp"}, "name", "position", …}) as samples: times from the
 // header stamps, relative to the first; positions dof × messages. Names the model does not have
 // are ignored (a gripper's), and messages that give none of its joints are skipped (another
-// publisher's on the same topic); coordinates no message gives are held at 0 (`missing`).
+// publisher's on the same topic); publishers of disjoint sets of its joints are merged where
+// their stamps agree (the stamps not every set gives are skipped too); coordinates no message
+// gives are held at 0 (`missing`).
 struct JointStateSamples {
   Eigen::VectorXd times;
   Eigen::MatrixXd positions;

@@ -193,6 +193,44 @@ TEST(JointStateRequest, AGrippersJointsAndMessagesAreLeftOutWithAWarning) {
   EXPECT_EQ(ignored, 1);
 }
 
+// Two publishers of the model's joints on one topic (an arm driver, a wrist driver): their
+// messages stamped alike are one sample, the same as one message with every joint; a stamp
+// only one of them gives is left out, and sets that share no stamps or overlap are refused.
+TEST(JointStateRequest, JointsFromTwoPublishersStampedAlikeAreOneSample) {
+  json together = json::array(), split = json::array();
+  for (int i = 0; i < 60; ++i) {
+    const double t = 0.01 * i, a = std::sin(t), b = 0.2 * t, c = 0.3 * t * t;
+    together.push_back({{"header", {{"stamp", stamp(1700000000.0 + t)}}}, {"name", {"joint_3", "joint_1", "joint_5"}}, {"position", {a, b, c}}});
+    split.push_back({{"header", {{"stamp", stamp(1700000000.0 + t)}}}, {"name", {"joint_3", "joint_1"}}, {"position", {a, b}}});
+    split.push_back({{"header", {{"stamp", stamp(1700000000.0 + t)}}}, {"name", {"joint_5"}}, {"position", {c}}});
+  }
+  split.push_back({{"header", {{"stamp", stamp(1700000000.7)}}}, {"name", {"joint_5"}}, {"position", {0.0}}});  // alone: left out
+  const auto trajectoryOf = [](const json& messages) {
+    return request({{"type", "samples"}, {"joint_states", messages}, {"at", {0.1, 0.3, 0.5}}}, {"q", "qd"});
+  };
+  const json one = run(trajectoryOf(together)), two = run(trajectoryOf(split));
+  EXPECT_EQ(two["q"], one["q"]);
+  EXPECT_EQ(two["qd"], one["qd"]);
+  EXPECT_EQ(two["fit"]["time_offset"], one["fit"]["time_offset"]);
+  EXPECT_EQ(two["fit"]["messages_skipped"], 1);
+  EXPECT_NEAR(two["q"][1][0].get<double>(), 0.2 * 0.3, 1e-6);
+
+  json unshared = split;
+  for (json& m : unshared)
+    if (m["name"] == json({"joint_5"})) m["header"]["stamp"]["nanosec"] = m["header"]["stamp"]["nanosec"].get<long long>() + 1000;
+  try {
+    run(trajectoryOf(unshared));
+    FAIL() << "no error";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.field, "/trajectory/joint_states");
+    EXPECT_NE(std::string(e.what()).find("2 sets of messages (joint_1, joint_3; joint_5) that share fewer than 2 stamps"),
+              std::string::npos) << e.what();
+  }
+  json overlapping = split;
+  overlapping[1]["name"] = {"joint_1"};
+  EXPECT_TRUE(test::refusedAt([&] { run(trajectoryOf(overlapping)); }, "/trajectory/joint_states/1/name"));
+}
+
 TEST(CsvRequest, QuotedHeadersAByteOrderMarkAndEmptyCellsOfUnusedColumns) {
   // libfranka's logToCSV leaves an empty column between groups; spreadsheets quote headers and add a BOM.
   std::string csv = "\xEF\xBB\xBF\"time\",\"joint_3\",,\"joint_1\"\n";

@@ -121,9 +121,9 @@ function largestNameGroup(records) {
 
 // JointState messages ([{logTime (ns, bigint), message}], in the order recorded) as a request's
 // trajectory: their header stamps (the log time where a stamp is zero). Messages that name other
-// joints than most of them (a second publisher: a gripper, a base) are left out, since every
-// message of a request must give the same joints; a topic too large for one request body is sent
-// every k-th message. `notes` says what was left out.
+// joints than most of them (a second publisher: a gripper, a base) are left out (the server
+// would merge a second publisher of the model's own joints stamped alike; the page sends one);
+// a topic too large for one request body is sent every k-th message. `notes` says what was left out.
 export function jointStatesRequest(records, { maxBytes = MAX_BODY_BYTES, maxMessages = MAX_MESSAGES } = {}) {
   const [chosen, groups] = largestNameGroup(records);
   const notes = [];
