@@ -192,8 +192,9 @@ JointTrajectoryPoints readJointTrajectoryMessage(const json& message, const std:
 }
 
 // The model's joints may come from several publishers on one topic (drivers, broadcasters),
-// each with its own disjoint set of them: their messages stamped alike make one sample, and a
-// stamp that not every set gives is left out (counted as skipped).
+// each with its own disjoint set of them: their messages stamped alike (the same sec and
+// nanosec, as one clock writes them) make one sample, and a stamp that not every set gives is
+// left out (counted as skipped).
 JointStateSamples readJointStates(const json& messages, const std::string& pointer, const engine::Model& model, int maxSamples) {
   if (!messages.is_array() || messages.size() < 2 || static_cast<int>(messages.size()) > maxSamples)
     invalidValue(pointer, "expected 2.." + std::to_string(maxSamples) + " JointState messages");
@@ -234,10 +235,13 @@ JointStateSamples readJointStates(const json& messages, const std::string& point
     } else if (!(stamp.since(lastStamp[set]) > 0)) {
       invalidValue(at + "/header/stamp", "stamps must increase: " + json(stamp.seconds()).dump() + " s follows " +
                                              json(lastStamp[set].seconds()).dump() + " s");
+    } else {
+      lastStamp[set] = stamp;
     }
-    lastStamp[set] = stamp;
     const Eigen::VectorXd q = readVector(required(m, at, "position"), at + "/position", static_cast<int>(where.size()));
-    Sample& sample = samples.try_emplace({stamp.sec, stamp.nanosec}, Sample{stamp, Eigen::VectorXd::Zero(dof), 0}).first->second;
+    const auto [slot, added] = samples.try_emplace({stamp.sec, stamp.nanosec});
+    Sample& sample = slot->second;
+    if (added) sample = {stamp, Eigen::VectorXd::Zero(dof), 0};
     ++sample.sets;
     for (std::size_t i = 0; i < where.size(); ++i)
       if (where[i] >= 0) sample.positions(where[i]) = q(i);

@@ -204,7 +204,10 @@ TEST(JointStateRequest, JointsFromTwoPublishersStampedAlikeAreOneSample) {
     split.push_back({{"header", {{"stamp", stamp(1700000000.0 + t)}}}, {"name", {"joint_3", "joint_1"}}, {"position", {a, b}}});
     split.push_back({{"header", {{"stamp", stamp(1700000000.0 + t)}}}, {"name", {"joint_5"}}, {"position", {c}}});
   }
-  split.push_back({{"header", {{"stamp", stamp(1700000000.7)}}}, {"name", {"joint_5"}}, {"position", {0.0}}});  // alone: left out
+  // alone, so left out: one before the first stamp both give (which is then the time offset), one after
+  const json early = {{"header", {{"stamp", stamp(1699999999.5)}}}, {"name", {"joint_5"}}, {"position", {0.0}}};
+  split.insert(split.begin(), early);
+  split.push_back({{"header", {{"stamp", stamp(1700000000.7)}}}, {"name", {"joint_5"}}, {"position", {0.0}}});
   const auto trajectoryOf = [](const json& messages) {
     return request({{"type", "samples"}, {"joint_states", messages}, {"at", {0.1, 0.3, 0.5}}}, {"q", "qd"});
   };
@@ -212,7 +215,8 @@ TEST(JointStateRequest, JointsFromTwoPublishersStampedAlikeAreOneSample) {
   EXPECT_EQ(two["q"], one["q"]);
   EXPECT_EQ(two["qd"], one["qd"]);
   EXPECT_EQ(two["fit"]["time_offset"], one["fit"]["time_offset"]);
-  EXPECT_EQ(two["fit"]["messages_skipped"], 1);
+  EXPECT_EQ(two["fit"]["messages_skipped"], 2);
+  EXPECT_EQ(two["fit"]["time_offset"], 1700000000.0);
   EXPECT_NEAR(two["q"][1][0].get<double>(), 0.2 * 0.3, 1e-6);
 
   json unshared = split;
@@ -223,12 +227,15 @@ TEST(JointStateRequest, JointsFromTwoPublishersStampedAlikeAreOneSample) {
     FAIL() << "no error";
   } catch (const api::ApiError& e) {
     EXPECT_EQ(e.field, "/trajectory/joint_states");
-    EXPECT_NE(std::string(e.what()).find("2 sets of messages (joint_1, joint_3; joint_5) that share fewer than 2 stamps"),
+    EXPECT_NE(std::string(e.what()).find("2 sets of messages (joint_5; joint_1, joint_3) that share fewer than 2 stamps"),
               std::string::npos) << e.what();
   }
   json overlapping = split;
-  overlapping[1]["name"] = {"joint_1"};
-  EXPECT_TRUE(test::refusedAt([&] { run(trajectoryOf(overlapping)); }, "/trajectory/joint_states/1/name"));
+  overlapping[2]["name"] = {"joint_1"};  // the first message of the second set
+  EXPECT_TRUE(test::refusedAt([&] { run(trajectoryOf(overlapping)); }, "/trajectory/joint_states/2/name"));
+  json backwards = split;  // stamps go back within one of the two sets
+  backwards[4]["header"]["stamp"] = backwards[2]["header"]["stamp"];
+  EXPECT_TRUE(test::refusedAt([&] { run(trajectoryOf(backwards)); }, "/trajectory/joint_states/4/header/stamp"));
 }
 
 TEST(CsvRequest, QuotedHeadersAByteOrderMarkAndEmptyCellsOfUnusedColumns) {
