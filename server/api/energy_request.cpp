@@ -258,7 +258,8 @@ int readPrecision(const json& request) {
   return digits;
 }
 
-
+// The parts of the series `key`, in the order of their keys as a JSON object sorts them (the
+// orders are single digits, 0..6, and come in increasing order).
 std::vector<SeriesPart> partsOf(const EnergyEvaluation& e, const std::string& key) {
   const Series& s = e.series;
   std::vector<SeriesPart> parts;
@@ -560,13 +561,12 @@ EnergyTextStream::EnergyTextStream(std::shared_ptr<const EnergyEvaluation> evalu
   SeriesPart time{"", &time_};
   members["time"].push_back({"", time});
   for (const std::string& key : e.outputs) {
-    std::vector<SeriesPart> parts = partsOf(e, key);
+    const std::vector<SeriesPart> parts = partsOf(e, key);
     std::vector<Step>& steps = members[key];
     if (parts.size() == 1 && parts[0].order.empty()) {
       steps.push_back({"", parts[0]});
       continue;
     }
-    std::sort(parts.begin(), parts.end(), [](const SeriesPart& a, const SeriesPart& b) { return a.order < b.order; });
     for (std::size_t i = 0; i < parts.size(); ++i) steps.push_back({(i == 0 ? "{\"" : ",\"") + parts[i].order + "\":", parts[i]});
     steps.push_back({"}", {}});
     if (parts.empty()) steps.front().text = "{}";
@@ -742,9 +742,10 @@ std::string energyCbor(const EnergyEvaluation& e, std::size_t maxBytes) {
   static_assert(std::endian::native == std::endian::little, "typed arrays are written little endian");
   const std::size_t samples = e.time.size();
   const Eigen::VectorXd time = Eigen::Map<const Eigen::VectorXd>(e.time.data(), static_cast<Eigen::Index>(samples));
+  std::map<std::string, std::vector<SeriesPart>> series;  // per output: its parts
   std::size_t numbers = samples, widest = 1;
   for (const std::string& key : e.outputs)
-    for (const SeriesPart& part : partsOf(e, key)) {
+    for (const SeriesPart& part : series[key] = partsOf(e, key)) {
       numbers += samples * numbersPerSample(part);
       widest = std::max(widest, numbersPerSample(part));
     }
@@ -788,11 +789,9 @@ std::string energyCbor(const EnergyEvaluation& e, std::size_t maxBytes) {
       w.value(units);
     };
   members["time"] = [&](const std::string& k) { member(k, SeriesPart{"", &time}); };
-  for (const std::string& key : e.outputs)
+  for (const auto& [key, parts] : series)
     members[key] = [&](const std::string& k) {
-      std::vector<SeriesPart> parts = partsOf(e, k);
       if (parts.size() == 1 && parts[0].order.empty()) return member(k, parts[0]);
-      std::sort(parts.begin(), parts.end(), [](const SeriesPart& a, const SeriesPart& b) { return a.order < b.order; });
       w.key(k);
       w.mapHead(parts.size());
       for (const SeriesPart& part : parts) member(part.order, part);
