@@ -174,10 +174,11 @@ render::Image renderImage(const json& rawRequest, const RenderRobot& robot, rend
   return draw(renderer, sceneOf(robot, view, q), view);
 }
 
-std::string renderPng(const json& request, const model::ModelCatalog& catalog, const RenderLimits& limits) {
+RenderedPng renderPng(const json& request, const model::ModelCatalog& catalog, const RenderLimits& limits) {
   const RenderRobot robot = resolveRenderRobot(expectObject(request, ""), catalog, model::MeshAccess::kInsideSearchPath, limits);
-  return render::encodePng(renderImage(request, robot, sharedRenderer(), limits), render::PngChannels::kRgba,
-                           {limits.maxWidth, limits.maxHeight});
+  return {render::encodePng(renderImage(request, robot, sharedRenderer(), limits), render::PngChannels::kRgba,
+                            {limits.maxWidth, limits.maxHeight}),
+          robot.visualErrors};
 }
 
 void renderTrajectory(const json& rawRequest, int frames, const model::ModelCatalog& catalog, render::Renderer& renderer,

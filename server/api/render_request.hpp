@@ -63,9 +63,14 @@ struct RenderView {
 };
 RenderView readRenderView(const nlohmann::json& request, const engine::Model& model, const RenderLimits& limits = {});
 
-// One pose as PNG bytes (RGBA): the whole of an HTTP handler's work. Uses sharedRenderer().
+// One pose as PNG bytes (RGBA), with the meshes that could not be read (their links drawn as
+// their inertias' boxes): the whole of an HTTP handler's work. Uses sharedRenderer().
 // Serves requests: inline URDF meshes only inside the models directory (see resolveRenderRobot).
-std::string renderPng(const nlohmann::json& request, const model::ModelCatalog& catalog, const RenderLimits& limits = {});
+struct RenderedPng {
+  std::string png;
+  std::vector<std::string> missingMeshes;  // RenderRobot::visualErrors
+};
+RenderedPng renderPng(const nlohmann::json& request, const model::ModelCatalog& catalog, const RenderLimits& limits = {});
 // One pose as an image, drawn by `renderer`.
 render::Image renderImage(const nlohmann::json& request, const model::ModelCatalog& catalog, render::Renderer& renderer,
                           const RenderLimits& limits = {});

@@ -173,7 +173,13 @@ Reply postRender(const Context& context, const std::string& contentType, const s
   try {
     if (body.size() > context.limits.maxBodyBytes) return bodyTooLarge(context.limits.maxBodyBytes);
     const json request = readPostedRequest(context, contentType, body);
-    return {200, "image/png", api::renderPng(request, context.catalog), {}, nullptr};
+    api::RenderedPng rendered = api::renderPng(request, context.catalog);
+    Reply reply{200, "image/png", std::move(rendered.png), {}, nullptr};
+    // A PNG has no room for warnings: the meshes not drawn go in a header, as a JSON array of
+    // messages (ASCII, escaped), only when there are any.
+    if (!rendered.missingMeshes.empty())
+      reply.headers.emplace_back(kMissingMeshesHeader, json(rendered.missingMeshes).dump(-1, ' ', true));
+    return reply;
   } catch (const api::ApiError& e) {
     return errorReply(e);
   }

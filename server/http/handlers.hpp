@@ -77,7 +77,9 @@ Reply getMesh(const Context& context, const std::string& id, const std::string& 
 // accept: the request's Accept header; "application/cbor" in it asks for CBOR (api::energyCbor).
 Reply postEnergy(const Context& context, const std::string& contentType, const std::string& body,
                  const api::ClientGone& clientGone = {}, const std::string& accept = "");
-// POST /api/v1/render: one pose as image/png (api::renderPng).
+// POST /api/v1/render: one pose as image/png (api::renderPng); the meshes that could not be
+// read (their links drawn as their inertias' boxes) in kMissingMeshesHeader.
+inline constexpr const char* kMissingMeshesHeader = "X-Appell-Missing-Meshes";
 Reply postRender(const Context& context, const std::string& contentType, const std::string& body);
 // GET /api/v1/presets: api::presetList.
 // POST /api/v1/describe: the model document of URDF text, its visuals as geometry (api::urdfDocument).

@@ -434,7 +434,7 @@ struct Server::Impl {
     httplib::Headers defaults = {{"X-Content-Type-Options", "nosniff"}, {"Vary", "Accept-Encoding"}};
     if (!options.corsOrigin.empty()) {
       defaults.emplace("Access-Control-Allow-Origin", options.corsOrigin);
-      defaults.emplace("Access-Control-Expose-Headers", "ETag");
+      defaults.emplace("Access-Control-Expose-Headers", std::string("ETag, ") + kMissingMeshesHeader);
       if (options.corsOrigin != "*") defaults.emplace("Vary", "Origin");  // a second Vary line: lists combine
     }
     server.set_default_headers(defaults);

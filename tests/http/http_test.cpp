@@ -691,7 +691,24 @@ TEST(HttpEndpoints, RenderOpensNoMeshOutsideTheModels) {
                             {"width", 64}, {"height", 48}}.dump());
   ASSERT_TRUE(ok);
   EXPECT_EQ(ok->status, 200) << ok->body.substr(0, 300);
+  EXPECT_FALSE(ok->has_header("X-Appell-Missing-Meshes"));
   std::filesystem::remove(outside);
+}
+
+// A mesh the models directory lacks is drawn as its link's inertia box, and the PNG's header
+// names it (a JSON array of messages), as the CLI's warnings do.
+TEST(HttpEndpoints, RenderNamesTheMeshesItLacks) {
+  auto c = shared().client();
+  const auto r = post(*c, "/api/v1/render",
+                      json{{"urdf", urdfWithMesh("package://fanuc_lrmate200ic5h/meshes/no_such_link.stl")}, {"q", {0}},
+                           {"width", 64}, {"height", 48}}.dump());
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200) << r->body.substr(0, 300);
+  EXPECT_EQ(r->body.substr(1, 3), "PNG");
+  const json missing = json::parse(r->get_header_value("X-Appell-Missing-Meshes"));
+  ASSERT_EQ(missing.size(), 1u) << missing;
+  EXPECT_NE(missing[0].get<std::string>().find("link 'arm'"), std::string::npos) << missing;
+  EXPECT_NE(missing[0].get<std::string>().find("no_such_link.stl"), std::string::npos) << missing;
 }
 
 // 2,000 sphere visuals once took 14 s and 2 GB to draw: a render has a visual and a triangle budget.

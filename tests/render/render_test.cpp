@@ -582,7 +582,7 @@ TEST(RenderRequest, RenderPngGivesAPngOfTheRequestedSize) {
   json request = poseRequest("pendulum", {0.5});
   request["width"] = 64;
   request["height"] = 48;
-  const render::Image image = render::decodePng(api::renderPng(request, catalog()));
+  const render::Image image = render::decodePng(api::renderPng(request, catalog()).png);
   EXPECT_EQ(image.width, 64);
   EXPECT_EQ(image.height, 48);
   // Inline URDF text draws the same picture (the pendulum has primitives only, no mesh files).
