@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdlib>
+#include <string_view>
 
 #include "api/mesh_document.hpp"
 #include "api/model_document.hpp"
@@ -30,6 +32,36 @@ std::string trim(std::string s) {
 std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return s;
+}
+
+// How much an Accept header wants `type` (RFC 9110 §12.5.1): the q of the most specific
+// media range that matches it (type/subtype, then type/*, then */*), 0 if none does.
+double acceptQuality(const std::string& accept, std::string_view type) {
+  const std::string_view major = type.substr(0, type.find('/'));
+  double quality = 0;
+  int specificity = -1;
+  std::size_t start = 0;
+  const std::string text = lower(accept);
+  while (start <= text.size()) {
+    std::size_t end = text.find(',', start);
+    if (end == std::string::npos) end = text.size();
+    const std::string_view part = std::string_view(text).substr(start, end - start);
+    start = end + 1;
+    const std::size_t semicolon = part.find(';');
+    std::string_view range = part.substr(0, semicolon);
+    while (!range.empty() && (range.front() == ' ' || range.front() == '\t')) range.remove_prefix(1);
+    while (!range.empty() && (range.back() == ' ' || range.back() == '\t')) range.remove_suffix(1);
+    const int level = range == type ? 2 : range.size() == major.size() + 2 && range.starts_with(major) && range.ends_with("/*") ? 1
+                      : range == "*/*"                                                                                       ? 0
+                                                                                                                             : -1;
+    if (level <= specificity) continue;
+    double q = 1;
+    if (semicolon != std::string_view::npos)
+      if (const std::size_t at = part.find("q=", semicolon); at != std::string_view::npos) q = std::strtod(std::string(part.substr(at + 2)).c_str(), nullptr);
+    specificity = level;
+    quality = q;
+  }
+  return quality;
 }
 
 std::string bundledIds(const model::ModelCatalog& catalog) {
@@ -152,7 +184,8 @@ Reply postEnergy(const Context& context, const std::string& contentType, const s
         api::evaluateEnergy(api::readEnergyRequest(request, context.catalog, context.limits.energy, &context.urdfCache()),
                             clientGone));
     const std::vector<std::pair<std::string, std::string>> vary = {{"Vary", "Accept"}};  // JSON or CBOR by Accept
-    if (lower(accept).find("application/cbor") != std::string::npos) {
+    // CBOR when it is asked for more than JSON (JSON on a tie, as for */*).
+    if (acceptQuality(accept, "application/cbor") > acceptQuality(accept, "application/json")) {
       return {200, "application/cbor", api::energyCbor(*evaluation, context.limits.energy.maxResponseBytes), vary, nullptr};
     }
     const auto text = std::make_shared<api::EnergyTextStream>(evaluation);

@@ -121,13 +121,23 @@ std::string printable(const std::string& text) {
 // them (431), a Content-Length that is not a decimal count of bytes (400).
 std::optional<Reply> headerProblem(const Request& req) {
   constexpr std::size_t kMaxHeaders = 100, kMaxHeaderBytes = 64 * 1024;
-  std::size_t bytes = 0;
-  for (const auto& [name, value] : req.headers) bytes += name.size() + value.size() + 4;
-  if (req.headers.size() > kMaxHeaders || bytes > kMaxHeaderBytes)
+  std::size_t bytes = 0, lines = 0;
+  for (const auto& [name, value] : req.headers) {
+    if (name == "REMOTE_ADDR" || name == "REMOTE_PORT" || name == "LOCAL_ADDR" || name == "LOCAL_PORT") continue;  // httplib's own
+    bytes += name.size() + value.size() + 4;
+    ++lines;
+  }
+  if (lines > kMaxHeaders || bytes > kMaxHeaderBytes)
     return errorReply(431, "headers_too_large",
-                      "the request has " + std::to_string(req.headers.size()) + " header lines (" + std::to_string(bytes) +
+                      "the request has " + std::to_string(lines) + " header lines (" + std::to_string(bytes) +
                           " bytes); this server reads at most " + std::to_string(kMaxHeaders) + " lines and " +
                           std::to_string(kMaxHeaderBytes) + " bytes");
+  // Two lengths, or a length beside chunks, are read differently by different servers (the
+  // way requests are smuggled past a proxy): refused (RFC 9112 §6.3).
+  if (req.get_header_value_count("Content-Length") > 1)
+    return errorReply(400, "invalid_content_length", "the request has more than one Content-Length");
+  if (req.has_header("Content-Length") && req.has_header("Transfer-Encoding"))
+    return errorReply(400, "invalid_content_length", "the request has both Content-Length and Transfer-Encoding");
   if (req.has_header("Content-Length")) {
     const std::string value = req.get_header_value("Content-Length");
     if (value.empty() || value.size() > 18 || value.find_first_not_of("0123456789") != std::string::npos)
@@ -376,6 +386,9 @@ struct Server::Impl {
     if (watchdog && req.method != "POST") watchdog->answering(req.remote_addr, req.remote_port);  // POST: once its body is read
     dropBrotli(req);
     const bool api = req.path == "/api" || req.path.rfind("/api/", 0) == 0;
+    // Byte ranges are for the page's files: an API reply is whole (httplib would otherwise cut
+    // a 200 into the range).
+    if (api) const_cast<Request&>(req).ranges.clear();
     if (const std::optional<Reply> problem = headerProblem(req)) {
       apply(*problem, res);
       res.set_header("Connection", "close");

@@ -466,6 +466,25 @@ TEST(HttpEndpoints, EnergyAsCborWhenAccepted) {
   EXPECT_LT(r->body.size(), 10'001u * 8 * 120);  // 8 bytes a number, against about 17 in JSON
 }
 
+// Accept is read with its qualities: CBOR when it is wanted more than JSON, JSON on a tie.
+TEST(HttpEndpoints, AcceptChoosesByQuality) {
+  auto c = shared().client();
+  const std::string request = R"({"model": "planar_2r", "trajectory": {"type": "state", "q": [0.3, -0.5]}})";
+  const auto typeFor = [&](const std::string& accept) {
+    const auto r = c->Post("/api/v1/energy", {{"Accept", accept}}, request, "application/json");
+    return r ? r->get_header_value("Content-Type") : std::string("no reply");
+  };
+  EXPECT_EQ(typeFor("application/cbor"), "application/cbor");
+  EXPECT_EQ(typeFor("Application/CBOR"), "application/cbor");
+  EXPECT_EQ(typeFor("application/cbor, */*;q=0.1"), "application/cbor");
+  EXPECT_EQ(typeFor("application/json;q=0.5, application/cbor"), "application/cbor");
+  EXPECT_EQ(typeFor("application/cbor;q=0"), "application/json");
+  EXPECT_EQ(typeFor("application/json, application/cbor;q=0.5"), "application/json");
+  EXPECT_EQ(typeFor("*/*"), "application/json");
+  EXPECT_EQ(typeFor("application/*"), "application/json");
+  EXPECT_EQ(typeFor("text/html"), "application/json");
+}
+
 TEST(HttpEndpoints, TheSeedAtTenThousandAndOneSamples) {
   auto c = shared().client();
   const json request = {{"preset", "negrean2015"}, {"trajectory", {{"samples", 10'001}}}};
@@ -1424,10 +1443,46 @@ TEST(HttpTransport, MalformedHeadsAreRefused) {
                                    "Content-Length: ") + length + "\r\nConnection: close\r\n\r\n"),
               "HTTP/1.1 400 Bad Request")
         << length;
-  std::string many = "GET /api/v1/health HTTP/1.1\r\nHost: x\r\nConnection: close\r\n";
-  for (int k = 0; k < 200; ++k) many += "X-Filler-" + std::to_string(k) + ": y\r\n";
-  EXPECT_EQ(statusOf(many + "\r\n"), "HTTP/1.1 431 Request Header Fields Too Large");
+  // Two lengths, or a length beside chunks: the ways a request is smuggled past a proxy.
+  const std::string body = R"({"model": "planar_2r", "trajectory": {"type": "state", "q": [0, 0]}})";
+  const std::string post = "POST /api/v1/energy HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nConnection: close\r\n";
+  EXPECT_EQ(statusOf(post + "Content-Length: " + std::to_string(body.size()) + "\r\nContent-Length: 5\r\n\r\n" + body),
+            "HTTP/1.1 400 Bad Request");
+  EXPECT_EQ(statusOf(post + "Content-Length: " + std::to_string(body.size()) + "\r\nTransfer-Encoding: chunked\r\n\r\n" + body),
+            "HTTP/1.1 400 Bad Request");
+  EXPECT_EQ(statusOf(post + "Content-Length: " + std::to_string(body.size()) + "\r\n\r\n" + body), "HTTP/1.1 200 OK");
+  // 100 header lines are read (the limit the README states), 101 are not.
+  const auto withLines = [](int lines) {
+    std::string head = "GET /api/v1/health HTTP/1.1\r\nHost: x\r\nConnection: close\r\n";
+    for (int k = 3; k <= lines; ++k) head += "X-Filler-" + std::to_string(k) + ": y\r\n";
+    return head + "\r\n";
+  };
+  EXPECT_EQ(statusOf(withLines(100)), "HTTP/1.1 200 OK");
+  EXPECT_EQ(statusOf(withLines(101)), "HTTP/1.1 431 Request Header Fields Too Large");
+  EXPECT_EQ(statusOf(withLines(200)), "HTTP/1.1 431 Request Header Fields Too Large");
   expectHealthy(shared());
+}
+
+// A Range header asks for part of a page's file; an API reply is sent whole (a 200 used to
+// be cut into the range, with Content-Range, which a client reads as the whole answer).
+TEST(HttpTransport, ApiRepliesIgnoreByteRanges) {
+  auto c = shared().client();
+  const httplib::Headers range = {{"Range", "bytes=0-9"}};
+  const auto whole = c->Get("/api/v1/models");
+  const auto ranged = c->Get("/api/v1/models", range);
+  ASSERT_TRUE(whole && ranged);
+  EXPECT_EQ(ranged->status, 200);
+  EXPECT_EQ(ranged->body, whole->body);
+  EXPECT_FALSE(ranged->has_header("Content-Range"));
+  const auto posted = c->Post("/api/v1/energy", range, R"({"model": "planar_2r", "trajectory": {"type": "state", "q": [0, 0]}})",
+                              "application/json");
+  ASSERT_TRUE(posted);
+  EXPECT_EQ(posted->status, 200);
+  EXPECT_NO_THROW(json::parse(posted->body)) << posted->body.substr(0, 100);
+  const auto two = c->Get("/api/v1/models", {{"Range", "bytes=0-9,20-30"}});
+  ASSERT_TRUE(two);
+  EXPECT_EQ(two->status, 200);
+  EXPECT_EQ(two->body, whole->body);
 }
 
 TEST(HttpTransport, OneAccessLineForEachRequest) {
