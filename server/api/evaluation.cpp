@@ -20,9 +20,10 @@ bool allFinite(const engine::Evaluator::JointValues& values) {
   return true;
 }
 
-// Every result of one sample finite, or a 422 naming the input it overflowed from: gravity
+// Every result of one sample finite, or a 422 naming the input it overflowed from. Gravity
 // enters the generalized forces alone, so forces that overflow where the energies and their
-// gradients do not come from it; everything else grows with the motion (and the masses).
+// gradients do not come from gravity if it is beyond any planet's (10^100 m/s² here), else
+// from the motion, as everything else does (or the masses, a payload's included).
 void requireFinite(const engine::Model& model, const engine::Evaluator& evaluator, int sample, int maxOrder, double t) {
   bool energies = true, gradients = true, forces = true;
   for (int p = 0; p <= maxOrder; ++p) {
@@ -33,12 +34,11 @@ void requireFinite(const engine::Model& model, const engine::Evaluator& evaluato
   for (int k = 0; k <= kForceOrder; ++k) forces = forces && allFinite(evaluator.generalizedForce(k, sample));
   if (energies && gradients && forces) return;
   const std::string at = " is not finite at t = " + nlohmann::json(t).dump() + " s";
-  if (energies && gradients && model.gravity.squaredNorm() > 0)
-    throw ApiError(422, "non_finite_result", "/gravity",
-                   "the generalized force" + at + "; gravity is too large for double precision");
+  const std::string what = !energies ? "the energy" : !gradients ? "the energy gradient" : "the generalized force";
+  if (what == "the generalized force" && model.gravity.norm() > 1e100)
+    throw ApiError(422, "non_finite_result", "/gravity", what + at + "; gravity is too large for double precision");
   throw ApiError(422, "non_finite_result", "/trajectory",
-                 std::string(energies ? "the energy gradient" : "the energy") + at +
-                     "; the motion (or the masses) is too large for double precision");
+                 what + at + "; the motion (or the masses, a payload's included) is too large for double precision");
 }
 
 // `number` uninitialised matrices (columns == 0: vectors) of `rows` rows, each its own

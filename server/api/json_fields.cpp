@@ -81,9 +81,15 @@ double readNumber(const json& value, const std::string& pointer) {
 }
 
 int readInteger(const json& value, const std::string& pointer) {
-  if (!value.is_number_integer()) wrongType(pointer, "an integer", value);
-  const auto x = value.get<long long>();
-  if (x < -1'000'000'000LL || x > 1'000'000'000LL) invalidValue(pointer, "integer out of range");
+  constexpr long long kLargest = 1'000'000'000;
+  // 5.0 is an integer too, as JSON Schema counts them (draft 6 on): clients that hold every
+  // number as a double send integers so.
+  const bool whole = value.is_number_float() && std::isfinite(value.get<double>()) &&
+                     value.get<double>() == std::floor(value.get<double>());
+  if (!value.is_number_integer() && !whole) wrongType(pointer, "an integer", value);
+  if (whole && std::abs(value.get<double>()) > kLargest) invalidValue(pointer, "integer out of range");
+  const long long x = whole ? static_cast<long long>(value.get<double>()) : value.get<long long>();
+  if (x < -kLargest || x > kLargest) invalidValue(pointer, "integer out of range");
   return static_cast<int>(x);
 }
 
@@ -92,11 +98,10 @@ const std::string& readString(const json& value, const std::string& pointer) {
   return value.get_ref<const std::string&>();
 }
 
-Eigen::VectorXd readVector(const json& value, const std::string& pointer, int size) {
+Eigen::VectorXd readVector(const json& value, const std::string& pointer, int size, const char* each) {
   if (!value.is_array()) wrongType(pointer, "an array of numbers", value);
   if (size >= 0 && static_cast<int>(value.size()) != size)
-    invalidValue(pointer, "expected " + std::to_string(size) + " values (one per joint), got " +
-                              std::to_string(value.size()));
+    invalidValue(pointer, "expected " + std::to_string(size) + " values (" + each + "), got " + std::to_string(value.size()));
   Eigen::VectorXd v(value.size());
   for (std::size_t i = 0; i < value.size(); ++i) v(i) = readNumber(value[i], pointer + "/" + std::to_string(i));
   return v;

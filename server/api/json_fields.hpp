@@ -30,7 +30,8 @@ double readNumber(const json& value, const std::string& pointer);  // finite
 int readInteger(const json& value, const std::string& pointer);
 const std::string& readString(const json& value, const std::string& pointer);
 // An array of `size` finite numbers (size < 0: any length).
-Eigen::VectorXd readVector(const json& value, const std::string& pointer, int size = -1);
+// `each` says what the values are, in the message when there are not `size` of them.
+Eigen::VectorXd readVector(const json& value, const std::string& pointer, int size = -1, const char* each = "one per joint");
 
 // 422 invalid_value: a well-formed value that is impossible.
 [[noreturn]] void invalidValue(const std::string& pointer, const std::string& message);

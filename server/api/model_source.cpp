@@ -82,7 +82,9 @@ std::shared_ptr<const engine::Model> robotOf(const json& request, const model::M
 
 // `payload`: {"link", "mass" (kg), "com" (m, link frame), "inertia" ([ixx, iyy, izz, ixy, ixz, iyz],
 // kg·m² about the payload's centre of mass, link axes)}; the default link is the last one of the chain.
-void attachPayload(engine::Model& model, const json& payload) {
+// A payload's inertia that no rigid body has is computed as given, with a warning, as a link's
+// is, and refused with strict_inertia (a point mass, zero inertia, is a payload).
+void attachPayload(engine::Model& model, const json& payload, bool strictInertia) {
   const std::string ptr = "/payload";
   expectKeys(payload, ptr, {"link", "mass", "com", "inertia"});
   const engine::Frame* frame = nullptr;
@@ -98,10 +100,16 @@ void attachPayload(engine::Model& model, const json& payload) {
   engine::MassProperties local;
   local.mass = readNumber(required(payload, ptr, "mass"), ptr + "/mass");
   if (local.mass <= 0) invalidValue(ptr + "/mass", "expected a mass > 0 (kg)");
-  if (const json* com = member(payload, ptr, "com")) local.com = readVector(*com, ptr + "/com", 3);
+  if (const json* com = member(payload, ptr, "com")) local.com = readVector(*com, ptr + "/com", 3, "x, y, z");
   if (const json* inertia = member(payload, ptr, "inertia")) {
-    const Eigen::VectorXd i = readVector(*inertia, ptr + "/inertia", 6);
+    const Eigen::VectorXd i = readVector(*inertia, ptr + "/inertia", 6, "ixx, iyy, izz, ixy, ixz, iyz");
     local.inertia << i(0), i(3), i(4), i(3), i(1), i(5), i(4), i(5), i(2);
+  }
+  const std::string linkName = frame != nullptr ? frame->name : model.bodyNames[body];
+  if (const std::string problem = engine::inertiaNotPhysical(local.inertia, 0); !problem.empty()) {
+    if (strictInertia) invalidValue(ptr + "/inertia", problem + " (strict_inertia)");
+    model.warnings.push_back({"inertia_not_physical", linkName, "the payload on link " + linkName + ": " + problem +
+                              "; computed as given", engine::principalMoments(local.inertia)});
   }
   engine::MassProperties inBody = local;
   inBody.com = placement * local.com;
@@ -139,8 +147,8 @@ std::shared_ptr<const engine::Model> resolveModel(const json& request, const mod
   const json* payload = member(request, "", "payload");
   if (gravity == nullptr && payload == nullptr) return shared;
   auto model = std::make_shared<engine::Model>(*shared);
-  if (gravity != nullptr) model->gravity = readVector(*gravity, "/gravity", 3);
-  if (payload != nullptr) attachPayload(*model, *payload);
+  if (gravity != nullptr) model->gravity = readVector(*gravity, "/gravity", 3, "x, y, z");
+  if (payload != nullptr) attachPayload(*model, *payload, readLoadOptions(request).strictInertia);
   return model;
 }
 

@@ -18,8 +18,7 @@ int readSize(const json& request, const std::string& key, int fallback, int maxi
   const json* field = member(request, "", key);
   if (field == nullptr) return fallback;
   const std::string ptr = "/" + key;
-  if (!field->is_number_integer()) throw ApiError(400, "invalid_field", ptr, "expected an integer (pixels), got " + std::string(field->type_name()));
-  const auto value = field->get<long long>();
+  const int value = readInteger(*field, ptr);
   if (value < 1 || value > maximum)
     invalidValue(ptr, "expected an image " + key + " of 1.." + std::to_string(maximum) + " pixels, got " + std::to_string(value));
   return static_cast<int>(value);
@@ -40,7 +39,7 @@ render::CameraOptions readCamera(const json& camera) {
     if (!(d > 0) || d > 1e6) invalidValue(ptr + "/distance", "expected a distance > 0 (m), got " + numberText(d));
     out.distance = d;
   }
-  if (const json* v = member(camera, ptr, "target")) out.target = readVector(*v, ptr + "/target", 3);
+  if (const json* v = member(camera, ptr, "target")) out.target = readVector(*v, ptr + "/target", 3, "x, y, z");
   if (const json* v = member(camera, ptr, "fov")) {
     const double fov = readNumber(*v, ptr + "/fov");
     if (!(fov >= 1 && fov <= 150)) invalidValue(ptr + "/fov", "expected a vertical field of view of 1..150 degrees, got " + numberText(fov));
@@ -143,7 +142,7 @@ RenderView readRenderView(const json& request, const engine::Model& model, const
     view.scene.grid = grid->get<bool>();
   }
   if (const json* background = member(request, "", "background")) {
-    const Eigen::VectorXd rgb = readVector(*background, "/background", 3);
+    const Eigen::VectorXd rgb = readVector(*background, "/background", 3, "r, g, b");
     for (int c = 0; c < 3; ++c)
       if (!(rgb(c) >= 0 && rgb(c) <= 1))
         invalidValue("/background/" + std::to_string(c), "expected a colour component in [0, 1], got " + numberText(rgb(c)));
@@ -155,7 +154,7 @@ RenderView readRenderView(const json& request, const engine::Model& model, const
     render::SensorMarker marker;
     marker.link = readString(required(*sensor, ptr, "link"), ptr + "/link");
     if (engine::findFrame(model, marker.link) == nullptr) invalidValue(ptr + "/link", "no link named \"" + marker.link + "\" in the model");
-    if (const json* point = member(*sensor, ptr, "point")) marker.point = readVector(*point, ptr + "/point", 3);
+    if (const json* point = member(*sensor, ptr, "point")) marker.point = readVector(*point, ptr + "/point", 3, "x, y, z");
     view.scene.sensor = marker;
   }
   return view;

@@ -574,10 +574,10 @@ SampledTrajectory readSimulation(const json& t, const std::string& ptr, const en
   // initial: q, qd, then qdd (order ≥ 2) and qddd (order 3), all required.
   const std::string initialPtr = ptr + "/initial";
   const json& initial = expectObject(required(t, ptr, "initial"), initialPtr);
+  expectKeys(initial, initialPtr, {"q", "qd", "qdd", "qddd"});
   for (const auto& [key, value] : initial.items()) {
     int k = 0;
-    while (k <= 3 && derivativeKey(k) != key) ++k;
-    if (k > 3) invalidValue(initialPtr + "/" + pointerToken(key), "unknown key; expected q, qd, qdd (order >= 2) or qddd (order 3)");
+    while (derivativeKey(k) != key) ++k;
     if (k > p)
       invalidValue(initialPtr + "/" + key, "an order-" + std::to_string(p) + " simulation starts from " +
                                                (p == 1 ? "q and qd" : "q, qd and qdd") + " only");

@@ -208,9 +208,6 @@ void attachPayload(Model& model, int body, const MassProperties& payload) {
   check.bodyName = "payload";
   check.body = payload;
   checkBody(check);
-  // A point mass (zero inertia) is a payload; a broken triangle inequality is not.
-  if (const std::string problem = inertiaNotPhysical(payload.inertia, 0); !problem.empty())
-    throw std::invalid_argument("payload: " + problem);
   setBody(model, body, massProperties(model.pseudoInertia[body] + pseudoInertia(payload)));
   model.evaluatorLayout = compileEvaluatorLayout(model);
 }

@@ -109,6 +109,29 @@ TEST(EnergyRequest, PayloadAddsToTheLinkItIsAttachedTo) {
   EXPECT_EQ(energyOf(request)["energy"], r["energy"]);
 }
 
+// A payload's inertia that no rigid body has is computed as given with a warning, as a link's
+// is (strict_inertia refuses it: BadRequests): m r² is added all the same.
+TEST(EnergyRequest, PayloadInertiaBreakingTheTriangleInequalityIsWarned) {
+  json request = pendulumRequest();
+  request["payload"] = {{"link", "arm"}, {"mass", 1.5}, {"com", {0.0, 0.6, 0.1}}, {"inertia", {0.1, 0.01, 0.03, 0, 0, 0}}};
+  const json r = energyOf(request);
+  EXPECT_TRUE(test::relativelyNear(r["energy"]["0"][0].get<double>(), 0.5 * (kIzz + 1.5 * 0.36 + 0.03) * 1.5 * 1.5, 1e-12));
+  ASSERT_EQ(r["warnings"].size(), 1u) << r["warnings"];
+  EXPECT_EQ(r["warnings"][0]["kind"], "inertia_not_physical");
+  EXPECT_EQ(r["warnings"][0]["link"], "arm");
+  EXPECT_NE(r["warnings"][0]["message"].get<std::string>().find("payload"), std::string::npos);
+}
+
+// Integers written as doubles (5.0, as clients that hold every number as a double send them)
+// are integers, as JSON Schema counts them; 1.5 is not.
+TEST(EnergyRequest, WholeNumbersWrittenAsDoublesAreIntegers) {
+  json request = pendulumRequest();
+  request["orders"] = {0, 1.0, 2.0};
+  json integers = pendulumRequest();
+  integers["orders"] = {0, 1, 2};
+  EXPECT_EQ(energyOf(request)["energy"], energyOf(integers)["energy"]);
+}
+
 // On a link fixed to the last body, the payload sits where that link's frame is.
 TEST(EnergyRequest, PayloadOnAFixedLinkUsesItsPlacement) {
   json onTool = {{"urdf", test::sixAxisArmUrdf()},
@@ -183,7 +206,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadRequest{"PayloadOnTheBase", [](json& r) { r["payload"] = {{"link", "base"}, {"mass", 1}}; }, 422, "invalid_value", "/payload/link"},
         BadRequest{"PayloadNoMass", [](json& r) { r["payload"] = {{"link", "arm"}}; }, 400, "missing_field", "/payload/mass"},
         BadRequest{"PayloadNegativeMass", [](json& r) { r["payload"] = {{"mass", -1}}; }, 422, "invalid_value", "/payload/mass"},
-        BadRequest{"PayloadImpossibleInertia", [](json& r) { r["payload"] = {{"mass", 1}, {"inertia", {1, 0.1, 0.1, 0, 0, 0}}}; }, 422, "invalid_value", "/payload/inertia"},
+        BadRequest{"PayloadImpossibleInertiaStrict", [](json& r) { r["payload"] = {{"mass", 1}, {"inertia", {1, 0.1, 0.1, 0, 0, 0}}}; r["strict_inertia"] = true; }, 422, "invalid_value", "/payload/inertia"},
+        BadRequest{"PayloadMassOverflow", [](json& r) { r["payload"] = {{"mass", 1e308}}; }, 422, "non_finite_result", "/trajectory"},
+        BadRequest{"FractionalInteger", [](json& r) { r["orders"] = {1.5}; }, 400, "invalid_field", "/orders/0"},
         BadRequest{"UnknownBundledModel", [](json& r) { r.erase("urdf"); r["model"] = "no_such_robot"; }, 404, "unknown_model", "/model"},
         BadRequest{"Overflow", [](json& r) { r["trajectory"]["qd"] = {1e200}; }, 422, "non_finite_result", "/trajectory"},
         BadRequest{"GravityOverflow", [](json& r) { r["gravity"] = {0, 0, -1e308}; }, 422, "non_finite_result", "/gravity"},
