@@ -46,9 +46,14 @@ json mimicDocument(const engine::Model& model) {
 
 json modelWarnings(const engine::Model& model) {
   json out = json::array();
-  for (const engine::ModelWarning& w : model.warnings)
-    out.push_back(w.joint.empty() ? json{{"kind", w.kind}, {"link", w.link}, {"message", w.message}, {"principal_moments", vec(w.principalMoments)}}
-                                  : json{{"kind", w.kind}, {"joint", w.joint}, {"message", w.message}});
+  for (const engine::ModelWarning& w : model.warnings) {
+    json warning = {{"kind", w.kind}};
+    if (!w.link.empty()) warning["link"] = w.link;
+    if (!w.joint.empty()) warning["joint"] = w.joint;
+    warning["message"] = w.message;
+    if (w.kind == "inertia_not_physical") warning["principal_moments"] = vec(w.principalMoments);
+    out.push_back(std::move(warning));
+  }
   // A joint whose links (and those beyond) have no mass moves nothing: descriptions without
   // <inertial> (ROS-Industrial's support packages, a gripper's fingers) give zeros, said here.
   std::vector<double> subtreeMass(model.nq, 0.0);

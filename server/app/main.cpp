@@ -1,4 +1,5 @@
 // appell: the command line. `appell energy [FILE|-]` answers one v1 energy request.
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <iterator>
@@ -93,7 +94,10 @@ int modelCommand(int argc, char** argv) {
   if (argc != 3) return fail({400, "usage", "", "model takes one model id or .urdf file"});
   const std::string id = argv[2];
   try {
-    if (catalog().find(id) == nullptr && id.ends_with(".urdf")) {
+    // Not a bundled id: a file of any name (robot.URDF, robot.xml; a .xacro one is named as
+    // xacro with the line where it shows).
+    std::error_code ec;
+    if (catalog().find(id) == nullptr && (std::filesystem::is_regular_file(id, ec) || id.ends_with(".urdf"))) {
       std::ifstream in(id, std::ios::binary);
       if (!in) return fail({400, "unreadable_request", "", "cannot read \"" + id + "\""});
       const nlohmann::json request = {{"urdf", std::string(std::istreambuf_iterator<char>(in), {})}};

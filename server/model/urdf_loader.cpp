@@ -42,8 +42,9 @@ std::string decimal(double value) {
 // ---------------------------------------------------------------------------------------
 // Capturing console_bridge: urdfdom reports through it (to stderr by default).
 
-// The messages of the parse running on this thread, or null outside a parse.
+// The error messages and the warnings of the parse running on this thread, or null outside a parse.
 thread_local std::vector<std::string>* tCapturedMessages = nullptr;
+thread_local std::vector<std::string>* tCapturedWarnings = nullptr;
 
 // console_bridge has one global handler. While any parse runs, this one is installed: a
 // message logged by a parsing thread goes to that parse's list, any other to the handler the
@@ -54,6 +55,7 @@ class CaptureHandler : public console_bridge::OutputHandler {
            int line) override {
     if (tCapturedMessages != nullptr) {
       if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) tCapturedMessages->push_back(text);
+      else if (level == console_bridge::CONSOLE_BRIDGE_LOG_WARN) tCapturedWarnings->push_back(text);
     } else if (previous_ != nullptr) {
       previous_->log(text, level, filename, line);
     }
@@ -88,27 +90,32 @@ CaptureHandler& captureHandler() {
   return handler;
 }
 
-// While alive, urdfdom's error messages on this thread go to messages() instead of the console.
+// While alive, urdfdom's error messages and warnings on this thread go to messages() and
+// warnings() instead of the console.
 class ConsoleCapture {
  public:
   ConsoleCapture() {
     captureHandler().begin();
     tCapturedMessages = &messages_;
+    tCapturedWarnings = &warnings_;
   }
   ~ConsoleCapture() {
     tCapturedMessages = nullptr;
+    tCapturedWarnings = nullptr;
     captureHandler().end();
   }
   ConsoleCapture(const ConsoleCapture&) = delete;
   ConsoleCapture& operator=(const ConsoleCapture&) = delete;
 
   const std::vector<std::string>& messages() const { return messages_; }
+  const std::vector<std::string>& warnings() const { return warnings_; }
 
  private:
-  std::vector<std::string> messages_;
+  std::vector<std::string> messages_, warnings_;
 };
 
-urdf::ModelInterfaceSharedPtr parseWithUrdfdom(const std::string& text) {
+// urdfdom's warnings (an undefined material, say) are added to `warnings`.
+urdf::ModelInterfaceSharedPtr parseWithUrdfdom(const std::string& text, std::vector<engine::ModelWarning>& warnings) {
   std::vector<std::string> messages;
   urdf::ModelInterfaceSharedPtr model;
   {
@@ -120,6 +127,7 @@ urdf::ModelInterfaceSharedPtr parseWithUrdfdom(const std::string& text) {
       messages.push_back(e.what());
     }
     messages.insert(messages.begin(), capture.messages().begin(), capture.messages().end());
+    for (const std::string& warning : capture.warnings()) warnings.push_back({"urdf_warning", "", "urdfdom: " + warning});
   }
   // urdfdom sometimes logs an error and still returns a model (a malformed <inertial> is
   // dropped to mass 0, for one): any error rejects the URDF.
@@ -165,8 +173,8 @@ std::string childLinkAttribute(const tinyxml2::XMLElement* joint, const char* ta
 }
 
 // xacro is a macro language over URDF: its text needs the xacro tool first. xacro's output
-// keeps the xmlns:xacro attribute, so only xacro elements and $(arg …) substitutions tell, and
-// $(find …) outside a mesh's filename (there it names a package's folder, as package:// does);
+// keeps the xmlns:xacro attribute, so only xacro elements, $(arg …) and ${…} substitutions tell,
+// and $(find …) outside a mesh's filename (there it names a package's folder, as package:// does);
 // comments do not count.
 void rejectXacro(const tinyxml2::XMLDocument& doc) {
   std::vector<const tinyxml2::XMLElement*> open = {doc.RootElement()};  // depth first, without recursion
@@ -179,13 +187,15 @@ void rejectXacro(const tinyxml2::XMLDocument& doc) {
     for (const tinyxml2::XMLAttribute* a = e->FirstAttribute(); a != nullptr && found.empty(); a = a->Next()) {
       const std::string_view value = a->Value();
       const bool meshFile = std::string_view(e->Name()) == "mesh" && std::string_view(a->Name()) == "filename";
-      if (value.find("$(arg ") != std::string_view::npos || (!meshFile && value.find("$(find ") != std::string_view::npos))
+      if (value.find("$(arg ") != std::string_view::npos || value.find("${") != std::string_view::npos ||
+          (!meshFile && value.find("$(find ") != std::string_view::npos))
         found = std::string(a->Name()) + "=\"" + std::string(value) + "\"";
     }
     if (!found.empty())
       fail("this is xacro, not URDF (line " + std::to_string(e->GetLineNum()) + ": " + found +
            "): expand it first (ros2 run xacro xacro robot.urdf.xacro > robot.urdf, or rosrun xacro xacro with ROS 1)");
-    for (const auto* child = e->FirstChildElement(); child != nullptr; child = child->NextSiblingElement()) open.push_back(child);
+    // Children go on the stack last first, so that the first xacro in the text is the one named.
+    for (const auto* child = e->LastChildElement(); child != nullptr; child = child->PreviousSiblingElement()) open.push_back(child);
   }
 }
 
@@ -328,15 +338,34 @@ MassProperties linkMassProperties(const urdf::Link& link) {
   return body;
 }
 
-engine::JointLimits jointLimits(const urdf::Joint& joint) {
+// A <limit>'s values. Zeros stand where a limit is not known: CAD exporters write lower =
+// upper = 0 and velocity = 0, and urdfdom reads a missing lower or upper as 0. A range of
+// width zero or a zero speed would forbid every motion, so they are read as no limit, with a
+// `limit_placeholder` warning. (The effort is kept as given: nothing here limits by it.)
+engine::JointLimits jointLimits(const urdf::Joint& joint, std::vector<engine::ModelWarning>& warnings) {
   engine::JointLimits limits;
   if (joint.limits != nullptr) {
+    std::vector<std::string> placeholders;
     if (joint.type != urdf::Joint::CONTINUOUS) {
-      limits.lower = joint.limits->lower;
-      limits.upper = joint.limits->upper;
+      if (joint.limits->lower == joint.limits->upper) {
+        std::ostringstream bound;
+        bound << "lower = upper = " << joint.limits->lower;
+        placeholders.push_back(bound.str());
+      } else {
+        limits.lower = joint.limits->lower;
+        limits.upper = joint.limits->upper;
+      }
     }
-    limits.velocity = joint.limits->velocity;
+    if (joint.limits->velocity == 0) placeholders.push_back("velocity = 0");
+    else limits.velocity = joint.limits->velocity;
     limits.effort = joint.limits->effort;
+    if (!placeholders.empty()) {
+      std::string list;
+      for (const std::string& p : placeholders) list += (list.empty() ? "" : ", ") + p;
+      warnings.push_back({"limit_placeholder", "",
+                          "joint " + inQuotes(joint.name) + ": <limit> " + list + " read as no limit (a value no joint that moves has)",
+                          Vector3::Zero(), joint.name});
+    }
   }
   if (limits.lower > limits.upper) {
     std::ostringstream out;
@@ -402,9 +431,19 @@ Eigen::Isometry3d jointMotion(const urdf::Joint& joint, double value) {
 
 }  // namespace
 
+urdf::ModelInterfaceSharedPtr parseUrdfQuietly(const std::string& urdfText) {
+  const ConsoleCapture capture;
+  try {
+    return urdf::parseURDF(urdfText);
+  } catch (const std::exception&) {
+    return nullptr;
+  }
+}
+
 engine::Model loadUrdf(const std::string& urdfText, const LoadOptions& options) {
   XmlGraph graph = readGraph(urdfText);
-  const urdf::ModelInterfaceSharedPtr urdfModel = parseWithUrdfdom(urdfText);
+  std::vector<engine::ModelWarning> warnings;
+  const urdf::ModelInterfaceSharedPtr urdfModel = parseWithUrdfdom(urdfText, warnings);
   const int jointCount = static_cast<int>(graph.joints.size());
   std::unordered_map<std::string, int> jointIndex, parentJoint;  // joint name -> index; link -> its parent joint
   for (int j = 0; j < jointCount; ++j) {
@@ -474,7 +513,6 @@ engine::Model loadUrdf(const std::string& urdfText, const LoadOptions& options) 
     return it == options.locked.end() ? 0.0 : it->second;
   };
   const auto dropped = [&](int j) { return options.chain && !kept.contains(graph.joints[j].parentLink); };
-  std::vector<engine::ModelWarning> warnings;
   std::vector<JointRole> roles(jointCount);
   for (int j = 0; j < jointCount; ++j) {
     if (!isMovable(graph.joints[j])) continue;
@@ -574,7 +612,7 @@ engine::Model loadUrdf(const std::string& urdfText, const LoadOptions& options) 
         spec.axis = (pose.linear() * axis.normalized()).normalized();
         spec.point = pose.translation();
         spec.pose0 = pose;
-        spec.limits = jointLimits(*joint);
+        spec.limits = jointLimits(*joint, warnings);
         if (role.kind == JointRole::kFollower) {
           spec.mimic = specIndex.at(graph.joints[role.leader].name);
           spec.multiplier = role.multiplier;
@@ -596,18 +634,22 @@ engine::Model loadUrdf(const std::string& urdfText, const LoadOptions& options) 
     if (link == nullptr) fail("link " + inQuotes(linkName) + ": not found by urdfdom");
     const MassProperties local = linkMassProperties(*link);  // validates every link
     if (!kept.contains(linkName)) continue;
-    if (const std::string problem = engine::inertiaNotPhysical(local.inertia, local.mass); !problem.empty()) {
-      if (options.strictInertia) failOption({"strict_inertia"}, "link " + inQuotes(linkName) + ": " + problem + " (strict_inertia)");
+    const int body = linkBody.at(linkName);
+    if (body < 0) continue;  // on the base: it never moves
+    if (const std::string problem = engine::inertiaNotPhysical(local.inertia, local.mass); !problem.empty())
       warnings.push_back({"inertia_not_physical", linkName, "link " + inQuotes(linkName) + ": " + problem +
                           "; computed as given", engine::principalMoments(local.inertia)});
-    }
-    const int body = linkBody.at(linkName);
-    if (body < 0) continue;
     const Matrix4 x = (specs[body].pose0.inverse() * linkPose.at(linkName)).matrix();
     bodyPseudoInertia[body] += x * engine::pseudoInertia(local) * x.transpose();
   }
+  // strict_inertia judges the bodies that move, each with the links fixed to it: a massless
+  // frame fixed to a link is no body of its own.
   for (std::size_t i = 0; i < specs.size(); ++i) {
     specs[i].body = engine::massProperties(bodyPseudoInertia[i]);
+    const engine::MassProperties& b = specs[i].body;
+    if (const std::string problem = engine::inertiaNotPhysical(b.inertia, b.mass); options.strictInertia && !problem.empty())
+      failOption({"strict_inertia"}, "link " + inQuotes(specs[i].bodyName) + " (with the links fixed to it): " + problem +
+                                         " (strict_inertia)");
   }
   std::vector<engine::Frame> frames;
   for (const std::string& linkName : graph.links) {

@@ -1,6 +1,9 @@
 // URDF (urdfdom) -> engine::Model in the exponential form of MATH.md §1.
 #pragma once
 
+#include <urdf_model/model.h>
+#include <urdf_world/types.h>
+
 #include <map>
 #include <optional>
 #include <stdexcept>
@@ -49,6 +52,10 @@ struct LoadOptions {
 // rigid body has are computed as given and listed in Model::warnings. Gazebo, transmission,
 // ros2_control and sensor elements are ignored; xacro text is refused with what to do.
 engine::Model loadUrdf(const std::string& urdfText, const LoadOptions& options = {});
+
+// urdfdom's model of URDF text, or null if it refuses it; its messages are not printed (the
+// loader reports them). For what is drawn: the dynamics come from loadUrdf.
+urdf::ModelInterfaceSharedPtr parseUrdfQuietly(const std::string& urdfText);
 
 // The <robot name="…"> of URDF text; "" when there is none.
 std::string robotName(const std::string& urdfText);

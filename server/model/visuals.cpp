@@ -1,5 +1,7 @@
 #include "model/visuals.hpp"
 
+#include "model/urdf_loader.hpp"
+
 #include <urdf_parser/urdf_parser.h>
 
 #include <map>
@@ -54,7 +56,7 @@ std::optional<Eigen::Vector4d> urdfColour(const urdf::ModelInterface& robot, con
 VisualSet loadVisuals(const std::string& urdfText, const std::string& urdfDirectory,
                       const std::vector<std::string>& searchPath, MeshAccess access) {
   VisualSet out;
-  const urdf::ModelInterfaceSharedPtr robot = urdf::parseURDF(urdfText);
+  const urdf::ModelInterfaceSharedPtr robot = parseUrdfQuietly(urdfText);
   if (robot == nullptr) {
     out.errors.push_back("the URDF could not be parsed");
     return out;
@@ -94,7 +96,7 @@ VisualSet loadVisuals(const std::string& urdfText, const std::string& urdfDirect
 void addInertiaBoxesWhereMeshesAreMissing(VisualSet& visuals, const std::string& urdfText) {
   if (visuals.unread.empty() && !visuals.visuals.empty()) return;
   const bool none = visuals.visuals.empty();  // before the boxes are added
-  const urdf::ModelInterfaceSharedPtr robot = urdf::parseURDF(urdfText);
+  const urdf::ModelInterfaceSharedPtr robot = parseUrdfQuietly(urdfText);
   if (robot == nullptr) return;
   for (const auto& [linkName, link] : robot->links_) {
     const urdf::InertialSharedPtr& inertial = link->inertial;
@@ -117,7 +119,7 @@ void addInertiaBoxesWhereMeshesAreMissing(VisualSet& visuals, const std::string&
 
 std::vector<VisualGeometry> visualGeometries(const std::string& urdfText) {
   std::vector<VisualGeometry> out;
-  const urdf::ModelInterfaceSharedPtr robot = urdf::parseURDF(urdfText);
+  const urdf::ModelInterfaceSharedPtr robot = parseUrdfQuietly(urdfText);
   if (robot == nullptr) return out;
   std::map<std::string, int> perLink;
   for (const auto& [linkName, link] : robot->links_) {

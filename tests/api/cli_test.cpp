@@ -81,6 +81,17 @@ TEST(Cli, TheModelDocumentOfAUrdfFile) {
   EXPECT_EQ(json::parse(r.out), api::urdfDocument({{"urdf", test::sixAxisArmUrdf()}}));
   EXPECT_EQ(run("model /no/such/robot.urdf").status, 2);
   EXPECT_EQ(run("model no_such_model").status, 2);
+  // A file of another name is read as URDF all the same; xacro text is named as xacro, with its line.
+  const std::string upper = writeFile(test::sixAxisArmUrdf(), "DESCRIBED.URDF");
+  const CliRun other = run("model " + upper);
+  ASSERT_EQ(other.status, 0) << other.out;
+  EXPECT_EQ(json::parse(other.out), json::parse(r.out));
+  std::string xacroText = test::sixAxisArmUrdf();
+  xacroText.replace(xacroText.find("name=\"joint_1\""), 14, "name=\"${prefix}joint_1\"");
+  const CliRun xacro = run("model " + writeFile(xacroText, "arm.urdf.xacro"));
+  EXPECT_EQ(xacro.status, 2);
+  EXPECT_NE(xacro.out.find("this is xacro"), std::string::npos) << xacro.out;
+  EXPECT_NE(xacro.out.find("line "), std::string::npos) << xacro.out;
 }
 
 // A request beside its robot names it as a user does ("model": "arm.urdf"), run from anywhere;

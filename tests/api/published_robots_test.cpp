@@ -375,9 +375,66 @@ TEST(ImperfectInertias, StrictInertiaMakesThemTheErrorTheyAre) {
     EXPECT_EQ(e.field, "/strict_inertia");
     EXPECT_NE(std::string(e.what()).find("link 'upper'"), std::string::npos) << e.what();
   }
+  // What never moves, or merges into a body that is physical, is no body of its own: the frames
+  // onshape-to-robot adds (SO-101's baseframe on the base, gripperframe on the last link: 1e-9
+  // kg and no inertia) pass strict_inertia, and only warn without it.
+  const std::string good = R"(<inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/>)";
+  std::string framed = armWithInertias(good, good);
+  const std::string dummy = R"(<inertial><mass value="1e-9"/>)" + kZero + "</inertial>";
+  framed.insert(framed.find("<joint "), R"(<link name="baseframe">)" + dummy + R"(</link><link name="gripperframe">)" + dummy +
+                                            R"(</link><joint name="b" type="fixed"><parent link="base"/><child link="baseframe"/></joint>
+  <joint name="g" type="fixed"><parent link="lower"/><child link="gripperframe"/><origin xyz="0.2 0 0"/></joint>)");
+  const json strict = document(stateRequest(framed, Eigen::MatrixXd::Zero(2, kStateOrders), {{"strict_inertia", true}}));
+  ASSERT_EQ(strict["warnings"].size(), 1u) << strict["warnings"];
+  EXPECT_EQ(strict["warnings"][0]["link"], "gripperframe");
+  EXPECT_EQ(document(stateRequest(framed, Eigen::MatrixXd::Zero(2, kStateOrders)))["warnings"], strict["warnings"]);
   // Negative principal moments stay errors, strict or not.
   const std::string negative = R"(<inertia ixx="1" iyy="1" izz="1" ixy="2" ixz="0" iyz="0"/>)";
   EXPECT_NE(loadError(armWithInertias(negative, kZero)).find("not positive semidefinite"), std::string::npos);
+}
+
+// CAD exporters write zeros where a limit is not known (SolidWorks' exporter: lower = upper = 0,
+// velocity = 0): read as no limit, with a warning that names them, so that a move
+// is not warned against a range of width 0, and speed limits and duration tuning ignore them.
+TEST(ExportedLimits, ZerosAreNoLimitWithAWarning) {
+  std::string exported = armWithInertias(kTriangleBroken, kTriangleBroken);
+  const std::string limit = R"(<limit lower="-2" upper="2" effort="100" velocity="3"/>)";
+  exported.replace(exported.find(limit), limit.size(), R"(<limit lower="0" upper="0" effort="0" velocity="0"/>)");
+  const engine::Model model = model::loadUrdf(exported);
+  EXPECT_TRUE(std::isinf(model.limits[0].lower) && std::isinf(model.limits[0].upper));
+  EXPECT_TRUE(std::isinf(model.limits[0].velocity));
+  EXPECT_EQ(model.limits[1].velocity, 3);
+  json request = {{"urdf", exported},
+                  {"trajectory", {{"type", "polynomial"}, {"degree", 5}, {"start", {0, 0}}, {"goal", {1, 1}}, {"duration", 1}, {"samples", 11}}}};
+  const json response = document(request);
+  std::vector<std::string> kinds;
+  for (const json& w : response["warnings"]) kinds.push_back(w["kind"]);
+  EXPECT_EQ(std::count(kinds.begin(), kinds.end(), "limit_placeholder"), 1) << response["warnings"];
+  EXPECT_EQ(std::count(kinds.begin(), kinds.end(), "position_limit"), 0) << response["warnings"];
+  const auto placeholder = std::find(kinds.begin(), kinds.end(), "limit_placeholder") - kinds.begin();
+  EXPECT_EQ(response["warnings"][placeholder]["joint"], "shoulder");
+  EXPECT_NE(response["warnings"][placeholder]["message"].get<std::string>().find("lower = upper = 0, velocity = 0 read as no limit"),
+            std::string::npos)
+      << response["warnings"][placeholder];
+  // Duration tuning to the speed limits: the elbow's 3 rad/s binds, the shoulder has none.
+  request["trajectory"].erase("duration");
+  request["tune_duration"] = {{"velocity", true}};
+  const json tuned = document(request);
+  EXPECT_NEAR(tuned["tuning"]["duration"].get<double>(), 15.0 / 8.0 * 1.0 / 3.0, 1e-6) << tuned["tuning"];
+}
+
+// urdfdom's warnings (an undefined material) are the response's, not lines on standard error.
+TEST(ExportedLimits, UrdfdomWarningsAreTheModelsWarnings) {
+  std::string grey = armWithInertias(kTriangleBroken, kTriangleBroken);
+  grey.replace(grey.find("</link>"), 7, R"(<visual><geometry><box size="0.1 0.1 0.1"/></geometry><material name="grey"/></visual></link>)");
+  testing::internal::CaptureStderr();
+  const engine::Model model = model::loadUrdf(grey);
+  const std::string printed = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(printed, "");
+  bool named = false;
+  for (const engine::ModelWarning& w : model.warnings)
+    named = named || (w.kind == "urdf_warning" && w.message.find("grey") != std::string::npos);
+  EXPECT_TRUE(named);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -552,6 +609,15 @@ TEST(OtherTools, XacroIsRefusedWithWhatToDo) {
   include.insert(include.find("</robot>"), R"(<material name="m"><texture filename="$(find arm_description)/t.png"/></material>
 )");
   EXPECT_NE(loadError(include).find("this is xacro"), std::string::npos);
+  // A ${…} property alone is xacro too, and of several the first in the text is named.
+  std::string property = expanded;
+  property.replace(property.find("name=\"joint_1\""), 14, "name=\"${prefix}joint_1\"");
+  const std::string propertyMessage = loadError(property);
+  EXPECT_NE(propertyMessage.find("this is xacro"), std::string::npos) << propertyMessage;
+  property.insert(property.find("</robot>"), "<xacro:arm_macro name=\"later\"/>\n");
+  const std::string firstMessage = loadError(property);
+  EXPECT_NE(firstMessage.find("${prefix}joint_1"), std::string::npos) << firstMessage;
+  EXPECT_EQ(firstMessage.find("xacro:arm_macro"), std::string::npos) << firstMessage;
 }
 
 }  // namespace
