@@ -101,8 +101,8 @@ SensorSpec readSensor(const json& field, const engine::Model& model, const Traje
   if (frame == nullptr) invalidValue(ptr + "/link", "no link named \"" + s.link + "\" in the model");
   if (frame->body < 0) invalidValue(ptr + "/link", "link \"" + s.link + "\" is fixed to the base: it reads gravity only");
   s.body = frame->body;
-  const Eigen::Vector3d point = readVector(required(field, ptr, "point"), ptr + "/point", 3);
-  const Eigen::Vector3d axis = readVector(required(field, ptr, "axis"), ptr + "/axis", 3);
+  const Eigen::Vector3d point = readVector(required(field, ptr, "point"), ptr + "/point", 3, "x, y, z");
+  const Eigen::Vector3d axis = readVector(required(field, ptr, "axis"), ptr + "/axis", 3, "x, y, z");
   if (axis.norm() < 1e-12) invalidValue(ptr + "/axis", "expected a non-zero measuring axis");
   s.point = frame->placement * point;
   s.axis = frame->placement.linear() * axis.stableNormalized();
@@ -149,21 +149,18 @@ json sensorResponse(const SensorSpec& s, const engine::Model& model, const Sampl
                             (offset != 0 ? " (and outside [" + json(start + offset).dump() + ", " + json(end + offset).dump() +
                                                "] s, that span on the clock of the trajectory's log: fit.time_offset added)"
                                          : ""));
-  // The model delayed by `shift` at the measured times inside the trajectory, and those measurements.
+  // The model delayed by `shift` at every measured time, held at its ends before and after the
+  // trajectory (the robot before and after the move): every shift is compared on all the
+  // measurements (dropping those past an end let a shift hide an outlier there).
   auto modelAt = [&](double shift) {
-    Eigen::VectorXd t(times.size()), y(times.size());
-    Eigen::Index used = 0;
-    for (Eigen::Index i = 0; i < times.size(); ++i) {
-      t(used) = std::clamp(times(i) - shift, start, end);
-      if (times(i) - shift < start - slack || times(i) - shift > end + slack) continue;
-      y(used++) = values(i);
-    }
-    return std::pair<Eigen::VectorXd, Eigen::VectorXd>{readings.at(t.head(used)), y.head(used)};
+    Eigen::VectorXd t(times.size());
+    for (Eigen::Index i = 0; i < times.size(); ++i) t(i) = std::clamp(times(i) - shift, start, end);
+    return std::pair<Eigen::VectorXd, Eigen::VectorXd>{readings.at(t), values};
   };
   const auto [predicted, measured] = modelAt(0.0);
   const Eigen::VectorXd residual = measured - predicted;
   // Best delay of the measurement behind the model: the RMSE minimum over shifts within a
-  // quarter of the span (keeping at least half of the samples), on a grid of 401 shifts
+  // quarter of the span, on a grid of 401 shifts
   // searched coarse to fine: every tenth, then the ten on either side of the best of those
   // (42 evaluations of the series instead of 401), then refined between the grid's points.
   const double span = times(times.size() - 1) - times(0);
@@ -172,7 +169,6 @@ json sensorResponse(const SensorSpec& s, const engine::Model& model, const Sampl
   const auto consider = [&](int step) {
     const double shift = 0.25 * span * step / 200.0;
     const auto [m, y] = modelAt(shift);
-    if (2 * m.size() < times.size()) return;
     const double e = rms(y - m);
     if (e < bestRmse) bestRmse = e, bestShift = shift, bestStep = step;
   };
@@ -184,7 +180,6 @@ json sensorResponse(const SensorSpec& s, const engine::Model& model, const Sampl
   // 1e-5 of a grid step), keeping a shift only where the RMSE is lower still.
   const auto rmseAt = [&](double shift) {
     const auto [m, y] = modelAt(shift);
-    if (2 * m.size() < times.size()) return std::numeric_limits<double>::infinity();
     const double e = rms(y - m);
     if (e < bestRmse) bestRmse = e, bestShift = shift;
     return e;

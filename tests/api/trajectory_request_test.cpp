@@ -148,6 +148,18 @@ TEST(Sensor, MeasuredSeriesGivesResidualsAndTheDelay) {
   const json n = run(offGrid)["sensor"]["measured"];
   EXPECT_NEAR(n["best_time_shift"].get<double>(), delay, 1e-7);
   EXPECT_LT(n["rmse_at_best_shift"].get<double>(), 1e-5);
+  // An outlier at the end stays in every comparison: no shift hides it by moving it past the
+  // end (a shift of −1.5e-8 s once did, and reported an RMSE of 1e-7 for it).
+  json outlier = base;
+  outlier["sensor"]["measured"] = {{"times", json::array()}, {"values", json::array()}};
+  for (int i = 0; i <= 200; i += 5) {
+    outlier["sensor"]["measured"]["times"].push_back(i / 200.0);
+    outlier["sensor"]["measured"]["values"].push_back(plain["sensor"]["reading"][i].get<double>() + (i == 200 ? 5.0 : 0.0));
+  }
+  const json o = run(outlier)["sensor"]["measured"];
+  const double rmse = 5.0 / std::sqrt(41.0);  // one residual of 5 among 41
+  EXPECT_NEAR(o["rmse"].get<double>(), rmse, 1e-9);
+  EXPECT_GT(o["rmse_at_best_shift"].get<double>(), 0.9 * rmse);
 }
 
 // A joint log and an accelerometer's log from the same logger share its clock: the trajectory's
