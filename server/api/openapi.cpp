@@ -58,10 +58,13 @@ json schemas() {
          {{"type", "object"},
           {"required", {"code", "message", "field"}},
           {"properties",
-           {{"code", {{"type", "string"}, {"description", "stable code, e.g. invalid_json, invalid_field, invalid_value, "
-                                                          "unknown_model, unknown_mesh, unknown_preset, invalid_urdf, invalid_yaml, simulation_failed, infeasible_limits, design_too_large, "
-                                                          "payload_too_large, unsupported_media_type, not_found, "
-                                                          "method_not_allowed, too_many_joints, internal"}}},
+           {{"code", {{"type", "string"}, {"description", "stable code: invalid_json, invalid_utf8, too_deep, invalid_field, missing_field, "
+                                                          "unknown_field, invalid_value, non_finite_result, unknown_model, unknown_mesh, "
+                                                          "unknown_preset, invalid_urdf, invalid_yaml, mesh_not_allowed, too_many_visuals, "
+                                                          "too_many_triangles, simulation_failed, infeasible_limits, design_too_large, "
+                                                          "response_too_large, payload_too_large, unsupported_media_type, unreadable_body, "
+                                                          "invalid_content_length, headers_too_large, uri_too_long, bad_request, invalid_path, "
+                                                          "range_not_satisfiable, not_found, method_not_allowed, too_many_joints, internal"}}},
             {"message", {{"type", "string"}, {"description", "what was expected, naming the field"}}},
             {"field", {{"type", "string"}, {"nullable", true},
                        {"description", "JSON pointer to the field at fault; null when the request as a whole is"}}}}}}}}}};
@@ -80,13 +83,20 @@ json schemas() {
       {"required", {"id", "name", "source", "dof", "gravity", "joints", "links"}},
       {"description", "A robot: joints (the coordinates) in the user's order, mimic joints with their leaders, every URDF link as a frame, mass properties, visuals, warnings"},
       {"properties",
-       {{"id", {{"type", "string"}}},
+       {{"id", {{"type", "string"}, {"nullable", true}, {"description", "null for a robot given as URDF text (POST /api/v1/describe)"}}},
         {"name", {{"type", "string"}}},
         {"source", {{"type", "string"}}},
         {"dof", {{"type", "integer"}}},
         {"gravity", numberArray("m/s², base frame")},
         {"joints", {{"type", "array"}, {"items", {{"type", "object"}}}}},
+        {"mimic", {{"type", "array"}, {"items", {{"type", "object"}}}, {"description", "{joint, leader, multiplier, offset}"}}},
         {"links", {{"type", "array"}, {"items", {{"type", "object"}}}}},
+        {"visuals", {{"type", "array"}, {"items", {{"type", "object"}}}}},
+        {"visual_errors", {{"type", "array"}, {"items", {{"type", "string"}}}, {"description", "meshes that could not be read"}}},
+        {"warnings", {{"type", "array"}, {"items", {{"type", "object"}}},
+                      {"description", "{kind, link or joint, message}: inertia_not_physical (with principal_moments), no_mass, "
+                                      "joint_moves_no_mass, mimic_held, limit_placeholder, urdf_warning"}}},
+        {"conventions", {{"type", "object"}}},
         {"units", {{"type", "object"}}}}}};
   s["Preset"] = {{"type", "object"},
                  {"required", {"id", "title", "description", "request"}},
@@ -105,11 +115,15 @@ json schemas() {
         {"qd", numberArray("per s")},
         {"qdd", numberArray("per s²")},
         {"qddd", numberArray("per s³")},
-        {"qdddd", numberArray("per s⁴")}}}};
+        {"qdddd", numberArray("per s⁴")},
+        {"q5", numberArray("per s⁵ (orders 4 to 6)")},
+        {"q6", numberArray("per s⁶ (orders 5, 6)")},
+        {"q7", numberArray("per s⁷ (order 6)")}}}};
   s["PolynomialTrajectory"] = {
       {"type", "object"},
-      {"required", {"type", "degree", "duration", "start", "goal"}},
-      {"description", "Rest-to-rest move q = q0 + (q1 − q0) σ(t/T)"},
+      {"required", {"type", "degree", "start", "goal"}},
+      {"description", "Rest-to-rest move q = q0 + (q1 − q0) σ(t/T), or with the end derivatives given; duration required "
+                      "unless tune_duration chooses it"},
       {"properties",
        {{"type", {{"type", "string"}, {"enum", {"polynomial"}}}},
         {"degree", {{"type", "integer"}, {"enum", {5, 7, 9}}}},
@@ -118,6 +132,15 @@ json schemas() {
         {"goal", numberArray("rad or m, one per joint")},
         {"samples", {{"type", "integer"}, {"minimum", 2}, {"default", 101},
                      {"description", "points uniformly in [0, T]; at most the server's sample limit (100,000 by default)"}}},
+        {"start_qd", numberArray("per s, at the start (default 0)")},
+        {"start_qdd", numberArray("per s², at the start")},
+        {"start_qddd", numberArray("per s³, at the start")},
+        {"start_qdddd", numberArray("per s⁴, at the start")},
+        {"goal_qd", numberArray("per s, at the goal (default 0)")},
+        {"goal_qdd", numberArray("per s², at the goal")},
+        {"goal_qddd", numberArray("per s³, at the goal")},
+        {"goal_qdddd", numberArray("per s⁴, at the goal")},
+        {"at", numberArray("s, within [0, T], not decreasing: instead of samples")},
         {"optimize", ref("Optimize")}}}};
   s["WaypointsTrajectory"] = {
       {"type", "object"},
@@ -128,6 +151,15 @@ json schemas() {
         {"times", numberArray("s, increasing")},
         {"positions", perSamplePerJoint("per waypoint, per joint: rad or m")},
         {"samples", {{"type", "integer"}, {"description", "evaluation points"}}},
+        {"start_qd", numberArray("per s, at the start (default 0)")},
+        {"start_qdd", numberArray("per s², at the start")},
+        {"start_qddd", numberArray("per s³, at the start")},
+        {"start_qdddd", numberArray("per s⁴, at the start")},
+        {"goal_qd", numberArray("per s, at the goal (default 0)")},
+        {"goal_qdd", numberArray("per s², at the goal")},
+        {"goal_qddd", numberArray("per s³, at the goal")},
+        {"goal_qdddd", numberArray("per s⁴, at the goal")},
+        {"at", numberArray("s, within the times, not decreasing: instead of samples")},
         {"optimize", ref("Optimize")}}}};
   s["Optimize"] = {
       {"type", "object"},
@@ -184,7 +216,8 @@ json schemas() {
         {"yaml", {{"type", "string"}, {"description", "the same messages as YAML documents, as `ros2 topic echo` prints them"}}},
         {"degree", {{"type", "integer"}, {"enum", {5, 7, 9}}}},
         {"smoothing", {{"type", "number"}, {"minimum", 0}, {"description", "omit to choose by cross-validation"}}},
-        {"samples", {{"type", "integer"}, {"description", "evaluation points"}}}}}};
+        {"samples", {{"type", "integer"}, {"description", "evaluation points"}}},
+        {"at", numberArray("s, within the times, not decreasing: instead of samples")}}}};
   s["JointTrajectoryTrajectory"] = {
       {"type", "object"},
       {"required", {"type"}},
@@ -267,7 +300,15 @@ json schemas() {
         {"orders", {{"type", "array"}, {"items", {{"type", "integer"}, {"minimum", 0}, {"maximum", 6}}},
                     {"description", "energy orders p; default [0, 1, 2, 3]"}}},
         {"payload", ref("Payload")},
-        {"sensor", {{"type", "object"}, {"description", "a virtual sensor on a link (see the README)"}}},
+        {"sensor", {{"type", "object"},
+                    {"required", {"link", "point", "axis"}},
+                    {"description", "a virtual accelerometer on a link (see the README)"},
+                    {"properties",
+                     {{"link", {{"type", "string"}}},
+                      {"point", numberArray("m, link frame")},
+                      {"axis", numberArray("the measuring axis, link frame (normalized)")},
+                      {"gravity", {{"type", "boolean"}, {"default", true}, {"description", "the reading includes −g"}}},
+                      {"measured", {{"type", "object"}, {"description", "{times, values} or {csv, columns, units}: compared with the reading"}}}}}}},
         {"tune_duration", {{"type", "object"}, {"description", "stretch the duration to meet velocity, force or energy bounds"}}},
         {"outputs", {{"type", "array"},
                      {"uniqueItems", true},
@@ -409,10 +450,20 @@ json paths() {
                                  {"properties",
                                   {{"model", {{"type", "string"}}},
                                    {"urdf", {{"type", "string"}}},
+                                   {"preset", {{"type", "string"}, {"description", "the preset's robot (and its other keys)"}}},
+                                   {"chain", {{"type", "object"}}},
+                                   {"locked", {{"type", "object"}}},
+                                   {"gravity", numberArray("m/s² (no effect on the picture)")},
+                                   {"payload", ref("Payload")},
+                                   {"strict_inertia", {{"type", "boolean"}}},
                                    {"q", {{"type", "array"}, {"items", {{"type", "number"}}}}},
                                    {"width", {{"type", "integer"}}},
                                    {"height", {{"type", "integer"}}},
-                                   {"camera", {{"type", "object"}}}}}})}}},
+                                   {"camera", {{"type", "object"}}},
+                                   {"frames_axes", {{"type", "boolean"}}},
+                                   {"background", numberArray("r, g, b in [0, 1]")},
+                                   {"grid", {{"type", "boolean"}, {"default", true}}},
+                                   {"sensor", {{"type", "object"}, {"description", "{link, point}: a marker"}}}}}})}}},
       {"responses",
        withCommonErrors({{"200",
                           {{"description", "The picture"},
