@@ -107,6 +107,12 @@ SampledTrajectory tuneDuration(const SampledTrajectory& trajectory, const Durati
   if (!trajectory.polynomial) invalidValue("/tune_duration", "duration tuning needs a \"polynomial\" trajectory");
   if (!trajectory.sampling.at.empty())
     invalidValue("/tune_duration", "duration tuning samples the move evenly: give \"samples\", not \"at\"");
+  if (limits.motion.velocity) {  // speed limits of none of the joints would let any duration pass
+    bool any = false;
+    for (const engine::JointLimits& l : model.limits) any = any || std::isfinite(l.velocity);
+    if (!any)
+      invalidValue("/tune_duration/velocity", "no joint of the robot has a speed limit (a <limit> velocity of 0 is read as none)");
+  }
   int maxOrder = 0;
   for (const auto& [p, bound] : limits.energy) maxOrder = std::max(maxOrder, p);
   engine::Evaluator evaluator(model, maxOrder, kForceOrder);  // one for every trial duration

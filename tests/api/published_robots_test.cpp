@@ -421,6 +421,17 @@ TEST(ExportedLimits, ZerosAreNoLimitWithAWarning) {
   request["tune_duration"] = {{"velocity", true}};
   const json tuned = document(request);
   EXPECT_NEAR(tuned["tuning"]["duration"].get<double>(), 15.0 / 8.0 * 1.0 / 3.0, 1e-6) << tuned["tuning"];
+  // With no speed limit left, tuning to speed limits says so.
+  std::string none = exported;
+  none.replace(none.find(limit), limit.size(), R"(<limit lower="0" upper="0" effort="0" velocity="0"/>)");
+  request["urdf"] = none;
+  try {
+    document(request);
+    ADD_FAILURE() << "expected a 422";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.field, "/tune_duration/velocity");
+    EXPECT_NE(std::string(e.what()).find("no joint of the robot has a speed limit"), std::string::npos) << e.what();
+  }
 }
 
 // urdfdom's warnings (an undefined material) are the response's, not lines on standard error.
