@@ -119,6 +119,15 @@ json schemas() {
         {"q5", numberArray("per s⁵ (orders 4 to 6)")},
         {"q6", numberArray("per s⁶ (orders 5, 6)")},
         {"q7", numberArray("per s⁷ (order 6)")}}}};
+  // The derivatives at the ends that polynomial and waypoint moves take (default 0).
+  const json endDerivatives = {{"start_qd", numberArray("per s, at the start (default 0)")},
+                               {"start_qdd", numberArray("per s², at the start")},
+                               {"start_qddd", numberArray("per s³, at the start")},
+                               {"start_qdddd", numberArray("per s⁴, at the start")},
+                               {"goal_qd", numberArray("per s, at the goal (default 0)")},
+                               {"goal_qdd", numberArray("per s², at the goal")},
+                               {"goal_qddd", numberArray("per s³, at the goal")},
+                               {"goal_qdddd", numberArray("per s⁴, at the goal")}};
   s["PolynomialTrajectory"] = {
       {"type", "object"},
       {"required", {"type", "degree", "start", "goal"}},
@@ -132,14 +141,6 @@ json schemas() {
         {"goal", numberArray("rad or m, one per joint")},
         {"samples", {{"type", "integer"}, {"minimum", 2}, {"default", 101},
                      {"description", "points uniformly in [0, T]; at most the server's sample limit (100,000 by default)"}}},
-        {"start_qd", numberArray("per s, at the start (default 0)")},
-        {"start_qdd", numberArray("per s², at the start")},
-        {"start_qddd", numberArray("per s³, at the start")},
-        {"start_qdddd", numberArray("per s⁴, at the start")},
-        {"goal_qd", numberArray("per s, at the goal (default 0)")},
-        {"goal_qdd", numberArray("per s², at the goal")},
-        {"goal_qddd", numberArray("per s³, at the goal")},
-        {"goal_qdddd", numberArray("per s⁴, at the goal")},
         {"at", numberArray("s, within [0, T], not decreasing: instead of samples")},
         {"optimize", ref("Optimize")}}}};
   s["WaypointsTrajectory"] = {
@@ -151,16 +152,10 @@ json schemas() {
         {"times", numberArray("s, increasing")},
         {"positions", perSamplePerJoint("per waypoint, per joint: rad or m")},
         {"samples", {{"type", "integer"}, {"description", "evaluation points"}}},
-        {"start_qd", numberArray("per s, at the start (default 0)")},
-        {"start_qdd", numberArray("per s², at the start")},
-        {"start_qddd", numberArray("per s³, at the start")},
-        {"start_qdddd", numberArray("per s⁴, at the start")},
-        {"goal_qd", numberArray("per s, at the goal (default 0)")},
-        {"goal_qdd", numberArray("per s², at the goal")},
-        {"goal_qddd", numberArray("per s³, at the goal")},
-        {"goal_qdddd", numberArray("per s⁴, at the goal")},
         {"at", numberArray("s, within the times, not decreasing: instead of samples")},
         {"optimize", ref("Optimize")}}}};
+  s["PolynomialTrajectory"]["properties"].update(endDerivatives);
+  s["WaypointsTrajectory"]["properties"].update(endDerivatives);
   s["Optimize"] = {
       {"type", "object"},
       {"description",

@@ -632,6 +632,19 @@ TEST(HttpEndpoints, DescribeGivesTheDocumentOfUrdfTextWithoutReadingItsMeshes) {
   std::filesystem::remove_all(tree.root);
 }
 
+// What a client generated from the OpenAPI document may send: the keys the readers take.
+TEST(HttpEndpoints, OpenApiListsTheTrajectoriesKeys) {
+  const json schemas = api::openapiDocument(http::version())["components"]["schemas"];
+  for (const char* type : {"PolynomialTrajectory", "WaypointsTrajectory"})
+    for (const char* key : {"at", "samples", "start_qd", "start_qdddd", "goal_qd", "goal_qdddd", "optimize"})
+      EXPECT_TRUE(schemas[type]["properties"].contains(key)) << type << " " << key;
+  for (const char* type : {"SamplesTrajectory", "BsplineTrajectory", "JointTrajectoryTrajectory", "SimulationTrajectory"})
+    EXPECT_TRUE(schemas[type]["properties"].contains("at")) << type;
+  for (const char* key : {"q5", "q6", "q7"}) EXPECT_TRUE(schemas["StateTrajectory"]["properties"].contains(key)) << key;
+  EXPECT_EQ(schemas["PolynomialTrajectory"]["required"], json({"type", "degree", "start", "goal"}));  // duration: tune_duration may choose it
+  EXPECT_TRUE(schemas["ModelDocument"]["properties"]["id"]["nullable"].get<bool>());
+}
+
 TEST(HttpEndpoints, OpenApiDescribesOutputsAndPrecision) {
   const json schemas = api::openapiDocument(http::version())["components"]["schemas"];
   const json& properties = schemas["EnergyRequest"]["properties"];
