@@ -291,6 +291,8 @@ test('a URDF opened with its mesh folder is drawn in its colours and computes as
   assert.deepEqual(shown.missing, []);
   assert.ok(shown.arm >= 1 && shown.base >= 1, `meshes: arm ${shown.arm}, base ${shown.base}`);
   assert.equal(shown.option, 'demo (your file)');
+  // the address bar holds no request (the previous robot's would reopen it), and says nothing to reload
+  assert.equal(await page.evaluate(() => location.hash), '');
   // the same request with the URDF text, straight to the API
   const { model, ...rest } = shown.request;
   const direct = await postEnergy(live.server, { ...rest, urdf });

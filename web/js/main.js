@@ -334,10 +334,10 @@ async function compute({ optimize = false, ghost } = {}) {
     request.trajectory.optimize = optimizer.spec();
   }
   state.request = request;
-  if (!state.dropped || state.dropped.id !== state.modelId) {
-    const hash = hashForRequest(request);
-    history.replaceState(null, '', hash.length <= MAX_HASH ? hash : location.pathname + location.search);
-  }
+  // The address holds the request, but not for the user's own robot, whose files it cannot
+  // carry: then it holds none (the previous robot's request would reopen that robot).
+  const hash = state.dropped?.id === state.modelId ? '' : hashForRequest(request);
+  history.replaceState(null, '', hash && hash.length <= MAX_HASH ? hash : location.pathname + location.search);
   editor.clearErrors();
   setBusy(true, optimize);
   const t0 = performance.now();
