@@ -12,6 +12,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <unordered_map>
 #include <vector>
@@ -127,7 +128,9 @@ urdf::ModelInterfaceSharedPtr parseWithUrdfdom(const std::string& text, std::vec
       messages.push_back(e.what());
     }
     messages.insert(messages.begin(), capture.messages().begin(), capture.messages().end());
-    for (const std::string& warning : capture.warnings()) warnings.push_back({"urdf_warning", "", "urdfdom: " + warning});
+    std::set<std::string> said;  // urdfdom says some twice (an undefined material: for the visual and for its list)
+    for (const std::string& warning : capture.warnings())
+      if (said.insert(warning).second) warnings.push_back({"urdf_warning", "", "urdfdom: " + warning});
   }
   // urdfdom sometimes logs an error and still returns a model (a malformed <inertial> is
   // dropped to mass 0, for one): any error rejects the URDF.

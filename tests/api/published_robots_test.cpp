@@ -442,10 +442,10 @@ TEST(ExportedLimits, UrdfdomWarningsAreTheModelsWarnings) {
   const engine::Model model = model::loadUrdf(grey);
   const std::string printed = testing::internal::GetCapturedStderr();
   EXPECT_EQ(printed, "");
-  bool named = false;
+  int named = 0;  // once, though urdfdom says it twice
   for (const engine::ModelWarning& w : model.warnings)
-    named = named || (w.kind == "urdf_warning" && w.message.find("grey") != std::string::npos);
-  EXPECT_TRUE(named);
+    named += w.kind == "urdf_warning" && w.message.find("grey") != std::string::npos;
+  EXPECT_EQ(named, 1);
 }
 
 // ---------------------------------------------------------------------------------------
