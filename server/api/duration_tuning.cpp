@@ -107,7 +107,8 @@ SampledTrajectory tuneDuration(const SampledTrajectory& trajectory, const Durati
   if (!trajectory.polynomial) invalidValue("/tune_duration", "duration tuning needs a \"polynomial\" trajectory");
   if (!trajectory.sampling.at.empty())
     invalidValue("/tune_duration", "duration tuning samples the move evenly: give \"samples\", not \"at\"");
-  if (limits.motion.velocity) {  // speed limits of none of the joints would let any duration pass
+  // Speed limits alone, and the robot has none: no duration is the shortest.
+  if (limits.motion.velocity && limits.motion.force.empty() && limits.motion.forceRate.empty() && limits.energy.empty()) {
     bool any = false;
     for (const engine::JointLimits& l : model.limits) any = any || std::isfinite(l.velocity);
     if (!any)

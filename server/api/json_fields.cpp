@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 namespace appell::api {
@@ -87,7 +88,9 @@ int readInteger(const json& value, const std::string& pointer) {
   const bool whole = value.is_number_float() && std::isfinite(value.get<double>()) &&
                      value.get<double>() == std::floor(value.get<double>());
   if (!value.is_number_integer() && !whole) wrongType(pointer, "an integer", value);
-  if (whole && std::abs(value.get<double>()) > kLargest) invalidValue(pointer, "integer out of range");
+  if ((whole && std::abs(value.get<double>()) > kLargest) ||
+      (value.is_number_unsigned() && value.get<std::uint64_t>() > static_cast<std::uint64_t>(kLargest)))
+    invalidValue(pointer, "integer out of range");
   const long long x = whole ? static_cast<long long>(value.get<double>()) : value.get<long long>();
   if (x < -kLargest || x > kLargest) invalidValue(pointer, "integer out of range");
   return static_cast<int>(x);

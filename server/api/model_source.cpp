@@ -108,7 +108,7 @@ void attachPayload(engine::Model& model, const json& payload, bool strictInertia
   const std::string linkName = frame != nullptr ? frame->name : model.bodyNames[body];
   if (const std::string problem = engine::inertiaNotPhysical(local.inertia, 0); !problem.empty()) {
     if (strictInertia) invalidValue(ptr + "/inertia", problem + " (strict_inertia)");
-    model.warnings.push_back({"inertia_not_physical", linkName, "the payload on link " + linkName + ": " + problem +
+    model.warnings.push_back({"inertia_not_physical", linkName, "the payload on link '" + linkName + "': " + problem +
                               "; computed as given", engine::principalMoments(local.inertia)});
   }
   engine::MassProperties inBody = local;

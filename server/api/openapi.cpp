@@ -96,7 +96,7 @@ json schemas() {
         {"warnings", {{"type", "array"}, {"items", {{"type", "object"}}},
                       {"description", "{kind, link or joint, message}: inertia_not_physical (with principal_moments), no_mass, "
                                       "joint_moves_no_mass, mimic_held, limit_placeholder, urdf_warning"}}},
-        {"conventions", {{"type", "object"}}},
+        {"conventions", {{"type", "string"}}},
         {"units", {{"type", "object"}}}}}};
   s["Preset"] = {{"type", "object"},
                  {"required", {"id", "title", "description", "request"}},
@@ -458,7 +458,7 @@ json paths() {
                                    {"frames_axes", {{"type", "boolean"}}},
                                    {"background", numberArray("r, g, b in [0, 1]")},
                                    {"grid", {{"type", "boolean"}, {"default", true}}},
-                                   {"sensor", {{"type", "object"}, {"description", "{link, point}: a marker"}}}}}})}}},
+                                   {"sensor", {{"type", "object"}, {"description", "the accelerometer's keys {link, point, …}: a marker at its point"}}}}}})}}},
       {"responses",
        withCommonErrors({{"200",
                           {{"description", "The picture"},

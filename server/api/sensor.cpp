@@ -76,7 +76,7 @@ Eigen::MatrixXd readMeasured(const json& m, const std::string& ptr, const Trajec
       invalidValue(ptr + "/times", "more than " + std::to_string(limits.maxSamples) + " samples");
     series.resize(times.size(), 2);
     series.col(0) = times;
-    series.col(1) = readVector(required(m, ptr, "values"), ptr + "/values", static_cast<int>(times.size()));
+    series.col(1) = readVector(required(m, ptr, "values"), ptr + "/values", static_cast<int>(times.size()), "one per time");
   }
   if (series.rows() < 3) invalidValue(ptr, "expected at least 3 measured samples");
   return series;
@@ -149,43 +149,55 @@ json sensorResponse(const SensorSpec& s, const engine::Model& model, const Sampl
                             (offset != 0 ? " (and outside [" + json(start + offset).dump() + ", " + json(end + offset).dump() +
                                                "] s, that span on the clock of the trajectory's log: fit.time_offset added)"
                                          : ""));
-  // The model delayed by `shift` at every measured time, held at its ends before and after the
-  // trajectory (the robot before and after the move): every shift is compared on all the
-  // measurements (dropping those past an end let a shift hide an outlier there).
-  auto modelAt = [&](double shift) {
-    Eigen::VectorXd t(times.size());
-    for (Eigen::Index i = 0; i < times.size(); ++i) t(i) = std::clamp(times(i) - shift, start, end);
-    return std::pair<Eigen::VectorXd, Eigen::VectorXd>{readings.at(t), values};
+  // The model delayed by `shift` at the measured times in [from, to] whose delayed time lies in
+  // the trajectory, and those measurements.
+  auto modelAt = [&](double shift, double from, double to) {
+    Eigen::VectorXd t(times.size()), y(times.size());
+    Eigen::Index used = 0;
+    for (Eigen::Index i = 0; i < times.size(); ++i) {
+      if (times(i) < from || times(i) > to || times(i) - shift < start - slack || times(i) - shift > end + slack) continue;
+      t(used) = std::clamp(times(i) - shift, start, end);
+      y(used++) = values(i);
+    }
+    return std::pair<Eigen::VectorXd, Eigen::VectorXd>{readings.at(t.head(used)), y.head(used)};
   };
-  const auto [predicted, measured] = modelAt(0.0);
+  const double infinity = std::numeric_limits<double>::infinity();
+  const auto [predicted, measured] = modelAt(0.0, -infinity, infinity);
   const Eigen::VectorXd residual = measured - predicted;
   // Best delay of the measurement behind the model: the RMSE minimum over shifts within a
-  // quarter of the span, on a grid of 401 shifts
-  // searched coarse to fine: every tenth, then the ten on either side of the best of those
-  // (42 evaluations of the series instead of 401), then refined between the grid's points.
-  const double span = times(times.size() - 1) - times(0);
-  double bestShift = 0, bestRmse = rms(residual);
-  int bestStep = 0;
-  const auto consider = [&](int step) {
-    const double shift = 0.25 * span * step / 200.0;
-    const auto [m, y] = modelAt(shift);
-    const double e = rms(y - m);
-    if (e < bestRmse) bestRmse = e, bestShift = shift, bestStep = step;
+  // quarter of the span, on a grid of 401 shifts searched coarse to fine: every tenth, then the
+  // ten on either side of the best of those (42 evaluations of the series instead of 401), then
+  // refined between the grid's points. The shifts are compared on the same measurements, those
+  // inside the trajectory at every shift tried (the middle half of the span): a shift that moved
+  // some past an end would be judged without them, and could hide an outlier there. Its RMSE is
+  // then taken on every measurement inside the trajectory at that shift, and the shift kept if
+  // that is lower than the RMSE without one.
+  const double span = times(times.size() - 1) - times(0), reach = 0.25 * span;
+  const double from = times(0) + reach, to = times(times.size() - 1) - reach;
+  const auto compared = [&](double shift) {
+    const auto [m, y] = modelAt(shift, from, to);
+    return rms(y - m);
   };
-  for (int step = -200; step <= 200; step += 10) consider(step);
-  const int coarse = bestStep;
-  for (int step = std::max(-200, coarse - 9); step <= std::min(200, coarse + 9); ++step)
-    if (step % 10 != 0) consider(step);
-  // Then between the grid's neighbours of the best: golden-section search, 25 evaluations (to
-  // 1e-5 of a grid step), keeping a shift only where the RMSE is lower still.
-  const auto rmseAt = [&](double shift) {
-    const auto [m, y] = modelAt(shift);
-    const double e = rms(y - m);
-    if (e < bestRmse) bestRmse = e, bestShift = shift;
-    return e;
-  };
-  {
-    const double h = 0.25 * span / 200.0, golden = (std::sqrt(5.0) - 1) / 2;
+  double bestShift = 0;
+  if (modelAt(0.0, from, to).first.size() >= 3) {
+    double best = compared(0.0);
+    int bestStep = 0;
+    const auto consider = [&](int step) {
+      const double shift = reach * step / 200.0, e = compared(shift);
+      if (e < best) best = e, bestShift = shift, bestStep = step;
+    };
+    for (int step = -200; step <= 200; step += 10) consider(step);
+    const int coarse = bestStep;
+    for (int step = std::max(-200, coarse - 9); step <= std::min(200, coarse + 9); ++step)
+      if (step % 10 != 0) consider(step);
+    // Then between the grid's neighbours of the best: golden-section search, 25 evaluations (to
+    // 1e-5 of a grid step), keeping a shift only where the RMSE is lower still.
+    const auto rmseAt = [&](double shift) {
+      const double e = compared(shift);
+      if (e < best) best = e, bestShift = shift;
+      return e;
+    };
+    const double h = reach / 200.0, golden = (std::sqrt(5.0) - 1) / 2;
     double a = bestShift - h, b = bestShift + h, x1 = b - golden * (b - a), x2 = a + golden * (b - a);
     double f1 = rmseAt(x1), f2 = rmseAt(x2);
     for (int i = 0; i < 23; ++i) {
@@ -193,6 +205,9 @@ json sensorResponse(const SensorSpec& s, const engine::Model& model, const Sampl
       else a = x1, x1 = x2, f1 = f2, x2 = a + golden * (b - a), f2 = rmseAt(x2);
     }
   }
+  const auto [atBest, measuredAtBest] = modelAt(bestShift, -infinity, infinity);
+  double bestRmse = rms(measuredAtBest - atBest);
+  if (!(bestRmse < rms(residual))) bestShift = 0, bestRmse = rms(residual);  // no better than none
   if (!residual.allFinite() || !std::isfinite(rms(residual)) || !std::isfinite(correlation(predicted, measured)))
     throw ApiError(422, "non_finite_result", ptr,
                    "the comparison with the measured values is not finite: they are too large for double precision");

@@ -34,34 +34,45 @@ std::string lower(std::string s) {
   return s;
 }
 
-// How much an Accept header wants `type` (RFC 9110 §12.5.1): the q of the most specific
-// media range that matches it (type/subtype, then type/*, then */*), 0 if none does.
-double acceptQuality(const std::string& accept, std::string_view type) {
+// How an Accept header ranks `type` (RFC 9110 §12.5.1): the q of the most specific media range
+// that matches it (type/subtype, then type/*, then */*), with that specificity (2, 1, 0), so
+// that of equal qualities the one named outright wins; q 0 and specificity −1 if none matches.
+// A q that does not read as a number in [0, 1] counts as 1.
+std::pair<double, int> acceptRank(const std::string& accept, std::string_view type) {
+  const auto trimmed = [](std::string_view v) {
+    while (!v.empty() && (v.front() == ' ' || v.front() == '\t')) v.remove_prefix(1);
+    while (!v.empty() && (v.back() == ' ' || v.back() == '\t')) v.remove_suffix(1);
+    return v;
+  };
   const std::string_view major = type.substr(0, type.find('/'));
-  double quality = 0;
-  int specificity = -1;
-  std::size_t start = 0;
+  std::pair<double, int> rank = {0.0, -1};
   const std::string text = lower(accept);
+  std::size_t start = 0;
   while (start <= text.size()) {
     std::size_t end = text.find(',', start);
     if (end == std::string::npos) end = text.size();
-    const std::string_view part = std::string_view(text).substr(start, end - start);
+    std::string_view part = std::string_view(text).substr(start, end - start);
     start = end + 1;
-    const std::size_t semicolon = part.find(';');
-    std::string_view range = part.substr(0, semicolon);
-    while (!range.empty() && (range.front() == ' ' || range.front() == '\t')) range.remove_prefix(1);
-    while (!range.empty() && (range.back() == ' ' || range.back() == '\t')) range.remove_suffix(1);
-    const int level = range == type ? 2 : range.size() == major.size() + 2 && range.starts_with(major) && range.ends_with("/*") ? 1
-                      : range == "*/*"                                                                                       ? 0
-                                                                                                                             : -1;
-    if (level <= specificity) continue;
+    const std::string_view range = trimmed(part.substr(0, part.find(';')));
+    const int level = range == type                                                                              ? 2
+                      : range.size() == major.size() + 2 && range.starts_with(major) && range.ends_with("/*") ? 1
+                      : range == "*/*"                                                                        ? 0
+                                                                                                              : -1;
+    if (level <= rank.second) continue;
     double q = 1;
-    if (semicolon != std::string_view::npos)
-      if (const std::size_t at = part.find("q=", semicolon); at != std::string_view::npos) q = std::strtod(std::string(part.substr(at + 2)).c_str(), nullptr);
-    specificity = level;
-    quality = q;
+    for (std::size_t semicolon = part.find(';'); semicolon != std::string_view::npos;) {
+      part.remove_prefix(semicolon + 1);
+      semicolon = part.find(';');
+      const std::string_view parameter = trimmed(part.substr(0, semicolon));
+      if (!parameter.starts_with("q=")) continue;
+      const std::string value(parameter.substr(2));
+      char* rest = nullptr;
+      const double x = std::strtod(value.c_str(), &rest);
+      if (rest != value.c_str() && *rest == '\0' && x >= 0 && x <= 1) q = x;
+    }
+    rank = {q, level};
   }
-  return quality;
+  return rank;
 }
 
 std::string bundledIds(const model::ModelCatalog& catalog) {
@@ -184,8 +195,9 @@ Reply postEnergy(const Context& context, const std::string& contentType, const s
         api::evaluateEnergy(api::readEnergyRequest(request, context.catalog, context.limits.energy, &context.urdfCache()),
                             clientGone));
     const std::vector<std::pair<std::string, std::string>> vary = {{"Vary", "Accept"}};  // JSON or CBOR by Accept
-    // CBOR when it is asked for more than JSON (JSON on a tie, as for */*).
-    if (acceptQuality(accept, "application/cbor") > acceptQuality(accept, "application/json")) {
+    // CBOR when it is ranked above JSON (JSON on a tie, as for */*); q 0 is never chosen.
+    const auto cbor = acceptRank(accept, "application/cbor"), jsonRank = acceptRank(accept, "application/json");
+    if (cbor.first > 0 && cbor > jsonRank) {
       return {200, "application/cbor", api::energyCbor(*evaluation, context.limits.energy.maxResponseBytes), vary, nullptr};
     }
     const auto text = std::make_shared<api::EnergyTextStream>(evaluation);
@@ -209,9 +221,22 @@ Reply postRender(const Context& context, const std::string& contentType, const s
     api::RenderedPng rendered = api::renderPng(request, context.catalog);
     Reply reply{200, "image/png", std::move(rendered.png), {}, nullptr};
     // A PNG has no room for warnings: the meshes not drawn go in a header, as a JSON array of
-    // messages (ASCII, escaped), only when there are any.
-    if (!rendered.missingMeshes.empty())
-      reply.headers.emplace_back(kMissingMeshesHeader, json(rendered.missingMeshes).dump(-1, ' ', true));
+    // messages (ASCII, escaped), only when there are any, and within 2 KiB (proxies refuse
+    // long heads: nginx's buffer is 4 KiB): the last entry then counts the rest.
+    if (!rendered.missingMeshes.empty()) {
+      json messages = json::array();
+      std::size_t bytes = 0, shown = 0;
+      for (const std::string& m : rendered.missingMeshes) {
+        const std::size_t size = json(m).dump(-1, ' ', true).size() + 1;
+        if (bytes + size > 1900) break;
+        messages.push_back(m);
+        bytes += size;
+        ++shown;
+      }
+      if (shown < rendered.missingMeshes.size())
+        messages.push_back("... and " + std::to_string(rendered.missingMeshes.size() - shown) + " more");
+      reply.headers.emplace_back(kMissingMeshesHeader, messages.dump(-1, ' ', true));
+    }
     return reply;
   } catch (const api::ApiError& e) {
     return errorReply(e);

@@ -74,7 +74,8 @@ Reply getMesh(const Context& context, const std::string& id, const std::string& 
 // the CLI also reads .urdf paths, a server must not), an inline URDF above the limit (413),
 // more joints than the limit (422) — and answers api::energyResponseText.
 // clientGone: true once the client has closed its connection (the computation then stops).
-// accept: the request's Accept header; "application/cbor" in it asks for CBOR (api::energyCbor).
+// accept: the request's Accept header; CBOR (api::energyCbor) when it ranks application/cbor
+// above application/json (by quality, then by naming it outright rather than by a wildcard).
 Reply postEnergy(const Context& context, const std::string& contentType, const std::string& body,
                  const api::ClientGone& clientGone = {}, const std::string& accept = "");
 // POST /api/v1/render: one pose as image/png (api::renderPng); the meshes that could not be

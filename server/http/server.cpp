@@ -18,6 +18,8 @@
 #include <mutex>
 #include <regex>
 #include <semaphore>
+#include <set>
+#include <string_view>
 #include <thread>
 
 #include "http/connections.hpp"
@@ -118,12 +120,15 @@ std::string printable(const std::string& text) {
 // lz4js that js/commonjs.js loads) — not node_modules/,
 // package files or dot files. A NUL in the path (%00) and more than one byte range are refused.
 // What is wrong with a request's head, as a reply: more than 100 header lines or 64 KiB of
-// them (431), a Content-Length that is not a decimal count of bytes (400).
+// them (431), a Content-Length that is not a decimal count of bytes, two of them, or one beside
+// Transfer-Encoding (400).
 std::optional<Reply> headerProblem(const Request& req) {
   constexpr std::size_t kMaxHeaders = 100, kMaxHeaderBytes = 64 * 1024;
   std::size_t bytes = 0, lines = 0;
+  std::set<std::string_view> own;  // httplib adds one entry of each of these names, not the client
   for (const auto& [name, value] : req.headers) {
-    if (name == "REMOTE_ADDR" || name == "REMOTE_PORT" || name == "LOCAL_ADDR" || name == "LOCAL_PORT") continue;  // httplib's own
+    if ((name == "REMOTE_ADDR" || name == "REMOTE_PORT" || name == "LOCAL_ADDR" || name == "LOCAL_PORT") && own.insert(name).second)
+      continue;
     bytes += name.size() + value.size() + 4;
     ++lines;
   }
@@ -390,6 +395,7 @@ struct Server::Impl {
     // a 200 into the range).
     if (api) const_cast<Request&>(req).ranges.clear();
     if (const std::optional<Reply> problem = headerProblem(req)) {
+      const_cast<Request&>(req).ranges.clear();  // an error document is whole
       apply(*problem, res);
       res.set_header("Connection", "close");
       return Handled::Handled;

@@ -130,7 +130,13 @@ urdf::ModelInterfaceSharedPtr parseWithUrdfdom(const std::string& text, std::vec
     messages.insert(messages.begin(), capture.messages().begin(), capture.messages().end());
     std::set<std::string> said;  // urdfdom says some twice (an undefined material: for the visual and for its list)
     for (const std::string& warning : capture.warnings())
-      if (said.insert(warning).second) warnings.push_back({"urdf_warning", "", "urdfdom: " + warning});
+      if (said.insert(warning).second) {
+        // "link 'x' material 'y' undefined.": the link it names
+        const std::size_t open = warning.rfind("link '", 0) == 0 ? 6 : std::string::npos;
+        const std::size_t close = open == std::string::npos ? open : warning.find('\'', open);
+        const std::string link = close == std::string::npos ? "" : warning.substr(open, close - open);
+        warnings.push_back({"urdf_warning", link, "urdfdom: " + warning});
+      }
   }
   // urdfdom sometimes logs an error and still returns a model (a malformed <inertial> is
   // dropped to mass 0, for one): any error rejects the URDF.
@@ -342,18 +348,17 @@ MassProperties linkMassProperties(const urdf::Link& link) {
 }
 
 // A <limit>'s values. Zeros stand where a limit is not known: CAD exporters write lower =
-// upper = 0 and velocity = 0, and urdfdom reads a missing lower or upper as 0. A range of
-// width zero or a zero speed would forbid every motion, so they are read as no limit, with a
-// `limit_placeholder` warning. (The effort is kept as given: nothing here limits by it.)
+// upper = 0 and velocity = 0, and urdfdom reads a missing lower or upper as 0. The range [0, 0]
+// or a zero speed would forbid every motion, so they are read as no limit, with a
+// `limit_placeholder` warning. (Another range of width zero is kept: a joint pinned on purpose.
+// The effort is kept as given: nothing here limits by it.)
 engine::JointLimits jointLimits(const urdf::Joint& joint, std::vector<engine::ModelWarning>& warnings) {
   engine::JointLimits limits;
   if (joint.limits != nullptr) {
     std::vector<std::string> placeholders;
     if (joint.type != urdf::Joint::CONTINUOUS) {
-      if (joint.limits->lower == joint.limits->upper) {
-        std::ostringstream bound;
-        bound << "lower = upper = " << joint.limits->lower;
-        placeholders.push_back(bound.str());
+      if (joint.limits->lower == 0 && joint.limits->upper == 0) {
+        placeholders.push_back("lower = upper = 0");
       } else {
         limits.lower = joint.limits->lower;
         limits.upper = joint.limits->upper;
@@ -366,7 +371,7 @@ engine::JointLimits jointLimits(const urdf::Joint& joint, std::vector<engine::Mo
       std::string list;
       for (const std::string& p : placeholders) list += (list.empty() ? "" : ", ") + p;
       warnings.push_back({"limit_placeholder", "",
-                          "joint " + inQuotes(joint.name) + ": <limit> " + list + " read as no limit (a value no joint that moves has)",
+                          "joint " + inQuotes(joint.name) + ": <limit> " + list + " read as no limit (CAD exporters write 0 where a limit is not known)",
                           Vector3::Zero(), joint.name});
     }
   }
@@ -632,6 +637,13 @@ engine::Model loadUrdf(const std::string& urdfText, const LoadOptions& options) 
   // Merge every kept link into its body: J_body = Σ X J_link Xᵀ, X = pose of the link in the
   // body frame (MATH.md §4); links on the base are not dynamics.
   std::vector<Matrix4> bodyPseudoInertia(specs.size(), Matrix4::Zero());
+  struct NotPhysical {
+    std::string link, problem;
+    int body;
+    double mass;
+    Vector3 moments;
+  };
+  std::vector<NotPhysical> notPhysical;
   for (const std::string& linkName : graph.links) {
     const urdf::LinkConstSharedPtr link = urdfModel->getLink(linkName);
     if (link == nullptr) fail("link " + inQuotes(linkName) + ": not found by urdfdom");
@@ -640,19 +652,19 @@ engine::Model loadUrdf(const std::string& urdfText, const LoadOptions& options) 
     const int body = linkBody.at(linkName);
     if (body < 0) continue;  // on the base: it never moves
     if (const std::string problem = engine::inertiaNotPhysical(local.inertia, local.mass); !problem.empty())
-      warnings.push_back({"inertia_not_physical", linkName, "link " + inQuotes(linkName) + ": " + problem +
-                          "; computed as given", engine::principalMoments(local.inertia)});
+      notPhysical.push_back({linkName, problem, body, local.mass, engine::principalMoments(local.inertia)});
     const Matrix4 x = (specs[body].pose0.inverse() * linkPose.at(linkName)).matrix();
     bodyPseudoInertia[body] += x * engine::pseudoInertia(local) * x.transpose();
   }
-  // strict_inertia judges the bodies that move, each with the links fixed to it: a massless
-  // frame fixed to a link is no body of its own.
-  for (std::size_t i = 0; i < specs.size(); ++i) {
-    specs[i].body = engine::massProperties(bodyPseudoInertia[i]);
-    const engine::MassProperties& b = specs[i].body;
-    if (const std::string problem = engine::inertiaNotPhysical(b.inertia, b.mass); options.strictInertia && !problem.empty())
-      failOption({"strict_inertia"}, "link " + inQuotes(specs[i].bodyName) + " (with the links fixed to it): " + problem +
-                                         " (strict_inertia)");
+  for (std::size_t i = 0; i < specs.size(); ++i) specs[i].body = engine::massProperties(bodyPseudoInertia[i]);
+  // strict_inertia refuses the links that carry their body's mass; a frame fixed to a link
+  // with a millionth of its body's mass or less (onshape-to-robot's 1e-9 kg frames) is no body
+  // of its own, and only warned, as every link is without strict_inertia.
+  for (const NotPhysical& n : notPhysical) {
+    if (options.strictInertia && n.mass > 1e-6 * specs[n.body].body.mass)
+      failOption({"strict_inertia"}, "link " + inQuotes(n.link) + ": " + n.problem + " (strict_inertia)");
+    warnings.push_back({"inertia_not_physical", n.link, "link " + inQuotes(n.link) + ": " + n.problem + "; computed as given",
+                        n.moments});
   }
   std::vector<engine::Frame> frames;
   for (const std::string& linkName : graph.links) {

@@ -375,6 +375,18 @@ TEST(ImperfectInertias, StrictInertiaMakesThemTheErrorTheyAre) {
     EXPECT_EQ(e.field, "/strict_inertia");
     EXPECT_NE(std::string(e.what()).find("link 'upper'"), std::string::npos) << e.what();
   }
+  // A massive link with no inertia alone on its body, its centre off the joint and turned:
+  // refused by name (merged, rounding gave it a 1e-17 inertia that passed).
+  std::string turned = armWithInertias(R"(<inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/>)", kZero);
+  turned.replace(turned.find(R"(<origin xyz="0.1 0 0"/>)"), 23, R"(<origin xyz="0.123 0.456 0.789" rpy="0.3 0.2 0.1"/>)");
+  turned.replace(turned.find(R"(<origin xyz="0 0 0.3"/>)"), 23, R"(<origin xyz="0 0 0.3" rpy="0.4 -0.2 0.7"/>)");
+  try {
+    document(stateRequest(turned, Eigen::MatrixXd::Zero(2, kStateOrders), {{"strict_inertia", true}}));
+    ADD_FAILURE() << "expected a 422";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.field, "/strict_inertia");
+    EXPECT_NE(std::string(e.what()).find("link 'lower': inertia is zero with a mass of 1.5 kg"), std::string::npos) << e.what();
+  }
   // What never moves, or merges into a body that is physical, is no body of its own: the frames
   // onshape-to-robot adds (SO-101's baseframe on the base, gripperframe on the last link: 1e-9
   // kg and no inertia) pass strict_inertia, and only warn without it.
@@ -404,6 +416,10 @@ TEST(ExportedLimits, ZerosAreNoLimitWithAWarning) {
   EXPECT_TRUE(std::isinf(model.limits[0].lower) && std::isinf(model.limits[0].upper));
   EXPECT_TRUE(std::isinf(model.limits[0].velocity));
   EXPECT_EQ(model.limits[1].velocity, 3);
+  // Another range of width zero pins the joint on purpose: kept.
+  std::string pinned = exported;
+  pinned.replace(pinned.find(R"(lower="0" upper="0")"), 19, R"(lower="0.5" upper="0.5")");
+  EXPECT_EQ(model::loadUrdf(pinned).limits[0].lower, 0.5);
   json request = {{"urdf", exported},
                   {"trajectory", {{"type", "polynomial"}, {"degree", 5}, {"start", {0, 0}}, {"goal", {1, 1}}, {"duration", 1}, {"samples", 11}}}};
   const json response = document(request);

@@ -160,6 +160,15 @@ TEST(Sensor, MeasuredSeriesGivesResidualsAndTheDelay) {
   const double rmse = 5.0 / std::sqrt(41.0);  // one residual of 5 among 41
   EXPECT_NEAR(o["rmse"].get<double>(), rmse, 1e-9);
   EXPECT_GT(o["rmse_at_best_shift"].get<double>(), 0.9 * rmse);
+  // The RMSE at the best shift is taken where the delayed model exists: measurements from before
+  // it (here 100, nothing the robot did) do not count.
+  json early = base;
+  early["sensor"]["measured"] = {{"times", measured["times"]}, {"values", json::array()}};
+  for (int i = 0; i <= 200; ++i)
+    early["sensor"]["measured"]["values"].push_back(i >= 40 ? plain["sensor"]["reading"][i - 40].get<double>() : 100.0);
+  const json e = run(early)["sensor"]["measured"];
+  EXPECT_NEAR(e["best_time_shift"].get<double>(), 0.2, 1e-9);
+  EXPECT_LT(e["rmse_at_best_shift"].get<double>(), 1e-12);
 }
 
 // A joint log and an accelerometer's log from the same logger share its clock: the trajectory's

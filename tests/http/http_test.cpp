@@ -483,6 +483,12 @@ TEST(HttpEndpoints, AcceptChoosesByQuality) {
   EXPECT_EQ(typeFor("*/*"), "application/json");
   EXPECT_EQ(typeFor("application/*"), "application/json");
   EXPECT_EQ(typeFor("text/html"), "application/json");
+  // of equal qualities, the type named outright; parameters are read by name
+  EXPECT_EQ(typeFor("application/cbor, */*"), "application/cbor");
+  EXPECT_EQ(typeFor("application/cbor, application/json"), "application/json");
+  EXPECT_EQ(typeFor("application/cbor;seq=0"), "application/cbor");
+  EXPECT_EQ(typeFor("application/cbor; Q=0.9, application/json;q=0.5"), "application/cbor");
+  EXPECT_EQ(typeFor("application/json;q=-1, application/cbor;q=0"), "application/json");
 }
 
 TEST(HttpEndpoints, TheSeedAtTenThousandAndOneSamples) {
@@ -741,6 +747,21 @@ TEST(HttpEndpoints, RenderNamesTheMeshesItLacks) {
   ASSERT_EQ(missing.size(), 1u) << missing;
   EXPECT_NE(missing[0].get<std::string>().find("link 'arm'"), std::string::npos) << missing;
   EXPECT_NE(missing[0].get<std::string>().find("no_such_link.stl"), std::string::npos) << missing;
+  // Thousands missing: the header stays within 2 KiB (proxies refuse longer heads) and counts the rest.
+  std::string many = R"(<robot name="many"><link name="base"/><link name="arm"><inertial><mass value="1"/>)"
+                     R"(<inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial>)";
+  for (int k = 0; k < 500; ++k)
+    many += R"(<visual><geometry><mesh filename="package://fanuc_lrmate200ic5h/meshes/none_)" + std::to_string(k) + R"(.stl"/></geometry></visual>)";
+  many += R"(</link><joint name="j" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
+<limit lower="-3" upper="3" effort="1" velocity="1"/></joint></robot>)";
+  const auto lots = post(*c, "/api/v1/render", json{{"urdf", many}, {"q", {0}}, {"width", 32}, {"height", 32}}.dump());
+  ASSERT_TRUE(lots);
+  ASSERT_EQ(lots->status, 200) << lots->body.substr(0, 300);
+  const std::string header = lots->get_header_value("X-Appell-Missing-Meshes");
+  EXPECT_LE(header.size(), 2048u);
+  const json listed = json::parse(header);
+  ASSERT_GE(listed.size(), 2u);
+  EXPECT_EQ(listed.back(), "... and " + std::to_string(500 - (listed.size() - 1)) + " more");
 }
 
 // 2,000 sphere visuals once took 14 s and 2 GB to draw: a render has a visual and a triangle budget.
