@@ -65,7 +65,7 @@ std::shared_ptr<const engine::Model> robotOf(const json& request, const model::M
     }
   }
   std::error_code ec;
-  if ((id.ends_with(".urdf") || id.ends_with(".xacro")) && std::filesystem::is_regular_file(id, ec)) {
+  if (model::isUrdfFileName(id) && std::filesystem::is_regular_file(id, ec)) {
     try {
       return std::make_shared<const engine::Model>(model::loadUrdfFile(id, options));
     } catch (const model::ModelError& e) {
@@ -74,7 +74,7 @@ std::shared_ptr<const engine::Model> robotOf(const json& request, const model::M
   }
   std::string known;
   for (const auto& entry : catalog.entries()) known += (known.empty() ? "" : ", ") + entry.id;
-  const bool relativePath = (id.ends_with(".urdf") || id.ends_with(".xacro")) && std::filesystem::path(id).is_relative();
+  const bool relativePath = model::isUrdfFileName(id) && std::filesystem::path(id).is_relative();
   throw ApiError(404, "unknown_model", "/model",
                  "no bundled model or .urdf file named \"" + id + "\" (bundled: " + known + ")" +
                      (relativePath ? "; looked for the file in " + std::filesystem::current_path(ec).string() : ""));
@@ -127,9 +127,8 @@ void resolveModelBeside(json& request, const std::string& requestFile) {
   const auto model = request.find("model");
   if (!request.is_object() || model == request.end() || !model->is_string()) return;
   const std::filesystem::path path = model->get<std::string>();
-  const std::string ext = path.extension().string();
   std::error_code ec;
-  if ((ext != ".urdf" && ext != ".xacro") || path.is_absolute() || std::filesystem::exists(path, ec)) return;
+  if (!model::isUrdfFileName(path.string()) || path.is_absolute() || std::filesystem::exists(path, ec)) return;
   const std::filesystem::path beside = std::filesystem::path(requestFile).parent_path() / path;
   if (std::filesystem::is_regular_file(beside, ec)) {
     *model = beside.lexically_normal().string();

@@ -72,13 +72,17 @@ const appell::model::ModelCatalog& catalog(const std::vector<std::string>& packa
 
 // The arguments of a command without its --package-path DIR (or --package-path=DIR) flags, the
 // folders of which go to `packagePath` in their order. A flag without its folder stays, for the
-// command to refuse.
+// command to refuse. A folder that is not there is warned of (its meshes would go unfound).
 std::vector<std::string> withoutPackagePath(const std::vector<std::string>& args, std::vector<std::string>& packagePath) {
   std::vector<std::string> rest;
   for (std::size_t i = 0; i < args.size(); ++i) {
     if (args[i].starts_with("--package-path=")) packagePath.push_back(args[i].substr(15));
-    else if (args[i] == "--package-path" && i + 1 < args.size()) packagePath.push_back(args[++i]);
+    else if (args[i] == "--package-path" && i + 1 < args.size() && !args[i + 1].starts_with("--")) packagePath.push_back(args[++i]);
     else rest.push_back(args[i]);
+  }
+  for (const std::string& dir : packagePath) {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(dir, ec)) std::cerr << "appell: warning: --package-path " << dir << ": no such folder\n";
   }
   return rest;
 }

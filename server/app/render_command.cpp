@@ -12,6 +12,7 @@
 
 #include "api/errors.hpp"
 #include "api/json_body.hpp"
+#include "api/model_document.hpp"
 #include "api/model_source.hpp"
 #include "api/presets.hpp"
 #include "api/render_request.hpp"
@@ -44,14 +45,14 @@ const char* const kRenderUsage =
     "\n"
     "Bad input prints one line on standard error and exits with status 2.\n";
 
-namespace {
-
-// Meshes that could not be read, on stderr; their links are drawn as their inertias' boxes.
-void warnOfMissingMeshes(const api::RenderRobot& robot) {
-  for (const std::string& error : robot.visualErrors) std::cerr << "appell render: warning: " << error << '\n';
-  if (!robot.visualErrors.empty())
-    std::cerr << "appell render: warning: the links whose meshes are missing are drawn as the boxes of their inertias\n";
+void warnOfRobot(const api::RenderRobot& robot, const std::string& command) {
+  const std::string prefix = "appell " + command + ": warning: ";
+  for (const nlohmann::json& w : api::modelWarnings(*robot.model)) std::cerr << prefix << w["message"].get<std::string>() << '\n';
+  for (const std::string& error : robot.visualErrors) std::cerr << prefix << error << '\n';
+  if (!robot.visualErrors.empty()) std::cerr << prefix << "the links whose meshes are missing are drawn as the boxes of their inertias (3 cm cubes where they have no mass)\n";
 }
+
+namespace {
 
 constexpr int kBadInput = 2;
 
@@ -177,7 +178,7 @@ int poseCommand(const Flags& flags, const model::ModelCatalog& catalog) {
     const std::string& path = v.at("--urdf");
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec)) throw BadInput{"--urdf: no file \"" + path + "\""};
-    if (!path.ends_with(".urdf")) throw BadInput{"--urdf: expected a .urdf file, got \"" + path + "\""};
+    if (!model::isUrdfFileName(path)) throw BadInput{"--urdf: expected a .urdf (or .xml, .xacro) file, got \"" + path + "\""};
     request["model"] = path;
   } else {
     request["model"] = v.at("--model");
@@ -187,7 +188,7 @@ int poseCommand(const Flags& flags, const model::ModelCatalog& catalog) {
   addModelOptions(flags, request);
   const std::string& out = v.at("--out");
   const api::RenderRobot robot = api::resolveRenderRobot(request, catalog);
-  warnOfMissingMeshes(robot);
+  warnOfRobot(robot, "render");
   const render::Image image = api::renderImage(request, robot, api::sharedRenderer());
   render::writePng(out, image);
   std::cout << out << '\n';
@@ -229,7 +230,7 @@ int sequenceCommand(const Flags& flags, const model::ModelCatalog& catalog) {
   addModelOptions(flags, request);
   request = api::expandPreset(request);
   const api::RenderRobot robot = api::resolveRenderRobot(request, catalog);  // fails early on a bad robot
-  warnOfMissingMeshes(robot);
+  warnOfRobot(robot, "render");
   const api::RenderView view = api::readRenderView(request, *robot.model, limits);  // and on a bad view, before any file is made
 
   const std::filesystem::path dir = v.at("--out");

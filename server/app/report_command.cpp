@@ -14,6 +14,7 @@
 #include "api/model_source.hpp"
 #include "api/presets.hpp"
 #include "api/render_request.hpp"
+#include "app/render_command.hpp"
 #include "app/svg_plot.hpp"
 #include "render/png.hpp"
 #include "trajectory/validation.hpp"
@@ -98,7 +99,9 @@ int reportCommand(const std::vector<std::string>& args, const model::ModelCatalo
     json view = api::expandPreset(o.request);
     view["width"] = 360;
     view["height"] = 270;
-    api::renderTrajectory(view, o.frames, catalog, api::sharedRenderer(),
+    const api::RenderRobot robot = api::resolveRenderRobot(view, catalog);
+    warnOfRobot(robot, "report");
+    api::renderTrajectory(view, o.frames, robot, api::sharedRenderer(),
                           [&](int k, double t, const Eigen::VectorXd&, const render::Image& image) {
                             const std::string file = "pose_" + std::to_string(k) + ".png";
                             render::writePng(o.out + "/" + file, image);

@@ -103,15 +103,25 @@ std::vector<std::string> packageSearchPath(const std::vector<std::string>& roots
     addOnce(root);
     // A root that is a package itself (ROS_PACKAGE_PATH often names them) is found in its parent.
     if (isPackage(root)) addOnce(fs::absolute(root).lexically_normal().parent_path());
-    fs::recursive_directory_iterator it(root, fs::directory_options::skip_permission_denied, ec), end;
-    for (; !ec && it != end; it.increment(ec)) {
+    // Symbolic links are followed (a repository linked into src/, as colcon and catkin
+    // follow them; the depth bounds a loop), and folders holding COLCON_IGNORE, CATKIN_IGNORE
+    // or AMENT_IGNORE are skipped, as the build tools skip them.
+    const auto ignored = [](const fs::path& dir) {
+      std::error_code e;
+      for (const char* marker : {"COLCON_IGNORE", "CATKIN_IGNORE", "AMENT_IGNORE"})
+        if (fs::exists(dir / marker, e)) return true;
+      return false;
+    };
+    fs::recursive_directory_iterator it(
+        root, fs::directory_options::skip_permission_denied | fs::directory_options::follow_directory_symlink, ec);
+    for (const fs::recursive_directory_iterator end; !ec && it != end; it.increment(ec)) {
       const fs::path& path = it->path();
       std::error_code entry;
-      if (path.filename().string().starts_with(".") || it.depth() >= 6) {
+      if (path.filename().string().starts_with(".") || it.depth() >= 6 || !it->is_directory(entry) || ignored(path)) {
         it.disable_recursion_pending();
         continue;
       }
-      if (it->is_directory(entry) && isPackage(path)) addOnce(path.parent_path());
+      if (isPackage(path)) addOnce(path.parent_path());
     }
   }
   return out;

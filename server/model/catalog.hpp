@@ -62,8 +62,10 @@ class ModelCatalog {
 
 // The folders under which package://<name>/… may be <folder>/<name>/…: each root itself, its
 // parent when it is a ROS package, and every folder that holds a ROS package (a directory
-// with a package.xml, named as the package) below it, up to 6 levels down, hidden folders
-// skipped. Roots that do not exist are skipped too.
+// with a package.xml; the package is found by the folder's name or by the <name> in it) below
+// it, up to 6 levels down, through symbolic links; hidden folders and those with a
+// COLCON_IGNORE, CATKIN_IGNORE or AMENT_IGNORE are skipped. Roots that do not exist are
+// skipped too.
 std::vector<std::string> packageSearchPath(const std::vector<std::string>& roots);
 
 // The folders of the ROS_PACKAGE_PATH environment variable (colon-separated), or none.

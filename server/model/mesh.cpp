@@ -7,6 +7,8 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <tinyxml2.h>
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <bit>
@@ -14,7 +16,9 @@
 #include <cmath>
 #include <exception>
 #include <filesystem>
+#include <map>
 #include <memory>
+#include <mutex>
 #include <numbers>
 #include <optional>
 #include <sstream>
@@ -148,6 +152,37 @@ bool isDirectory(const fs::path& p) {
   return fs::is_directory(p, ec);
 }
 
+// The ROS packages directly in `dir` by the <name> of their package.xml (ROS finds a package
+// by that name, not by its folder's: a clone or a download unpacked as
+// my_robot_description-main), read once per folder for the life of the process.
+std::map<std::string, std::vector<fs::path>> packagesByName(const fs::path& dir) {
+  static std::mutex mutex;
+  static std::map<fs::path, std::map<std::string, std::vector<fs::path>>> cache;
+  const std::lock_guard lock(mutex);
+  const auto [found, fresh] = cache.try_emplace(dir);
+  if (!fresh) return found->second;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, fs::directory_options::skip_permission_denied, ec), end; !ec && it != end; it.increment(ec)) {
+    tinyxml2::XMLDocument doc;
+    if (doc.LoadFile((it->path() / "package.xml").c_str()) != tinyxml2::XML_SUCCESS) continue;
+    const tinyxml2::XMLElement* root = doc.FirstChildElement("package");
+    const tinyxml2::XMLElement* name = root != nullptr ? root->FirstChildElement("name") : nullptr;
+    if (name != nullptr && name->GetText() != nullptr) found->second[name->GetText()].push_back(it->path());
+  }
+  return found->second;
+}
+
+// The folders of package `package` directly in `dir` under another name: those whose
+// package.xml names it.
+std::vector<fs::path> renamedPackageFolders(const fs::path& dir, const std::string& package) {
+  std::vector<fs::path> out;
+  const auto named = packagesByName(dir);
+  if (const auto it = named.find(package); it != named.end())
+    for (const fs::path& folder : it->second)
+      if (folder.filename() != package) out.push_back(folder);
+  return out;
+}
+
 // True when `inner` is `outer` or lies below it; both absolute and normalised.
 bool isInside(const fs::path& inner, const fs::path& outer) {
   auto i = inner.begin();
@@ -173,12 +208,16 @@ std::string resolveInsideSearchPath(const std::string& uri, const std::string& p
     std::error_code ec;
     const fs::path root = fs::canonical(dir, ec);
     if (ec) continue;
-    const fs::path candidate = root / inPackage;
-    if (!fs::exists(candidate, ec)) continue;
-    const fs::path real = fs::canonical(candidate, ec);
-    if (ec) continue;
-    if (!isInside(real, root)) refuse("a symbolic link leads outside the served packages");
-    if (isRegularFile(real)) return real.string();
+    std::vector<fs::path> folders = renamedPackageFolders(root, package);
+    folders.insert(folders.begin(), root / package);
+    for (const fs::path& folder : folders) {
+      const fs::path candidate = (folder / relative).lexically_normal();
+      if (!isInside(candidate, folder.lexically_normal()) || !fs::exists(candidate, ec)) continue;
+      const fs::path real = fs::canonical(candidate, ec);
+      if (ec) continue;
+      if (!isInside(real, root)) refuse("a symbolic link leads outside the served packages");
+      if (isRegularFile(real)) return real.string();
+    }
   }
   throw MeshError("mesh URI " + uri + ": no such file in the packages this server serves");
 }
@@ -395,7 +434,10 @@ std::string resolveMeshUri(const std::string& given, const std::string& urdfDire
     const std::string package = rest.substr(0, slash);
     const fs::path relative = rest.substr(slash + 1);
     if (access == MeshAccess::kInsideSearchPath) return resolveInsideSearchPath(given, package, relative, searchPath);
-    for (const auto& dir : searchPath) candidates.push_back(fs::path(dir) / package / relative);
+    for (const auto& dir : searchPath) {
+      candidates.push_back(fs::path(dir) / package / relative);
+      for (const fs::path& folder : renamedPackageFolders(dir, package)) candidates.push_back(folder / relative);
+    }
     if (haveDirectory) {
       std::error_code ec;
       fs::path up = fs::absolute(urdfDirectory, ec).lexically_normal();
@@ -403,14 +445,18 @@ std::string resolveMeshUri(const std::string& given, const std::string& urdfDire
       if (!up.has_filename() && up.has_relative_path()) up = up.parent_path();  // drop a trailing '/'
       bool anyPackageFolder = false;
       for (;;) {
-        if (isDirectory(up / package)) {
-          candidates.push_back(up / package / relative);
+        std::vector<fs::path> folders = renamedPackageFolders(up, package);
+        if (isDirectory(up / package)) folders.insert(folders.begin(), up / package);
+        for (const fs::path& folder : folders) {
+          candidates.push_back(folder / relative);
           anyPackageFolder = true;
         }
         if (!up.has_relative_path() || up.parent_path() == up) break;
         up = up.parent_path();
       }
-      if (!anyPackageFolder) notes.push_back("no folder above " + urdfDirectory + " contains a folder named " + package);
+      if (!anyPackageFolder)
+        notes.push_back("no folder above " + urdfDirectory + " holds package " + package +
+                        " (a folder of that name, or one whose package.xml names it)");
       candidates.push_back(fs::path(urdfDirectory) / relative);
     }
   } else if (uri.rfind(kFile, 0) == 0) {

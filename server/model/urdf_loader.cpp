@@ -7,6 +7,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <Eigen/Eigenvalues>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -691,8 +692,14 @@ std::string robotName(const std::string& urdfText) {
   return name != nullptr ? name : "";
 }
 
+bool isUrdfFileName(const std::string& name) {
+  std::string ext = std::filesystem::path(name).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".urdf" || ext == ".xml" || ext == ".xacro";
+}
+
 std::string readUrdfFile(const std::string& path) {
-  if (path.ends_with(".xacro")) {
+  if (std::string ext = std::filesystem::path(path).extension().string(); ext == ".xacro" || ext == ".XACRO") {
     fail(path + ": this is xacro, not URDF: expand it first (ros2 run xacro xacro " + path + " > robot.urdf)");
   }
   std::error_code error;

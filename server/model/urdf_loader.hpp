@@ -60,6 +60,9 @@ urdf::ModelInterfaceSharedPtr parseUrdfQuietly(const std::string& urdfText);
 // The <robot name="…"> of URDF text; "" when there is none.
 std::string robotName(const std::string& urdfText);
 
+// Whether a model name is a robot description's file name: .urdf, .xml or .xacro, in any case.
+bool isUrdfFileName(const std::string& name);
+
 // The text of a .urdf file; a ModelError naming it if it cannot be read or is a .xacro.
 std::string readUrdfFile(const std::string& path);
 

@@ -101,18 +101,26 @@ void addInertiaBoxesWhereMeshesAreMissing(VisualSet& visuals, const std::string&
   for (const auto& [linkName, link] : robot->links_) {
     const urdf::InertialSharedPtr& inertial = link->inertial;
     const auto unread = visuals.unread.find(linkName);
-    if (inertial == nullptr || !(inertial->mass > 0) || (!none && unread == visuals.unread.end())) continue;
-    const double m = inertial->mass;
-    const auto side = [m](double a, double b, double c) { return std::max(0.01, std::sqrt(std::max(0.0, 6 * (b + c - a) / m))); };
+    const bool massive = inertial != nullptr && inertial->mass > 0;
+    // A link whose mesh is missing and that has no mass (ROS-Industrial's descriptions carry no
+    // <inertial>) is a 3 cm cube at its origin: else such a robot would be drawn as nothing.
+    if (!(massive && none) && unread == visuals.unread.end()) continue;
     Visual box;
     box.link = linkName;
     box.name = linkName + "_inertia";
     box.source = "inertia";
-    box.origin = toIsometry(inertial->origin);
     if (unread != visuals.unread.end()) box.rgba = unread->second;
     else box.rgba << 0.44, 0.56, 0.72, 1.0;
-    box.mesh = boxMesh({side(inertial->ixx, inertial->iyy, inertial->izz), side(inertial->iyy, inertial->ixx, inertial->izz),
-                        side(inertial->izz, inertial->ixx, inertial->iyy)});
+    if (massive) {
+      const double m = inertial->mass;
+      const auto side = [m](double a, double b, double c) { return std::max(0.01, std::sqrt(std::max(0.0, 6 * (b + c - a) / m))); };
+      box.origin = toIsometry(inertial->origin);
+      box.mesh = boxMesh({side(inertial->ixx, inertial->iyy, inertial->izz), side(inertial->iyy, inertial->ixx, inertial->izz),
+                          side(inertial->izz, inertial->ixx, inertial->iyy)});
+    } else {
+      box.origin = Eigen::Isometry3d::Identity();
+      box.mesh = boxMesh({0.03, 0.03, 0.03});
+    }
     visuals.visuals.push_back(std::move(box));
   }
 }

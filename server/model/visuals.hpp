@@ -35,9 +35,10 @@ struct VisualSet {
 VisualSet loadVisuals(const std::string& urdfText, const std::string& urdfDirectory,
                       const std::vector<std::string>& searchPath = {}, MeshAccess access = MeshAccess::kAnyFile);
 
-// Where a link's mesh could not be read (or the robot has no <visual>: every link), the link,
-// if it has mass, drawn as the box of its inertia in the colour its mesh was to have: sides
-// √(6 (I_b + I_c − I_a) / m) along the axes of its <inertial>, centred on its centre of mass.
+// Where a link's mesh could not be read (or the robot has no <visual>: every link with mass),
+// the link drawn as the box of its inertia in the colour its mesh was to have: sides
+// √(6 (I_b + I_c − I_a) / m) along the axes of its <inertial>, centred on its centre of mass;
+// a link without mass whose mesh could not be read as a 3 cm cube at its origin.
 // Appended to `visuals`, named "<link>_inertia"; nothing is added when every mesh was read.
 void addInertiaBoxesWhereMeshesAreMissing(VisualSet& visuals, const std::string& urdfText);
 

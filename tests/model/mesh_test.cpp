@@ -658,7 +658,7 @@ TEST_F(MeshFiles, UnresolvableUrisListThePlacesTried) {
   }
 
   const std::string noPackage = meshUriErrorOf("package://ghost/a.stl", urdfDir, {});
-  EXPECT_NE(noPackage.find("contains a folder named ghost"), std::string::npos) << noPackage;
+  EXPECT_NE(noPackage.find("holds package ghost"), std::string::npos) << noPackage;
 
   EXPECT_NE(meshUriErrorOf("http://example.com/a.stl", urdfDir, {}).find("unsupported scheme"), std::string::npos);
   EXPECT_NE(meshUriErrorOf("package://my_robot", urdfDir, {}).find("package://<package>/<path>"),
@@ -822,8 +822,38 @@ TEST(PackagePath, FindsPackagesNestedInAWorkspace) {
   const VisualSet lost = loadVisuals(text, urdfDirectory, {});
   ASSERT_EQ(lost.errors.size(), 2u);
   for (const std::string& error : lost.errors)
-    EXPECT_NE(error.find("no folder above " + urdfDirectory + " contains a folder named demo_description"), std::string::npos)
-        << error;
+    EXPECT_NE(error.find("no folder above " + urdfDirectory + " holds package demo_description"), std::string::npos) << error;
+  fs::remove_all(tree.root);
+}
+
+// ROS finds a package by the <name> of its package.xml, not by its folder: a clone or a
+// download unpacked as demo_description-main is the package demo_description. Repositories
+// linked into the workspace are followed, and folders marked COLCON_IGNORE (CATKIN_IGNORE,
+// AMENT_IGNORE) are not searched, as colcon and catkin do.
+TEST(PackagePath, FindsPackagesByTheirNameThroughLinksAndNotInIgnoredFolders) {
+  const test::RosPackageTree tree = test::writeRosPackageTree("package_name");
+  std::ifstream in(tree.urdfPath);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string urdfDirectory = fs::path(tree.urdfPath).parent_path().string();
+  const fs::path workspace = tree.workspace, package = workspace / "vendor_robots" / "demo_description";
+  // Renamed: found by its package.xml.
+  const fs::path renamed = workspace / "vendor_robots" / "demo_description-main";
+  fs::rename(package, renamed);
+  const VisualSet byName = loadVisuals(text, urdfDirectory, packageSearchPath({tree.workspace}));
+  EXPECT_TRUE(byName.errors.empty()) << byName.errors.front();
+  // Beside the URDF, as a download unpacks it: found by the walk up from the URDF too.
+  const fs::path urdfInPackage = renamed / "demo.urdf";
+  fs::copy_file(tree.urdfPath, urdfInPackage);
+  EXPECT_TRUE(loadVisuals(text, renamed.string(), {}).errors.empty());
+  // Linked into the workspace from elsewhere: followed.
+  const fs::path outside = fs::path(tree.root) / "git";
+  fs::create_directories(outside);
+  fs::rename(workspace / "vendor_robots", outside / "vendor_robots");
+  fs::create_directory_symlink(outside / "vendor_robots", workspace / "vendor_robots");
+  EXPECT_TRUE(loadVisuals(text, urdfDirectory, packageSearchPath({tree.workspace})).errors.empty());
+  // Marked to be ignored: not searched.
+  std::ofstream(outside / "vendor_robots" / "COLCON_IGNORE") << "";
+  EXPECT_EQ(loadVisuals(text, urdfDirectory, packageSearchPath({tree.workspace})).errors.size(), 2u);
   fs::remove_all(tree.root);
 }
 
@@ -863,6 +893,20 @@ TEST(InertiaBoxes, StandInForMissingMeshes) {
   VisualSet bare;  // no visual at all: every link with mass
   addInertiaBoxesWhereMeshesAreMissing(bare, text);
   EXPECT_EQ(bare.visuals.size(), 2u);
+  // A massless link whose mesh is missing (ROS-Industrial's descriptions have no <inertial>):
+  // a 3 cm cube at its origin, in its colour; the robot was drawn as nothing.
+  std::string massless = text;
+  massless.erase(massless.find("<inertial><origin"), massless.find("</inertial></link>") + 11 - massless.find("<inertial><origin"));
+  VisualSet lost = loadVisuals(massless, "", {});
+  addInertiaBoxesWhereMeshesAreMissing(lost, massless);
+  ASSERT_EQ(lost.visuals.size(), 2u);
+  const Visual& cube = lost.visuals[1];
+  EXPECT_EQ(cube.name, "arm_inertia");
+  EXPECT_TRUE(cube.rgba.isApprox(Eigen::Vector4d(1, 0.5, 0, 1)));
+  EXPECT_TRUE(cube.origin.isApprox(Eigen::Isometry3d::Identity()));
+  lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
+  for (const Eigen::Vector3d& p : cube.mesh.vertices) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  EXPECT_TRUE((hi - lo).isApprox(Eigen::Vector3d::Constant(0.03), 1e-12)) << (hi - lo).transpose();
 }
 
 TEST(PackagePath, RosPackagePathIsColonSeparated) {

@@ -733,6 +733,21 @@ TEST(RenderCli, PackagePathFindsTheMeshesOfAWorkspaceElsewhere) {
   EXPECT_NE(lost.err.find("appell render: warning: link 'arm': mesh URI package://demo_description/meshes/arm.dae"),
             std::string::npos)
       << lost.err;
+  // A package path that is not there is said to be so; a flag in its place is not taken for it.
+  const CliRun nowhere = run(pose + " --package-path /no/such/workspace");
+  EXPECT_NE(nowhere.err.find("appell: warning: --package-path /no/such/workspace: no such folder"), std::string::npos) << nowhere.err;
+  const CliRun swallowed = run("render --urdf " + tree.urdfPath + " --q 0.3 --package-path --out " + out.string());
+  EXPECT_EQ(swallowed.status, 2) << swallowed.err;
+  // The report says what its pictures lack too (it drew the boxes without a word).
+  const fs::path requestFile = outputDir() / "package_path_request.json";
+  std::ofstream(requestFile) << json{{"model", tree.urdfPath},
+                                 {"trajectory", {{"type", "polynomial"}, {"degree", 5}, {"duration", 1}, {"start", {0}}, {"goal", {1}}}}}
+                                .dump();
+  const CliRun report = run("report --request " + requestFile.string() + " --out " + (outputDir() / "package_path_report").string());
+  EXPECT_EQ(report.status, 0) << report.err;
+  EXPECT_NE(report.err.find("appell report: warning: link 'arm': mesh URI package://demo_description/meshes/arm.dae"),
+            std::string::npos)
+      << report.err;
   fs::remove_all(tree.root);
 }
 
