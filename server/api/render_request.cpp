@@ -76,7 +76,7 @@ void checkVisualBudget(const model::VisualSet& visuals, const RenderLimits& limi
                        std::to_string(limits.maxVisuals));
   if (triangles > limits.maxTriangles)
     throw ApiError(422, "too_many_triangles", field,
-                   "the robot's visuals have " + std::to_string(triangles) + " triangles; a render draws at most " +
+                   "the robot's visuals have " + std::to_string(triangles) + " triangles or more; a render draws at most " +
                        std::to_string(limits.maxTriangles) + " (simplify the meshes)");
 }
 
@@ -101,7 +101,8 @@ RenderRobot resolveRenderRobot(const json& request, const model::ModelCatalog& c
     }
     // A .urdf file (resolveModel accepted it): meshes resolve beside it, then in the models directory.
     const std::string urdfText = model::readUrdfFile(id);
-    model::VisualSet visuals = model::loadVisuals(urdfText, std::filesystem::absolute(id).parent_path().string(), catalog.meshSearchPath());
+    model::VisualSet visuals = model::loadVisuals(urdfText, std::filesystem::absolute(id).parent_path().string(),
+                                                  catalog.meshSearchPath(), model::MeshAccess::kAnyFile, limits.maxTriangles);
     model::addInertiaBoxesWhereMeshesAreMissing(visuals, urdfText);
     checkVisualBudget(visuals, limits, "/model");
     robot.visuals = render::prepareVisuals(visuals);
@@ -110,7 +111,7 @@ RenderRobot resolveRenderRobot(const json& request, const model::ModelCatalog& c
   }
   model::VisualSet visuals;
   try {
-    visuals = model::loadVisuals(request.at("urdf").get<std::string>(), "", catalog.meshSearchPath(), meshAccess);
+    visuals = model::loadVisuals(request.at("urdf").get<std::string>(), "", catalog.meshSearchPath(), meshAccess, limits.maxTriangles);
   } catch (const model::MeshAccessError& e) {
     throw ApiError(422, "mesh_not_allowed", "/urdf", e.what());
   }

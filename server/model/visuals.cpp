@@ -4,6 +4,7 @@
 
 #include <urdf_parser/urdf_parser.h>
 
+#include <array>
 #include <map>
 
 namespace appell::model {
@@ -18,9 +19,13 @@ Eigen::Isometry3d toIsometry(const urdf::Pose& pose) {
   return t;
 }
 
+// A mesh file's parts by its path and scale: read once however many visuals name it.
+using MeshFileCache = std::map<std::pair<std::string, std::array<double, 3>>, std::vector<MeshPart>>;
+
 // The tessellated geometry (a mesh file: one part per material) and where it came from.
 std::pair<std::vector<MeshPart>, std::string> geometryParts(const urdf::Geometry& geometry, const std::string& urdfDirectory,
-                                                            const std::vector<std::string>& searchPath, MeshAccess access) {
+                                                            const std::vector<std::string>& searchPath, MeshAccess access,
+                                                            MeshFileCache& cache) {
   switch (geometry.type) {
     case urdf::Geometry::BOX: {
       const auto& box = static_cast<const urdf::Box&>(geometry);
@@ -35,7 +40,10 @@ std::pair<std::vector<MeshPart>, std::string> geometryParts(const urdf::Geometry
     case urdf::Geometry::MESH: {
       const auto& m = static_cast<const urdf::Mesh&>(geometry);
       const std::string path = resolveMeshUri(m.filename, urdfDirectory, searchPath, access);
-      return {loadMeshParts(path, {m.scale.x, m.scale.y, m.scale.z}), path};
+      const std::array<double, 3> scale = {m.scale.x, m.scale.y, m.scale.z};
+      auto found = cache.find({path, scale});
+      if (found == cache.end()) found = cache.emplace(std::pair{path, scale}, loadMeshParts(path, {scale[0], scale[1], scale[2]})).first;
+      return {found->second, path};
     }
   }
   throw MeshError("unknown geometry type");
@@ -46,16 +54,23 @@ std::optional<Eigen::Vector4d> urdfColour(const urdf::ModelInterface& robot, con
   if (v.material == nullptr) return std::nullopt;
   const urdf::Color& c = v.material->color;
   Eigen::Vector4d rgba(c.r, c.g, c.b, c.a);
-  if (const auto named = robot.getMaterial(v.material_name); named != nullptr && c.r == 0 && c.g == 0 && c.b == 0)
+  const bool black = c.r == 0 && c.g == 0 && c.b == 0;
+  if (const auto named = robot.getMaterial(v.material_name); named != nullptr && black) {
     rgba << named->color.r, named->color.g, named->color.b, named->color.a;
+    if (named->color.r == 0 && named->color.g == 0 && named->color.b == 0 && !named->texture_filename.empty()) return std::nullopt;
+  } else if (black && !v.material->texture_filename.empty()) {
+    return std::nullopt;  // a texture alone (not drawn): its urdfdom colour is a default black, not the URDF's
+  }
   return rgba;
 }
 
 }  // namespace
 
 VisualSet loadVisuals(const std::string& urdfText, const std::string& urdfDirectory,
-                      const std::vector<std::string>& searchPath, MeshAccess access) {
+                      const std::vector<std::string>& searchPath, MeshAccess access, std::size_t maxTriangles) {
   VisualSet out;
+  MeshFileCache cache;
+  std::size_t triangles = 0;
   const urdf::ModelInterfaceSharedPtr robot = parseUrdfQuietly(urdfText);
   if (robot == nullptr) {
     out.errors.push_back("the URDF could not be parsed");
@@ -66,9 +81,10 @@ VisualSet loadVisuals(const std::string& urdfText, const std::string& urdfDirect
   for (const auto& [linkName, link] : robot->links_) {
     for (const urdf::VisualSharedPtr& v : link->visual_array) {
       if (v == nullptr || v->geometry == nullptr) continue;
+      if (maxTriangles > 0 && triangles > maxTriangles) return out;  // beyond the caller's budget: no use reading more
       const Eigen::Vector4d colour = urdfColour(*robot, *v).value_or(Eigen::Vector4d(0.7, 0.7, 0.7, 1.0));
       try {
-        auto [parts, source] = geometryParts(*v->geometry, urdfDirectory, searchPath, access);
+        auto [parts, source] = geometryParts(*v->geometry, urdfDirectory, searchPath, access, cache);
         // One visual per material of a mesh file, coloured as the file says (as RViz draws
         // them); the URDF's colour where the file gives none.
         for (MeshPart& part : parts) {
@@ -80,6 +96,7 @@ VisualSet loadVisuals(const std::string& urdfText, const std::string& urdfDirect
           visual.rgba = part.rgba.value_or(colour);
           visual.source = source;
           visual.mesh = std::move(part.mesh);
+          triangles += visual.mesh.triangles.size();
           out.visuals.push_back(std::move(visual));
         }
       } catch (const MeshAccessError& e) {

@@ -909,6 +909,39 @@ TEST(InertiaBoxes, StandInForMissingMeshes) {
   EXPECT_TRUE((hi - lo).isApprox(Eigen::Vector3d::Constant(0.03), 1e-12)) << (hi - lo).transpose();
 }
 
+// A mesh named by many visuals is read once, and a budget stops the reading once it is passed
+// (a request naming a large served mesh 12 times took 25 s and 1 GB before it was refused).
+TEST(InertiaBoxes, AMeshNamedManyTimesAndATriangleBudget) {
+  std::string text = R"(<robot name="r"><link name="base"/><link name="arm">)";
+  for (int k = 0; k < 12; ++k)
+    text += R"(<visual><geometry><mesh filename="package://fanuc_lrmate200ic5h/meshes/link_1.stl"/></geometry></visual>)";
+  text += R"(</link><joint name="j" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>)";
+  const std::vector<std::string> models = {APPELL_SOURCE_DIR "/models"};
+  const VisualSet all = loadVisuals(text, "", models);
+  ASSERT_EQ(all.visuals.size(), 12u);
+  const std::size_t each = all.visuals[0].mesh.triangles.size();
+  ASSERT_GT(each, 100u);
+  for (const Visual& v : all.visuals) EXPECT_EQ(v.mesh.triangles.size(), each);
+  EXPECT_TRUE(all.visuals[11].mesh.vertices == all.visuals[0].mesh.vertices);
+  const VisualSet partial = loadVisuals(text, "", models, MeshAccess::kAnyFile, 2 * each + 1);
+  EXPECT_EQ(partial.visuals.size(), 3u);  // the third passes the budget; no fourth is read
+}
+
+// A material of a texture alone is not a colour (urdfdom leaves it a default black): such a
+// visual is drawn grey, as one without material.
+TEST(InertiaBoxes, ATextureAloneIsNoColour) {
+  const std::string text = R"(<robot name="r"><link name="base"/><link name="arm">
+    <visual><geometry><box size="0.1 0.1 0.1"/></geometry><material name="tex"><texture filename="package://x/t.png"/></material></visual>
+    <visual><geometry><box size="0.1 0.1 0.1"/></geometry><material name="black"><color rgba="0 0 0 1"/></material></visual></link>
+  <joint name="j" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>)";
+  const VisualSet v = loadVisuals(text, "", {});
+  ASSERT_EQ(v.visuals.size(), 2u);
+  EXPECT_TRUE(v.visuals[0].rgba.isApprox(Eigen::Vector4d(0.7, 0.7, 0.7, 1.0))) << v.visuals[0].rgba.transpose();
+  EXPECT_TRUE(v.visuals[1].rgba.isApprox(Eigen::Vector4d(0, 0, 0, 1)));  // black asked for is black
+}
+
 TEST(PackagePath, RosPackagePathIsColonSeparated) {
   ::setenv("ROS_PACKAGE_PATH", "/opt/ros/humble/share::/home/user/ws/src", 1);
   EXPECT_EQ(rosPackagePath(), (std::vector<std::string>{"/opt/ros/humble/share", "/home/user/ws/src"}));
