@@ -102,7 +102,7 @@ RenderRobot resolveRenderRobot(const json& request, const model::ModelCatalog& c
     // A .urdf file (resolveModel accepted it): meshes resolve beside it, then in the models directory.
     const std::string urdfText = model::readUrdfFile(id);
     model::VisualSet visuals = model::loadVisuals(urdfText, std::filesystem::absolute(id).parent_path().string(),
-                                                  catalog.meshSearchPath(), model::MeshAccess::kAnyFile, limits.maxTriangles);
+                                                  catalog.meshSearchPath(), model::MeshAccess::kAnyFile, limits.maxTriangles, limits.maxVisuals);
     model::addInertiaBoxesWhereMeshesAreMissing(visuals, urdfText);
     checkVisualBudget(visuals, limits, "/model");
     robot.visuals = render::prepareVisuals(visuals);
@@ -111,7 +111,8 @@ RenderRobot resolveRenderRobot(const json& request, const model::ModelCatalog& c
   }
   model::VisualSet visuals;
   try {
-    visuals = model::loadVisuals(request.at("urdf").get<std::string>(), "", catalog.meshSearchPath(), meshAccess, limits.maxTriangles);
+    visuals = model::loadVisuals(request.at("urdf").get<std::string>(), "", catalog.meshSearchPath(), meshAccess, limits.maxTriangles,
+                                 limits.maxVisuals);
   } catch (const model::MeshAccessError& e) {
     throw ApiError(422, "mesh_not_allowed", "/urdf", e.what());
   }

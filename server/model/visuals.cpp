@@ -67,7 +67,8 @@ std::optional<Eigen::Vector4d> urdfColour(const urdf::ModelInterface& robot, con
 }  // namespace
 
 VisualSet loadVisuals(const std::string& urdfText, const std::string& urdfDirectory,
-                      const std::vector<std::string>& searchPath, MeshAccess access, std::size_t maxTriangles) {
+                      const std::vector<std::string>& searchPath, MeshAccess access, std::size_t maxTriangles,
+                      std::size_t maxVisuals) {
   VisualSet out;
   MeshFileCache cache;
   std::size_t triangles = 0;
@@ -81,7 +82,8 @@ VisualSet loadVisuals(const std::string& urdfText, const std::string& urdfDirect
   for (const auto& [linkName, link] : robot->links_) {
     for (const urdf::VisualSharedPtr& v : link->visual_array) {
       if (v == nullptr || v->geometry == nullptr) continue;
-      if (maxTriangles > 0 && triangles > maxTriangles) return out;  // beyond the caller's budget: no use reading more
+      // beyond the caller's budget: no use reading more
+      if ((maxTriangles > 0 && triangles > maxTriangles) || (maxVisuals > 0 && out.visuals.size() > maxVisuals)) return out;
       const Eigen::Vector4d colour = urdfColour(*robot, *v).value_or(Eigen::Vector4d(0.7, 0.7, 0.7, 1.0));
       try {
         auto [parts, source] = geometryParts(*v->geometry, urdfDirectory, searchPath, access, cache);

@@ -32,11 +32,12 @@ struct VisualSet {
 // urdfDirectory ("" for URDF given as text) and searchPath (see resolveMeshUri). A mesh that
 // cannot be read is left out and reported in `errors`; the robot still loads for dynamics.
 // A URI that `access` does not allow throws MeshAccessError (naming the link and the URI). A
-// file named by several visuals is read once. With maxTriangles > 0, reading stops once the
-// visuals read hold more triangles than that (the caller refuses the robot: its set is partial).
+// file named by several visuals is read once. With maxTriangles (maxVisuals) > 0, reading stops
+// once the visuals read hold more triangles (are more) than that: the caller refuses the robot,
+// whose set is partial.
 VisualSet loadVisuals(const std::string& urdfText, const std::string& urdfDirectory,
                       const std::vector<std::string>& searchPath = {}, MeshAccess access = MeshAccess::kAnyFile,
-                      std::size_t maxTriangles = 0);
+                      std::size_t maxTriangles = 0, std::size_t maxVisuals = 0);
 
 // Where a link's mesh could not be read (or the robot has no <visual>: every link with mass),
 // the link drawn as the box of its inertia in the colour its mesh was to have: sides

@@ -766,14 +766,20 @@ TEST(HttpEndpoints, RenderNamesTheMeshesItLacks) {
 
 // 2,000 sphere visuals once took 14 s and 2 GB to draw: a render has a visual and a triangle budget.
 TEST(HttpEndpoints, RenderRefusesRobotsAboveTheVisualBudget) {
-  std::string spheres;
-  for (int k = 0; k < 2000; ++k) spheres += R"(<visual><geometry><sphere radius="0.01"/></geometry></visual>)";
-  const std::string urdf = R"(<robot name="many"><link name="base"/><link name="arm">)" + spheres + R"(</link>
+  const auto robotOf = [](const std::string& geometry) {
+    std::string visuals;
+    for (int k = 0; k < 2000; ++k) visuals += "<visual><geometry>" + geometry + "</geometry></visual>";
+    return R"(<robot name="many"><link name="base"/><link name="arm">)" + visuals + R"(</link>
 <joint name="j" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
 <limit lower="-3" upper="3" effort="1" velocity="1"/></joint></robot>)";
+  };
   auto c = shared().client();
-  expectError(post(*c, "/api/v1/render", json{{"urdf", urdf}, {"q", {0}}, {"width", 64}, {"height", 48}}.dump()), 422,
-              "too_many_visuals", "/urdf");
+  // 2,000 boxes (12 triangles each): too many visuals; 2,000 spheres (2,208 each): too many
+  // triangles, said once the 2,000,000 are passed (about 900 spheres in).
+  expectError(post(*c, "/api/v1/render", json{{"urdf", robotOf(R"(<box size="0.01 0.01 0.01"/>)")}, {"q", {0}}, {"width", 64}, {"height", 48}}.dump()),
+              422, "too_many_visuals", "/urdf");
+  expectError(post(*c, "/api/v1/render", json{{"urdf", robotOf(R"(<sphere radius="0.01"/>)")}, {"q", {0}}, {"width", 64}, {"height", 48}}.dump()),
+              422, "too_many_triangles", "/urdf");
 }
 
 // --- errors -------------------------------------------------------------------------------
