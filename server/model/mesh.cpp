@@ -154,8 +154,9 @@ bool isDirectory(const fs::path& p) {
 
 // The ROS packages directly in `dir` by the <name> of their package.xml (ROS finds a package
 // by that name, not by its folder's: a clone or a download unpacked as
-// my_robot_description-main), read once per folder for the life of the process.
-std::map<std::string, std::vector<fs::path>> packagesByName(const fs::path& dir) {
+// my_robot_description-main), read once per folder for the life of the process (an entry is
+// not changed once read, so it is read outside the lock).
+const std::map<std::string, std::vector<fs::path>>& packagesByName(const fs::path& dir) {
   static std::mutex mutex;
   static std::map<fs::path, std::map<std::string, std::vector<fs::path>>> cache;
   const std::lock_guard lock(mutex);
@@ -176,7 +177,7 @@ std::map<std::string, std::vector<fs::path>> packagesByName(const fs::path& dir)
 // package.xml names it.
 std::vector<fs::path> renamedPackageFolders(const fs::path& dir, const std::string& package) {
   std::vector<fs::path> out;
-  const auto named = packagesByName(dir);
+  const auto& named = packagesByName(dir);
   if (const auto it = named.find(package); it != named.end())
     for (const fs::path& folder : it->second)
       if (folder.filename() != package) out.push_back(folder);
