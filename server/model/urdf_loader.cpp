@@ -692,14 +692,23 @@ std::string robotName(const std::string& urdfText) {
   return name != nullptr ? name : "";
 }
 
-bool isUrdfFileName(const std::string& name) {
-  std::string ext = std::filesystem::path(name).extension().string();
+namespace {
+
+std::string lowercaseExtension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+}  // namespace
+
+bool isUrdfFileName(const std::string& name) {
+  const std::string ext = lowercaseExtension(name);
   return ext == ".urdf" || ext == ".xml" || ext == ".xacro";
 }
 
 std::string readUrdfFile(const std::string& path) {
-  if (std::string ext = std::filesystem::path(path).extension().string(); ext == ".xacro" || ext == ".XACRO") {
+  if (lowercaseExtension(path) == ".xacro") {
     fail(path + ": this is xacro, not URDF: expand it first (ros2 run xacro xacro " + path + " > robot.urdf)");
   }
   std::error_code error;

@@ -52,16 +52,15 @@ std::pair<std::vector<MeshPart>, std::string> geometryParts(const urdf::Geometry
 // The URDF's material, by value or by the name of a top-level <material>; none without one.
 std::optional<Eigen::Vector4d> urdfColour(const urdf::ModelInterface& robot, const urdf::Visual& v) {
   if (v.material == nullptr) return std::nullopt;
-  const urdf::Color& c = v.material->color;
-  Eigen::Vector4d rgba(c.r, c.g, c.b, c.a);
-  const bool black = c.r == 0 && c.g == 0 && c.b == 0;
-  if (const auto named = robot.getMaterial(v.material_name); named != nullptr && black) {
-    rgba << named->color.r, named->color.g, named->color.b, named->color.a;
-    if (named->color.r == 0 && named->color.g == 0 && named->color.b == 0 && !named->texture_filename.empty()) return std::nullopt;
-  } else if (black && !v.material->texture_filename.empty()) {
-    return std::nullopt;  // a texture alone (not drawn): its urdfdom colour is a default black, not the URDF's
-  }
-  return rgba;
+  // urdfdom leaves a material given by name alone, or by a texture alone, black: the named
+  // material's colour then, and none for a texture (not drawn).
+  const auto black = [](const urdf::Color& c) { return c.r == 0 && c.g == 0 && c.b == 0; };
+  const urdf::Material* material = v.material.get();
+  if (black(material->color))
+    if (const auto named = robot.getMaterial(v.material_name)) material = named.get();
+  if (black(material->color) && !material->texture_filename.empty()) return std::nullopt;
+  const urdf::Color& c = material->color;
+  return Eigen::Vector4d(c.r, c.g, c.b, c.a);
 }
 
 }  // namespace
