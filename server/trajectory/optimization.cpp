@@ -18,7 +18,7 @@ namespace {
 
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-constexpr double kLimitMargin = 1e-6;  // limits imposed at (1 − margin)·limit
+constexpr double kLimitMargin = 1e-6;  // limits imposed at (1 − margin)·limit, unless a held value is closer
 constexpr double kFeasibility = 1e-6;  // a limit counts as met up to (1 + this)·limit
 constexpr double kActive = 1e-4;       // a limit counts as active from (1 − this)·limit
 constexpr int kCheckPointsPerInterval = 32;
@@ -52,6 +52,9 @@ struct LimitEntry {
   double limit;
   std::string joint, kind;
   double offset = 0, centre = 0, lower = 0, upper = 0;  // a position's: its range as the URDF gives it
+  // The ratio |value| / limit that SLSQP holds: 1 − margin, or up to 1 + feasibility where a value no
+  // move changes (a held end, a via point's position) is that close to the limit already.
+  double imposed = 1 - kLimitMargin;
   // The limit's value as reported: q itself, and the bound it nears, for a position.
   LimitValue reported(double time, double value) const {
     if (source != Source::kPosition) return {kind, joint, time, value, limit};
@@ -177,6 +180,7 @@ class Problem {
       if (!(scale > 0)) scale = std::pow(duration_, -k);
       steps_[k] = 6e-6 * scale;
     }
+    if (!limits_.empty()) imposeNearHeldValues();
   }
 
   int variables() const { return dof_ * free_; }
@@ -209,13 +213,19 @@ class Problem {
     return J_;
   }
 
+  // A limit the held ends exceed whatever Δ is (positions always, speeds once H ≥ 1, Q once
+  // H ≥ 2, dQ/dt once H ≥ 3), or a via point's position: the worst, if any.
+  const std::optional<LimitValue>& heldEndViolation() const { return heldViolation_; }
+
   // Adds the times of the peaks where a limit exceeds its imposed bound; false when there are none.
   bool addViolatedTimes(const Eigen::VectorXd& z) {
     if (2.0 * static_cast<double>(constraints()) * variables() > 2 * kMaxJacobianEntries) return false;
     const std::vector<Peak> peaks = limitPeaks(z);
     const std::size_t before = points_.size();
-    for (const Peak& p : peaks)
-      if (p.ratio > 1 - kLimitMargin / 2) addTime(p.time);
+    for (const Peak& p : peaks) {
+      const double imposed = limits_[p.limit].imposed;  // beyond it by half the margin; at the limit, beyond it at all
+      if (p.ratio > (imposed < 1 ? imposed + kLimitMargin / 2 : imposed)) addTime(p.time);
+    }
     cached_ = false;
     return points_.size() > before;
   }
@@ -248,29 +258,6 @@ class Problem {
       }
     }
     return peaks;
-  }
-
-  // A limit the held ends exceed whatever Δ is (positions always, speeds once H ≥ 1, Q once
-  // H ≥ 2, dQ/dt once H ≥ 3), or a via point's position: the worst, if any.
-  std::optional<LimitValue> heldEndViolation() {
-    std::optional<LimitValue> worst;
-    double worstRatio = 1 + kFeasibility;
-    std::vector<double> times = {0.0, duration_};
-    times.insert(times.end(), spec_.viaTimes.begin(), spec_.viaTimes.end());
-    const Eigen::MatrixXd values = limitValues(Eigen::VectorXd::Zero(variables()), times);
-    for (std::size_t e = 0; e < limits_.size(); ++e) {
-      const LimitEntry& entry = limits_[e];
-      using Source = LimitEntry::Source;
-      const int held = entry.source == Source::kPosition ? 0 : entry.source == Source::kSpeed ? 1 : entry.source == Source::kForce ? 2 : 3;
-      if (spec_.hold < held) continue;
-      const std::size_t kept = entry.source == Source::kPosition ? times.size() : 2;  // a via point keeps its position only
-      for (std::size_t i = 0; i < kept; ++i)
-        if (std::abs(values(e, i)) / entry.limit > worstRatio) {
-          worstRatio = std::abs(values(e, i)) / entry.limit;
-          worst = entry.reported(times[i], values(e, i));
-        }
-    }
-    return worst;
   }
 
   // The largest value of each limit over the move (from limitPeaks), as LimitValues, with its ratio.
@@ -320,6 +307,7 @@ class Problem {
   std::shared_ptr<BSpline> correction_;  // Δ's knots (its control points unused)
   Eigen::MatrixXd basis_;                // m × f: B
   std::vector<LimitEntry> limits_;
+  std::optional<LimitValue> heldViolation_;  // imposeNearHeldValues
   std::vector<Point> points_;
   std::vector<double> steps_;
   // The cache of update().
@@ -507,8 +495,8 @@ class Problem {
           continue;
         }
         const double value = limitValue(entry, motion[g], out.col(g * perPoint)) / entry.limit;
-        c_(row) = value - (1 - kLimitMargin);
-        c_(row + 1) = -value - (1 - kLimitMargin);
+        c_(row) = value - entry.imposed;
+        c_(row + 1) = -value - entry.imposed;
         worst = std::max(worst, std::abs(value) - 1);
         if (!withGradient) continue;
         if (entry.source == LimitEntry::Source::kSpeed || entry.source == LimitEntry::Source::kPosition) {
@@ -543,6 +531,34 @@ class Problem {
     const Eigen::Index last = e.source == Source::kPosition ? 0 : e.source == Source::kSpeed ? 1 : e.source == Source::kForce ? 2 : 3;
     if (last >= p.phi.rows()) return false;
     return p.phi.middleRows(first, last - first + 1).cwiseAbs().maxCoeff() <= 1e-12;
+  }
+
+  // The values no move changes: each limit at the ends (positions always, speeds once H ≥ 1, Q
+  // once H ≥ 2, dQ/dt once H ≥ 3) and a position at the via points. One beyond the limit makes
+  // the design infeasible (heldViolation_); one within the margin of it (a move that starts at a
+  // joint's bound) raises that limit's imposed bound to the limit, since Δ, held there with its
+  // first H derivatives, cannot move the values next to it inside by the margin but by
+  // distorting the whole move.
+  void imposeNearHeldValues() {
+    std::vector<double> times = {0.0, duration_};
+    times.insert(times.end(), spec_.viaTimes.begin(), spec_.viaTimes.end());
+    const Eigen::MatrixXd values = limitValues(Eigen::VectorXd::Zero(variables()), times);
+    double worstRatio = 1 + kFeasibility;
+    for (std::size_t e = 0; e < limits_.size(); ++e) {
+      LimitEntry& entry = limits_[e];
+      using Source = LimitEntry::Source;
+      const int held = entry.source == Source::kPosition ? 0 : entry.source == Source::kSpeed ? 1 : entry.source == Source::kForce ? 2 : 3;
+      if (spec_.hold < held) continue;
+      const std::size_t kept = entry.source == Source::kPosition ? times.size() : 2;  // a via point keeps its position only
+      for (std::size_t i = 0; i < kept; ++i) {
+        const double ratio = std::abs(values(e, i)) / entry.limit;
+        if (ratio > entry.imposed) entry.imposed = std::min(std::max(ratio, 1.0), 1 + kFeasibility);
+        if (ratio > worstRatio) {
+          worstRatio = ratio;
+          heldViolation_ = entry.reported(times[i], values(e, i));
+        }
+      }
+    }
   }
 
   // The value of every limit (rows) at each of `times` (columns) for the variables z.
@@ -648,7 +664,7 @@ OptimizedMotion optimizeMotion(const engine::Model& model, const Trajectory& bas
     throw std::invalid_argument("objective: not finite for the given move (it is too large for double precision)");
   Eigen::VectorXd z = Eigen::VectorXd::Zero(problem.variables());
   nlopt::result result = nlopt::SUCCESS;
-  const std::optional<LimitValue> heldEnds = problem.limited() ? problem.heldEndViolation() : std::nullopt;
+  const std::optional<LimitValue>& heldEnds = problem.heldEndViolation();
   if (spec.maxEvaluations > 0 && !heldEnds) {
     for (int round = 0; round < kExchangeRounds; ++round) {
       const int remaining = spec.maxEvaluations - problem.evaluations;

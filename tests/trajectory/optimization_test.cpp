@@ -202,6 +202,11 @@ void expectWithinLimits(const engine::Model& model, const trajectory::Trajectory
     const Eigen::VectorXd force = engine::toCoordinateForces(model, evaluator.result(0).generalizedForce.col(0));
     const Eigen::VectorXd rate = engine::toCoordinateForces(model, evaluator.result(0).generalizedForce.col(1));
     for (int c = 0; c < model.dof; ++c) {
+      if (limits.position) {  // to SLSQP's tolerance, 1e-9 of the range
+        const double tolerance = 1e-9 * (jointLimits[c].upper - jointLimits[c].lower);
+        EXPECT_GE(u(c, 0), jointLimits[c].lower - tolerance) << "position of " << c << " at " << t;
+        EXPECT_LE(u(c, 0), jointLimits[c].upper + tolerance) << "position of " << c << " at " << t;
+      }
       if (limits.velocity) {
         EXPECT_LE(std::abs(u(c, 1)), jointLimits[c].velocity) << "speed of " << c << " at " << t;
       }
@@ -291,6 +296,44 @@ TEST(MotionDesign, AWaypointMoveKeepsItsViasAndEnds) {
   for (double t : {0.0, 1.0}) EXPECT_TRUE(sameDerivatives(*result.motion, move, t, 4, move));
   // Away from the vias the move did change.
   EXPECT_GT((result.motion->derivatives(0.7, 0) - move.derivatives(0.7, 0)).cwiseAbs().maxCoeff(), 1e-3);
+}
+
+// A move that starts at a joint's bound: next to the held end no correction can keep the
+// margin below the limit, so the limit is imposed there at itself. Else the design distorted
+// the whole move to make that margin (its ∫E^(2) came out 2.4 times the given move's).
+TEST(MotionDesign, AMoveFromAJointsBoundIsDesignedAsFreelyAsWithoutTheRange) {
+  Eigen::VectorXd start = Eigen::VectorXd::Zero(5), goal(5);
+  start(1) = fanuc().limits[1].lower;  // joint 2 at −1.0472
+  goal << 1, 0.5, 1, 0, 0;
+  const PolynomialMove move = PolynomialMove::restToRest(5, 1.0, start, goal);
+  const trajectory::OptimizedMotion free = trajectory::optimizeMotion(fanuc(), move, {5, {}}, specFor(kEnergy2, 2));
+  OptimizationSpec spec = specFor(kEnergy2, 2);
+  spec.limits.position = true;
+  const trajectory::OptimizedMotion limited = trajectory::optimizeMotion(fanuc(), move, {5, {}}, spec);
+  EXPECT_EQ(limited.report.status, "converged");
+  EXPECT_FALSE(limited.report.worstViolation.has_value());
+  EXPECT_LT(free.report.objectiveEnd, 0.8 * free.report.objectiveStart);  // the free design stays inside the range
+  EXPECT_NEAR(limited.report.objectiveEnd, free.report.objectiveEnd, 1e-4 * free.report.objectiveEnd);
+  expectWithinLimits(fanuc(), *limited.motion, spec.limits);
+}
+
+// A via point on a joint's bound: the move must touch it there with zero speed, which the
+// correction gives; the margin imposed next to it made the design infeasible.
+TEST(MotionDesign, AWaypointOnAJointsBoundIsPassedWithinTheRange) {
+  Eigen::VectorXd times(3);
+  times << 0, 0.5, 1.0;
+  Eigen::MatrixXd positions(5, 3);
+  positions << 0, 0.5, 1, 0.5, fanuc().limits[1].lower, 0.5, 0, 0.5, 1, 0, 0, 0, 0, 0, 0;
+  const trajectory::WaypointSpline move(times, positions);
+  OptimizationSpec spec = specFor(kEnergy2, 4);
+  spec.viaTimes = {0.5};
+  spec.limits.position = true;
+  const trajectory::OptimizedMotion result = trajectory::optimizeMotion(fanuc(), move, {9, {{0.5, 8}}}, spec);
+  EXPECT_EQ(result.report.status, "converged");
+  EXPECT_FALSE(result.report.worstViolation.has_value());
+  EXPECT_LT(result.report.objectiveEnd, 0.6 * result.report.objectiveStart);  // 49.9 % less
+  EXPECT_TRUE(sameDerivatives(*result.motion, move, 0.5, 0, move));
+  expectWithinLimits(fanuc(), *result.motion, spec.limits);
 }
 
 TEST(MotionDesign, ACorrectionWithoutFreedomIsRefusedByItsField) {
