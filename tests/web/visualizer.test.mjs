@@ -340,3 +340,39 @@ test('a URDF opened with its mesh folder is drawn in its colours and computes as
   rmSync(dir, { recursive: true, force: true });
   await page.close();
 });
+
+// A gripper's second finger mirrors the first (URDF <mimic>): it has no coordinate, so no
+// slider, but its row in the joints table says whom it follows and shows where it is.
+test('the joints table lists a mimic joint with its rule and its position', async () => {
+  const { page, problems } = await openPage(live.browser.context, live.server.url);
+  await idle(page);
+  const inertial = '<inertial><mass value="0.2"/><inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/></inertial>';
+  const urdf = `<robot name="gripper">
+    <link name="base_link">${inertial}</link><link name="left">${inertial}</link><link name="right">${inertial}</link>
+    <joint name="left_slide" type="prismatic"><parent link="base_link"/><child link="left"/><axis xyz="0 1 0"/>
+      <limit lower="0" upper="0.04" effort="20" velocity="0.1"/></joint>
+    <joint name="right_slide" type="prismatic"><parent link="base_link"/><child link="right"/><axis xyz="0 1 0"/>
+      <limit lower="-0.05" upper="0.01" effort="20" velocity="0.1"/><mimic joint="left_slide" multiplier="-1" offset="0.01"/></joint>
+  </robot>`;
+  await page.evaluate((text) => {
+    const files = new DataTransfer();
+    files.items.add(new File([text], 'gripper.urdf', { type: 'application/xml' }));
+    document.querySelector('#viewer').dispatchEvent(new DragEvent('drop', { dataTransfer: files, bubbles: true, cancelable: true }));
+  }, urdf);
+  await page.waitForFunction(() => window.appell.state.dropped?.id === 'file:gripper.urdf');
+  await idle(page);
+  const rows = await page.$$eval('#joint-table tbody tr', (trs) =>
+    trs.map((tr) => ({ name: tr.querySelector('.jname').textContent, mimic: tr.classList.contains('mimic'),
+      slider: !!tr.querySelector('input'), rule: tr.querySelector('.jpose').title, text: tr.querySelector('output').textContent })));
+  assert.deepEqual(rows.map((r) => [r.name, r.mimic, r.slider]), [['left_slide', false, true], ['right_slide', true, false]]);
+  assert.equal(rows[1].rule, '= -1 · left_slide + 0.01');
+  assert.equal(rows[1].text, '0.010'); // at q = 0: −1 · 0 + 0.01
+  await page.evaluate(() => {
+    const slider = document.querySelector('#joint-table input[data-joint="left_slide"]');
+    slider.value = '0.03';
+    slider.dispatchEvent(new Event('input'));
+  });
+  assert.equal(await page.textContent('#joint-table tr.mimic output'), '-0.020');
+  assert.deepEqual(problems, []);
+  await page.close();
+});

@@ -188,11 +188,29 @@ export class Editor {
       slider.addEventListener('input', () => {
         delete slider.dataset.exact; // dragged: the slider's own value
         out.textContent = Number(slider.value).toFixed(3);
-        this.onPose?.(this.poseInputs.map((s) => Number(s.value)));
+        const q = this.poseInputs.map((s) => Number(s.value));
+        this.showMimicPose(q);
+        this.onPose?.(q);
       });
       this.poseInputs.push(slider);
       tbody.append(tr);
     });
+    // Mimic joints: no coordinate of their own; each row shows multiplier · q[leader] + offset.
+    const coordinateOf = new Map(model.joints.map((j, c) => [j.name, c]));
+    this.mimicOutputs = (model.mimic ?? []).map((m) => {
+      const r = jointRange(m);
+      const tr = document.createElement('tr');
+      tr.className = 'mimic';
+      const lim = r.limited ? `${fmt(r.min, 3)} … ${fmt(r.max, 3)}` : 'unlimited';
+      const rule = `${fmt(m.multiplier, 4)} · ${m.leader}${m.offset ? ` ${m.offset < 0 ? '−' : '+'} ${fmt(Math.abs(m.offset), 4)}` : ''}`;
+      tr.innerHTML = `<td class="jname" title="${escapeHtml(m.name)} moves ${escapeHtml(m.link)}: mimic joint, ${escapeHtml(rule)}">${escapeHtml(m.name)}</td>
+        <td class="jtype" title="${m.type}, mimic">${m.type === 'prismatic' ? 'P' : 'R'}</td>
+        <td class="jlim" title="${lim} ${r.unit}">${lim}<span class="muted"> ${r.unit}</span></td>
+        <td class="jpose" title="= ${escapeHtml(rule)}"><span class="muted jrule">mimic</span><output></output></td>`;
+      tbody.append(tr);
+      return { output: tr.querySelector('output'), coordinate: coordinateOf.get(m.leader), multiplier: m.multiplier, offset: m.offset };
+    });
+    this.showMimicPose(model.joints.map(() => 0));
 
     // start and goal of a polynomial move: slider and number per joint
     const sg = $('startgoal');
@@ -261,6 +279,14 @@ export class Editor {
       s.dataset.exact = String(q[j]); // the slider snaps to its steps; the pose is kept as given
       s.nextElementSibling.textContent = Number(q[j]).toFixed(3);
     });
+    this.showMimicPose(q);
+  }
+
+  showMimicPose(q) {
+    for (const m of this.mimicOutputs ?? []) {
+      const leader = q[m.coordinate];
+      if (leader != null) m.output.textContent = (m.multiplier * leader + m.offset).toFixed(3);
+    }
   }
 
   // --- waypoints ---------------------------------------------------------------------------
