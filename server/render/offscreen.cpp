@@ -24,7 +24,7 @@ namespace {
 // <GL/gl.h> (an entry point missing from this list fails to link).
 #define APPELL_OSMESA_FUNCTIONS(X) \
   X(OSMesaCreateContextAttribs) X(OSMesaDestroyContext) X(OSMesaMakeCurrent) X(glAttachShader) \
-  X(glBindBuffer) X(glBindFramebuffer) X(glBindRenderbuffer) X(glBindVertexArray) \
+  X(glBindBuffer) X(glBindFramebuffer) X(glBindRenderbuffer) X(glBindVertexArray) X(glBlendFuncSeparate) \
   X(glBlitFramebuffer) X(glBufferData) X(glCheckFramebufferStatus) X(glClear) X(glClearColor) \
   X(glClearDepth) X(glCompileShader) X(glCreateProgram) X(glCreateShader) X(glDeleteBuffers) \
   X(glDeleteFramebuffers) X(glDeleteProgram) X(glDeleteRenderbuffers) X(glDeleteShader) \
@@ -106,7 +106,7 @@ void main() {
   vec3 h = normalize(uKey + v);
   float specular = key > 0.0 ? 0.22 * pow(max(dot(n, h), 0.0), 32.0) : 0.0;
   vec3 c = base * (ambient + 0.78 * key + 0.16 * fill) + vec3(specular);
-  fragColor = vec4(pow(clamp(c, 0.0, 1.0), vec3(1.0 / 2.2)), 1.0);
+  fragColor = vec4(pow(clamp(c, 0.0, 1.0), vec3(1.0 / 2.2)), uColor.a);
 }
 )";
 
@@ -354,11 +354,29 @@ struct Renderer::Impl {
       const Eigen::Vector3f shade = 0.80f * scene.background;
       const Color color(shade.x(), shade.y(), shade.z(), 1.0f);
       for (const SceneObject& object : scene.objects)
-        if (object.shadow && !object.overlay) drawObject(object, 2, color);
+        if (object.shadow && !object.overlay && object.color.w() > 0) drawObject(object, 2, color);
     }
-    // 3. The robot; 4. overlays (frames, markers) over a cleared depth buffer.
-    for (const SceneObject& object : scene.objects)
-      if (!object.overlay) drawObject(object, 0, object.color);
+    // 3. The robot: its opaque parts, then the translucent ones (URDF or mesh alpha below 1),
+    // farthest first, blended over what is behind them without hiding one another (alpha 0: not
+    // drawn); 4. overlays (frames, markers) over a cleared depth buffer.
+    std::vector<const SceneObject*> translucent;
+    for (const SceneObject& object : scene.objects) {
+      if (object.overlay || !(object.color.w() > 0)) continue;
+      if (object.color.w() < 1) translucent.push_back(&object);
+      else drawObject(object, 0, object.color);
+    }
+    if (!translucent.empty()) {
+      const Eigen::Vector3d eyeAt = scene.camera.eye();
+      std::stable_sort(translucent.begin(), translucent.end(), [&](const SceneObject* a, const SceneObject* b) {
+        return (a->pose.translation() - eyeAt).squaredNorm() > (b->pose.translation() - eyeAt).squaredNorm();
+      });
+      glEnable(GL_BLEND);
+      glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);  // the image stays opaque
+      glDepthMask(GL_FALSE);
+      for (const SceneObject* object : translucent) drawObject(*object, 0, object->color);
+      glDepthMask(GL_TRUE);
+      glDisable(GL_BLEND);
+    }
     if (std::any_of(scene.objects.begin(), scene.objects.end(), [](const SceneObject& o) { return o.overlay; })) {
       glClear(GL_DEPTH_BUFFER_BIT);
       for (const SceneObject& object : scene.objects)

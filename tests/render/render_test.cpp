@@ -192,6 +192,38 @@ TEST(Golden, ColoursOfTheUrdfAndOfADaeMaterial) {
   fs::remove_all(tree.root);
 }
 
+// URDF alpha: a half-transparent blue box in front of an opaque red one lets the red through
+// (purple where they overlap, as the page's three.js draws it); an alpha-0 green box is not drawn.
+TEST(Golden, TranslucentAndInvisibleUrdfColours) {
+  const std::string inertial = R"(<inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>)";
+  const auto box = [](const std::string& xyz, const std::string& material, const std::string& rgba) {
+    return "<visual><origin xyz=\"" + xyz + "\"/><geometry><box size=\"0.3 0.3 0.3\"/></geometry><material name=\"" + material +
+           "\"><color rgba=\"" + rgba + "\"/></material></visual>";
+  };
+  const std::string urdf = "<robot name=\"glass\"><link name=\"base_link\">" + box("-0.3 0 0", "red", "0.9 0.1 0.1 1") +
+                           "</link><link name=\"arm\">" + inertial + box("0.3 0 0", "glass", "0.2 0.3 0.9 0.5") +
+                           box("0 0.6 0", "hidden", "0.1 0.9 0.1 0") +
+                           "</link><joint name=\"turn\" type=\"revolute\"><parent link=\"base_link\"/><child link=\"arm\"/>"
+                           "<axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint></robot>";
+  // From +x (azimuth 0), level: the blue box is the nearer one and covers the red one.
+  const json request = {{"urdf", urdf}, {"q", {0.0}}, {"width", 400}, {"height", 300}, {"grid", false},
+                        {"camera", {{"azimuth", 0}, {"elevation", 0}, {"distance", 2.5}, {"target", {0, 0, 0}}}}};
+  const render::Image image = api::renderImage(request, catalog(), renderer());
+  int purple = 0, blue = 0, green = 0;
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x) {
+      const std::uint8_t* p = image.pixel(x, y);
+      purple += p[0] > p[1] + 15 && p[2] > p[0] + 30;  // (75, 50, 140): the red through the blue
+      blue += p[2] > p[0] + 80 && p[1] > p[0];         // (79, 94, 179): the blue over the background
+      green += p[1] > p[0] + 40 && p[1] > p[2] + 40;
+      EXPECT_EQ(p[3], 255) << "the image stays opaque";
+    }
+  EXPECT_GT(purple, 3000);
+  EXPECT_GT(blue, 300);  // the blue box's rim, where no red is behind it
+  EXPECT_EQ(green, 0);
+  expectMatchesGolden(image, "translucent_colours");
+}
+
 // Camera given in full, link frames and a sensor marker drawn on top.
 TEST(Golden, FanucFramesAxesAndSensor) {
   json request = poseRequest("fanuc_lrmate200ic5h", {0.4, 0.5, -0.3, 0.6, 1.0});
