@@ -1,6 +1,7 @@
 #include "api/csv_table.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <limits>
 #include <cstdlib>
@@ -11,27 +12,74 @@
 namespace appell::api {
 namespace {
 
-// A cell without the spaces around it, and without the double quotes around that.
-std::string trimmed(const std::string& cell) {
-  const auto first = cell.find_first_not_of(" \t\r");
-  if (first == std::string::npos) return {};
-  std::string out = cell.substr(first, cell.find_last_not_of(" \t\r") - first + 1);
-  if (out.size() >= 2 && out.front() == '"' && out.back() == '"') out = out.substr(1, out.size() - 2);
-  return out;
+// The separator of a file, from its first line (the header, or the first data line): a comma
+// if it has one outside double quotes, else a semicolon, else spaces and tabs (UR's RTDE
+// record.py writes spaces). One for the whole file, so that a cell of text holding another
+// separator cannot change it for its line.
+char separatorOf(const std::string& line) {
+  bool quoted = false, semicolon = false;
+  for (char c : line) {
+    if (c == '"') quoted = !quoted;
+    else if (!quoted && c == ',') return ',';
+    else if (!quoted && c == ';') semicolon = true;
+  }
+  return semicolon ? ';' : ' ';
 }
 
-// The cells of a line: comma-separated if it has a comma, else semicolon-separated if it has a
-// semicolon, else separated by spaces or tabs (UR's RTDE record.py writes spaces).
-std::vector<std::string> cellsOf(const std::string& line) {
+// The cells of a line, as RFC 4180 has them: a cell in double quotes may hold the separator,
+// and "" for a quote; spaces around a cell are not part of it.
+std::vector<std::string> cellsOf(const std::string& line, char separator) {
   std::vector<std::string> cells;
-  const char separator = line.find(',') != std::string::npos ? ',' : line.find(';') != std::string::npos ? ';' : ' ';
-  std::istringstream fields(line);
-  if (separator == ' ') {
-    for (std::string cell; fields >> cell;) cells.push_back(trimmed(cell));
-    return cells;
+  std::string cell;
+  bool quoted = false, wasQuoted = false;
+  const auto finish = [&] {
+    if (!wasQuoted) {  // without the spaces around it
+      const auto first = cell.find_first_not_of(" \t\r");
+      cell = first == std::string::npos ? std::string() : cell.substr(first, cell.find_last_not_of(" \t\r") - first + 1);
+    }
+    cells.push_back(std::move(cell));
+    cell.clear();
+    wasQuoted = false;
+  };
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c != '"') cell += c;
+      else if (i + 1 < line.size() && line[i + 1] == '"') cell += '"', ++i;
+      else quoted = false;
+    } else if (c == '"' && cell.find_first_not_of(" \t") == std::string::npos) {
+      cell.clear();
+      quoted = wasQuoted = true;
+    } else if (separator == ' ' ? (c == ' ' || c == '\t') : c == separator) {
+      if (separator == ' ' && cell.empty() && !wasQuoted) continue;  // a run of spaces is one separator
+      finish();
+    } else if (!(wasQuoted && (c == ' ' || c == '\t' || c == '\r'))) {
+      cell += c;
+    }
   }
-  for (std::string cell; std::getline(fields, cell, separator);) cells.push_back(trimmed(cell));
+  if (separator != ' ' || !cell.empty() || wasQuoted) finish();
   return cells;
+}
+
+// A decimal number as loggers write it (sign, digits, a point, an exponent), or inf and nan:
+// what strtod reads besides (hexadecimal, "0x10") is not one.
+bool isDecimal(const std::string& cell) {
+  std::size_t i = cell[0] == '+' || cell[0] == '-' ? 1 : 0;
+  const std::string rest = cell.substr(i);
+  if (rest == "inf" || rest == "nan" || rest == "infinity" || rest == "Inf" || rest == "NaN" || rest == "Infinity") return true;
+  bool digits = false;
+  for (; i < cell.size() && std::isdigit(static_cast<unsigned char>(cell[i])); ++i) digits = true;
+  if (i < cell.size() && cell[i] == '.')
+    for (++i; i < cell.size() && std::isdigit(static_cast<unsigned char>(cell[i])); ++i) digits = true;
+  if (!digits) return false;
+  if (i < cell.size() && (cell[i] == 'e' || cell[i] == 'E')) {
+    ++i;
+    if (i < cell.size() && (cell[i] == '+' || cell[i] == '-')) ++i;
+    bool exponent = false;
+    for (; i < cell.size() && std::isdigit(static_cast<unsigned char>(cell[i])); ++i) exponent = true;
+    if (!exponent) return false;
+  }
+  return i == cell.size();
 }
 
 }  // namespace
@@ -44,16 +92,19 @@ CsvTable readCsvTable(const std::string& text, const std::string& pointer, int c
   std::istringstream lines(text.rfind("\xEF\xBB\xBF", 0) == 0 ? text.substr(3) : text);  // without a UTF-8 byte order mark
   std::string line;
   int rows = 0;
+  char separator = 0;
   for (int number = 1; std::getline(lines, line); ++number) {
     const auto first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#') continue;
-    const std::vector<std::string> cells = cellsOf(line);
+    if (separator == 0) separator = separatorOf(line);
+    const std::vector<std::string> cells = cellsOf(line, separator);
     std::vector<double> numbers, low;
     std::vector<bool> isNumber;
-    for (const std::string& cell : cells) {
-      char* end = nullptr;
-      const double x = std::strtod(cell.c_str(), &end);  // the nearest double, rounded once
-      const bool ok = !cell.empty() && *end == '\0';
+    for (std::string cell : cells) {
+      // where the separator is not a comma, a decimal comma (a spreadsheet's in much of Europe: "0,5;1,25")
+      if (separator != ',' && std::count(cell.begin(), cell.end(), ',') == 1) std::replace(cell.begin(), cell.end(), ',', '.');
+      const bool ok = !cell.empty() && isDecimal(cell);
+      const double x = ok ? std::strtod(cell.c_str(), nullptr) : 0.0;  // the nearest double, rounded once
       isNumber.push_back(ok || (cell.empty() && flexible));  // a logger's empty cell (libfranka's): NaN
       numbers.push_back(ok ? x : std::numeric_limits<double>::quiet_NaN());
       // what the text holds beyond it, from 64 bits (19 digits)
@@ -114,9 +165,20 @@ Eigen::VectorXd csvColumnSinceFirst(const CsvTable& table, int column, const std
   return (high.array() - high(0)) + (table.low.col(column).array() - table.low(0, column));
 }
 
+int csvHeaderColumn(const CsvTable& table, const std::string& name, const std::string& pointer) {
+  int found = -1;
+  for (std::size_t c = 0; c < table.header.size(); ++c) {
+    if (table.header[c] != name) continue;
+    if (found >= 0)
+      invalidValue(pointer, "the CSV's header names \"" + name + "\" twice (columns " + std::to_string(found + 1) + " and " +
+                                std::to_string(c + 1) + "): name its columns apart, or pick one with \"columns\"");
+    found = static_cast<int>(c);
+  }
+  return found;
+}
+
 int csvColumn(const CsvTable& table, const std::string& name, const std::string& pointer) {
-  for (std::size_t c = 0; c < table.header.size(); ++c)
-    if (table.header[c] == name) return static_cast<int>(c);
+  if (const int c = csvHeaderColumn(table, name, pointer); c >= 0) return c;
   std::string names;
   for (const std::string& h : table.header) names += (names.empty() ? "" : ", ") + h;
   invalidValue(pointer, table.header.empty() ? "the CSV has no header line to find \"" + name + "\" in"

@@ -16,8 +16,9 @@ struct CsvTable {
   std::vector<int> textRow;         // and its data row
 };
 
-// Reads `text`: numbers separated by commas (or semicolons, or spaces and tabs; cells may be
-// in double quotes), `columns` on every line (`meaning` says what they are, for the message:
+// Reads `text`: decimal numbers separated by commas (or semicolons, or spaces and tabs: the
+// file's first line decides; cells may be in double quotes, RFC 4180's, and hold the separator
+// there), `columns` on every line (`meaning` says what they are, for the message:
 // "time, then one per joint"; ≤ 0: a logger's file, as many as the first data line has, empty
 // cells, and cells of text (a frame_id, a joint's name), read as NaN — csvFiniteColumn checks
 // the columns used); blank lines and lines starting
@@ -34,8 +35,12 @@ Eigen::VectorXd csvFiniteColumn(const CsvTable& table, int column, const std::st
 // nanoseconds or seconds with nine decimals, keep their nanoseconds), every value finite.
 Eigen::VectorXd csvColumnSinceFirst(const CsvTable& table, int column, const std::string& pointer);
 
+// The index of the header's column `name`, -1 if it has none; a 422 naming `pointer` when the
+// header names it twice (which column is meant cannot be told).
+int csvHeaderColumn(const CsvTable& table, const std::string& name, const std::string& pointer);
+
 // The index of the header's column `name`; a 422 naming `pointer` (and the header's names) when
-// there is no header or it has no such column.
+// there is no header, it has no such column or names it twice.
 int csvColumn(const CsvTable& table, const std::string& name, const std::string& pointer);
 
 // The time unit (seconds per unit) a column's name states: rostopic's "%time" (`rostopic echo

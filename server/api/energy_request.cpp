@@ -390,6 +390,19 @@ const std::vector<std::string_view>& energyRequestKeys() {
   return keys;
 }
 
+// A time from the start as builtin_interfaces/Duration holds it: whole seconds (int32) and
+// nanoseconds, rounded to the nearest nanosecond; t in [0, 2³¹ − 1] s.
+struct RosDuration {
+  long long sec, nanosec;
+};
+RosDuration rosDuration(double t) {
+  const double sec = std::floor(t);
+  const long long nanosec = std::llround((t - sec) * 1e9);
+  if (nanosec >= 1'000'000'000) return {static_cast<long long>(sec) + 1, nanosec - 1'000'000'000};
+  return {static_cast<long long>(sec), nanosec};
+}
+constexpr double kLongestRosDuration = 2147483647.0;  // s: Duration's int32 seconds
+
 // The move at the samples as a trajectory_msgs/JointTrajectory (positions, velocities,
 // accelerations; time_from_start from the first sample), for a controller to play.
 json jointTrajectoryDocument(const engine::Model& model, const std::vector<double>& time, const std::vector<Eigen::MatrixXd>& motion) {
@@ -397,15 +410,12 @@ json jointTrajectoryDocument(const engine::Model& model, const std::vector<doubl
   json points = json::array();
   const auto row = [](const Eigen::MatrixXd& m, std::size_t j) { return std::vector<double>(m.row(j).begin(), m.row(j).end()); };
   for (std::size_t j = 0; j < time.size(); ++j) {
-    const double t = time[j] - time.front();
-    double sec = std::floor(t);
-    long long nanosec = std::llround((t - sec) * 1e9);
-    if (nanosec >= 1'000'000'000) sec += 1, nanosec -= 1'000'000'000;
+    const RosDuration d = rosDuration(time[j] - time.front());
     points.push_back({{"positions", row(motion[0], j)},
                       {"velocities", row(motion[1], j)},
                       {"accelerations", row(motion[2], j)},
                       {"effort", json::array()},
-                      {"time_from_start", {{"sec", static_cast<long long>(sec)}, {"nanosec", nanosec}}}});
+                      {"time_from_start", {{"sec", d.sec}, {"nanosec", d.nanosec}}}});
   }
   return {{"header", {{"stamp", {{"sec", 0}, {"nanosec", 0}}}, {"frame_id", ""}}}, {"joint_names", names}, {"points", std::move(points)}};
 }
@@ -469,11 +479,18 @@ EnergyRequest readEnergyRequest(const json& request, std::shared_ptr<const engin
       invalidValue("/sensor/measured", "a simulated motion is known at its samples only: compare measurements with a given "
                                        "motion (samples, waypoints or polynomial), e.g. the simulation's q as samples");
   }
-  if (r.jointTrajectory)
-    for (std::size_t j = 1; j < r.trajectory.time.size(); ++j)
-      if (!(r.trajectory.time[j] > r.trajectory.time[j - 1]))
-        invalidValue("/outputs", "a joint_trajectory message needs increasing times: the samples' time " +
-                                     std::to_string(j) + " does not follow the one before it");
+  if (r.jointTrajectory) {  // the message's times as it holds them: whole nanoseconds, increasing
+    const std::vector<double>& time = r.trajectory.time;
+    if (!time.empty() && time.back() - time.front() > kLongestRosDuration)
+      invalidValue("/outputs", "a joint_trajectory message holds times from its start up to 2,147,483,647 s (int32 seconds); "
+                               "the samples span " + trajectory::formatNumber(time.back() - time.front()) + " s");
+    for (std::size_t j = 1; j < time.size(); ++j) {
+      const RosDuration a = rosDuration(time[j - 1] - time.front()), b = rosDuration(time[j] - time.front());
+      if (!(b.sec > a.sec || (b.sec == a.sec && b.nanosec > a.nanosec)))
+        invalidValue("/outputs", "a joint_trajectory message needs increasing times, in whole nanoseconds: the samples' time " +
+                                     std::to_string(j) + " does not follow the one before it by 1 ns or more");
+    }
+  }
   if (const json* tuning = member(request, "", "tune_duration")) {
     if (r.trajectory.optimize)
       invalidValue("/tune_duration", "give either \"tune_duration\" or \"trajectory.optimize\": an optimized move keeps its duration");

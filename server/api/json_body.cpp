@@ -149,7 +149,7 @@ nlohmann::json parseJsonBody(std::string_view text, int maxDepth) {
       for (char& c : word) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
       if (word.starts_with("-")) word.erase(0, 1);
       if (where.valueDue && (word == "nan" || word == "inf" || word == "infinity"))
-        message += " (NaN and Infinity are not JSON: write null, or leave the value out)";
+        message += " (NaN and Infinity are not JSON: give a number, or leave out the field if it is optional)";
     }
     throw api::ApiError(400, "invalid_json", where.pointer, message);
   }

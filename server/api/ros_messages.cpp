@@ -5,9 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <map>
 
 #include "api/json_fields.hpp"
+#include "trajectory/validation.hpp"
 
 namespace appell::api {
 namespace {
@@ -33,6 +35,11 @@ json fromYaml(const YAML::Node& node, std::size_t& budget, const std::string& po
       if (text == "true" || text == "True") return true;
       if (text == "false" || text == "False") return false;
       if (text == "~" || text == "null") return nullptr;
+      // YAML's own spellings, which ros2 topic echo prints: held as numbers, which readers refuse as not finite
+      if (text == ".nan" || text == ".NaN" || text == ".NAN") return std::numeric_limits<double>::quiet_NaN();
+      for (const char* sign : {"", "+", "-"})
+        for (const char* inf : {".inf", ".Inf", ".INF"})
+          if (text == std::string(sign) + inf) return (*sign == '-' ? -1 : 1) * std::numeric_limits<double>::infinity();
       char* end = nullptr;
       const double x = std::strtod(text.c_str(), &end);
       if (!text.empty() && *end == '\0' && std::isfinite(x)) return x;
@@ -112,6 +119,7 @@ RosTime rosTime(const json& value, const std::string& pointer) {
   const json& t = expectKeys(value, pointer, {"sec", "nanosec", "secs", "nsecs", "nsec"});
   const json* sec = memberOf(t, pointer, {"sec", "secs"});
   if (sec == nullptr) invalidValue(pointer, "expected {\"sec\": …, \"nanosec\": …} or a number of seconds");
+  if (t.contains("sec") && t.contains("secs")) invalidValue(pointer + "/secs", "give the seconds once: \"sec\" and \"secs\" both given");
   const char* nanosecKey = nullptr;
   for (const char* key : {"nanosec", "nsecs", "nsec"})
     if (t.contains(key)) {
@@ -123,33 +131,72 @@ RosTime rosTime(const json& value, const std::string& pointer) {
   return {s, ns};
 }
 
-std::vector<int> coordinatesOfNames(const engine::Model& model, const json& names, const std::string& pointer,
-                                    std::vector<std::string>* ignored) {
+NamedJoints coordinatesOfNames(const engine::Model& model, const json& names, const std::string& pointer,
+                               std::vector<std::string>* ignored) {
   if (!names.is_array()) throw ApiError(400, "invalid_field", pointer, "expected an array of joint names");
   const std::vector<std::string> coordinates = engine::coordinateNames(model);
   const std::vector<engine::MimicJoint> mimics = engine::mimicJoints(model);
-  std::vector<int> out;
-  for (std::size_t i = 0; i < names.size(); ++i) {
+  const std::size_t count = names.size();
+  NamedJoints out{std::vector<int>(count, -1), std::vector<double>(count, 1.0), std::vector<double>(count, 0.0), {}, {}};
+  std::vector<const engine::MimicJoint*> mimicOf(count, nullptr);
+  std::vector<bool> given(model.dof, false);
+  for (std::size_t i = 0; i < count; ++i) {
     const std::string at = pointer + "/" + std::to_string(i);
     const std::string& name = readString(names[i], at);
-    int found = -2;
-    for (int c = 0; c < model.dof; ++c)
-      if (coordinates[c] == name) found = c;
-    for (const engine::MimicJoint& m : mimics)
-      if (m.joint == name) found = -1;
-    if (found == -2 && ignored != nullptr) {
-      if (std::find(ignored->begin(), ignored->end(), name) == ignored->end()) ignored->push_back(name);
-      found = -1;
-    }
-    if (found == -2) {
+    for (std::size_t j = 0; j < i; ++j)
+      if (names[j] == names[i]) invalidValue(at, "\"" + name + "\" is named twice (also at " + pointer + "/" + std::to_string(j) + ")");
+    const auto coordinate = std::find(coordinates.begin(), coordinates.end(), name);
+    const auto mimic = std::find_if(mimics.begin(), mimics.end(), [&](const engine::MimicJoint& m) { return m.joint == name; });
+    if (coordinate != coordinates.end()) {
+      out.coordinate[i] = static_cast<int>(coordinate - coordinates.begin());
+      given[out.coordinate[i]] = true;
+    } else if (mimic != mimics.end()) {
+      mimicOf[i] = &*mimic;
+    } else if (std::find(model.immobileJoints.begin(), model.immobileJoints.end(), name) != model.immobileJoints.end()) {
+      addNew(out.notMoving, {name});
+    } else if (ignored != nullptr) {
+      addNew(*ignored, {name});
+    } else {
       std::string known;
       for (const std::string& c : coordinates) known += (known.empty() ? "" : ", ") + c;
       invalidValue(at, "the model has no joint \"" + name + "\" (its joints: " + known + ")");
     }
-    for (std::size_t j = 0; j < i; ++j)
-      if (found >= 0 && out[j] == found) invalidValue(at, "\"" + name + "\" is named twice (also at " + pointer + "/" + std::to_string(j) + ")");
-    out.push_back(found);
   }
+  // A mimic joint whose leader the message does not give stands for it (the first such one).
+  for (std::size_t i = 0; i < count; ++i) {
+    const engine::MimicJoint* m = mimicOf[i];
+    if (m == nullptr || given[m->coordinate] || m->multiplier == 0) continue;
+    out.coordinate[i] = m->coordinate;
+    out.multiplier[i] = m->multiplier;
+    out.offset[i] = m->offset;
+    given[m->coordinate] = true;
+    out.fromMimic.push_back(m->joint);
+  }
+  return out;
+}
+
+void addNew(std::vector<std::string>& to, const std::vector<std::string>& names) {
+  for (const std::string& name : names)
+    if (std::find(to.begin(), to.end(), name) == to.end()) to.push_back(name);
+}
+
+json namedJointWarnings(const std::vector<std::string>& fromMimic, const std::vector<std::string>& notMoving,
+                        const engine::Model& model, const std::string& source) {
+  json out = json::array();
+  for (const engine::MimicJoint& m : engine::mimicJoints(model))
+    if (std::find(fromMimic.begin(), fromMimic.end(), m.joint) != fromMimic.end())
+      out.push_back({{"kind", "leader_from_mimic"},
+                     {"joint", m.leader},
+                     {"message", source + " gives " + m.joint + " but not " + m.leader + ", which it mimics: " + m.leader +
+                                     (m.multiplier == 1 && m.offset == 0
+                                          ? " is taken equal to it"
+                                          : " is taken from it as (q − " + trajectory::formatNumber(m.offset) + ") / " +
+                                                trajectory::formatNumber(m.multiplier))}});
+  for (const std::string& joint : notMoving)
+    out.push_back({{"kind", "joint_not_moving"},
+                   {"joint", joint},
+                   {"message", "the model does not move " + joint + " (fixed, locked, or off the chain): " + source +
+                                   "'s values of it are left out"}});
   return out;
 }
 
@@ -171,10 +218,12 @@ JointTrajectoryPoints readJointTrajectoryMessage(const json& message, const std:
         const json* names = member(*state, at, "name");
         const json* positions = member(*state, at, "position");
         if (names && positions) {
-          const std::vector<int> where = coordinatesOfNames(model, *names, at + "/name", &out.ignored);
-          const Eigen::VectorXd values = readVector(*positions, at + "/position", static_cast<int>(where.size()));
-          for (std::size_t i = 0; i < where.size(); ++i)
-            if (where[i] >= 0) out.start(where[i]) = values(i);
+          const NamedJoints where = coordinatesOfNames(model, *names, at + "/name", &out.ignored);
+          const Eigen::VectorXd values = readVector(*positions, at + "/position", static_cast<int>(where.coordinate.size()));
+          for (std::size_t i = 0; i < where.coordinate.size(); ++i)
+            if (where.coordinate[i] >= 0) out.start(where.coordinate[i]) = where.coordinateValue(i, values(i));
+          addNew(out.fromMimic, where.fromMimic);
+          addNew(out.notMoving, where.notMoving);
           out.hasStart = true;
         }
       }
@@ -192,13 +241,15 @@ JointTrajectoryPoints readJointTrajectoryMessage(const json& message, const std:
   }
   const json& t = expectObject(*trajectory, ptr);
   const json& names = required(t, ptr, "joint_names");
-  const std::vector<int> where = coordinatesOfNames(model, names, ptr + "/joint_names");
+  const NamedJoints where = coordinatesOfNames(model, names, ptr + "/joint_names");
+  addNew(out.fromMimic, where.fromMimic);
+  addNew(out.notMoving, where.notMoving);
   const json& points = required(t, ptr, "points");
   if (!points.is_array() || points.size() < 1 || static_cast<int>(points.size()) > maxPoints)
     invalidValue(ptr + "/points", "expected 1.." + std::to_string(maxPoints) + " trajectory points");
-  const int count = static_cast<int>(points.size()), width = static_cast<int>(where.size());
+  const int count = static_cast<int>(points.size()), width = static_cast<int>(where.coordinate.size());
   std::vector<bool> moved(dof, false);
-  for (int w : where)
+  for (int w : where.coordinate)
     if (w >= 0) moved[w] = true;
   const std::vector<std::string> coordinates = engine::coordinateNames(model);
   for (int c = 0; c < dof; ++c)
@@ -233,10 +284,15 @@ JointTrajectoryPoints readJointTrajectoryMessage(const json& message, const std:
     const Eigen::VectorXd v = velocities ? readVector(*velocities, at + "/velocities", width) : Eigen::VectorXd::Zero(width);
     const Eigen::VectorXd a = accelerations ? readVector(*accelerations, at + "/accelerations", width) : Eigen::VectorXd::Zero(width);
     for (int i = 0; i < width; ++i) {
-      if (where[i] < 0) continue;
-      out.positions(where[i], j) = q(i);
-      out.velocities(where[i], j) = v(i);
-      out.accelerations(where[i], j) = a(i);
+      const int c = where.coordinate[i];
+      if (c < 0) continue;
+      if (j == 0 && out.times(0) == 0 && out.hasStart && std::abs(out.start(c) - where.coordinateValue(i, q(i))) > out.startDifference) {
+        out.startDifference = std::abs(out.start(c) - where.coordinateValue(i, q(i)));
+        out.startDifferenceJoint = coordinates[c];
+      }
+      out.positions(c, j) = where.coordinateValue(i, q(i));
+      out.velocities(c, j) = where.coordinateRate(i, v(i));
+      out.accelerations(c, j) = where.coordinateRate(i, a(i));
     }
   }
   return out;
@@ -264,9 +320,9 @@ JointStateSamples readJointStates(const json& messages, const std::string& point
   for (int j = 0; j < count; ++j) {
     const std::string at = pointer + "/" + std::to_string(j);
     const json& m = expectObject(messages[j], at);
-    const std::vector<int> where = coordinatesOfNames(model, required(m, at, "name"), at + "/name", &out.ignored);
+    const NamedJoints where = coordinatesOfNames(model, required(m, at, "name"), at + "/name", &out.ignored);
     std::vector<int> given;
-    for (int w : where)
+    for (int w : where.coordinate)
       if (w >= 0) given.push_back(w);
     const json& position = required(m, at, "position");
     if (given.empty() || (position.is_array() && position.empty())) {
@@ -297,14 +353,16 @@ JointStateSamples readJointStates(const json& messages, const std::string& point
     } else {
       lastStamp[set] = stamp;
     }
-    const Eigen::VectorXd q = readVector(position, at + "/position", static_cast<int>(where.size()));
+    const Eigen::VectorXd q = readVector(position, at + "/position", static_cast<int>(where.coordinate.size()));
     mimicCheck.compare(m["name"], q, out.mimicMismatches);
+    addNew(out.fromMimic, where.fromMimic);
+    addNew(out.notMoving, where.notMoving);
     const auto [slot, added] = samples.try_emplace({stamp.sec, stamp.nanosec});
     Sample& sample = slot->second;
     if (added) sample = {stamp, Eigen::VectorXd::Zero(dof), 0};
     ++sample.sets;
-    for (std::size_t i = 0; i < where.size(); ++i)
-      if (where[i] >= 0) sample.positions(where[i]) = q(i);
+    for (std::size_t i = 0; i < where.coordinate.size(); ++i)
+      if (where.coordinate[i] >= 0) sample.positions(where.coordinate[i]) = where.coordinateValue(i, q(i));
   }
   std::vector<const Sample*> whole;  // the stamps every set gave
   for (const auto& [key, sample] : samples) {

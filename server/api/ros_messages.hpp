@@ -37,11 +37,31 @@ struct RosTime {
 };
 RosTime rosTime(const nlohmann::json& value, const std::string& pointer);
 
-// Where each name of a message goes among the model's coordinates (user order): -1 for a mimic
-// joint (its leader's value decides it), and with `ignored` for a name the model does not have
-// (added to it once); without, such a name is a 422 naming pointer/i. A name given twice is a 422.
-std::vector<int> coordinatesOfNames(const engine::Model& model, const nlohmann::json& names, const std::string& pointer,
-                                    std::vector<std::string>* ignored = nullptr);
+// Where each name of a message goes among the model's coordinates (user order), and how its
+// value gives the coordinate's: value = multiplier · u + offset (1 and 0 but for a mimic joint).
+// A mimic joint gives its leader's coordinate when the message does not name the leader (a
+// gripper's driver that publishes one finger); else it is left out (coordinate −1), its
+// leader's value decides it. Left out too: a joint the model holds (fixed, locked, off the
+// chain: `notMoving`), and with `ignored` a name the model does not have (added to it once);
+// without, such a name is a 422 naming pointer/i. A name given twice is a 422.
+struct NamedJoints {
+  std::vector<int> coordinate;
+  std::vector<double> multiplier, offset;
+  std::vector<std::string> fromMimic;  // the mimic joints that give their leader's values
+  std::vector<std::string> notMoving;
+  double coordinateValue(std::size_t i, double value) const { return (value - offset[i]) / multiplier[i]; }
+  double coordinateRate(std::size_t i, double rate) const { return rate / multiplier[i]; }  // of q^(k), k >= 1
+};
+NamedJoints coordinatesOfNames(const engine::Model& model, const nlohmann::json& names, const std::string& pointer,
+                               std::vector<std::string>* ignored = nullptr);
+
+// Names added to `to` that it does not hold yet.
+void addNew(std::vector<std::string>& to, const std::vector<std::string>& names);
+
+// The warnings of NamedJoints' lists: `leader_from_mimic` per mimic joint that gave its
+// leader's values, `joint_not_moving` per joint left out as the model holds it.
+nlohmann::json namedJointWarnings(const std::vector<std::string>& fromMimic, const std::vector<std::string>& notMoving,
+                                  const engine::Model& model, const std::string& source);
 
 // A mimic joint whose values in a message differ from what its leader's make them (the mimic
 // decides: they are not read). Largest difference over the message(s), rad or m.
@@ -60,6 +80,9 @@ struct JointTrajectoryPoints {
   bool hasStart = false;                                // a DisplayTrajectory's trajectory_start gave it
   std::vector<std::string> missing;                     // coordinates the message does not move (held at `start`)
   std::vector<std::string> ignored;                     // trajectory_start's joints the model does not have
+  std::vector<std::string> fromMimic, notMoving;        // as NamedJoints has them, of every name read
+  double startDifference = 0;                           // the largest |trajectory_start − first point at t = 0|
+  std::string startDifferenceJoint;                     // and its joint
   int trajectories = 1;                                 // a DisplayTrajectory's RobotTrajectories (the first is read)
   bool multiDofIgnored = false;                         // the RobotTrajectory's multi_dof_joint_trajectory had points
   std::vector<MimicMismatch> mimicMismatches;           // mimic joints given otherwise than their leaders make them
@@ -83,6 +106,7 @@ struct JointStateSamples {
   Eigen::MatrixXd positions;
   double timeOffset = 0;  // the first stamp (s)
   std::vector<std::string> missing, ignored;
+  std::vector<std::string> fromMimic, notMoving;  // as NamedJoints has them, of every message
   std::vector<MimicMismatch> mimicMismatches;
   int skipped = 0;
 };

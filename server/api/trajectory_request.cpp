@@ -249,11 +249,8 @@ void readMappedCsv(const CsvTable& table, const json& t, const std::string& ptr,
     }
   } else {
     for (const char* name : {"time", "timestamp", "t", "%time"})
-      for (std::size_t c = 0; c < table.header.size(); ++c)
-        if (table.header[c] == name) timeColumn = static_cast<int>(c);
-    for (int u = 0; u < model.dof; ++u)
-      for (std::size_t c = 0; c < table.header.size(); ++c)
-        if (table.header[c] == names[u]) jointColumns[u] = static_cast<int>(c);
+      if (const int c = csvHeaderColumn(table, name, ptr + "/csv"); c >= 0) timeColumn = c;
+    for (int u = 0; u < model.dof; ++u) jointColumns[u] = csvHeaderColumn(table, names[u], ptr + "/csv");
   }
   const std::string field = ptr + "/csv";
   expectTwoRows(table, field);
@@ -316,6 +313,7 @@ SampledTrajectory readSamples(const json& t, const std::string& ptr, const engin
       const CsvUnits units = readCsvUnits(member(t, ptr, "units"), ptr + "/units", true);
       const std::vector<engine::JointType> types = coordinateTypes(model);
       expectTwoRows(table, timesField);
+
       const Eigen::VectorXd given = csvFiniteColumn(table, 0, timesField);
       expectSecondsOrUnit(units, given(0), ptr);
       times = readTimes(units.time * given, timesField, 2, limits.maxSamples);
@@ -338,6 +336,7 @@ SampledTrajectory readSamples(const json& t, const std::string& ptr, const engin
     values = states.positions;
     for (const std::string& joint : states.missing) warnings.push_back(heldJointWarning(joint, 0, "the JointState messages"));
     for (json& w : mimicMismatchWarnings(states.mimicMismatches, "the JointState messages")) warnings.push_back(std::move(w));
+    for (json& w : namedJointWarnings(states.fromMimic, states.notMoving, model, "the JointState messages")) warnings.push_back(std::move(w));
     for (const std::string& joint : states.ignored)
       warnings.push_back({{"kind", "joint_ignored"}, {"joint", joint},
                           {"message", "the model has no joint " + joint + ": the JointState messages' values of it are left out"}});
@@ -501,6 +500,14 @@ SampledTrajectory readJointTrajectory(const json& t, const std::string& ptr, con
                             {"message", "the spline interpolation passes through the points' positions: their velocities "
                                         "and accelerations are used at the ends only (\"controller\" follows them all)"}});
   for (json& w : mimicMismatchWarnings(p.mimicMismatches, "the trajectory message")) out.warnings.push_back(std::move(w));
+  for (json& w : namedJointWarnings(p.fromMimic, p.notMoving, model, "the trajectory message")) out.warnings.push_back(std::move(w));
+  if (p.startDifference > 1e-6)  // a controller starts from the robot's state: the plan's first point should be it
+    out.warnings.push_back({{"kind", "start_differs"},
+                            {"joint", p.startDifferenceJoint},
+                            {"difference", p.startDifference},
+                            {"message", "the first point, at t = 0, differs from the DisplayTrajectory's trajectory_start by up to " +
+                                            json(p.startDifference).dump() + " (" + p.startDifferenceJoint +
+                                            "): the motion starts at the point"}});
   if (p.multiDofIgnored)
     out.warnings.push_back({{"kind", "multi_dof_ignored"},
                             {"message", "the RobotTrajectory's multi_dof_joint_trajectory is not analysed: its motion is "

@@ -93,6 +93,7 @@ struct Model {
   std::vector<double> offset;             // per joint, rad or m
   std::vector<int> leader;                // per coordinate: the joint that is it
   std::vector<int> documentIndex;         // per joint: its place among the movable joints of the URDF text
+  std::vector<std::string> immobileJoints;  // the description's joints that do not move here: fixed, locked, off the chain
   std::vector<ModelWarning> warnings;     // what the loader accepted but flags
   std::vector<Frame> frames;              // every link of the description, in its document order
   Vector3 gravity{0, 0, -9.81};           // m/s², base frame

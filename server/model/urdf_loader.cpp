@@ -678,6 +678,8 @@ engine::Model loadUrdf(const std::string& urdfText, const LoadOptions& options) 
   try {
     engine::Model model = engine::buildModel(specs, engine::Vector3(0, 0, -9.81), frames);
     model.warnings = std::move(warnings);
+    for (std::size_t j = 0; j < graph.joints.size(); ++j)
+      if (!isMovable(graph.joints[j]) || roles[j].kind == JointRole::kLocked) model.immobileJoints.push_back(graph.joints[j].name);
     return model;
   } catch (const std::invalid_argument& e) {
     throw ModelError(e.what());

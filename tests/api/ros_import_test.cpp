@@ -16,6 +16,7 @@
 #include "support/api_checks.hpp"
 #include "support/bundled_catalog.hpp"
 #include "support/checks.hpp"
+#include "support/robots.hpp"
 
 namespace appell {
 namespace {
@@ -571,6 +572,120 @@ TEST(CsvRequest, RostopicsCsvWithTextColumnsAndNanosecondStampsSinceTheEpoch) {
                                 "/trajectory/csv"))
         << csv;
   }
+}
+
+// The warnings of a response of one kind.
+std::vector<json> warningsOf(const json& response, const std::string& kind) {
+  std::vector<json> out;
+  for (const json& w : response["warnings"])
+    if (w["kind"] == kind) out.push_back(w);
+  return out;
+}
+
+TEST(CsvRequest, QuotedCellsHoldTheSeparatorAndSpreadsheetsDecimalCommasAreRead) {
+  // RFC 4180: a quoted cell may hold the separator (a frame_id, a note) and "" for a quote.
+  std::string csv = "time,\"note, free text\",joint_2\n";
+  for (int i = 0; i < 10; ++i) csv += json(0.25 * i).dump() + ",\"a \"\"b\"\", c\"," + json(0.1 * i).dump() + "\n";
+  const json quoted = run(request({{"type", "samples"}, {"csv", csv}, {"smoothing", 1.0}, {"at", {0.5}}}, {"q"}));
+  EXPECT_NEAR(quoted["q"][0][1].get<double>(), 0.2, 1e-9);  // a line: the smoothing spline is it
+  // A spreadsheet in much of Europe: semicolons between cells, decimal commas.
+  std::string european = "time;joint_2\n";
+  for (int i = 0; i < 10; ++i) european += std::to_string(i) + ";0," + std::to_string(i) + "5\n";  // q = 0.1 t + 0.05
+  const json read = run(request({{"type", "samples"}, {"csv", european}, {"smoothing", 1.0}, {"at", {1.25, 3.25}}}, {"q"}));
+  EXPECT_NEAR(read["q"][0][1].get<double>(), 0.175, 1e-9);
+  EXPECT_NEAR(read["q"][1][1].get<double>(), 0.375, 1e-9);
+}
+
+TEST(CsvRequest, AColumnNamedTwiceAndHexadecimalCellsAreRefused) {
+  std::string twice = "time,joint_1,joint_2,joint_1\n", hex = "time,joint_1\n";
+  for (int i = 0; i < 5; ++i) {
+    twice += std::to_string(i) + ",0.1,0.2,0.3\n";
+    hex += std::to_string(i) + "," + (i == 3 ? "0x10" : "0.1") + "\n";
+  }
+  try {
+    run(request({{"type", "samples"}, {"csv", twice}}));
+    FAIL() << "no error";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.field, "/trajectory/csv");
+    EXPECT_NE(std::string(e.what()).find("names \"joint_1\" twice (columns 2 and 4)"), std::string::npos) << e.what();
+  }
+  try {  // strtod reads 0x10 as 16: not a logger's number
+    run(request({{"type", "samples"}, {"csv", hex}}));
+    FAIL() << "no error";
+  } catch (const api::ApiError& e) {
+    EXPECT_NE(std::string(e.what()).find("holds \"0x10\", not a number"), std::string::npos) << e.what();
+  }
+}
+
+TEST(JointTrajectoryRequest, SecondsGivenTwiceAndYamlsNanAreRefusedByTheirField) {
+  json twice = message(1);
+  twice["points"][1]["time_from_start"]["secs"] = 2;
+  EXPECT_TRUE(test::refusedAt([&] { run(request({{"type", "joint_trajectory"}, {"message", twice}})); },
+                              "/trajectory/message/points/1/time_from_start/secs"));
+  const std::string yaml = "joint_names: [joint_2]\npoints:\n"
+                           "- positions: [0.0]\n  time_from_start: {sec: 0, nanosec: 0}\n"
+                           "- positions: [.nan]\n  time_from_start: {sec: 1, nanosec: 0}\n";
+  try {
+    run(request({{"type", "joint_trajectory"}, {"yaml", yaml}}));
+    FAIL() << "no error";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.field, "/trajectory/yaml/points/1/positions/0");
+    EXPECT_NE(std::string(e.what()).find("finite"), std::string::npos) << e.what();
+  }
+}
+
+// A gripper driver that publishes one finger, a mimic of the slider: the slider is derived from
+// it, q_grip = (q_b − 0.01) / −1, its rates q̇_b / −1.
+TEST(JointTrajectoryRequest, AMimicJointGivenWithoutItsLeaderGivesTheLeader) {
+  const json finger = {{"joint_names", {"joint_1", "finger_b_joint"}},
+                       {"points", {{{"positions", {0.0, 0.01}}, {"velocities", {0.0, 0.0}}, {"time_from_start", stamp(0)}},
+                                   {{"positions", {0.2, -0.02}}, {"velocities", {0.0, 0.0}}, {"time_from_start", stamp(1)}}}}};
+  const json response = run({{"urdf", test::gripperUrdf(true)},
+                             {"trajectory", {{"type", "joint_trajectory"}, {"message", finger}, {"at", {0.0, 1.0}}}},
+                             {"outputs", {"q"}}});
+  EXPECT_EQ(response["joints"], json({"joint_1", "joint_2", "joint_3", "grip"}));
+  EXPECT_NEAR(response["q"][1][3].get<double>(), 0.03, 1e-15);  // (−0.02 − 0.01) / −1
+  const std::vector<json> derived = warningsOf(response, "leader_from_mimic");
+  ASSERT_EQ(derived.size(), 1u);
+  EXPECT_EQ(derived[0]["joint"], "grip");
+  EXPECT_TRUE(warningsOf(response, "joint_held").size() == 2u);  // joint_2 and joint_3, not grip
+}
+
+// A plan of the whole arm, analysed with its wrist locked (or naming a fixed joint): the joints
+// the model holds are left out with a warning, the rest move as planned.
+TEST(JointTrajectoryRequest, JointsTheModelHoldsAreLeftOutOfAPlan) {
+  json plan = message(1);
+  plan["joint_names"] = {"joint_2", "joint_3", "joint_5"};
+  for (json& point : plan["points"]) point["positions"].push_back(0.7);
+  json r = request({{"type", "joint_trajectory"}, {"message", plan}, {"at", {0.4}}}, {"q"});
+  r["locked"] = {{"joint_5", 0.3}};
+  const json response = run(r);
+  EXPECT_EQ(response["joints"], json({"joint_1", "joint_2", "joint_3", "joint_4"}));
+  EXPECT_NEAR(response["q"][0][1].get<double>(), kPositions[1][0], 1e-15);
+  EXPECT_NEAR(response["q"][0][2].get<double>(), kPositions[1][1], 1e-15);
+  const std::vector<json> left = warningsOf(response, "joint_not_moving");
+  ASSERT_EQ(left.size(), 1u);
+  EXPECT_EQ(left[0]["joint"], "joint_5");
+}
+
+// MoveIt's plans start where the robot is: a first point at t = 0 away from trajectory_start is said.
+TEST(JointTrajectoryRequest, AFirstPointAwayFromTheStartStateIsWarnedOf) {
+  const json display = {{"trajectory_start", {{"joint_state", {{"name", {"joint_2", "joint_3"}}, {"position", {0.25, 0.1}}}}}},
+                        {"trajectory", {{{"joint_trajectory", message(1)}}}}};
+  const json response = run(request({{"type", "joint_trajectory"}, {"message", display}}));
+  const std::vector<json> differs = warningsOf(response, "start_differs");
+  ASSERT_EQ(differs.size(), 1u);
+  EXPECT_EQ(differs[0]["joint"], "joint_2");
+  EXPECT_NEAR(differs[0]["difference"].get<double>(), 0.25, 1e-15);
+}
+
+TEST(JointTrajectoryRequest, TheExportsTimesAreApartByWholeNanoseconds) {
+  // 0.5 and 0.5 + 1e-10 s are one time_from_start, which the message could not be read back with
+  EXPECT_TRUE(test::refusedAt([&] {
+    run(request({{"type", "joint_trajectory"}, {"message", message(2)}, {"at", {0.0, 0.5, 0.5000000001, 1.0}}}, {"q", "joint_trajectory"}));
+  }, "/outputs"));
+  const json apart = run(request({{"type", "joint_trajectory"}, {"message", message(2)}, {"at", {0.0, 0.5, 0.500000001}}}, {"joint_trajectory"}));
+  EXPECT_EQ(apart["joint_trajectory"]["points"][2]["time_from_start"]["nanosec"], 500000001);
 }
 
 }  // namespace
