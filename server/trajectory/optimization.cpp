@@ -22,6 +22,13 @@ constexpr double kLimitMargin = 1e-6;  // limits imposed at (1 − margin)·limi
 constexpr double kFeasibility = 1e-6;  // a limit counts as met up to (1 + this)·limit
 constexpr double kActive = 1e-4;       // a limit counts as active from (1 − this)·limit
 constexpr int kCheckPointsPerInterval = 32;
+// The quadrature's pieces: each knot interval is cut into pieces of at most 1/5 of the move, so
+// that a design with few knots sums its objective as finely as the default 4 knots do (one
+// interval over the whole move read ∫E^(2) of the seed's move 7e-4 off).
+constexpr int kQuadraturePiecesPerMove = 5;
+// The variables' scale is the move's size, but not below this (rad or m): a torque objective's
+// best correction of a tiny move is not tiny (the arm gives way to gravity).
+constexpr double kSmallestVariableScale = 1e-2;
 constexpr int kExchangeRounds = 10;
 constexpr int kMaxCorrectionControlPoints = 256;
 constexpr int kMaxVariables = 1200;
@@ -160,8 +167,10 @@ class Problem {
     gaussLegendre(degree_ - spec.objective.highestDerivative() + 7, nodes, weights);
     const std::vector<double> breaks = distinctKnots(correction_->knots());
     for (std::size_t i = 0; i + 1 < breaks.size(); ++i) {
-      const double a = breaks[i], h = breaks[i + 1] - a;
-      for (std::size_t j = 0; j < nodes.size(); ++j) addPoint(a + h * nodes[j], h * weights[j]);
+      const int pieces = std::max(1, static_cast<int>(std::ceil(kQuadraturePiecesPerMove * (breaks[i + 1] - breaks[i]) / duration_ - 1e-9)));
+      const double h = (breaks[i + 1] - breaks[i]) / pieces;
+      for (int k = 0; k < pieces; ++k)
+        for (std::size_t j = 0; j < nodes.size(); ++j) addPoint(breaks[i] + h * (k + nodes[j]), h * weights[j]);
     }
     quadraturePoints_ = static_cast<int>(points_.size());
     if (!limits_.empty())
@@ -186,9 +195,9 @@ class Problem {
   int variables() const { return dof_ * free_; }
   // The size of the move: the largest distance of a joint from its start (rad or m; 1 if none).
   double variableScale() const {
-    double scale = 0;
+    double scale = kSmallestVariableScale;
     for (const Point& p : points_) scale = std::max(scale, (p.base.col(0) - points_.front().base.col(0)).cwiseAbs().maxCoeff());
-    return scale > 0 ? scale : 1;
+    return scale;
   }
   bool limited() const { return !limits_.empty(); }
   int constraints() const { return 2 * static_cast<int>(limits_.size()) * static_cast<int>(points_.size()); }
@@ -217,23 +226,30 @@ class Problem {
   // H ≥ 2, dQ/dt once H ≥ 3), or a via point's position: the worst, if any.
   const std::optional<LimitValue>& heldEndViolation() const { return heldViolation_; }
 
-  // Adds the times of the peaks where a limit exceeds its imposed bound; false when there are none.
-  bool addViolatedTimes(const Eigen::VectorXd& z) {
-    if (2.0 * static_cast<double>(constraints()) * variables() > 2 * kMaxJacobianEntries) return false;
-    const std::vector<Peak> peaks = limitPeaks(z);
-    const std::size_t before = points_.size();
-    for (const Peak& p : peaks) {
-      const double imposed = limits_[p.limit].imposed;  // beyond it by half the margin; at the limit, beyond it at all
-      if (p.ratio > (imposed < 1 ? imposed + kLimitMargin / 2 : imposed)) addTime(p.time);
-    }
-    cached_ = false;
-    return points_.size() > before;
-  }
-
   struct Peak {
     int limit;
     double time, ratio, value;  // ratio = |value| / limit
   };
+  // Adds the times of the peaks where a limit exceeds its imposed bound; false when there are none.
+  bool addViolatedTimes(const std::vector<Peak>& peaks) {
+    if (2.0 * static_cast<double>(constraints()) * variables() > 2 * kMaxJacobianEntries) return false;
+    const std::size_t before = points_.size();
+    for (const Peak& p : peaks)
+      if (exceedsImposed(p)) addTime(p.time);
+    cached_ = false;
+    return points_.size() > before;
+  }
+  // Whether every peak keeps its imposed bound, to half the margin (SLSQP's iterates are within
+  // its tolerance of it): a move that may be the answer.
+  bool withinLimits(const std::vector<Peak>& peaks) const {
+    return std::all_of(peaks.begin(), peaks.end(), [&](const Peak& p) { return p.ratio <= limits_[p.limit].imposed + kLimitMargin / 2; });
+  }
+  // Beyond the imposed bound by half the margin; at the limit itself, beyond it at all.
+  bool exceedsImposed(const Peak& p) const {
+    const double imposed = limits_[p.limit].imposed;
+    return p.ratio > (imposed < 1 ? imposed + kLimitMargin / 2 : imposed);
+  }
+
   // The local maxima of each limit's ratio on the check grid (kCheckPointsPerInterval points
   // per knot interval and the end); those within 10⁻³ of the limit refined by golden-section
   // search between the grid neighbours.
@@ -289,7 +305,8 @@ class Problem {
     return J;
   }
 
-  // Steps: evaluations that lowered J within the limits. The best such z is kept.
+  // Steps: evaluations that lowered J below every earlier one within the limits (the given
+  // move's J, the first evaluation, is where they start). The best z of a round is kept.
   int iterations = 0, evaluations = 0;
   bool limitsMetOnce = false;
   double bestJ = std::numeric_limits<double>::infinity();
@@ -315,6 +332,7 @@ class Problem {
   Eigen::VectorXd z_, gradientJ_, c_;
   RowMatrix gradientC_;
   double J_ = 0;
+  double lowestJ_ = std::numeric_limits<double>::infinity();  // of the evaluations within the limits, all rounds
 
   // The highest derivative the limited generalized forces contain.
   static int fdOrdersFor(const OptimizationSpec& spec) {
@@ -518,7 +536,10 @@ class Problem {
       if (J_ < bestJ) {
         bestJ = J_;
         best = z_;
-        ++iterations;
+      }
+      if (J_ < lowestJ_) {
+        if (evaluations > 1) ++iterations;
+        lowestJ_ = J_;
       }
     }
   }
@@ -663,9 +684,23 @@ OptimizedMotion optimizeMotion(const engine::Model& model, const Trajectory& bas
   if (!std::isfinite(report.objectiveStart))
     throw std::invalid_argument("objective: not finite for the given move (it is too large for double precision)");
   Eigen::VectorXd z = Eigen::VectorXd::Zero(problem.variables());
+  report.objectiveStart = problem.integral(*problem.motion(z));  // by the route objectiveEnd takes: equal when the move stays
   nlopt::result result = nlopt::SUCCESS;
   const std::optional<LimitValue>& heldEnds = problem.heldEndViolation();
+  // The answer is the move of least J among those that keep every limit between the samples
+  // too (limitPeaks): the given move, when it does, and each round's end. A round that runs
+  // out of evaluations or time, or stops short, then never gives a move that breaks a limit
+  // or one worse than the given move.
+  Eigen::VectorXd kept;
+  double keptJ = std::numeric_limits<double>::infinity();
+  bool lastWithin = true;  // the last round's end keeps the limits
+  const auto consider = [&](const Eigen::VectorXd& candidate, double J, bool withinLimits) {
+    if (withinLimits && J < keptJ) kept = candidate, keptJ = J;
+  };
   if (spec.maxEvaluations > 0 && !heldEnds) {
+    consider(z, report.objectiveStart, !problem.limited() || problem.withinLimits(problem.limitPeaks(z)));
+    double tolerance = spec.tolerance;
+    lastWithin = false;
     for (int round = 0; round < kExchangeRounds; ++round) {
       const int remaining = spec.maxEvaluations - problem.evaluations;
       const double time = spec.maxSeconds - seconds();
@@ -678,7 +713,7 @@ OptimizedMotion optimizeMotion(const engine::Model& model, const Trajectory& bas
       opt.set_min_objective(objectiveCallback, &scaled);
       if (problem.limited())
         opt.add_inequality_mconstraint(constraintCallback, &scaled, std::vector<double>(problem.constraints(), 1e-10));
-      opt.set_ftol_rel(spec.tolerance);
+      opt.set_ftol_rel(tolerance);
       opt.set_maxeval(remaining);
       opt.set_maxtime(time);
       problem.resetBest();
@@ -696,19 +731,31 @@ OptimizedMotion optimizeMotion(const engine::Model& model, const Trajectory& bas
         result = nlopt::FAILURE;  // kept: the best move seen so far
       }
       // The best move that met the limits (all of them, for L-BFGS); else where the optimizer ended.
-      z = problem.best.size() ? problem.best : (scaled.scale * Eigen::Map<const Eigen::VectorXd>(x.data(), x.size())).eval();
-      if (!problem.limited() || !problem.addViolatedTimes(z)) break;
+      const bool metImposed = problem.best.size() > 0;
+      z = metImposed ? problem.best : (scaled.scale * Eigen::Map<const Eigen::VectorXd>(x.data(), x.size())).eval();
+      const std::vector<Problem::Peak> peaks = problem.limited() ? problem.limitPeaks(z) : std::vector<Problem::Peak>{};
+      lastWithin = problem.withinLimits(peaks);
+      consider(z, metImposed ? problem.bestJ : problem.integral(*problem.motion(z)), lastWithin);
+      if (!problem.limited()) break;
+      // SLSQP stops by the objective's change alone: stopped while still outside the limits (a
+      // loose tolerance), it resumes with a tighter one.
+      const bool stoppedShort = !metImposed && (result == nlopt::FTOL_REACHED || result == nlopt::XTOL_REACHED);
+      if (stoppedShort) tolerance = std::max(tolerance * 1e-2, 1e-15);
+      if (!problem.addViolatedTimes(peaks) && !stoppedShort) break;
     }
   }
+  // The last round's end breaks a limit, or is worse than a move kept: the kept one is the answer.
+  const bool stoppedOutside = problem.limited() && !lastWithin && kept.size() > 0;
+  if (kept.size() > 0) z = kept;
   OptimizedMotion out;
   out.motion = problem.motion(z);
   report.objectiveEnd = spec.maxEvaluations == 0 ? report.objectiveStart : problem.integral(*out.motion);
   report.evaluations = problem.evaluations;
   report.iterations = spec.maxEvaluations == 0 ? 0 : problem.iterations;
-  report.limitsMetOnce = problem.limitsMetOnce;
+  report.limitsMetOnce = !heldEnds && (!problem.limited() || kept.size() > 0);
   report.status = spec.maxEvaluations == 0 || result == nlopt::MAXEVAL_REACHED ? "iteration_limit"
                   : result == nlopt::MAXTIME_REACHED                         ? "time_limit"
-                  : result == nlopt::FAILURE                                 ? "stalled"
+                  : result == nlopt::FAILURE || stoppedOutside              ? "stalled"
                                                                              : "converged";
   if (heldEnds) {
     report.status = "infeasible";
@@ -724,7 +771,8 @@ OptimizedMotion optimizeMotion(const engine::Model& model, const Trajectory& bas
         report.worstViolation = peaks[e];
       }
     }
-    if (report.worstViolation) report.status = "infeasible";
+    // Out of evaluations or time before any move kept the limits: the status says so (more may find one).
+    if (report.worstViolation && report.status != "iteration_limit" && report.status != "time_limit") report.status = "infeasible";
   }
   report.seconds = seconds();
   out.report = std::move(report);

@@ -94,7 +94,7 @@ struct OptimizationReport {
   // "stalled" (the optimizer stopped short of the tolerance), "infeasible" (a limit is exceeded,
   // e.g. where the held ends fix it: then nothing is solved).
   std::string status;
-  bool limitsMetOnce = false;              // some evaluated move met every limit at its constrained times
+  bool limitsMetOnce = false;              // some move tried kept every limit, between the samples too (the answer is one)
   std::vector<LimitValue> activeLimits;    // limits reached within 10⁻⁴ at the end, one per limit (its largest)
   std::optional<LimitValue> worstViolation;  // "infeasible": the limit exceeded most
 };

@@ -181,6 +181,80 @@ TEST(MotionDesignRequest, ImpossibleLimitsAre422WithTheWorstViolation) {
   }
 }
 
+// A held end just over a limit (|Q| at the start 1e-5 above it): no move can change it, so no
+// move tried keeps the limits, and the answer is the 422 however small the excess (it was a 200
+// with "infeasible" below 1e-3).
+TEST(MotionDesignRequest, AHeldEndJustOverALimitIs422) {
+  const json r = {{"model", "planar_2r"},
+                  {"trajectory", {{"type", "polynomial"}, {"degree", 5}, {"duration", 1}, {"start", {0.3, 0.2}}, {"goal", {1.3, -0.5}},
+                                  {"samples", 5}, {"optimize", {{"limits", {{"generalized_force", {14.29739620215, nullptr}}}}}}}}};
+  try {
+    run(r);
+    FAIL() << "no error";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.code, "infeasible_limits");
+    EXPECT_EQ(api::errorBody(e)["error"]["optimization"]["worst_violation"]["time"], 0.0);
+  }
+}
+
+// Out of evaluations before any move kept the limits: a 422 that says the budget ran out, never
+// a 200 with a move that breaks them; with a budget that suffices, a move within them.
+TEST(MotionDesignRequest, ABudgetTooSmallForTheLimitsSaysSo) {
+  const json limits = {{"velocity", true}, {"generalized_force", {nullptr, 40, 20, nullptr, nullptr}}};
+  for (int budget : {60, 100, 200, 400}) {
+    SCOPED_TRACE(budget);
+    json r = seedMove({{"max_iterations", budget}, {"limits", limits}});
+    r["payload"] = {{"link", "flange"}, {"mass", 2.6525}, {"com", {0, 0, 0}}};
+    try {
+      const json o = run(r)["optimization"];
+      EXPECT_FALSE(o.contains("worst_violation")) << o.dump();
+      EXPECT_LT(o["objective_end"].get<double>(), o["objective_start"].get<double>());
+    } catch (const api::ApiError& e) {
+      EXPECT_EQ(e.code, "infeasible_limits");
+      EXPECT_EQ(api::errorBody(e)["error"]["optimization"]["status"], "iteration_limit");
+      EXPECT_NE(std::string(e.what()).find("stopped at max_iterations"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// A tiny move's best torque is not tiny: moving 1e-6 rad is designed as the move of 0 rad is.
+TEST(MotionDesignRequest, ATinyMoveIsDesignedAsTheRestItNearlyIs) {
+  const auto reduction = [](double goal) {
+    const json r = {{"model", "planar_2r"},
+                    {"trajectory", {{"type", "polynomial"}, {"degree", 5}, {"duration", 1}, {"start", {0.3, 0.2}},
+                                    {"goal", {0.3, 0.2 + goal}}, {"samples", 5}, {"optimize", {{"objective", "torque"}}}}}};
+    return run(r)["optimization"]["reduction_percent"].get<double>();
+  };
+  const double still = reduction(0), tiny = reduction(1e-6);
+  EXPECT_GT(still, 50);  // the arm gives way to gravity and comes back: 61 %
+  EXPECT_NEAR(tiny, still, 0.5);
+}
+
+// With no knots the objective is summed on pieces of a fifth of the move, as with the default
+// 4: the reported value is the one the replay (4 knots, no iterations) gives (it was 7e-4 off),
+// and the design of a move at rest returns it, not one a rounding worse.
+TEST(MotionDesignRequest, TheReportedObjectiveIsTheReplaysWithAnyKnots) {
+  const json designed = run(seedMove({{"knots", 0}}))["optimization"];
+  json replay = {{"model", "fanuc_lrmate200ic5h"}, {"orders", {2}}, {"trajectory", designed["trajectory"]}};
+  replay["trajectory"]["optimize"] = {{"max_iterations", 0}};
+  const double again = run(replay)["optimization"]["objective_end"].get<double>();
+  EXPECT_NEAR(again, designed["objective_end"].get<double>(), 1e-9 * again);
+  json still = seedMove({{"objective", "energy_3"}});
+  still["trajectory"]["goal"] = {0, 0, 0, 0, 0};
+  const json rest = run(still)["optimization"];
+  EXPECT_EQ(rest["objective_end"], rest["objective_start"]);
+  EXPECT_EQ(rest["iterations"], 0);
+}
+
+// The largest tolerance still ends within the limits (SLSQP stopped by it outside them resumes).
+TEST(MotionDesignRequest, ALooseToleranceStillMeetsTheLimits) {
+  json r = seedMove({{"tolerance", 0.01}, {"limits", {{"velocity", true}, {"generalized_force", {nullptr, 40, 20, nullptr, nullptr}}}}});
+  r["payload"] = {{"link", "flange"}, {"mass", 2.6525}, {"com", {0, 0, 0}}};
+  const json o = run(r)["optimization"];
+  EXPECT_FALSE(o.contains("worst_violation"));
+  EXPECT_GT(o["reduction_percent"].get<double>(), 1.0);  // 2.04 %, as at the default tolerance
+}
+
 struct BadDesign {
   const char* name;
   json patch;  // merged into the request
