@@ -30,6 +30,7 @@ constexpr int kQuadraturePiecesPerMove = 5;
 // best correction of a tiny move is not tiny (the arm gives way to gravity).
 constexpr double kSmallestVariableScale = 1e-2;
 constexpr int kExchangeRounds = 10;
+constexpr int kRepairBisections = 12;  // of the way back into the limits: to 1/4096 of it
 constexpr int kMaxCorrectionControlPoints = 256;
 constexpr int kMaxVariables = 1200;
 constexpr double kMaxJacobianEntries = 2e7;  // 160 MB of constraint gradients
@@ -744,8 +745,20 @@ OptimizedMotion optimizeMotion(const engine::Model& model, const Trajectory& bas
       if (!problem.addViolatedTimes(peaks) && !stoppedShort) break;
     }
   }
-  // The last round's end breaks a limit, or is worse than a move kept: the kept one is the answer.
+  // The last round's end breaks a limit (out of evaluations or time between exchange rounds):
+  // the way from the best kept move towards it, as far as the limits allow, found by bisection
+  // (speeds and positions are linear in z, so the moves within them on it are one stretch from
+  // the kept end), is the answer when it lowers the objective.
   const bool stoppedOutside = problem.limited() && !lastWithin && kept.size() > 0;
+  if (stoppedOutside) {
+    const Eigen::VectorXd from = kept, towards = z - kept;
+    double inside = 0, outside = 1;
+    for (int step = 0; step < kRepairBisections; ++step) {
+      const double middle = (inside + outside) / 2;
+      (problem.withinLimits(problem.limitPeaks(from + middle * towards)) ? inside : outside) = middle;
+    }
+    if (inside > 0) consider(from + inside * towards, problem.integral(*problem.motion(from + inside * towards)), true);
+  }
   if (kept.size() > 0) z = kept;
   OptimizedMotion out;
   out.motion = problem.motion(z);

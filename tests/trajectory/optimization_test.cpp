@@ -336,6 +336,24 @@ TEST(MotionDesign, AWaypointOnAJointsBoundIsPassedWithinTheRange) {
   expectWithinLimits(fanuc(), *result.motion, spec.limits);
 }
 
+// Out of evaluations between exchange rounds, the round's end leaves the ranges between its
+// constrained times: the answer is the way from the given move towards it that keeps them
+// (before, the given move itself: 0 % after 100 evaluations; now about 60 %).
+TEST(MotionDesign, ADesignOutOfEvaluationsKeepsTheLimitsAndStillGains) {
+  Eigen::VectorXd start(5), goal(5);
+  start << 1.5438381540772332, 2.1142477765520393, 1.8657879704051248, -2.0944, 5.341429712118696;
+  goal << -0.2414882585100342, 0.5596414030469306, 1.5047662176194372, 1.0875137707015212, 5.341429712118696;
+  const PolynomialMove move = PolynomialMove::restToRest(7, 2.0, start, goal);
+  OptimizationSpec spec = specFor({MotionObjective::Kind::kTorque, 0}, 2, 6);
+  spec.limits.position = spec.limits.velocity = true;
+  spec.maxEvaluations = 100;
+  const trajectory::OptimizedMotion result = trajectory::optimizeMotion(fanuc(), move, {7, {}}, spec);
+  EXPECT_EQ(result.report.status, "iteration_limit");
+  EXPECT_FALSE(result.report.worstViolation.has_value());
+  EXPECT_LT(result.report.objectiveEnd, 0.6 * result.report.objectiveStart);
+  expectWithinLimits(fanuc(), *result.motion, spec.limits);
+}
+
 TEST(MotionDesign, ACorrectionWithoutFreedomIsRefusedByItsField) {
   const PolynomialMove seed = seedMove();
   OptimizationSpec spec = specFor(kEnergy2, 4, 0);  // degree 9, no knots: the ends take all 10 control points
