@@ -736,7 +736,7 @@ OptimizedMotion optimizeMotion(const engine::Model& model, const Trajectory& bas
       z = metImposed ? problem.best : (scaled.scale * Eigen::Map<const Eigen::VectorXd>(x.data(), x.size())).eval();
       const std::vector<Problem::Peak> peaks = problem.limited() ? problem.limitPeaks(z) : std::vector<Problem::Peak>{};
       lastWithin = problem.withinLimits(peaks);
-      consider(z, metImposed ? problem.bestJ : problem.integral(*problem.motion(z)), lastWithin);
+      consider(z, problem.integral(*problem.motion(z)), lastWithin);  // every candidate's J by the one route
       if (!problem.limited()) break;
       // SLSQP stops by the objective's change alone: stopped while still outside the limits (a
       // loose tolerance), it resumes with a tighter one.
