@@ -12,18 +12,18 @@
 namespace appell::api {
 namespace {
 
-// The separator of a file, from its first line (the header, or the first data line): a comma
-// if it has one outside double quotes, else a semicolon, else spaces and tabs (UR's RTDE
-// record.py writes spaces). One for the whole file, so that a cell of text holding another
-// separator cannot change it for its line.
+// The separator of a file, from its first line (the header, or the first data line): a
+// semicolon if it has one outside double quotes (a spreadsheet's, whose numbers may hold
+// decimal commas), else a comma, else spaces and tabs (UR's RTDE record.py writes spaces). One
+// for the whole file, so that a cell of text holding another separator cannot change it for its line.
 char separatorOf(const std::string& line) {
-  bool quoted = false, semicolon = false;
+  bool quoted = false, comma = false;
   for (char c : line) {
     if (c == '"') quoted = !quoted;
-    else if (!quoted && c == ',') return ',';
-    else if (!quoted && c == ';') semicolon = true;
+    else if (!quoted && c == ';') return ';';
+    else if (!quoted && c == ',') comma = true;
   }
-  return semicolon ? ';' : ' ';
+  return comma ? ',' : ' ';
 }
 
 // The cells of a line, as RFC 4180 has them: a cell in double quotes may hold the separator,
@@ -101,6 +101,8 @@ CsvTable readCsvTable(const std::string& text, const std::string& pointer, int c
     std::vector<double> numbers, low;
     std::vector<bool> isNumber;
     for (std::string cell : cells) {
+      const auto first = cell.find_first_not_of(" \t");  // a quoted number's spaces inside its quotes
+      cell = first == std::string::npos ? std::string() : cell.substr(first, cell.find_last_not_of(" \t") - first + 1);
       // where the separator is not a comma, a decimal comma (a spreadsheet's in much of Europe: "0,5;1,25")
       if (separator != ',' && std::count(cell.begin(), cell.end(), ',') == 1) std::replace(cell.begin(), cell.end(), ',', '.');
       const bool ok = !cell.empty() && isDecimal(cell);
@@ -171,7 +173,7 @@ int csvHeaderColumn(const CsvTable& table, const std::string& name, const std::s
     if (table.header[c] != name) continue;
     if (found >= 0)
       invalidValue(pointer, "the CSV's header names \"" + name + "\" twice (columns " + std::to_string(found + 1) + " and " +
-                                std::to_string(c + 1) + "): name its columns apart, or pick one with \"columns\"");
+                                std::to_string(c + 1) + "): which one is meant cannot be told; name its columns apart");
     found = static_cast<int>(c);
   }
   return found;

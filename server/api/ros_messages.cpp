@@ -119,7 +119,8 @@ RosTime rosTime(const json& value, const std::string& pointer) {
   const json& t = expectKeys(value, pointer, {"sec", "nanosec", "secs", "nsecs", "nsec"});
   const json* sec = memberOf(t, pointer, {"sec", "secs"});
   if (sec == nullptr) invalidValue(pointer, "expected {\"sec\": …, \"nanosec\": …} or a number of seconds");
-  if (t.contains("sec") && t.contains("secs")) invalidValue(pointer + "/secs", "give the seconds once: \"sec\" and \"secs\" both given");
+  if (t.contains("sec") && t.contains("secs"))
+    throw ApiError(400, "invalid_field", pointer + "/secs", "give the seconds once: \"sec\" and \"secs\" both given");
   const char* nanosecKey = nullptr;
   for (const char* key : {"nanosec", "nsecs", "nsec"})
     if (t.contains(key)) {
@@ -143,10 +144,11 @@ NamedJoints coordinatesOfNames(const engine::Model& model, const json& names, co
   for (std::size_t i = 0; i < count; ++i) {
     const std::string at = pointer + "/" + std::to_string(i);
     const std::string& name = readString(names[i], at);
-    for (std::size_t j = 0; j < i; ++j)
-      if (names[j] == names[i]) invalidValue(at, "\"" + name + "\" is named twice (also at " + pointer + "/" + std::to_string(j) + ")");
     const auto coordinate = std::find(coordinates.begin(), coordinates.end(), name);
     const auto mimic = std::find_if(mimics.begin(), mimics.end(), [&](const engine::MimicJoint& m) { return m.joint == name; });
+    if (coordinate != coordinates.end() || mimic != mimics.end())  // a joint that moves, whose values would be read twice
+      for (std::size_t j = 0; j < i; ++j)
+        if (names[j] == names[i]) invalidValue(at, "\"" + name + "\" is named twice (also at " + pointer + "/" + std::to_string(j) + ")");
     if (coordinate != coordinates.end()) {
       out.coordinate[i] = static_cast<int>(coordinate - coordinates.begin());
       given[out.coordinate[i]] = true;
@@ -205,6 +207,7 @@ JointTrajectoryPoints readJointTrajectoryMessage(const json& message, const std:
   const int dof = model.dof;
   JointTrajectoryPoints out;
   out.start = Eigen::VectorXd::Zero(dof);
+  std::vector<bool> startGiven(dof, false);  // the coordinates trajectory_start names
   expectObject(message, pointer);
   // A DisplayTrajectory holds RobotTrajectories, which hold the JointTrajectory.
   std::string ptr = pointer;
@@ -221,7 +224,10 @@ JointTrajectoryPoints readJointTrajectoryMessage(const json& message, const std:
           const NamedJoints where = coordinatesOfNames(model, *names, at + "/name", &out.ignored);
           const Eigen::VectorXd values = readVector(*positions, at + "/position", static_cast<int>(where.coordinate.size()));
           for (std::size_t i = 0; i < where.coordinate.size(); ++i)
-            if (where.coordinate[i] >= 0) out.start(where.coordinate[i]) = where.coordinateValue(i, values(i));
+            if (where.coordinate[i] >= 0) {
+              out.start(where.coordinate[i]) = where.coordinateValue(i, values(i));
+              startGiven[where.coordinate[i]] = true;
+            }
           addNew(out.fromMimic, where.fromMimic);
           addNew(out.notMoving, where.notMoving);
           out.hasStart = true;
@@ -286,7 +292,7 @@ JointTrajectoryPoints readJointTrajectoryMessage(const json& message, const std:
     for (int i = 0; i < width; ++i) {
       const int c = where.coordinate[i];
       if (c < 0) continue;
-      if (j == 0 && out.times(0) == 0 && out.hasStart && std::abs(out.start(c) - where.coordinateValue(i, q(i))) > out.startDifference) {
+      if (j == 0 && out.times(0) == 0 && startGiven[c] && std::abs(out.start(c) - where.coordinateValue(i, q(i))) > out.startDifference) {
         out.startDifference = std::abs(out.start(c) - where.coordinateValue(i, q(i)));
         out.startDifferenceJoint = coordinates[c];
       }

@@ -134,7 +134,8 @@ std::vector<PreparedVisual> prepareVisuals(const model::VisualSet& visuals) {
   std::vector<PreparedVisual> out;
   out.reserve(visuals.visuals.size());
   for (const model::Visual& v : visuals.visuals)
-    out.push_back({v.link, v.name, v.origin, v.rgba.cast<float>(), drawMesh(v.mesh)});
+    if (v.rgba[3] > 0)  // alpha 0: not drawn, nor framed
+      out.push_back({v.link, v.name, v.origin, v.rgba.cast<float>(), drawMesh(v.mesh)});
   return out;
 }
 

@@ -194,7 +194,7 @@ class Problem {
   }
 
   int variables() const { return dof_ * free_; }
-  // The size of the move: the largest distance of a joint from its start (rad or m; 1 if none).
+  // The size of the move: the largest distance of a joint from its start (rad or m), at least kSmallestVariableScale.
   double variableScale() const {
     double scale = kSmallestVariableScale;
     for (const Point& p : points_) scale = std::max(scale, (p.base.col(0) - points_.front().base.col(0)).cwiseAbs().maxCoeff());
@@ -241,9 +241,15 @@ class Problem {
     return points_.size() > before;
   }
   // Whether every peak keeps its imposed bound, to half the margin (SLSQP's iterates are within
-  // its tolerance of it): a move that may be the answer.
+  // its tolerance of it), and the limit to the report's tolerance: a round's end that may be the answer.
   bool withinLimits(const std::vector<Peak>& peaks) const {
-    return std::all_of(peaks.begin(), peaks.end(), [&](const Peak& p) { return p.ratio <= limits_[p.limit].imposed + kLimitMargin / 2; });
+    return std::all_of(peaks.begin(), peaks.end(), [&](const Peak& p) {
+      return p.ratio <= std::min(limits_[p.limit].imposed + kLimitMargin / 2, 1 + kFeasibility);
+    });
+  }
+  // Whether every peak keeps its limit to the report's tolerance: the given move as the report would judge it.
+  static bool keepsLimits(const std::vector<Peak>& peaks) {
+    return std::all_of(peaks.begin(), peaks.end(), [](const Peak& p) { return p.ratio <= 1 + kFeasibility; });
   }
   // Beyond the imposed bound by half the margin; at the limit itself, beyond it at all.
   bool exceedsImposed(const Peak& p) const {
@@ -309,7 +315,6 @@ class Problem {
   // Steps: evaluations that lowered J below every earlier one within the limits (the given
   // move's J, the first evaluation, is where they start). The best z of a round is kept.
   int iterations = 0, evaluations = 0;
-  bool limitsMetOnce = false;
   double bestJ = std::numeric_limits<double>::infinity();
   Eigen::VectorXd best;
   void resetBest() { bestJ = std::numeric_limits<double>::infinity(); best.resize(0); }
@@ -499,12 +504,11 @@ class Problem {
     if (!std::isfinite(J_)) J_ = std::numeric_limits<double>::max();
     gradientJ_ = Eigen::Map<const Eigen::VectorXd>(gradient.data(), n) / scale_;
 
-    // Constraints: ±value/limit − (1 − margin) ≤ 0 for each limit at each constrained time.
+    // Constraints: ±value/limit − imposed ≤ 0 for each limit at each constrained time.
     const int limits = static_cast<int>(limits_.size());
     c_.resize(2 * limits * count);
     if (withGradient) gradientC_.setZero(c_.size(), n);
     RowMatrix d(dof_, free_);  // one constraint's gradient, in the layout of z
-    double worst = -1;
     for (int g = 0; g < count; ++g)
       for (int e = 0; e < limits; ++e) {
         const LimitEntry& entry = limits_[e];
@@ -516,7 +520,6 @@ class Problem {
         const double value = limitValue(entry, motion[g], out.col(g * perPoint)) / entry.limit;
         c_(row) = value - entry.imposed;
         c_(row + 1) = -value - entry.imposed;
-        worst = std::max(worst, std::abs(value) - 1);
         if (!withGradient) continue;
         if (entry.source == LimitEntry::Source::kSpeed || entry.source == LimitEntry::Source::kPosition) {
           d.setZero();
@@ -531,7 +534,6 @@ class Problem {
       }
     cached_ = true;
     cachedGradient_ = withGradient;
-    if (worst <= kFeasibility) limitsMetOnce = true;
     // A step counts when it meets the imposed bounds (as SLSQP's iterates do, to its tolerance).
     if (c_.size() == 0 || c_.maxCoeff() <= 1e-9) {
       if (J_ < bestJ) {
@@ -698,8 +700,8 @@ OptimizedMotion optimizeMotion(const engine::Model& model, const Trajectory& bas
   const auto consider = [&](const Eigen::VectorXd& candidate, double J, bool withinLimits) {
     if (withinLimits && J < keptJ) kept = candidate, keptJ = J;
   };
+  if (!heldEnds) consider(z, report.objectiveStart, !problem.limited() || Problem::keepsLimits(problem.limitPeaks(z)));
   if (spec.maxEvaluations > 0 && !heldEnds) {
-    consider(z, report.objectiveStart, !problem.limited() || problem.withinLimits(problem.limitPeaks(z)));
     double tolerance = spec.tolerance;
     lastWithin = false;
     for (int round = 0; round < kExchangeRounds; ++round) {

@@ -197,23 +197,42 @@ TEST(MotionDesignRequest, AHeldEndJustOverALimitIs422) {
   }
 }
 
-// Out of evaluations before any move kept the limits: a 422 that says the budget ran out, never
-// a 200 with a move that breaks them; with a budget that suffices, a move within them.
+// Out of evaluations before any move kept the limits (the given one breaks them): a 422 that
+// says the budget ran out, never a 200 with a move that breaks them (it was, at 60 to 250
+// evaluations); with a budget that suffices, a move within them.
 TEST(MotionDesignRequest, ABudgetTooSmallForTheLimitsSaysSo) {
   const json limits = {{"velocity", true}, {"generalized_force", {nullptr, 40, 20, nullptr, nullptr}}};
-  for (int budget : {60, 100, 200, 400}) {
-    SCOPED_TRACE(budget);
+  const auto design = [&](int budget) {
     json r = seedMove({{"max_iterations", budget}, {"limits", limits}});
     r["payload"] = {{"link", "flange"}, {"mass", 2.6525}, {"com", {0, 0, 0}}};
-    try {
-      const json o = run(r)["optimization"];
-      EXPECT_FALSE(o.contains("worst_violation")) << o.dump();
-      EXPECT_LT(o["objective_end"].get<double>(), o["objective_start"].get<double>());
-    } catch (const api::ApiError& e) {
-      EXPECT_EQ(e.code, "infeasible_limits");
-      EXPECT_EQ(api::errorBody(e)["error"]["optimization"]["status"], "iteration_limit");
-      EXPECT_NE(std::string(e.what()).find("stopped at max_iterations"), std::string::npos) << e.what();
-    }
+    return run(r);
+  };
+  try {
+    design(60);
+    FAIL() << "no error";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.code, "infeasible_limits");
+    EXPECT_EQ(api::errorBody(e)["error"]["optimization"]["status"], "iteration_limit");
+    EXPECT_NE(std::string(e.what()).find("stopped at max_iterations"), std::string::npos) << e.what();
+  }
+  const json o = design(400)["optimization"];
+  EXPECT_EQ(o["status"], "converged");
+  EXPECT_FALSE(o.contains("worst_violation")) << o.dump();
+  EXPECT_NEAR(o["reduction_percent"].get<double>(), 2.04, 0.01);
+}
+
+// A given move that touches a speed limit (to rounding: 5.000000000000002 against 5) keeps it as
+// the report judges: it is the answer when nothing better is found, not a 422.
+TEST(MotionDesignRequest, AGivenMoveAtALimitIsAnAnswer) {
+  for (int budget : {2, 3, 500}) {
+    SCOPED_TRACE(budget);
+    const json r = {{"model", "planar_2r"},
+                    {"trajectory", {{"type", "polynomial"}, {"degree", 5}, {"duration", 1}, {"start", {0, 0}},
+                                    {"goal", {2.6666666666666665, 0.5}}, {"samples", 5},
+                                    {"optimize", {{"max_iterations", budget}, {"limits", {{"velocity", true}}}}}}}};
+    const json o = run(r)["optimization"];
+    EXPECT_FALSE(o.contains("worst_violation")) << o.dump();
+    EXPECT_LE(o["objective_end"].get<double>(), o["objective_start"].get<double>());
   }
 }
 

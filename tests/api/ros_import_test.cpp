@@ -585,7 +585,7 @@ std::vector<json> warningsOf(const json& response, const std::string& kind) {
 TEST(CsvRequest, QuotedCellsHoldTheSeparatorAndSpreadsheetsDecimalCommasAreRead) {
   // RFC 4180: a quoted cell may hold the separator (a frame_id, a note) and "" for a quote.
   std::string csv = "time,\"note, free text\",joint_2\n";
-  for (int i = 0; i < 10; ++i) csv += json(0.25 * i).dump() + ",\"a \"\"b\"\", c\"," + json(0.1 * i).dump() + "\n";
+  for (int i = 0; i < 10; ++i) csv += json(0.25 * i).dump() + ",\"a \"\"b\"\", c\",\" " + json(0.1 * i).dump() + "\"\n";
   const json quoted = run(request({{"type", "samples"}, {"csv", csv}, {"smoothing", 1.0}, {"at", {0.5}}}, {"q"}));
   EXPECT_NEAR(quoted["q"][0][1].get<double>(), 0.2, 1e-9);  // a line: the smoothing spline is it
   // A spreadsheet in much of Europe: semicolons between cells, decimal commas.
@@ -594,6 +594,11 @@ TEST(CsvRequest, QuotedCellsHoldTheSeparatorAndSpreadsheetsDecimalCommasAreRead)
   const json read = run(request({{"type", "samples"}, {"csv", european}, {"smoothing", 1.0}, {"at", {1.25, 3.25}}}, {"q"}));
   EXPECT_NEAR(read["q"][0][1].get<double>(), 0.175, 1e-9);
   EXPECT_NEAR(read["q"][1][1].get<double>(), 0.375, 1e-9);
+  // Without a header: the first data line, "0,5;0;0,05;…", has commas, and its semicolons decide.
+  std::string headerless;
+  for (int i = 0; i < 10; ++i) headerless += std::to_string(i) + ",5;0;0," + std::to_string(i) + "5;0;0;0\n";
+  const json bare = run(request({{"type", "samples"}, {"csv", headerless}, {"smoothing", 1.0}, {"at", {1.25}}}, {"q"}));
+  EXPECT_NEAR(bare["q"][0][1].get<double>(), 0.125, 1e-9);  // q = 0.1 t: times as given
 }
 
 TEST(CsvRequest, AColumnNamedTwiceAndHexadecimalCellsAreRefused) {
@@ -620,8 +625,13 @@ TEST(CsvRequest, AColumnNamedTwiceAndHexadecimalCellsAreRefused) {
 TEST(JointTrajectoryRequest, SecondsGivenTwiceAndYamlsNanAreRefusedByTheirField) {
   json twice = message(1);
   twice["points"][1]["time_from_start"]["secs"] = 2;
-  EXPECT_TRUE(test::refusedAt([&] { run(request({{"type", "joint_trajectory"}, {"message", twice}})); },
-                              "/trajectory/message/points/1/time_from_start/secs"));
+  try {  // a key given twice is malformed, as an unknown one is: a 400
+    run(request({{"type", "joint_trajectory"}, {"message", twice}}));
+    FAIL() << "no error";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.status, 400);
+    EXPECT_EQ(e.field, "/trajectory/message/points/1/time_from_start/secs");
+  }
   const std::string yaml = "joint_names: [joint_2]\npoints:\n"
                            "- positions: [0.0]\n  time_from_start: {sec: 0, nanosec: 0}\n"
                            "- positions: [.nan]\n  time_from_start: {sec: 1, nanosec: 0}\n";
@@ -677,6 +687,10 @@ TEST(JointTrajectoryRequest, AFirstPointAwayFromTheStartStateIsWarnedOf) {
   ASSERT_EQ(differs.size(), 1u);
   EXPECT_EQ(differs[0]["joint"], "joint_2");
   EXPECT_NEAR(differs[0]["difference"].get<double>(), 0.25, 1e-15);
+  // A start state of the joints the plan leaves alone (and of some the model lacks) differs in none.
+  json partial = display;
+  partial["trajectory_start"]["joint_state"] = {{"name", {"joint_1", "gripper"}}, {"position", {0.7, 0.01}}};
+  EXPECT_TRUE(warningsOf(run(request({{"type", "joint_trajectory"}, {"message", partial}})), "start_differs").empty());
 }
 
 TEST(JointTrajectoryRequest, TheExportsTimesAreApartByWholeNanoseconds) {

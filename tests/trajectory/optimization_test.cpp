@@ -312,7 +312,7 @@ TEST(MotionDesign, AMoveFromAJointsBoundIsDesignedAsFreelyAsWithoutTheRange) {
   const trajectory::OptimizedMotion limited = trajectory::optimizeMotion(fanuc(), move, {5, {}}, spec);
   EXPECT_EQ(limited.report.status, "converged");
   EXPECT_FALSE(limited.report.worstViolation.has_value());
-  EXPECT_LT(free.report.objectiveEnd, 0.8 * free.report.objectiveStart);  // the free design stays inside the range
+  EXPECT_LT(free.report.objectiveEnd, 0.8 * free.report.objectiveStart);  // a design that gains (24 %)
   EXPECT_NEAR(limited.report.objectiveEnd, free.report.objectiveEnd, 1e-4 * free.report.objectiveEnd);
   expectWithinLimits(fanuc(), *limited.motion, spec.limits);
 }

@@ -202,7 +202,7 @@ export class Editor {
       const tr = document.createElement('tr');
       tr.className = 'mimic';
       const lim = r.limited ? `${fmt(r.min, 3)} … ${fmt(r.max, 3)}` : 'unlimited';
-      const rule = `${fmt(m.multiplier, 4)} · ${m.leader}${m.offset ? ` ${m.offset < 0 ? '−' : '+'} ${fmt(Math.abs(m.offset), 4)}` : ''}`;
+      const rule = `${fmt(m.multiplier, 4)} · ${m.leader}${m.offset ? ` ${m.offset < 0 ? '-' : '+'} ${fmt(Math.abs(m.offset), 4)}` : ''}`;
       tr.innerHTML = `<td class="jname" title="${escapeHtml(m.name)} moves ${escapeHtml(m.link)}: mimic joint, ${escapeHtml(rule)}">${escapeHtml(m.name)}</td>
         <td class="jtype" title="${m.type}, mimic">${m.type === 'prismatic' ? 'P' : 'R'}</td>
         <td class="jlim" title="${lim} ${r.unit}">${lim}<span class="muted"> ${r.unit}</span></td>
