@@ -56,14 +56,15 @@ class BSpline final : public Trajectory {
   // repeated per its multiplicity, increasing, strictly inside).
   static std::vector<double> clampedKnots(int degree, double start, double end, const std::vector<double>& interior);
 
+  // The knot span [u_s, u_{s+1}) that holds t (d ≤ s ≤ m − 1), and the derivatives of the d + 1
+  // basis functions that are nonzero there: ders[k][j] = N_{s−d+j}^(k)(t), k ≤ min(maxOrder, d).
+  // Same t as derivativesInto.
+  int spanAndBasis(double t, int maxOrder, double (&ders)[kMaxDegree + 1][kMaxDegree + 1]) const;
+
  private:
   int degree_;
   std::vector<double> knots_;
   Eigen::MatrixXd controlPoints_;  // dof × m
-
-  // The knot span [u_s, u_{s+1}) that holds t (d ≤ s ≤ m − 1), and the derivatives of the d + 1
-  // basis functions that are nonzero there: ders[k][j] = N_{s−d+j}^(k)(t), k ≤ min(maxOrder, d).
-  int spanAndBasis(double t, int maxOrder, double (&ders)[kMaxDegree + 1][kMaxDegree + 1]) const;
 };
 
 }  // namespace appell::trajectory

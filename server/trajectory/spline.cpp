@@ -1,12 +1,12 @@
 #include "trajectory/spline.hpp"
 
+#include "trajectory/bspline.hpp"
 #include "trajectory/validation.hpp"
 
 #include <Eigen/LU>
 #include <Eigen/SparseCore>
 #include <Eigen/SparseLU>
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -47,12 +47,6 @@ const Eigen::Matrix<double, kCoefficients, kCoefficients>& hermiteInverse() {
   return inverse;
 }
 
-// Row vector F with F · δ = p^(r)(s_end) for the Hermite interpolant of δ (s_end = 0 or 1).
-Eigen::Matrix<double, 1, kCoefficients> derivativeFunctional(int r, bool atOne) {
-  Eigen::Matrix<double, 1, kCoefficients> e = Eigen::Matrix<double, 1, kCoefficients>::Zero();
-  for (int c = r; c < kCoefficients; ++c) e(c) = atOne ? fallingFactorial(c, r) : (c == r ? fallingFactorial(r, r) : 0.0);
-  return e * hermiteInverse();
-}
 
 
 
@@ -97,9 +91,8 @@ WaypointSpline::WaypointSpline(const Eigen::VectorXd& times, const Eigen::Matrix
   const Eigen::MatrixXd endD = endConditions(endDerivatives, n, "endDerivatives");
   times_.assign(times.data(), times.data() + times.size());
 
-  std::vector<double> h(m), hbar(m + 1, 1.0);  // steps; mean neighbouring step at interior knots
+  std::vector<double> h(m);  // steps
   for (int i = 0; i < m; ++i) h[i] = times(i + 1) - times(i);
-  for (int j = 1; j < m; ++j) hbar[j] = 0.5 * (h[j - 1] + h[j]);
 
   // knotDerivatives[j](joint, k) = q^(k)(t_j), k = 0 … 4.
   std::vector<Eigen::MatrixXd> knotDerivatives(m + 1, Eigen::MatrixXd::Zero(n, kEndValues));
@@ -108,46 +101,33 @@ WaypointSpline::WaypointSpline(const Eigen::VectorXd& times, const Eigen::Matrix
   knotDerivatives[m].rightCols(kHermiteOrder) = endD;
 
   if (m > 1) {
-    // Unknown x_{j,k} = h̄_j^k q^(k)(t_j), interior knot j = 1 … m − 1, k = 1 … 4, at index 4(j−1) + k − 1.
-    // Equation (j, r), r = 5 … 8, at index 4(j−1) + r − 5, scaled by h̄_j^r:
-    //   (h̄_j/h_{j−1})^r F1_r · δ_{j−1} − (h̄_j/h_j)^r F0_r · δ_j = 0,
-    // where δ_i = (h_i^k q^(k)(t_i), h_i^k q^(k)(t_{i+1}))_{k=0…4} and F1_r, F0_r give the r-th
-    // s-derivative of the Hermite piece at s = 1, s = 0; q^(r)(t) = h^(−r) p^(r)(s).
-    const int unknowns = kHermiteOrder * (m - 1);
+    // The inside knots' derivatives 1 … 4, from the same interpolant in B-spline form: degree 9
+    // on the times as clamped knots (each inside one simple: C^8 there), its m + 9 control
+    // points fixed by the m + 1 positions and the 4 derivatives at each end. B-splines keep
+    // this system well conditioned however uneven the times are (de Boor); equations in the
+    // knot derivatives themselves, scaled by (h̄/h)^8, lost every digit where one interval was
+    // a thousand times shorter than the next (a ramp came back 2,000 rad off).
+    const int controls = m + kDegree;
+    const std::vector<double> inside(times.data() + 1, times.data() + m);
+    const BSpline basis(kDegree, BSpline::clampedKnots(kDegree, times(0), times(m), inside), Eigen::MatrixXd::Zero(1, controls));
     std::vector<Eigen::Triplet<double>> entries;
-    entries.reserve(static_cast<size_t>(unknowns) * 3 * kHermiteOrder);
-    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(unknowns, n);
-
-    // Adds α · q^(k)(t_l) to equation `row`: an unknown, or a known value moved to the right-hand side.
-    auto addTerm = [&](int row, int l, int k, double alpha) {
-      if (k == 0 || l == 0 || l == m) {
-        rhs.row(row) -= alpha * knotDerivatives[l].col(k).transpose();
-      } else {
-        entries.emplace_back(row, kHermiteOrder * (l - 1) + k - 1, alpha / std::pow(hbar[l], k));
-      }
+    entries.reserve(static_cast<std::size_t>(controls) * kCoefficients);
+    Eigen::MatrixXd rhs(controls, n);
+    int row = 0;
+    // q^(k)(t) = value: one row over the control points that are nonzero at t, times step^k
+    // (the end piece's length: the basis' k-th derivatives there grow as its inverse).
+    const auto condition = [&](double t, int k, const Eigen::VectorXd& value, double step) {
+      double ders[BSpline::kMaxDegree + 1][BSpline::kMaxDegree + 1];
+      const int span = basis.spanAndBasis(t, k, ders);
+      const double scale = std::pow(step, k);
+      for (int j = 0; j <= kDegree; ++j)
+        if (ders[k][j] != 0) entries.emplace_back(row, span - kDegree + j, scale * ders[k][j]);
+      rhs.row(row++) = scale * value.transpose();
     };
-    // Adds α · F · δ_piece (F a row over the 10 end values of the piece).
-    auto addPiece = [&](int row, int piece, const Eigen::Matrix<double, 1, kCoefficients>& f, double alpha) {
-      for (int k = 0; k < kEndValues; ++k) {
-        const double hk = std::pow(h[piece], k);
-        addTerm(row, piece, k, alpha * f(k) * hk);
-        addTerm(row, piece + 1, k, alpha * f(kEndValues + k) * hk);
-      }
-    };
-
-    std::array<Eigen::Matrix<double, 1, kCoefficients>, kDegree> atZero, atOne;
-    for (int r = kEndValues; r < kDegree; ++r) {
-      atZero[r] = derivativeFunctional(r, false);
-      atOne[r] = derivativeFunctional(r, true);
-    }
-    for (int j = 1; j < m; ++j)
-      for (int r = kEndValues; r < kDegree; ++r) {
-        const int row = kHermiteOrder * (j - 1) + r - kEndValues;
-        addPiece(row, j - 1, atOne[r], std::pow(hbar[j] / h[j - 1], r));
-        addPiece(row, j, atZero[r], -std::pow(hbar[j] / h[j], r));
-      }
-
-    Eigen::SparseMatrix<double> system(unknowns, unknowns);
+    for (int k = 0; k < kEndValues; ++k) condition(times(0), k, knotDerivatives[0].col(k), h[0]);
+    for (int j = 1; j < m; ++j) condition(times(j), 0, knotDerivatives[j].col(0), 1);
+    for (int k = 0; k < kEndValues; ++k) condition(times(m), k, knotDerivatives[m].col(k), h[m - 1]);
+    Eigen::SparseMatrix<double> system(controls, controls);
     system.setFromTriplets(entries.begin(), entries.end());
     system.makeCompressed();
     Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
@@ -159,9 +139,12 @@ WaypointSpline::WaypointSpline(const Eigen::VectorXd& times, const Eigen::Matrix
     }
     Eigen::MatrixXd x = lu.solve(rhs);
     x += lu.solve(rhs - system * x);  // one step of iterative refinement
-    for (int j = 1; j < m; ++j)
-      for (int k = 1; k <= kHermiteOrder; ++k)
-        knotDerivatives[j].col(k) = x.row(kHermiteOrder * (j - 1) + k - 1).transpose() / std::pow(hbar[j], k);
+    const BSpline interpolant(kDegree, basis.knots(), x.transpose());
+    Eigen::MatrixXd at(n, kEndValues);
+    for (int j = 1; j < m; ++j) {
+      interpolant.derivativesInto(times(j), kHermiteOrder, at);
+      knotDerivatives[j].rightCols(kHermiteOrder) = at.rightCols(kHermiteOrder);
+    }
   }
 
   // Each piece, expanded at both of its ends: a = H δ in s, and ã = H δ̃ in σ = 1 − s, where

@@ -139,6 +139,28 @@ TEST(WaypointSpline, ReproducesAGlobalDegree9PolynomialGivenItsEndDerivatives) {
   for (int k = 0; k <= 9; ++k) EXPECT_LE(worst(k), k <= 4 ? 1e-10 : 1e-9 * std::pow(10.0, k - 5)) << "k " << k;
 }
 
+// Two times a thousand (to a million) times closer than the others (a log's stray stamp; a
+// table with one short step): a ramp, which the spline space holds, comes back to 1e-8 (measured
+// 1e-11 … 9e-9 of its values, speed and acceleration). Solved for the knot derivatives directly,
+// with equations scaled by (h̄/h)^8, it came back 2,000 rad off at a gap of 0.002 s.
+TEST(WaypointSpline, UnevenTimesKeepARamp) {
+  for (double gap : {1e-1, 1e-2, 2e-3, 1e-4, 1e-6}) {
+    SCOPED_TRACE(gap);
+    Eigen::VectorXd times(5);
+    times << 0, 1 - gap, 1, 2, 3;
+    Eigen::MatrixXd positions(1, 5), slope = Eigen::MatrixXd::Constant(1, 1, 2.0);
+    for (int j = 0; j < 5; ++j) positions(0, j) = 1 + 2 * times(j);
+    const WaypointSpline spline(times, positions, slope, slope);
+    double worst = 0;
+    for (int i = 0; i <= 3000; ++i) {
+      const double t = times(4) * i / 3000.0;
+      const Eigen::MatrixXd d = spline.derivatives(t, 2);
+      worst = std::max({worst, std::abs(d(0, 0) - (1 + 2 * t)) / 7, std::abs(d(0, 1) - 2) / 2, std::abs(d(0, 2)) / 2});
+    }
+    EXPECT_LE(worst, 1e-7);
+  }
+}
+
 TEST_F(WaypointFixture, FiniteDifferencesOfEachDerivativeGiveTheNext) {
   const WaypointSpline spline(times, positions);
   const Eigen::VectorXd scale = peaks([&](double t) { return spline.derivatives(t, 9); }, times(0), times(12), 9);
