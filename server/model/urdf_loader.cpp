@@ -577,6 +577,8 @@ engine::Model loadUrdf(const std::string& urdfText, const LoadOptions& options) 
   if (specJoint.empty() && options.chain)
     failOption({"chain"}, "chain: no joint between " + inQuotes(options.chain->root) + " and " + inQuotes(options.chain->tip) +
                               " moves (each is fixed, locked, or a mimic of a joint off the chain)");
+  if (specJoint.empty() && !options.locked.empty())
+    failOption({"locked"}, "locked: no joint is left to move (each movable joint is locked, or a mimic of a locked one)");
   if (specJoint.empty()) fail("no movable joint: the URDF has only fixed or locked joints, or none");
 
   std::map<std::string, std::vector<const XmlJoint*>> childJoints;  // link -> joints below it

@@ -577,6 +577,13 @@ TEST(SubChains, BadChainsAndLocksNameTheirField) {
   expectLoadErrorAt({{"chain", arm}, {"locked", {{"left_j9", 0}}}}, "/locked/left_j9", "no joint named 'left_j9'");
   expectLoadErrorAt({{"chain", arm}, {"locked", {{"left_tool_joint", 0}}}}, "/locked/left_tool_joint", "is fixed");
   expectLoadErrorAt({{"chain", {{"root", "torso"}, {"tipp", "left_link_7"}}}}, "/chain/tipp", "did you mean \"tip\"");
+  try {  // every joint locked: the locks are at fault, not the model
+    document(stateRequest(test::randomChainUrdf(2, 1), Eigen::MatrixXd::Zero(2, kStateOrders), {{"locked", {{"j1", 0}, {"j2", 0.1}}}}));
+    ADD_FAILURE() << "expected an error at /locked";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.field, "/locked") << e.what();
+    EXPECT_NE(std::string(e.what()).find("no joint is left to move"), std::string::npos) << e.what();
+  }
 }
 
 // ---------------------------------------------------------------------------------------
