@@ -46,6 +46,9 @@ class RecordingErrorChecker {
 
  private:
   double recorded(double e) const {
+    // A trial step that overflowed has no error estimate (NaN), which odeint's controller, testing
+    // e > 1, would accept: it is rejected as far too large, and the step shrinks.
+    if (!std::isfinite(e)) e = 1e10;
     record_->last = e;
     if (!(e <= 1)) ++record_->rejected;
     return e;
@@ -185,7 +188,16 @@ SimulatedMotion::SimulatedMotion(const engine::Model& model, const SimulationSpe
   Stepper stepper{odeint::controlled_runge_kutta<odeint::runge_kutta_dopri5<State>, RecordingErrorChecker>(
       RecordingErrorChecker(spec.tolerance, &record))};
   const double end = spec.duration;
-  stepper.initialize(x0, 0.0, std::min(end, 1e-3));
+  // The first step, 1 ms, or shorter where the initial state moves fast: a hundredth of a
+  // radian (or metre) by its speed, then by its acceleration (a first trial step that moves a
+  // joint by 1e7 rad can be accepted by the relative error test and overflow in the next).
+  double firstStep = std::min(end, 1e-3);
+  for (int c = 0; c < n; ++c) {
+    const double speed = std::abs(x0[n + c]), acceleration = p >= 2 ? std::abs(x0[2 * n + c]) : 0.0;
+    if (speed > 0) firstStep = std::min(firstStep, 1e-2 / speed);
+    if (acceleration > 0) firstStep = std::min(firstStep, std::sqrt(2e-2 / acceleration));
+  }
+  stepper.initialize(x0, 0.0, firstStep);
 
   State scratch(x0.size());
   const auto checkLimits = [&](double before, double after, const State& x) {

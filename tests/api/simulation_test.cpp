@@ -189,6 +189,23 @@ TEST(SimulationRequest, ABlowUpSaysWhenAndWhichJoint) {
   }
 }
 
+// A joint at 1e10 rad/s moves 1e7 rad in the old fixed first step of 1 ms, which the relative
+// error test accepted and the next step overflowed: "blew up at t = 0.001 s". The first step now
+// follows the initial speed, and the failure is the real one, the step budget, near the start.
+TEST(SimulationRequest, AFastStartIsNotABlowUpOfTheFirstStep) {
+  const json request = {{"model", "planar_2r"}, {"gravity", {0, 0, 0}},
+                        {"trajectory", {{"type", "simulation"}, {"order", 1}, {"duration", 0.01},
+                                        {"initial", {{"q", {0.3, 1.2}}, {"qd", {1e10, 0}}}}, {"samples", 3}}}};
+  try {
+    run(request);
+    FAIL() << "no error";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.code, "simulation_failed");
+    EXPECT_EQ(std::string(e.what()).find("blew up"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("steps"), std::string::npos) << e.what();
+  }
+}
+
 // Explicit times may lie within rounding outside [0, duration]: before the start is the start.
 TEST(SimulationRequest, TimesWithinRoundingOfTheStartAreTheInitialState) {
   json request = simulation(1, {{"q", kStart["q"]}, {"qd", kStart["qd"]}}, "generalized_force", {{"constant", {0, 0, 0, 0, 0}}});
