@@ -561,6 +561,8 @@ std::shared_ptr<const trajectory::Trajectory> readLaw(const json& value, const s
 // The keys of a simulation's law, by order: d^(p−1)τ/dt^(p−1).
 constexpr const char* kLawKeys[] = {"generalized_force", "generalized_force_rate", "generalized_force_rate2"};
 
+constexpr double kEnergyResidualWarned = 1e-2;  // of the energy scale
+
 SampledTrajectory readSimulation(const json& t, const std::string& ptr, const engine::Model& model,
                                  const TrajectoryLimits& limits, int derivatives) {
   expectKeys(t, ptr, {"type", "order", "duration", "samples", "at", "initial", "generalized_force", "generalized_force_rate",
@@ -637,6 +639,15 @@ SampledTrajectory readSimulation(const json& t, const std::string& ptr, const en
   const auto vector = [](const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); };
   if (p >= 2) out.simulation["initial_generalized_force"] = vector(report.initialForce[0]);
   if (p >= 3) out.simulation["initial_generalized_force_rate"] = vector(report.initialForce[1]);
+  // Energy in = energy gained, to the tolerance: a residual of a percent of the energies is a
+  // motion the integration no longer follows (an order-3 run near a singular mass matrix).
+  if (report.energyResidual > kEnergyResidualWarned * report.energyScale) {
+    json warning = {{"kind", "energy_not_conserved"}, {"residual", report.energyResidual}, {"scale", report.energyScale}};
+    warning["message"] = "the work of the forces and the energy gained differ by " + json(report.energyResidual).dump() +
+                         " J of " + json(report.energyScale).dump() +
+                         " J: the integration has drifted from the motion; tighten \"tolerance\", or take a lower order";
+    out.warnings = json::array({std::move(warning)});
+  }
   return out;
 }
 

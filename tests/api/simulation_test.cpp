@@ -206,6 +206,24 @@ TEST(SimulationRequest, AFastStartIsNotABlowUpOfTheFirstStep) {
   }
 }
 
+// The free planar 2R for 100 s at order 3 and a loose tolerance drifts: the energy gained and
+// the work done (none) differ by 0.95 J of 8.7 J, which is said; order 1 keeps it to 3e-4.
+TEST(SimulationRequest, ADriftingIntegrationIsWarnedOf) {
+  const auto warned = [](int order) {
+    json initial = {{"q", {0.3, 1.2}}, {"qd", {0.5, -1.0}}};
+    if (order >= 2) initial["qdd"] = {23.021125564773143, -36.44437083782816};
+    if (order >= 3) initial["qddd"] = {10.45248477134501, -79.23013702702826};
+    json t = {{"type", "simulation"}, {"order", order}, {"duration", 100}, {"initial", initial}, {"tolerance", 1e-6}, {"samples", 101}};
+    if (order == 3) t["generalized_force_rate2"] = {{"constant", {0, 0}}};
+    const json response = run({{"model", "planar_2r"}, {"trajectory", t}, {"orders", {0}}});
+    for (const json& w : response["warnings"])
+      if (w["kind"] == "energy_not_conserved") return true;
+    return false;
+  };
+  EXPECT_TRUE(warned(3));
+  EXPECT_FALSE(warned(1));
+}
+
 // Explicit times may lie within rounding outside [0, duration]: before the start is the start.
 TEST(SimulationRequest, TimesWithinRoundingOfTheStartAreTheInitialState) {
   json request = simulation(1, {{"q", kStart["q"]}, {"qd", kStart["qd"]}}, "generalized_force", {{"constant", {0, 0, 0, 0, 0}}});
