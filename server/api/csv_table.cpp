@@ -50,7 +50,7 @@ std::vector<std::string> cellsOf(const std::string& line, char separator) {
     } else if (c == '"' && cell.find_first_not_of(" \t") == std::string::npos) {
       cell.clear();
       quoted = wasQuoted = true;
-    } else if (separator == ' ' ? (c == ' ' || c == '\t') : c == separator) {
+    } else if (separator == ' ' ? (c == ' ' || c == '\t' || c == '\r') : c == separator) {  // a CRLF line's CR too
       if (separator == ' ' && cell.empty() && !wasQuoted) continue;  // a run of spaces is one separator
       finish();
     } else if (!(wasQuoted && (c == ' ' || c == '\t' || c == '\r'))) {

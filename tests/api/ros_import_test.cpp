@@ -599,6 +599,11 @@ TEST(CsvRequest, QuotedCellsHoldTheSeparatorAndSpreadsheetsDecimalCommasAreRead)
   for (int i = 0; i < 10; ++i) headerless += std::to_string(i) + ",5;0;0," + std::to_string(i) + "5;0;0;0\n";
   const json bare = run(request({{"type", "samples"}, {"csv", headerless}, {"smoothing", 1.0}, {"at", {1.25}}}, {"q"}));
   EXPECT_NEAR(bare["q"][0][1].get<double>(), 0.125, 1e-9);  // q = 0.1 t: times as given
+  // Spaces between cells (UR's RTDE), CRLF line ends after a trailing space: no extra cell.
+  std::string spaced = "time joint_2 \r\n";
+  for (int i = 0; i < 10; ++i) spaced += std::to_string(i) + "  0." + std::to_string(i) + " \r\n";
+  const json rtde = run(request({{"type", "samples"}, {"csv", spaced}, {"smoothing", 1.0}, {"at", {2.5}}}, {"q"}));
+  EXPECT_NEAR(rtde["q"][0][1].get<double>(), 0.25, 1e-9);
 }
 
 TEST(CsvRequest, AColumnNamedTwiceAndHexadecimalCellsAreRefused) {
