@@ -262,7 +262,8 @@ void readMappedCsv(const CsvTable& table, const json& t, const std::string& ptr,
   times = readTimes(units.time * sinceFirst, field, 2, static_cast<int>(table.rows.rows()) + 1);
   timeOffset = units.time * first;
   const double meanInterval = times(times.size() - 1) / static_cast<double>(times.size() - 1);
-  if (!units.timeGiven && meanInterval >= 1 && times.size() >= 20)  // a logger's rows, not a few waypoints
+  // a logger's rows, not a few waypoints; or rows 10 s or more apart, which an arm's waypoints seldom are (20 ms read as 20 s)
+  if (!units.timeGiven && ((meanInterval >= 1 && times.size() >= 20) || meanInterval >= 10))
     warnings.push_back({{"kind", "time_unit_assumed"},
                         {"message", "the CSV's times are read as seconds, its rows " + json(meanInterval).dump() +
                                         " s apart on average; if they are in ms, us or ns, give \"units\": {\"time\": …}"}});

@@ -565,6 +565,10 @@ TEST(CsvRequest, RostopicsCsvWithTextColumnsAndNanosecondStampsSinceTheEpoch) {
   for (int i = 0; i < 10; ++i) few += std::to_string(i) + "," + json(0.1 * i * (9 - i)).dump() + "\n";
   const json waypoints = run(request({{"type", "samples"}, {"csv", few}, {"smoothing", 1.0}}, {"q"}));
   EXPECT_EQ(warningOf(waypoints, "time_unit_assumed"), nullptr);
+  // but 10 rows 20 "s" apart are a short log in ms: warned of however few
+  std::string short20 = "time,joint_1\n";
+  for (int i = 0; i < 10; ++i) short20 += std::to_string(20 * i) + "," + json(0.1 * i * (9 - i)).dump() + "\n";
+  EXPECT_NE(warningOf(run(request({{"type", "samples"}, {"csv", short20}, {"smoothing", 1.0}}, {"q"})), "time_unit_assumed"), nullptr);
   // a header alone, or one row, is a 422 (a header alone crashed the reader once)
   for (const std::string csv : {"time,joint_1\n", "time,joint_1\n0,0\n"}) {
     EXPECT_TRUE(test::refusedAt([&] { run(request({{"type", "samples"}, {"csv", csv}})); }, "/trajectory/csv")) << csv;
