@@ -63,6 +63,10 @@ struct LimitEntry {
   // The ratio |value| / limit that SLSQP holds: 1 − margin, or up to 1 + feasibility where a value no
   // move changes (a held end, a via point's position) is that close to the limit already.
   double imposed = 1 - kLimitMargin;
+  // The highest derivative of q its value depends on: q, q̇, Q (q̈), dQ/dt (q⃛).
+  int highestDerivative() const {
+    return source == Source::kPosition ? 0 : source == Source::kSpeed ? 1 : source == Source::kForce ? 2 : 3;
+  }
   // The limit's value as reported: q itself, and the bound it nears, for a position.
   LimitValue reported(double time, double value) const {
     if (source != Source::kPosition) return {kind, joint, time, value, limit};
@@ -552,7 +556,7 @@ class Problem {
   static bool heldAt(const Point& p, const LimitEntry& e) {
     using Source = LimitEntry::Source;
     const Eigen::Index first = e.source == Source::kSpeed ? 1 : 0;
-    const Eigen::Index last = e.source == Source::kPosition ? 0 : e.source == Source::kSpeed ? 1 : e.source == Source::kForce ? 2 : 3;
+    const Eigen::Index last = e.highestDerivative();
     if (last >= p.phi.rows()) return false;
     return p.phi.middleRows(first, last - first + 1).cwiseAbs().maxCoeff() <= 1e-12;
   }
@@ -571,8 +575,7 @@ class Problem {
     for (std::size_t e = 0; e < limits_.size(); ++e) {
       LimitEntry& entry = limits_[e];
       using Source = LimitEntry::Source;
-      const int held = entry.source == Source::kPosition ? 0 : entry.source == Source::kSpeed ? 1 : entry.source == Source::kForce ? 2 : 3;
-      if (spec_.hold < held) continue;
+      if (spec_.hold < entry.highestDerivative()) continue;
       const std::size_t kept = entry.source == Source::kPosition ? times.size() : 2;  // a via point keeps its position only
       for (std::size_t i = 0; i < kept; ++i) {
         const double ratio = std::abs(values(e, i)) / entry.limit;
@@ -759,7 +762,8 @@ OptimizedMotion optimizeMotion(const engine::Model& model, const Trajectory& bas
       const double middle = (inside + outside) / 2;
       (problem.withinLimits(problem.limitPeaks(from + middle * towards)) ? inside : outside) = middle;
     }
-    if (inside > 0) consider(from + inside * towards, problem.integral(*problem.motion(from + inside * towards)), true);
+    const Eigen::VectorXd repaired = from + inside * towards;
+    if (inside > 0) consider(repaired, problem.integral(*problem.motion(repaired)), true);
   }
   if (kept.size() > 0) z = kept;
   OptimizedMotion out;
