@@ -6,11 +6,12 @@ pkg_check_modules(OROCOS_KDL REQUIRED IMPORTED_TARGET orocos-kdl)
 # usable pkg-config file on Debian, so it is linked by name).
 add_library(appell_test_support
   support/robots.cpp
+  support/scratch.cpp
   support/kdl_reference.cpp)
 target_include_directories(appell_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(appell_test_support PRIVATE APPELL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(appell_test_support PUBLIC appell_engine appell_reference
-  PRIVATE PkgConfig::OROCOS_KDL kdl_parser urdfdom_model console_bridge)
+  PRIVATE GTest::gtest PkgConfig::OROCOS_KDL kdl_parser urdfdom_model console_bridge)
 
 # appell_test(NAME source... LIBS lib...): one GoogleTest executable, its tests registered with ctest.
 function(appell_test name)

@@ -17,6 +17,7 @@
 #include "api/model_document.hpp"
 #include "support/bundled_catalog.hpp"
 #include "support/robots.hpp"
+#include "support/scratch.hpp"
 
 namespace appell {
 namespace {
@@ -41,7 +42,7 @@ CliRun run(const std::string& arguments) {
 }
 
 std::string writeFile(const std::string& text, const std::string& stem) {
-  const std::string path = ::testing::TempDir() + stem + "-" + std::to_string(::getpid());
+  const std::string path = (test::scratchDirectory() / stem).string();
   std::ofstream(path) << text;
   return path;
 }
@@ -88,7 +89,7 @@ TEST(Cli, TheModelDocumentOfAUrdfFile) {
   EXPECT_EQ(json::parse(other.out), json::parse(r.out));
   std::string xacroText = test::sixAxisArmUrdf();
   xacroText.replace(xacroText.find("name=\"joint_1\""), 14, "name=\"${prefix}joint_1\"");
-  const CliRun xacro = run("model " + writeFile(xacroText, "arm.urdf.xacro"));
+  const CliRun xacro = run("model " + writeFile(xacroText, "xacro-text"));
   EXPECT_EQ(xacro.status, 2);
   EXPECT_NE(xacro.out.find("this is xacro"), std::string::npos) << xacro.out;
   EXPECT_NE(xacro.out.find("line "), std::string::npos) << xacro.out;
@@ -97,7 +98,7 @@ TEST(Cli, TheModelDocumentOfAUrdfFile) {
 // A request beside its robot names it as a user does ("model": "arm.urdf"), run from anywhere;
 // a file found in neither place says where it was looked for.
 TEST(Cli, ARelativeUrdfPathIsFoundBesideTheRequest) {
-  const std::filesystem::path folder = std::filesystem::path(::testing::TempDir()) / ("beside-" + std::to_string(::getpid()));
+  const std::filesystem::path folder = test::scratchDirectory() / "beside";
   std::filesystem::create_directories(folder);
   std::ofstream(folder / "arm.urdf") << test::sixAxisArmUrdf();
   json req = request();
@@ -243,7 +244,7 @@ std::string readFile(const std::string& path) {
 
 // The static report of the seed's experiment: snapshots, SVG plots, summary and the warning.
 TEST(Cli, ReportOfTheSeedsExperiment) {
-  const std::string out = ::testing::TempDir() + "report-" + std::to_string(::getpid());
+  const std::string out = (test::scratchDirectory() / "report").string();
   const CliRun r = run("report --preset negrean2015 --frames 3 --out " + out);
   ASSERT_EQ(r.status, 0);
   const std::string html = readFile(out + "/index.html");

@@ -15,6 +15,7 @@
 #include "support/bundled_catalog.hpp"
 #include "support/checks.hpp"
 #include "support/robots.hpp"
+#include "support/scratch.hpp"
 
 namespace appell {
 namespace {
@@ -347,7 +348,7 @@ TEST(MotionDesignRequest, ADesignTooLargeForMemoryIs413BeforeItRuns) {
 
 // The CLI: a designed move on standard output, exit 2 and the field for bad input.
 TEST(MotionDesignRequest, TheCliDesignsAndRefusesByExitStatus) {
-  const std::string dir = ::testing::TempDir();
+  const std::string dir = test::scratchDirectory().string();
   const auto runCli = [&](const json& request, std::string& out) {
     const std::string in = dir + "/design_request.json", output = dir + "/design_response.json";
     std::ofstream(in) << request.dump();

@@ -13,6 +13,7 @@
 #include <sys/wait.h>
 
 #include "support/live_server.hpp"
+#include "support/scratch.hpp"
 
 namespace appell {
 namespace {
@@ -161,7 +162,7 @@ TEST(Fuzz, MutatedRequestsThroughJsonlGetOneAnswerPerLine) {
     lines.push_back(line);
     input += line + "\n";
   }
-  const std::string path = ::testing::TempDir() + "fuzz-" + std::to_string(::getpid()) + ".jsonl";
+  const std::string path = (test::scratchDirectory() / "fuzz.jsonl").string();
   std::ofstream(path, std::ios::binary) << input;
   FILE* pipe = popen((std::string(APPELL_BINARY) + " energy --jsonl --jobs 2 " + path + " 2>/dev/null").c_str(), "r");
   ASSERT_NE(pipe, nullptr);

@@ -15,6 +15,7 @@
 
 #include "support/live_server.hpp"
 #include "support/serve_process.hpp"
+#include "support/scratch.hpp"
 
 namespace appell {
 namespace {
@@ -63,7 +64,7 @@ TEST(Deploy, NginxInFrontOfTwoInstancesSharesTheLoadAndHoldsSlowClients) {
   }
 
   // The committed config, its three ports replaced, run in the foreground from a scratch prefix.
-  const fs::path prefix = fs::temp_directory_path() / ("appell_nginx_" + std::to_string(::getpid()));
+  const fs::path prefix = test::scratchDirectory() / "nginx";
   fs::create_directories(prefix / "logs");
   const int front = freePort();
   std::string config = readFile(fs::path(APPELL_SOURCE_DIR) / "deploy/nginx.conf");

@@ -40,6 +40,7 @@
 #include "support/live_server.hpp"
 #include "support/robots.hpp"
 #include "support/serve_process.hpp"
+#include "support/scratch.hpp"
 
 // After Eigen (through the api headers): httplib.h includes <resolv.h>, whose `_res` macro
 // breaks Eigen's headers.
@@ -519,7 +520,7 @@ TEST(HttpEndpoints, InlineUrdfsAreParsedOnce) {
 
 TEST(HttpEndpoints, EnergyEqualsTheCli) {
   const json request = pendulumRequest(9);
-  const std::string path = ::testing::TempDir() + "http-cli-request-" + std::to_string(::getpid()) + ".json";
+  const std::string path = (test::scratchDirectory() / "http-cli-request.json").string();
   std::ofstream(path) << request.dump();
   const std::string command = std::string(APPELL_BINARY) + " energy " + path + " 2>/dev/null";
   FILE* pipe = popen(command.c_str(), "r");
@@ -705,8 +706,7 @@ std::string urdfWithMesh(const std::string& uri) {
 // mesh outside the bundled models is a 422 naming the mesh, whether the file exists or not.
 TEST(HttpEndpoints, RenderOpensNoMeshOutsideTheModels) {
   // A real mesh outside the models directory, which the server process can read.
-  const std::filesystem::path outside = std::filesystem::temp_directory_path() /
-                                        ("appell_http_outside_" + std::to_string(::getpid()) + ".stl");
+  const std::filesystem::path outside = test::scratchDirectory() / "appell_http_outside.stl";
   std::filesystem::copy_file(APPELL_SOURCE_DIR "/models/fanuc_lrmate200ic5h/meshes/link_1.stl", outside,
                              std::filesystem::copy_options::overwrite_existing);
   std::string escaped = "file://" + outside.string();
@@ -1403,7 +1403,7 @@ TEST(HttpTransport, CorsOnlyWhenAsked) {
 
 TEST(HttpTransport, StaticFilesWithModuleTypesAndNoWayOut) {
   namespace fs = std::filesystem;
-  const fs::path root = fs::path(::testing::TempDir()) / ("appell-http-" + std::to_string(::getpid()));
+  const fs::path root = test::scratchDirectory() / "static-files";
   const fs::path web = root / "web";
   fs::create_directories(web / "js");
   fs::create_directories(web / "css");

@@ -10,6 +10,7 @@
 #include "model/mass_properties.hpp"
 #include "model/urdf_loader.hpp"
 #include "support/checks.hpp"
+#include "support/scratch.hpp"
 
 namespace appell {
 namespace {
@@ -72,7 +73,7 @@ TEST(FanucModel, InertialsAreThoseOfTheMeshes) {
 }
 
 TEST(FanucModel, GeneratorReproducesTheCommittedFiles) {
-  const std::string out = ::testing::TempDir() + "fanuc-" + std::to_string(::getpid());
+  const std::string out = (test::scratchDirectory() / "fanuc").string();
   model::writeFanucModel(out);
   EXPECT_EQ(readFile(out + "/fanuc_lrmate200ic5h.urdf"), readFile(kDirectory + "/fanuc_lrmate200ic5h.urdf"))
       << "run build/appell_make_models models";

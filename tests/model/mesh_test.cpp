@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "support/robots.hpp"
+#include "support/scratch.hpp"
 
 namespace appell::model {
 namespace {
@@ -358,9 +359,7 @@ std::string meshErrorOf(const std::string& path) {
 class MeshFiles : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("appell_mesh_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = test::scratchDirectory() / ::testing::UnitTest::GetInstance()->current_test_info()->name();
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -958,7 +957,7 @@ namespace {
 // An OBJ of two quads in two .mtl materials comes back as two coloured parts; the quads
 // without materials, and an STL, as one part without a colour.
 TEST(MeshParts, OneColouredPartPerMaterial) {
-  const fs::path dir = fs::temp_directory_path() / ("appell_parts_" + std::to_string(::getpid()));
+  const fs::path dir = test::scratchDirectory() / "parts";
   fs::create_directories(dir);
   std::ofstream(dir / "two.mtl") << "newmtl red\nKd 0.8 0.1 0.1\nd 1\nnewmtl glass\nKd 0.2 0.4 0.9\nd 0.5\n";
   const std::string vertices = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n";

@@ -1,6 +1,7 @@
 // URDF -> Model: document order, frames at q = 0, fixed-joint merging, limits and the
 // errors a URDF can earn. Robots are written inline (MuJoCo style).
 #include "model/urdf_loader.hpp"
+#include "support/scratch.hpp"
 
 #include <console_bridge/console.h>
 #include <gtest/gtest.h>
@@ -730,8 +731,7 @@ TEST(UrdfLoaderErrors, ConcurrentLoadsKeepTheirOwnMessages) {
 class UrdfFileTest : public testing::Test {
  protected:
   void SetUp() override {
-    directory_ = std::filesystem::temp_directory_path() /
-                 ("appell_urdf_loader_test_" + std::to_string(::getpid()));
+    directory_ = test::scratchDirectory() / "urdf_loader";
     std::filesystem::create_directories(directory_);
   }
   void TearDown() override { std::filesystem::remove_all(directory_); }

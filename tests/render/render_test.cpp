@@ -40,6 +40,7 @@
 #include "render/png.hpp"
 #include "render/scene.hpp"
 #include "support/robots.hpp"
+#include "support/scratch.hpp"
 
 namespace appell {
 namespace {
@@ -60,7 +61,7 @@ render::Renderer& renderer() {
 }
 
 fs::path outputDir() {
-  const fs::path dir = fs::path(::testing::TempDir()) / ("appell_render_" + std::to_string(::getpid()));
+  const fs::path dir = test::scratchDirectory();
   fs::create_directories(dir);
   return dir;
 }

@@ -1,5 +1,7 @@
 #include "support/robots.hpp"
 
+#include "support/scratch.hpp"
+
 #include <unistd.h>
 
 #include <array>
@@ -399,8 +401,7 @@ RosPackageTree writeRosPackageTree(const std::string& stem) {
   namespace fs = std::filesystem;
   static std::atomic<unsigned> counter{0};
   RosPackageTree tree;
-  tree.root = (fs::temp_directory_path() / ("appell_" + stem + "_" + std::to_string(::getpid()) + "_" +
-                                           std::to_string(counter++))).string();
+  tree.root = (scratchDirectory() / (stem + "_" + std::to_string(counter++))).string();
   tree.workspace = tree.root + "/ws/src";
   const fs::path fixture = fs::path(APPELL_SOURCE_DIR) / "tests/fixtures/demo_robot";
   const fs::path package = fs::path(tree.workspace) / "vendor_robots" / "demo_description";
@@ -415,9 +416,7 @@ RosPackageTree writeRosPackageTree(const std::string& stem) {
 
 std::string writeTempUrdf(const std::string& urdfText, const std::string& stem) {
   static std::atomic<unsigned> counter{0};
-  const auto path = std::filesystem::temp_directory_path() /
-                    ("appell_" + stem + "_" + std::to_string(::getpid()) + "_" +
-                     std::to_string(counter++) + ".urdf");
+  const auto path = scratchDirectory() / (stem + "_" + std::to_string(counter++) + ".urdf");
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out << urdfText;
   out.close();

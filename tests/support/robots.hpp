@@ -51,7 +51,7 @@ std::string mimicChainUrdf(bool mimic);
 std::string humanoidUrdf();
 
 // A ROS workspace as users have it (tests/fixtures/demo_robot, arm.dae a tetrahedron with
-// corners 0 and 0.1 m along x, y, z), under a fresh temp folder `root`:
+// corners 0 and 0.1 m along x, y, z), under a fresh folder `root` in scratchDirectory():
 //   root/ws/src/vendor_robots/demo_description/{package.xml, meshes/arm.dae, meshes/base.stl}
 //   root/elsewhere/demo.urdf: base_link (base.stl, material "steel" 0.2 0.3 0.8) and "arm" (arm.dae,
 //   orange in the DAE) on revolute "shoulder", with gazebo and transmission tags, meshes by package://.
@@ -61,8 +61,8 @@ struct RosPackageTree {
 };
 RosPackageTree writeRosPackageTree(const std::string& stem);
 
-// Writes URDF text to a fresh file under the system temp directory (the name contains
-// `stem` and the process id) and returns its path; for loadUrdfFile and CLI tests.
+// Writes URDF text to a fresh file in scratchDirectory() (the name contains `stem`) and
+// returns its path; for loadUrdfFile and CLI tests.
 // Throws std::runtime_error if the file cannot be written.
 std::string writeTempUrdf(const std::string& urdfText, const std::string& stem);
 
