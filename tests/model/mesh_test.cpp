@@ -10,6 +10,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cctype>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -481,6 +482,18 @@ class MeshFiles : public ::testing::Test {
 };
 
 TEST_F(MeshFiles, AsciiStlLoadsToTheBox) { expectFileBox(loadMesh(write("box.stl", asciiStl())), kTol); }
+
+// An ASCII STL in capitals, as some CAD exporters write it (assimp alone refuses it), and a
+// binary one whose header starts with "SOLID": both the box.
+TEST_F(MeshFiles, StlInCapitalsLoadsToTheBox) {
+  std::string capitals = "  " + asciiStl();
+  std::transform(capitals.begin(), capitals.end(), capitals.begin(), [](unsigned char c) { return std::toupper(c); });
+  ASSERT_EQ(capitals.find("solid"), std::string::npos);
+  expectFileBox(loadMesh(write("capitals.stl", capitals)), kTol);
+  std::string binary = binaryStl();
+  binary.replace(0, 5, "SOLID");
+  expectFileBox(loadMesh(write("capital_header.stl", binary)), kTol);
+}
 
 TEST_F(MeshFiles, BinaryStlLoadsToTheBox) {
   const std::string bytes = binaryStl();

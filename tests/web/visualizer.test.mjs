@@ -3,7 +3,7 @@
 // API calls.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { readFileSync, mkdtempSync, cpSync, copyFileSync, rmSync } from 'node:fs';
+import { readFileSync, writeFileSync, mkdtempSync, cpSync, copyFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { liveServerAndBrowser, openPage, idle, postEnergy, PNG, REPO } from './harness.mjs';
@@ -343,6 +343,34 @@ test('a URDF opened with its mesh folder is drawn in its colours and computes as
 
 // A gripper's second finger mirrors the first (URDF <mimic>): it has no coordinate, so no
 // slider, but its row in the joints table says whom it follows and shows where it is.
+// The same folder with its base mesh as an ASCII STL in capitals ("SOLID … FACET NORMAL …"),
+// as some CAD exporters write it: drawn with all its triangles, as the server reads it.
+test('an ASCII STL written in capitals is drawn whole', async () => {
+  const { page, problems } = await openPage(live.browser.context, live.server.url);
+  await idle(page);
+  const { dir } = writeRobotFolder();
+  const stl = path.join(dir, 'demo_description/meshes/base.stl');
+  const binary = readFileSync(stl);
+  const triangles = binary.readUInt32LE(80);
+  let text = 'SOLID BASE\n';
+  for (let t = 0; t < triangles; ++t) {
+    const at = 84 + 50 * t, f = (k) => binary.readFloatLE(at + 4 * k).toExponential(7).toUpperCase();
+    text += ` FACET NORMAL ${f(0)} ${f(1)} ${f(2)}\n  OUTER LOOP\n`;
+    for (let v = 1; v <= 3; ++v) text += `   VERTEX ${f(3 * v)} ${f(3 * v + 1)} ${f(3 * v + 2)}\n`;
+    text += '  ENDLOOP\n ENDFACET\n';
+  }
+  writeFileSync(stl, text + 'ENDSOLID BASE\n');
+  await page.setInputFiles('#urdf-folder', dir);
+  await page.waitForFunction(() => window.appell.state.model?.name === 'demo (your file)');
+  await idle(page);
+  const drawn = await page.evaluate(() => ({ missing: window.appell.missingMeshes(), vertices: window.appell.verticesOf('base_link') }));
+  assert.deepEqual(drawn.missing, []);
+  assert.equal(drawn.vertices, 3 * triangles);
+  assert.deepEqual(problems, []);
+  rmSync(dir, { recursive: true, force: true });
+  await page.close();
+});
+
 test('the joints table lists a mimic joint with its rule and its position', async () => {
   const { page, problems } = await openPage(live.browser.context, live.server.url);
   await idle(page);

@@ -898,6 +898,11 @@ window.appell = {
     view.links.get(link)?.traverse((o) => (n += o.isMesh && !o.name.startsWith('inertia:') ? 1 : 0));
     return n;
   },
+  verticesOf: (link) => {
+    let n = 0;
+    view.links.get(link)?.traverse((o) => (n += o.isMesh && !o.name.startsWith('inertia:') ? o.geometry.attributes.position.count : 0));
+    return n;
+  },
   // the last Compute's durations (ms) from sending its request: to the response read and
   // decoded (responseMs), to every plot drawn (plotsMs), to the next frame painted (paintMs);
   // count: how many Computes were measured

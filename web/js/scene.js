@@ -31,6 +31,18 @@ function standardMaterial(rgba) {
   });
 }
 
+// An STL file's contents for three's reader; an ASCII STL written in capitals ("SOLID",
+// "FACET NORMAL", as some CAD exporters write it) in lower case, as the server reads it:
+// the reader takes a file for ASCII only when it starts with a lower-case "solid". A binary
+// STL is 84 + 50·n bytes, n its count at byte 80, whatever its header says.
+async function stlData(file) {
+  const bytes = new Uint8Array(await file.arrayBuffer());
+  const binary = bytes.length >= 84 && 84 + 50 * new DataView(bytes.buffer).getUint32(80, true) === bytes.length;
+  const head = new TextDecoder().decode(bytes.subarray(0, 84)).trimStart();
+  if (binary || head.startsWith('solid') || head.slice(0, 5).toLowerCase() !== 'solid') return bytes.buffer;
+  return new TextDecoder().decode(bytes).toLowerCase();
+}
+
 // The given file a mesh URI names: the one whose path ends in most of the URI's path
 // (package://NAME/meshes/a.dae matches …/NAME/meshes/a.dae, then meshes/a.dae, then a.dae).
 // Names that differ in case only (part.STL for part.stl, as Windows tools write them) match
@@ -363,7 +375,7 @@ export class ArmView {
     try {
       let object;
       if (extension === 'stl') {
-        object = new THREE.Mesh(await new STLLoader().loadAsync(url));
+        object = new THREE.Mesh(new STLLoader().parse(await stlData(found.file)));
       } else if (extension === 'dae') {
         object = (await new ColladaLoader().loadAsync(url)).scene;
         object.quaternion.identity(); // coordinates as authored, as the server reads them (its <up_axis> ignored)
