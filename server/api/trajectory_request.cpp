@@ -321,7 +321,14 @@ SampledTrajectory readSamples(const json& t, const std::string& ptr, const engin
       values.resize(dof, times.size());
       for (int u = 0; u < dof; ++u)
         values.row(u) = (types[u] == engine::JointType::kRevolute ? units.angle : 1.0) * csvFiniteColumn(table, u + 1, timesField).transpose();
-
+      if (!table.header.empty()) {  // a header that names no joint: say how its columns were taken
+        const std::vector<std::string> names = engine::coordinateNames(model);
+        std::string pairs;
+        for (int u = 0; u < dof; ++u) pairs += (u ? ", " : "") + table.header[u + 1] + " as " + names[u];
+        warnings.push_back({{"kind", "columns_by_position"},
+                            {"message", "the CSV's header names no joint of the model, so its columns are read in the model's order: " +
+                                            table.header[0] + " as the time, " + pairs}});
+      }
     }
   } else if (t.contains("joint_states") || t.contains("yaml")) {
     json messages;

@@ -569,6 +569,14 @@ TEST(CsvRequest, RostopicsCsvWithTextColumnsAndNanosecondStampsSinceTheEpoch) {
   std::string short20 = "time,joint_1\n";
   for (int i = 0; i < 10; ++i) short20 += std::to_string(20 * i) + "," + json(0.1 * i * (9 - i)).dump() + "\n";
   EXPECT_NE(warningOf(run(request({{"type", "samples"}, {"csv", short20}, {"smoothing", 1.0}}, {"q"})), "time_unit_assumed"), nullptr);
+  // a header that names no joint: read in the model's order, and said so
+  std::string unnamed = "t,q1,q2,q3,q4,q5\n";
+  for (int i = 0; i < 10; ++i) unnamed += json(0.1 * i).dump() + "," + json(0.01 * i).dump() + ",0,0,0,0\n";
+  const json byPosition = run(request({{"type", "samples"}, {"csv", unnamed}, {"smoothing", 1.0}}, {"q"}));
+  ASSERT_NE(warningOf(byPosition, "columns_by_position"), nullptr);
+  EXPECT_NE((*warningOf(byPosition, "columns_by_position"))["message"].get<std::string>().find("t as the time, q1 as joint_1, q2 as joint_2"),
+            std::string::npos);
+  EXPECT_EQ(warningOf(s10, "columns_by_position"), nullptr);
   // a header alone, or one row, is a 422 (a header alone crashed the reader once)
   for (const std::string csv : {"time,joint_1\n", "time,joint_1\n0,0\n"}) {
     EXPECT_TRUE(test::refusedAt([&] { run(request({{"type", "samples"}, {"csv", csv}})); }, "/trajectory/csv")) << csv;
