@@ -442,8 +442,10 @@ TriangleMesh sphereMesh(double radius, int rings, int segments) {
 std::string resolveMeshUri(const std::string& given, const std::string& urdfDirectory,
                            const std::vector<std::string>& searchPath, MeshAccess access) {
   if (given.empty()) throw MeshError("mesh URI is empty");
-  // $(find NAME)/path, roslaunch's and xacro's name for the package's folder, is package://NAME/path
+  // $(find NAME)/path, roslaunch's and xacro's name for the package's folder, is package://NAME/path,
+  // and so is file://$(find NAME)/path (a URDF written for xacro, as moveit_resources' panda.urdf)
   std::string uri = given;
+  if (uri.rfind("file://$(find ", 0) == 0) uri.erase(0, std::string("file://").size());
   if (const std::string find = "$(find "; uri.rfind(find, 0) == 0)
     if (const auto close = uri.find(')'); close != std::string::npos && close + 1 < uri.size() && uri[close + 1] == '/')
       uri = "package://" + uri.substr(find.size(), close - find.size()) + uri.substr(close + 1);

@@ -640,9 +640,14 @@ TEST_F(MeshFiles, ResolvesPackageFileAndRelativeUris) {
   EXPECT_EQ(resolveMeshUri("package://my_robot/meshes/base.stl", urdfDir, {nowhere, overlay}), inOverlay);
   // ... and finally the rest of the URI beside the URDF.
   EXPECT_EQ(resolveMeshUri("package://other_robot/meshes/fallback.stl", urdfDir, {overlay}), fallback);
-  // $(find my_robot)/…, as moveit_resources' panda.urdf names its meshes, is package://my_robot/…
-  EXPECT_EQ(resolveMeshUri("$(find my_robot)/meshes/base.stl", urdfDir, {}), inPackage);
-  EXPECT_EQ(resolveMeshUri("$(find my_robot)/meshes/base.stl", urdfDir, {nowhere, overlay}), inOverlay);
+  // $(find my_robot)/… and file://$(find my_robot)/…, as versions of moveit_resources' panda.urdf
+  // name their meshes, are package://my_robot/…, over HTTP too
+  for (const std::string prefix : {"", "file://"}) {
+    EXPECT_EQ(resolveMeshUri(prefix + "$(find my_robot)/meshes/base.stl", urdfDir, {}), inPackage);
+    EXPECT_EQ(resolveMeshUri(prefix + "$(find my_robot)/meshes/base.stl", urdfDir, {nowhere, overlay}), inOverlay);
+    EXPECT_EQ(resolveMeshUri(prefix + "$(find my_robot)/meshes/base.stl", "", {overlay}, MeshAccess::kInsideSearchPath),
+              fs::weakly_canonical(inOverlay).string());
+  }
 
   // file://, percent-escapes decoded.
   std::string escaped = "file://" + absolute;
