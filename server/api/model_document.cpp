@@ -56,12 +56,12 @@ json modelWarnings(const engine::Model& model) {
   }
   // A joint whose links (and those beyond) have no mass moves nothing: descriptions without
   // <inertial> (ROS-Industrial's support packages, a gripper's fingers) give zeros, said here.
-  std::vector<double> subtreeMass(model.nq, 0.0);
+  std::vector<bool> subtreeMovesNothing(model.nq, true);
   for (int i = model.nq - 1; i >= 0; --i) {  // parent[i] < i
-    subtreeMass[i] += model.body[i].mass;
-    if (model.parent[i] >= 0) subtreeMass[model.parent[i]] += subtreeMass[i];
+    subtreeMovesNothing[i] = subtreeMovesNothing[i] && engine::movesNothing(model.body[i]);
+    if (model.parent[i] >= 0 && !subtreeMovesNothing[i]) subtreeMovesNothing[model.parent[i]] = false;
   }
-  if (model.nq > 0 && engine::movingMass(model) == 0) {
+  if (model.nq > 0 && engine::movesNothing(model)) {
     out.push_back({{"kind", "no_mass"},
                    {"message", "no link the joints move has mass (the description has no <inertial>, or none beyond the "
                                "base): every energy, force and mass-matrix entry is 0; use a description with the "
@@ -69,7 +69,7 @@ json modelWarnings(const engine::Model& model) {
     return out;
   }
   for (int i = 0; i < model.nq; ++i)
-    if (subtreeMass[i] == 0)
+    if (subtreeMovesNothing[i])
       out.push_back({{"kind", "joint_moves_no_mass"},
                      {"joint", model.jointNames[i]},
                      {"message", "joint " + model.jointNames[i] + " moves no mass (" + model.bodyNames[i] +

@@ -106,7 +106,9 @@ void attachPayload(engine::Model& model, const json& payload, bool strictInertia
     local.inertia << i(0), i(3), i(4), i(3), i(1), i(5), i(4), i(5), i(2);
   }
   const std::string linkName = frame != nullptr ? frame->name : model.bodyNames[body];
-  if (const std::string problem = engine::inertiaNotPhysical(local.inertia, 0); !problem.empty()) {
+  // a point mass (no inertia, or zeros) is a payload as users give one: not warned of
+  if (const std::string problem = local.inertia.isZero(0.0) ? "" : engine::inertiaNotPhysical(local.inertia, local.mass);
+      !problem.empty()) {
     if (strictInertia) invalidValue(ptr + "/inertia", problem + " (strict_inertia)");
     model.warnings.push_back({"inertia_not_physical", linkName, "the payload on link '" + linkName + "': " + problem +
                               "; computed as given", engine::principalMoments(local.inertia)});

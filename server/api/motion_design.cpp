@@ -97,7 +97,7 @@ SampledTrajectory optimizedTrajectory(const SampledTrajectory& trajectory, const
                                       const std::function<bool()>& clientGone) {
   const OptimizeRequest& request = trajectory.optimize.value();
   const std::string ptr = "/trajectory/optimize";
-  if (engine::movingMass(model) == 0)
+  if (engine::movesNothing(model))
     invalidValue(ptr + "/objective", "the robot has no mass (its description has no <inertial>): every move's " +
                                          request.objective + " is 0, and there is nothing to minimise; use a description "
                                          "with its dynamics, or give a payload");

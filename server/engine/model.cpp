@@ -1,6 +1,8 @@
 // Model construction: topological sort, validation, twists and pseudo-inertias (MATH.md §1, §4).
 #include "engine/model.hpp"
 
+#include <algorithm>
+
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <sstream>
@@ -127,13 +129,14 @@ Matrix4 pseudoInertia(const MassProperties& body) {
   return j;
 }
 
-// Inverse of eq. (9): m = J₃₃, c = J[0:3,3]/m, Σ_C = Σ − m c cᵀ, I_C = tr(Σ_C) 𝟙 − Σ_C.
+// Inverse of eq. (9): m = J₃₃, c = J[0:3,3]/m, Σ_C = Σ − m c cᵀ, I_C = tr(Σ_C) 𝟙 − Σ_C. Without
+// mass (a rotor's inertia on a massless link) c is 0 and I_C = tr(Σ) 𝟙 − Σ: J is linear in what
+// it holds, so that is the limit m → 0 of a body of that inertia.
 MassProperties massProperties(const Matrix4& pseudoInertia) {
   MassProperties body;
   const double m = pseudoInertia(3, 3);
-  if (m == 0) return body;
   body.mass = m;
-  body.com = pseudoInertia.topRightCorner<3, 1>() / m;
+  if (m != 0) body.com = pseudoInertia.topRightCorner<3, 1>() / m;
   const Matrix3 secondMoment =
       pseudoInertia.topLeftCorner<3, 3>() - m * body.com * body.com.transpose();
   body.inertia = secondMoment.trace() * Matrix3::Identity() - secondMoment;
@@ -232,10 +235,10 @@ std::string inertiaProblem(const Matrix3& inertia) {
   return "";
 }
 
-double movingMass(const Model& model) {
-  double total = 0;
-  for (const MassProperties& b : model.body) total += b.mass;
-  return total;
+bool movesNothing(const MassProperties& body) { return body.mass == 0 && body.inertia.isZero(0.0); }
+
+bool movesNothing(const Model& model) {
+  return std::all_of(model.body.begin(), model.body.end(), [](const MassProperties& b) { return movesNothing(b); });
 }
 
 std::string inertiaNotPhysical(const Matrix3& inertia, double mass) {
@@ -247,6 +250,7 @@ std::string inertiaNotPhysical(const Matrix3& inertia, double mass) {
     out << "inertia is zero with a mass of " << mass << " kg";
     return out.str();
   }
+  if (mass == 0 && moments(2) > 0) return "an inertia without mass (principal moments " + formatMoments(moments) + ")";
   return "";
 }
 

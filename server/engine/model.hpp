@@ -125,12 +125,14 @@ const Frame* findFrame(const Model& model, std::string_view name);
 std::string inertiaProblem(const Matrix3& inertia);
 
 // Why no rigid body of `mass` has `inertia` though it can be computed with, for a message: ""
-// if it can; else that its principal moments break the triangle inequality I1 + I2 >= I3 or
-// that it is zero with a mass > 0. Real descriptions carry such values (loaders warn of them).
+// if it can; else that its principal moments break the triangle inequality I1 + I2 >= I3, that
+// it is zero with a mass > 0, or non-zero with none (a rotor modelled as a massless link). Real descriptions carry such values (loaders warn of them).
 std::string inertiaNotPhysical(const Matrix3& inertia, double mass);
 
-// The mass of the moving bodies, kg (0: a description without <inertial>).
-double movingMass(const Model& model);
+// Whether a body has neither mass nor inertia, and whether no moving body has either (a
+// description without <inertial>).
+bool movesNothing(const MassProperties& body);
+bool movesNothing(const Model& model);
 
 // The principal moments of a symmetric inertia, ascending.
 Vector3 principalMoments(const Matrix3& inertia);

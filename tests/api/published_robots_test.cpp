@@ -325,6 +325,31 @@ TEST(ImperfectInertias, LinksWithoutMassAreSaidAndNoMassIsNothingToMinimise) {
   EXPECT_TRUE(test::refusedAt([&] { document(design); }, "/trajectory/optimize/objective"));
 }
 
+// A rotor modelled as a link of mass 0 with an inertia (as descriptions of motors' rotors and CAD
+// exports with their mass left at 0 give one), on a vertical axis: kept, as KDL and Pinocchio
+// keep it, and warned of. With I_zz = 1 at q̇ = 1, q̈ = 2, q⃛ = 3: E^(0) = ½ I q̇² = 0.5,
+// E^(1) = ½ I (q̈² + q̇⁴) = 2.5 (ẍ = α × x + ω × (ω × x) in the plane of the rotor), Q = I q̈ = 2
+// and dQ/dt = I q⃛ = 3; it used to be 0 throughout.
+TEST(ImperfectInertias, ARotorWithoutMassKeepsItsInertia) {
+  const std::string rotor = R"(<robot name="rotor"><link name="base"/>
+  <link name="rotor"><inertial><mass value="0"/><inertia ixx="0.5" iyy="0.5" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="spin" type="continuous"><parent link="base"/><child link="rotor"/><axis xyz="0 0 1"/></joint></robot>)";
+  Eigen::MatrixXd qk(1, kStateOrders);
+  qk << 0.3, 1, 2, 3, 4;
+  const json r = document(stateRequest(rotor, qk));
+  EXPECT_NEAR(r["energy"]["0"][0].get<double>(), 0.5, 1e-15);
+  EXPECT_NEAR(r["energy"]["1"][0].get<double>(), 2.5, 1e-14);
+  EXPECT_NEAR(r["generalized_force"]["0"][0][0].get<double>(), 2, 1e-14);
+  EXPECT_NEAR(r["generalized_force"]["1"][0][0].get<double>(), 3, 1e-14);
+  ASSERT_EQ(r["warnings"].size(), 1u) << r["warnings"];
+  EXPECT_EQ(r["warnings"][0]["kind"], "inertia_not_physical");
+  EXPECT_NE(r["warnings"][0]["message"].get<std::string>().find("an inertia without mass"), std::string::npos);
+  // the same as a link of a millionth of a gram: the same numbers, not a jump at mass 0
+  std::string light = rotor;
+  light.replace(light.find(R"(<mass value="0"/>)"), 17, R"(<mass value="1e-9"/>)");
+  EXPECT_NEAR(document(stateRequest(light, qk))["energy"]["1"][0].get<double>(), 2.5, 1e-12);
+}
+
 std::string armWithInertias(const std::string& first, const std::string& second) {
   return R"(<robot name="imperfect"><link name="base"/>
   <link name="upper"><inertial><mass value="2"/><origin xyz="0 0 0.1"/>)" + first + R"(</inertial></link>
