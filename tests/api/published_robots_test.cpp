@@ -344,6 +344,9 @@ TEST(ImperfectInertias, ARotorWithoutMassKeepsItsInertia) {
   ASSERT_EQ(r["warnings"].size(), 1u) << r["warnings"];
   EXPECT_EQ(r["warnings"][0]["kind"], "inertia_not_physical");
   EXPECT_NE(r["warnings"][0]["message"].get<std::string>().find("an inertia without mass"), std::string::npos);
+  // KDL keeps it too: its RNE gives the same torque
+  const test::KdlTorques kdl = test::kdlInverseDynamics(rotor, "base", "rotor", qk.col(0), qk.col(1), qk.col(2), {0, 0, -9.81});
+  EXPECT_NEAR(kdl.tau(0), 2, 1e-14);
   // the same as a link of a millionth of a gram: the same numbers, not a jump at mass 0
   std::string light = rotor;
   light.replace(light.find(R"(<mass value="0"/>)"), 17, R"(<mass value="1e-9"/>)");
