@@ -111,8 +111,10 @@ RenderRobot resolveRenderRobot(const json& request, const model::ModelCatalog& c
   }
   model::VisualSet visuals;
   try {
-    visuals = model::loadVisuals(request.at("urdf").get<std::string>(), "", catalog.meshSearchPath(), meshAccess, limits.maxTriangles,
-                                 limits.maxVisuals);
+    const bool served = meshAccess == model::MeshAccess::kInsideSearchPath;
+    visuals = model::loadVisuals(request.at("urdf").get<std::string>(), "",
+                                 served ? catalog.servedMeshSearchPath() : catalog.meshSearchPath(), meshAccess,
+                                 limits.maxTriangles, limits.maxVisuals);
   } catch (const model::MeshAccessError& e) {
     throw ApiError(422, "mesh_not_allowed", "/urdf", e.what());
   }

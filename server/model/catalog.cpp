@@ -15,6 +15,9 @@ namespace appell::model {
 ModelCatalog::ModelCatalog(const std::string& directory, const std::vector<std::string>& packagePath)
     : directory_(directory), meshSearchPath_(packageSearchPath(packagePath)) {
   meshSearchPath_.push_back(directory);
+  std::vector<std::string> served = packagePath;
+  served.push_back(directory);
+  servedMeshSearchPath_ = servedPackageSearchPath(served);
   const std::string listPath = directory + "/catalog.json";
   std::ifstream in(listPath);
   if (!in) throw ModelError(listPath + ": cannot read the model catalogue");
@@ -122,6 +125,23 @@ std::vector<std::string> packageSearchPath(const std::vector<std::string>& roots
         continue;
       }
       if (isPackage(path)) addOnce(path.parent_path());
+    }
+  }
+  return out;
+}
+
+std::vector<std::string> servedPackageSearchPath(const std::vector<std::string>& roots) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> out;
+  for (const std::string& root : roots) {
+    std::error_code ec;
+    const fs::path realRoot = fs::canonical(root, ec);
+    if (ec) continue;
+    for (const std::string& folder : packageSearchPath({root})) {
+      const fs::path real = fs::canonical(folder, ec);
+      if (ec || std::find(out.begin(), out.end(), folder) != out.end()) continue;
+      const auto [rootEnd, realEnd] = std::mismatch(realRoot.begin(), realRoot.end(), real.begin(), real.end());
+      if (rootEnd == realRoot.end()) out.push_back(folder);  // real lies in realRoot
     }
   }
   return out;

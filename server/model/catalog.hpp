@@ -46,14 +46,17 @@ class ModelCatalog {
   // A visual's mesh as GLB (converted once, when the catalogue is read); nullptr if unknown.
   const GlbFile* meshGlb(const std::string& id, const std::string& visualName) const;
   const std::string& directory() const { return directory_; }
-  // Where package:// URIs of requests may resolve: the package path's folders, then the models directory.
+  // Where package:// URIs resolve: the package path's folders, then the models directory.
   const std::vector<std::string>& meshSearchPath() const { return meshSearchPath_; }
+  // Where package:// URIs of requests may resolve: the same folders as far as they lie inside
+  // the package path's and the models directory's (servedPackageSearchPath).
+  const std::vector<std::string>& servedMeshSearchPath() const { return servedMeshSearchPath_; }
 
  private:
   void add(CatalogEntry entry, const std::string& urdfDirectory, const std::vector<std::string>& searchPath);
 
   std::string directory_;
-  std::vector<std::string> meshSearchPath_;
+  std::vector<std::string> meshSearchPath_, servedMeshSearchPath_;
   std::vector<CatalogEntry> entries_;
   std::map<std::string, std::shared_ptr<const engine::Model>> models_;
   std::map<std::string, VisualSet> visuals_;
@@ -67,6 +70,12 @@ class ModelCatalog {
 // COLCON_IGNORE, CATKIN_IGNORE or AMENT_IGNORE are skipped. Roots that do not exist are
 // skipped too.
 std::vector<std::string> packageSearchPath(const std::vector<std::string>& roots);
+
+// The folders of packageSearchPath(roots) that a server's requests may reach: those whose real
+// path (links resolved) lies inside their root's real path, so that a link in a root to a
+// folder elsewhere opens nothing there; a root that is a package is its own folder, its parent
+// not (MeshAccess::kInsideSearchPath opens a package that is a search folder itself).
+std::vector<std::string> servedPackageSearchPath(const std::vector<std::string>& roots);
 
 // The folders of the ROS_PACKAGE_PATH environment variable (colon-separated), or none.
 std::vector<std::string> rosPackagePath();

@@ -214,6 +214,12 @@ std::string resolveInsideSearchPath(const std::string& uri, const std::string& p
     if (ec) continue;
     std::vector<fs::path> folders = renamedPackageFolders(root, package);
     folders.insert(folders.begin(), root / package);
+    if (isRegularFile(root / "package.xml")) {  // a search folder that is the package itself
+      const auto& named = packagesByName(root.parent_path());
+      const auto it = named.find(package);
+      if (root.filename() == package || (it != named.end() && std::find(it->second.begin(), it->second.end(), root) != it->second.end()))
+        folders.push_back(root);
+    }
     for (const fs::path& folder : folders) {
       const fs::path candidate = (folder / relative).lexically_normal();
       if (!isInside(candidate, folder.lexically_normal()) || !fs::exists(candidate, ec)) continue;

@@ -874,6 +874,37 @@ TEST(PackagePath, FindsPackagesByTheirNameThroughLinksAndNotInIgnoredFolders) {
   fs::remove_all(tree.root);
 }
 
+// What a server's requests may open (servedPackageSearchPath with MeshAccess::kInsideSearchPath):
+// the packages inside the folders its command line names. A folder linked in from elsewhere
+// lends none of its files, package or not; a package named on its own serves itself, not the
+// folders beside it.
+TEST(PackagePath, AServerOpensNothingThroughALinkOutOfItsFolders) {
+  const test::RosPackageTree tree = test::writeRosPackageTree("served");
+  std::ifstream in(tree.urdfPath);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const fs::path workspace = tree.workspace, elsewhere = fs::path(tree.root) / "git";
+  const auto servedErrors = [&](const std::vector<std::string>& roots) {
+    try {
+      return loadVisuals(text, "", servedPackageSearchPath(roots), MeshAccess::kInsideSearchPath).errors.size();
+    } catch (const MeshAccessError&) {
+      return std::size_t{100};  // refused
+    }
+  };
+  EXPECT_EQ(servedErrors({tree.workspace}), 0u);
+  // the package named on its own: it serves itself; a file in a folder beside it is no package of its
+  const fs::path package = workspace / "vendor_robots" / "demo_description";
+  EXPECT_EQ(servedErrors({package.string()}), 0u);
+  EXPECT_EQ(servedPackageSearchPath({package.string()}), std::vector<std::string>{package.string()});
+  // the packages' folder moved out and linked back in: the CLI follows the link, a server opens nothing through it
+  fs::create_directories(elsewhere);
+  fs::rename(workspace / "vendor_robots", elsewhere / "vendor_robots");
+  fs::create_directory_symlink(elsewhere, workspace / "linked");
+  EXPECT_TRUE(loadVisuals(text, "", packageSearchPath({tree.workspace})).errors.empty());
+  EXPECT_EQ(servedPackageSearchPath({tree.workspace}), std::vector<std::string>{tree.workspace});
+  EXPECT_EQ(servedErrors({tree.workspace}), 2u);  // both meshes: no such file in the served packages
+  fs::remove_all(tree.root);
+}
+
 // A mesh that is not there: its link, if it has mass, drawn as its inertia's box (sides
 // √(6 (I_b + I_c − I_a) / m)) at its <inertial> origin in the mesh's colour; links drawn keep
 // their geometry; with every mesh read, nothing is added; with no visual, every link with mass.
