@@ -151,6 +151,35 @@ std::optional<Reply> headerProblem(const Request& req) {
   return std::nullopt;
 }
 
+// The page's modules from npm, their URL folder and theirs under node_modules/
+// (staticRequestProblem says which of their files are served); the recording importer's
+// (js/recording.js) load when a .mcap file is opened.
+constexpr std::pair<const char*, const char*> kVendor[] = {
+    {"/vendor/three/", "three/"},
+    {"/vendor/uplot/", "uplot/dist/"},
+    {"/vendor/cbor-x/", "cbor-x/"},
+    {"/vendor/@mcap/core/", "@mcap/core/dist/esm/"},
+    {"/vendor/@foxglove/crc/", "@foxglove/crc/dist/esm/src/"},
+    {"/vendor/heap-js/", "heap-js/dist/"},
+    {"/vendor/fzstd/", "fzstd/esm/"},
+    {"/vendor/@foxglove/rosmsg/", "@foxglove/rosmsg/dist/"},
+    {"/vendor/@foxglove/rosmsg2-serialization/", "@foxglove/rosmsg2-serialization/dist/"},
+    {"/vendor/@foxglove/cdr/", "@foxglove/cdr/dist/"},
+    {"/vendor/lz4js/", "lz4js/"}};
+
+// Whether the file a page path names lies outside the web folder once symbolic links are
+// resolved (a link in it to a file elsewhere): such a file is not served.
+bool linksOutOfWebFolder(const std::string& webDirectory, const std::string& path) {
+  namespace fs = std::filesystem;
+  std::string file = webDirectory + (path == "/" ? "/index.html" : path);
+  for (const auto& [mount, folder] : kVendor)
+    if (path.rfind(mount, 0) == 0) file = webDirectory + "/node_modules/" + folder + path.substr(std::string_view(mount).size());
+  std::error_code ec;
+  const fs::path real = fs::canonical(file, ec), root = fs::canonical(webDirectory, ec);
+  if (real.empty() || root.empty()) return false;  // no such file: httplib's 404
+  return std::mismatch(root.begin(), root.end(), real.begin(), real.end()).first != root.end();
+}
+
 std::optional<Reply> staticRequestProblem(const Request& req) {
   const std::string& path = req.path;
   if (path.find('\0') != std::string::npos) return errorReply(400, "invalid_path", "the path holds a NUL byte");
@@ -401,7 +430,10 @@ struct Server::Impl {
       return Handled::Handled;
     }
     if (!api && (req.method == "GET" || req.method == "HEAD")) {
-      if (const std::optional<Reply> problem = staticRequestProblem(req)) {
+      std::optional<Reply> problem = staticRequestProblem(req);
+      if (!problem && linksOutOfWebFolder(options.webDirectory, req.path))
+        problem = errorReply(404, "not_found", "no file " + req.path);
+      if (problem) {
         const_cast<Request&>(req).ranges.clear();  // else httplib would cut the error document into the ranges
         apply(*problem, res);
         return Handled::Handled;
@@ -467,20 +499,6 @@ struct Server::Impl {
     if (!options.webDirectory.empty() && std::filesystem::is_directory(options.webDirectory, ec))
     {
       web = server.set_mount_point("/", options.webDirectory, {{"Cache-Control", "no-cache"}});
-      // The page's modules (staticRequestProblem says which of their files are served).
-      // The page's modules from npm; the recording importer's (js/recording.js) load when a .mcap file is opened.
-      static const std::pair<const char*, const char*> kVendor[] = {
-          {"/vendor/three/", "three/"},
-          {"/vendor/uplot/", "uplot/dist/"},
-          {"/vendor/cbor-x/", "cbor-x/"},
-          {"/vendor/@mcap/core/", "@mcap/core/dist/esm/"},
-          {"/vendor/@foxglove/crc/", "@foxglove/crc/dist/esm/src/"},
-          {"/vendor/heap-js/", "heap-js/dist/"},
-          {"/vendor/fzstd/", "fzstd/esm/"},
-          {"/vendor/@foxglove/rosmsg/", "@foxglove/rosmsg/dist/"},
-          {"/vendor/@foxglove/rosmsg2-serialization/", "@foxglove/rosmsg2-serialization/dist/"},
-          {"/vendor/@foxglove/cdr/", "@foxglove/cdr/dist/"},
-          {"/vendor/lz4js/", "lz4js/"}};
       for (const auto& [mount, folder] : kVendor)
         server.set_mount_point(mount, options.webDirectory + "/node_modules/" + folder, {{"Cache-Control", "no-cache"}});
     }

@@ -1416,6 +1416,13 @@ TEST(HttpTransport, StaticFilesWithModuleTypesAndNoWayOut) {
   for (const char* name : {"package.json", "package-lock.json", ".env", "js/.hidden.js", "notes.txt", "node_modules/three/package.json"})
     std::ofstream(web / name) << "NOT-FOR-CLIENTS";
   std::ofstream(root / "secret.txt") << "TOP-SECRET-CONTENT";
+  // links in web/ to a file and a folder elsewhere; one to a file inside is served
+  fs::create_directories(root / "elsewhere");
+  std::ofstream(root / "elsewhere" / "x.js") << "TOP-SECRET-CONTENT";
+  fs::create_symlink(root / "secret.txt", web / "js" / "linked.js");
+  fs::create_directory_symlink(root / "elsewhere", web / "js" / "linked");
+  fs::create_directory_symlink(root / "elsewhere", web / "node_modules" / "three" / "build" / "linked");
+  fs::create_symlink(web / "js" / "lib.js", web / "js" / "alias.js");
 
   http::ServerOptions options = testOptions();
   options.webDirectory = web.string();
@@ -1452,7 +1459,9 @@ TEST(HttpTransport, StaticFilesWithModuleTypesAndNoWayOut) {
   ASSERT_TRUE(one);
   EXPECT_EQ(one->status, 206);
   EXPECT_EQ(one->body, "<!doctype");
-  for (const char* escape : {"/../secret.txt", "/js/../../secret.txt", "/%2e%2e/secret.txt", "/..%2fsecret.txt", "/js/%2E%2E/%2E%2E/secret.txt"}) {
+  check("/js/alias.js", "text/javascript", "export const y = 2;");
+  for (const char* escape : {"/../secret.txt", "/js/../../secret.txt", "/%2e%2e/secret.txt", "/..%2fsecret.txt", "/js/%2E%2E/%2E%2E/secret.txt",
+                             "/js/linked.js", "/js/linked/x.js", "/vendor/three/build/linked/x.js"}) {
     const auto r = c->Get(escape);
     ASSERT_TRUE(r) << escape;
     EXPECT_EQ(r->status, 404) << escape;
