@@ -7,6 +7,7 @@
 #include "api/csv_table.hpp"
 
 #include "api/json_fields.hpp"
+#include "api/trajectory_request.hpp"
 #include "engine/evaluator.hpp"
 
 namespace appell::api {
@@ -79,6 +80,7 @@ Eigen::MatrixXd readMeasured(const json& m, const std::string& ptr, const Trajec
     series.col(1) = readVector(required(m, ptr, "values"), ptr + "/values", static_cast<int>(times.size()), "one per time");
   }
   if (series.rows() < 3) invalidValue(ptr, "expected at least 3 measured samples");
+  readTimes(series.col(0), member(m, ptr, "csv") ? ptr + "/csv" : ptr + "/times", 3, limits.maxSamples);
   return series;
 }
 

@@ -14,6 +14,18 @@
 #include "trajectory/spline.hpp"
 
 namespace appell::api {
+
+Eigen::VectorXd readTimes(const Eigen::VectorXd& times, const std::string& ptr, int minimum, int maximum) {
+  if (times.size() < minimum || times.size() > maximum)
+    invalidValue(ptr, "expected " + std::to_string(minimum) + ".." + std::to_string(maximum) + " times, got " +
+                          std::to_string(times.size()));
+  for (Eigen::Index i = 1; i < times.size(); ++i)
+    if (!(times(i) > times(i - 1)))
+      invalidValue(ptr + "/" + std::to_string(i), "times must increase strictly: " + json(times(i)).dump() + " s follows " +
+                                                     json(times(i - 1)).dump() + " s");
+  return times;
+}
+
 namespace {
 
 constexpr int kMaxStateOrder = 7;  // q7: what energy order 6 reads
@@ -77,18 +89,6 @@ SampledTrajectory sampled(std::string type, std::shared_ptr<const trajectory::Tr
   SampledTrajectory out{std::move(type), std::move(motion), {}, std::move(sampling), std::nullopt, nullptr, nullptr, std::nullopt, nullptr, nullptr};
   out.time = timesOver(out.sampling, out.motion->startTime(), out.motion->endTime());
   return out;
-}
-
-// Strictly increasing times, `minimum`..`maximum` of them.
-Eigen::VectorXd readTimes(const Eigen::VectorXd& times, const std::string& ptr, int minimum, int maximum) {
-  if (times.size() < minimum || times.size() > maximum)
-    invalidValue(ptr, "expected " + std::to_string(minimum) + ".." + std::to_string(maximum) + " times, got " +
-                          std::to_string(times.size()));
-  for (Eigen::Index i = 1; i < times.size(); ++i)
-    if (!(times(i) > times(i - 1)))
-      invalidValue(ptr + "/" + std::to_string(i), "times must increase strictly: " + json(times(i)).dump() + " s follows " +
-                                                     json(times(i - 1)).dump() + " s");
-  return times;
 }
 
 // An array of per-time joint vectors -> dof × count.

@@ -57,6 +57,10 @@ struct SampledTrajectory {
 // JSON keys of q^(k): q, qd, qdd, qddd, qdddd, then q5, q6, …
 std::string derivativeKey(int k);
 
+// `times` when they increase strictly and are `minimum`..`maximum` of them; else a 422 at `ptr`
+// (at the first time that does not increase, `ptr/i`).
+Eigen::VectorXd readTimes(const Eigen::VectorXd& times, const std::string& ptr, int minimum, int maximum);
+
 // Reads request["trajectory"] for `model` (its coordinates). Throws ApiError naming the field
 // (unknown keys included). With request["tune_duration"] a polynomial's duration may be
 // left out: tuning chooses it. A simulation is run here, keeping `derivatives` derivatives of

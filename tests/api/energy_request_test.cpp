@@ -214,7 +214,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadRequest{"GravityOverflow", [](json& r) { r["gravity"] = {0, 0, -1e308}; }, 422, "non_finite_result", "/gravity"},
         BadRequest{"SensorPointOverflow", [](json& r) { r["sensor"] = {{"link", "arm"}, {"point", {1e308, 0, 0}}, {"axis", {1, 0, 0}}}; }, 422, "non_finite_result", "/sensor/point"},
         BadRequest{"MeasuredValuesOverflow", [](json& r) {
-          r["sensor"] = {{"link", "arm"}, {"point", {0, 0, 0}}, {"axis", {0, 0, 1}}, {"measured", {{"times", {0, 0, 0}}, {"values", {2e300, 1, 2}}}}};
+          r["trajectory"] = {{"type", "polynomial"}, {"degree", 5}, {"duration", 1.0}, {"start", {0}}, {"goal", {1}}, {"samples", 5}};
+          r["sensor"] = {{"link", "arm"}, {"point", {0, 0, 0}}, {"axis", {0, 0, 1}}, {"measured", {{"times", {0, 0.1, 0.2}}, {"values", {2e300, 1, 2}}}}};
         }, 422, "non_finite_result", "/sensor/measured"},
         BadRequest{"OutputsNotAnArray", [](json& r) { r["outputs"] = "energy"; }, 400, "invalid_field", "/outputs"},
         BadRequest{"OutputsAnObject", [](json& r) { r["outputs"] = {{"energy", true}}; }, 400, "invalid_field", "/outputs"},
@@ -237,6 +238,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadRequest{"UnknownSensorKey", [](json& r) { r["sensor"] = {{"link", "arm"}, {"point", {0, 0, 0}}, {"axis", {0, 0, 1}}, {"axes", 1}}; }, 400, "unknown_field", "/sensor/axes"},
         BadRequest{"UnknownMeasuredKey", [](json& r) { r["sensor"] = {{"link", "arm"}, {"point", {0, 0, 0}}, {"axis", {0, 0, 1}}, {"measured", {{"csv", "0,1\n1,2\n2,3\n"}, {"unit", "g"}}}}; }, 400, "unknown_field", "/sensor/measured/unit"},
         BadRequest{"MeasuredCsvTextInAColumnUsed", [](json& r) { r["sensor"] = {{"link", "arm"}, {"point", {0, 0, 0}}, {"axis", {0, 0, 1}}, {"measured", {{"csv", "t,frame,val\n0,a,1\n1,a,n/a\n2,a,3\n"}, {"columns", {{"time", "t"}, {"value", "val"}}}}}}; }, 422, "invalid_value", "/sensor/measured/csv"},
+        // unsorted measured times once gave a wrong best shift, silently
+        BadRequest{"MeasuredTimesNotIncreasing", [](json& r) { r["sensor"] = {{"link", "arm"}, {"point", {0, 0, 0}}, {"axis", {0, 0, 1}}, {"measured", {{"times", {0, 0.2, 0.1, 0.3}}, {"values", {1, 2, 3, 4}}}}}; }, 422, "invalid_value", "/sensor/measured/times/2"},
+        BadRequest{"MeasuredCsvTimesRepeated", [](json& r) { r["sensor"] = {{"link", "arm"}, {"point", {0, 0, 0}}, {"axis", {0, 0, 1}}, {"measured", {{"csv", "0,1\n0.1,2\n0.1,5\n0.2,3\n"}}}}; }, 422, "invalid_value", "/sensor/measured/csv/2"},
         BadRequest{"MeasuredCsvOfThreeColumns", [](json& r) { r["sensor"] = {{"link", "arm"}, {"point", {0, 0, 0}}, {"axis", {0, 0, 1}}, {"measured", {{"csv", "0,1\n1,2,5\n2,3\n"}}}}; }, 422, "invalid_value", "/sensor/measured/csv"},
         BadRequest{"UnknownTuningKey", [](json& r) { r["trajectory"] = polynomial(); r["tune_duration"] = {{"velocity", true}, {"speed", 2}}; }, 400, "unknown_field", "/tune_duration/speed"},
         BadRequest{"AtTimesGoingBack", [](json& r) { r["trajectory"] = polynomial(); r["trajectory"]["at"] = {0.1, 0.5, 0.3}; }, 422, "invalid_value", "/trajectory/at/2"},
