@@ -8,17 +8,30 @@
 #include <cstddef>
 #include <span>
 #include <string>
+#include <system_error>
 
 namespace appell::api {
 
 inline constexpr int kShortestDigits = 0;  // significant digits: the shortest text that reads back exactly
 inline constexpr std::size_t kMaxJsonNumberChars = 32;  // what writeJsonNumber may write, at most
 
+// The digits to write `value` with: `significantDigits`, unless rounding to them reaches
+// beyond the largest double (1.7976931348623157e308 to 1 digit is 2e308, which reads as
+// infinity): then the shortest text. Only |value| ≥ 1e308 can round so.
+inline int digitsWithinRange(double value, int significantDigits) {
+  if (significantDigits == kShortestDigits || !(std::abs(value) >= 1e308)) return significantDigits;
+  char buffer[kMaxJsonNumberChars];
+  const auto written = std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::general, significantDigits);
+  double rounded = 0;
+  return std::from_chars(buffer, written.ptr, rounded).ec == std::errc() ? significantDigits : kShortestDigits;
+}
+
 // Writes `value` as a JSON number at `at` and returns the end: with kShortestDigits the
 // shortest text that reads back to the same double, else rounded to `significantDigits`
-// (1..17). Like nlohmann::json's dump, the text always reads as a floating-point number
-// ("2.0", not "2") and a non-finite value is null.
+// (1..17; digitsWithinRange). Like nlohmann::json's dump, the text always reads as a
+// floating-point number ("2.0", not "2") and a non-finite value is null.
 inline char* writeJsonNumber(char* at, double value, int significantDigits = kShortestDigits) {
+  significantDigits = digitsWithinRange(value, significantDigits);
   if (!std::isfinite(value)) {
     for (char c : {'n', 'u', 'l', 'l'}) *at++ = c;
     return at;
@@ -45,6 +58,7 @@ inline void appendJsonNumber(std::string& out, double value, int significantDigi
 
 // The double that writeJsonNumber's text for `value` reads back as.
 inline double roundedJsonNumber(double value, int significantDigits) {
+  significantDigits = digitsWithinRange(value, significantDigits);
   if (significantDigits == kShortestDigits || !std::isfinite(value)) return value;
   char buffer[kMaxJsonNumberChars];
   const auto written = std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::general, significantDigits);

@@ -610,6 +610,11 @@ TEST(JsonText, NumbersReadAsDoublesWithTheDigitsAsked) {
   EXPECT_EQ(api::roundedJsonNumber(0.1 + 0.2, api::kShortestDigits), 0.1 + 0.2);
   for (double x : {0.1 + 0.2, std::nextafter(1.0, 2.0), 6.02214076e23, -4.9e-324, 1.7976931348623157e308})
     EXPECT_EQ(json::parse(spelled(x, api::kShortestDigits)).get<double>(), x) << x;
+  // rounding that would reach past the largest double (2e+308 reads as infinity) keeps every digit
+  EXPECT_EQ(spelled(1.7976931348623157e308, 1), "1.7976931348623157e+308");
+  EXPECT_EQ(spelled(-1.5e308, 1), "-1.5e+308");
+  EXPECT_EQ(spelled(1.2e308, 1), "1e+308");
+  EXPECT_EQ(api::roundedJsonNumber(1.7976931348623157e308, 2), 1.7976931348623157e308);
 }
 
 // A client that has gone stops the evaluation between blocks of samples.
