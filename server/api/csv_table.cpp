@@ -125,7 +125,12 @@ CsvTable readCsvTable(const std::string& text, const std::string& pointer, int c
         if (table.text[c].empty()) table.text[c] = cells[c], table.textRow[c] = rows;
       }
     if (!numeric && !flexible) invalidValue(pointer, at + "not a list of numbers");
-    if (columns <= 0 && rows == 0) columns = static_cast<int>(numbers.size());  // the first data line sets the count
+    if (columns <= 0 && rows == 0) {  // the first data line sets the count, which the header's must be
+      columns = static_cast<int>(numbers.size());
+      if (!table.header.empty() && table.header.size() != numbers.size())
+        invalidValue(pointer, at + "the header names " + std::to_string(table.header.size()) + " columns, this line holds " +
+                                  std::to_string(numbers.size()));
+    }
     if (static_cast<int>(numbers.size()) != columns)
       invalidValue(pointer, at + "expected " + std::to_string(columns) + " numbers (" + meaning + "), got " +
                                 std::to_string(numbers.size()));

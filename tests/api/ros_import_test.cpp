@@ -637,6 +637,15 @@ TEST(CsvRequest, AColumnNamedTwiceAndHexadecimalCellsAreRefused) {
   } catch (const api::ApiError& e) {
     EXPECT_NE(std::string(e.what()).find("holds \"0x10\", not a number"), std::string::npos) << e.what();
   }
+  // a first data line shorter than the header is named, with the header's count (it was the next line)
+  std::string shortFirst = "time,joint_1,joint_2\n0,0\n";
+  for (int i = 1; i < 5; ++i) shortFirst += std::to_string(i) + ",0.1,0.2\n";
+  try {
+    run(request({{"type", "samples"}, {"csv", shortFirst}}));
+    FAIL() << "no error";
+  } catch (const api::ApiError& e) {
+    EXPECT_NE(std::string(e.what()).find("line 2: the header names 3 columns, this line holds 2"), std::string::npos) << e.what();
+  }
 }
 
 TEST(JointTrajectoryRequest, SecondsGivenTwiceAndYamlsNanAreRefusedByTheirField) {
