@@ -6,6 +6,7 @@
 #include <condition_variable>
 #include <cstdlib>
 #include <deque>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <mutex>
@@ -236,7 +237,9 @@ int jsonlCommand(const std::vector<std::string>& args, const std::function<const
   std::ifstream file;
   if (source && *source != "-") {
     file.open(*source, std::ios::binary);
-    if (!file) return fail({400, "unreadable_request", "", "cannot read request file \"" + *source + "\""});
+    std::error_code ec;
+    if (!file || std::filesystem::is_directory(*source, ec))
+      return fail({400, "unreadable_request", "", "cannot read request file \"" + *source + "\" (missing, a folder, or unreadable)"});
   }
   std::istream& input = file.is_open() ? static_cast<std::istream&>(file) : std::cin;
   const int status = answerLines(input, std::cout, catalog(), jobs);

@@ -103,7 +103,7 @@ int modelCommand(int argc, char** argv) {
     std::error_code ec;
     if (catalog().find(id) == nullptr && (std::filesystem::is_regular_file(id, ec) || id.ends_with(".urdf"))) {
       std::ifstream in(id, std::ios::binary);
-      if (!in) return fail({400, "unreadable_request", "", "cannot read \"" + id + "\""});
+      if (!in || std::filesystem::is_directory(id, ec)) return fail({400, "unreadable_request", "", "cannot read \"" + id + "\""});
       const nlohmann::json request = {{"urdf", std::string(std::istreambuf_iterator<char>(in), {})}};
       std::cout << appell::api::urdfDocument(request).dump(2) << '\n';
       return 0;
@@ -148,7 +148,9 @@ int energyCommand(std::vector<std::string> args) {
     text.assign(std::istreambuf_iterator<char>(std::cin), {});
   } else {
     std::ifstream in(source, std::ios::binary);
-    if (!in) return fail({400, "unreadable_request", "", "cannot read request file \"" + source + "\""});
+    std::error_code ec;
+    if (!in || std::filesystem::is_directory(source, ec))
+      return fail({400, "unreadable_request", "", "cannot read request file \"" + source + "\" (missing, a folder, or unreadable)"});
     text.assign(std::istreambuf_iterator<char>(in), {});
   }
   try {

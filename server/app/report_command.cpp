@@ -95,7 +95,9 @@ int reportCommand(const std::vector<std::string>& args, const model::ModelCatalo
   std::vector<std::pair<double, std::string>> poses;  // time, file
   try {
     response = api::energy(o.request, catalog);
-    std::filesystem::create_directories(o.out);
+    std::error_code ec;
+    std::filesystem::create_directories(o.out, ec);
+    if (!std::filesystem::is_directory(o.out, ec)) return usageError("--out: cannot create the directory \"" + o.out + "\"");
     json view = api::expandPreset(o.request);
     view["width"] = 360;
     view["height"] = 270;
@@ -188,7 +190,7 @@ int reportCommand(const std::vector<std::string>& args, const model::ModelCatalo
   page << html.str();
   if (!page) {
     std::cerr << "appell report: cannot write " << o.out << "/index.html\n";
-    return 1;
+    return 2;  // a folder the user named that takes no file
   }
   std::cerr << "appell report: wrote " << o.out << "/index.html\n";
   return 0;

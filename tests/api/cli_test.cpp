@@ -156,6 +156,8 @@ TEST(Cli, BadInputExitsWithStatusTwoAndAnErrorDocument) {
       {"energy " + writeFile("", "empty.json"), "invalid_json"},
       {"energy " + writeFile("{\"model\": \"pendulum\", \"gravity\": [0, 0, 1e400]}", "huge.json"), "invalid_json"},
       {"energy /no/such/file.json", "unreadable_request"},
+      {"energy " + test::scratchDirectory().string(), "unreadable_request"},  // a folder: once an internal error, exit 1
+      {"energy --jsonl " + test::scratchDirectory().string(), "unreadable_request"},
       {"energy " + writeFile(negative.dump(), "negative.json"), "invalid_value"},
       {"energy a b", "usage"},
   };
@@ -259,6 +261,8 @@ TEST(Cli, ReportOfTheSeedsExperiment) {
   EXPECT_EQ(readFile(out + "/energy_0.svg").rfind("<svg", 0), 0u);
   EXPECT_EQ(run("report --preset nope --out " + out).status, 2);
   EXPECT_EQ(run("report --out " + out).status, 2);
+  // an --out that cannot be made (under a file) is the user's: exit 2, named
+  EXPECT_EQ(run("report --preset negrean2015 --frames 2 --out " + out + "/index.html/inside").status, 2);
   std::filesystem::remove_all(out);
 }
 
