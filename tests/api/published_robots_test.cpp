@@ -604,6 +604,8 @@ TEST(SubChains, BadChainsAndLocksNameTheirField) {
   expectLoadErrorAt({{"chain", {{"root", "left_link_7"}, {"tip", "torso"}}}}, "/chain/tip", "is not below link 'left_link_7'");
   expectLoadErrorAt({{"chain", arm}, {"locked", {{"left_j9", 0}}}}, "/locked/left_j9", "no joint named 'left_j9'");
   expectLoadErrorAt({{"chain", arm}, {"locked", {{"left_tool_joint", 0}}}}, "/locked/left_tool_joint", "is fixed");
+  // a prismatic finger locked at 1e200 m: named, where the merged inertia's overflow was blamed on the model
+  expectLoadErrorAt({{"chain", arm}, {"locked", {{"left_finger_a_joint", 1e200}}}}, "/locked/left_finger_a_joint", "is beyond any pose");
   expectLoadErrorAt({{"chain", {{"root", "torso"}, {"tipp", "left_link_7"}}}}, "/chain/tipp", "did you mean \"tip\"");
   try {  // every joint locked: the locks are at fault, not the model
     document(stateRequest(test::randomChainUrdf(2, 1), Eigen::MatrixXd::Zero(2, kStateOrders), {{"locked", {{"j1", 0}, {"j2", 0.1}}}}));
