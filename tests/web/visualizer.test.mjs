@@ -344,8 +344,9 @@ test('a URDF opened with its mesh folder is drawn in its colours and computes as
 // A gripper's second finger mirrors the first (URDF <mimic>): it has no coordinate, so no
 // slider, but its row in the joints table says whom it follows and shows where it is.
 // The same folder with its base mesh as an ASCII STL in capitals ("SOLID … FACET NORMAL …"),
-// as some CAD exporters write it: drawn with all its triangles, as the server reads it.
-test('an ASCII STL written in capitals is drawn whole', async () => {
+// as some CAD exporters write it, and its normals left 0 0 0, as some leave them: drawn with all
+// its triangles, lit in the URDF's steel blue, as the server reads and draws it.
+test('an ASCII STL written in capitals, without normals, is drawn whole and lit', async () => {
   const { page, problems } = await openPage(live.browser.context, live.server.url);
   await idle(page);
   const { dir } = writeRobotFolder();
@@ -355,7 +356,7 @@ test('an ASCII STL written in capitals is drawn whole', async () => {
   let text = 'SOLID BASE\n';
   for (let t = 0; t < triangles; ++t) {
     const at = 84 + 50 * t, f = (k) => binary.readFloatLE(at + 4 * k).toExponential(7).toUpperCase();
-    text += ` FACET NORMAL ${f(0)} ${f(1)} ${f(2)}\n  OUTER LOOP\n`;
+    text += ' FACET NORMAL 0 0 0\n  OUTER LOOP\n';
     for (let v = 1; v <= 3; ++v) text += `   VERTEX ${f(3 * v)} ${f(3 * v + 1)} ${f(3 * v + 2)}\n`;
     text += '  ENDLOOP\n ENDFACET\n';
   }
@@ -366,6 +367,11 @@ test('an ASCII STL written in capitals is drawn whole', async () => {
   const drawn = await page.evaluate(() => ({ missing: window.appell.missingMeshes(), vertices: window.appell.verticesOf('base_link') }));
   assert.deepEqual(drawn.missing, []);
   assert.equal(drawn.vertices, 3 * triangles);
+  await page.evaluate(() => window.appell.renderNow());
+  const png = PNG.sync.read(await page.locator('#viewer canvas').screenshot());
+  let blue = 0;
+  for (let i = 0; i < png.data.length; i += 4) if (png.data[i + 2] > png.data[i] + 60 && png.data[i + 2] > png.data[i + 1] + 30) blue++;
+  assert.ok(blue > 500, `blue ${blue} pixels`);
   assert.deepEqual(problems, []);
   rmSync(dir, { recursive: true, force: true });
   await page.close();

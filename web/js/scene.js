@@ -375,7 +375,11 @@ export class ArmView {
     try {
       let object;
       if (extension === 'stl') {
-        object = new THREE.Mesh(new STLLoader().parse(await stlData(found.file)));
+        // the facets' normals from their corners, as the server takes them: files that leave them 0 0 0 drew black
+        const facets = new STLLoader().parse(await stlData(found.file));
+        facets.deleteAttribute('normal');
+        facets.computeVertexNormals();
+        object = new THREE.Mesh(facets);
       } else if (extension === 'dae') {
         object = (await new ColladaLoader().loadAsync(url)).scene;
         object.quaternion.identity(); // coordinates as authored, as the server reads them (its <up_axis> ignored)
