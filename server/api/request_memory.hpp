@@ -6,10 +6,10 @@ namespace appell::api {
 // An energy response of 10,001 samples builds tens of megabytes of series and text. glibc hands
 // blocks that large back to the kernel when they are freed, so the next request faults every
 // page in again, which costs more than computing it (3.6x on the seed's request on a VM). This
-// makes blocks up to 32 MiB come from the heap and keeps up to 128 MiB freed in each of glibc's
-// heaps (one per thread, at most eight per core): after a burst of large requests a server
-// holds on to that much. Settings made through GLIBC_TUNABLES or MALLOC_*_ variables win: then
-// nothing changes. Called once at the start of a process that answers requests.
+// makes blocks up to 32 MiB come from the heap, keeps up to 128 MiB of it freed, and has every
+// thread allocate from one heap, so that a server idle for 2 s can give it all back
+// (malloc_trim). Settings made through GLIBC_TUNABLES or MALLOC_* variables win: then nothing
+// changes. Called once at the start of a process that answers requests.
 void retainFreedMemory();
 
 }  // namespace appell::api

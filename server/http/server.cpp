@@ -263,7 +263,7 @@ struct Server::Impl {
   std::atomic<bool> listenReturned{false};
 
   // Memory back to the system once the server is idle: requests keep their freed memory while
-  // they come (api::retainFreedMemory), and 2 s after the last one it is trimmed (malloc_trim).
+  // they come (api::retainFreedMemory), and 2 s after the last one is answered it is trimmed (malloc_trim).
   std::atomic<std::int64_t> lastActivity{0};  // steady clock, ms
   std::mutex trimMutex;
   std::condition_variable trimWake;
@@ -377,8 +377,12 @@ struct Server::Impl {
       }
       if (watchdog) watchdog->answering(req.remote_addr, req.remote_port);
       // A compute slot, held until the reply is written: a streamed one keeps its series meanwhile.
+      // Its end is activity too: the trim waits for 2 s after the last reply, not the last request.
       computing->acquire();
-      const std::shared_ptr<void> slot(nullptr, [this](void*) { computing->release(); });
+      const std::shared_ptr<void> slot(nullptr, [this](void*) {
+        computing->release();
+        touch();
+      });
       const api::ClientGone clientGone = [this, address = req.remote_addr, port = req.remote_port] {
         return watchdog && watchdog->hasLeft(address, port);
       };

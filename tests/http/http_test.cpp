@@ -1595,6 +1595,38 @@ TEST(ServeCommand, AHundredThousandSampleResponseStaysWithinTheMemoryBudget) {
   EXPECT_EQ(process.wait(20s), 0);
 }
 
+// Memory back to the system when the server is idle: four concurrent 50,000-sample requests,
+// each on a thread of its own, grow it by hundreds of MB; 2 s after the last reply the server
+// holds about what it held before (each thread's heap of glibc's kept its tens of MB).
+TEST(ServeCommand, FreedMemoryIsReturnedWhenIdle) {
+  ServeProcess process({"--port", "0", "--models", APPELL_SOURCE_DIR "/models", "--quiet"});
+  const std::string port = process.waitFor(std::regex(R"(appell: serving http://127\.0\.0\.1:(\d+)/)"), 60s);
+  ASSERT_FALSE(port.empty()) << process.err;
+  const long before = statusKb(process.pid, "VmRSS");
+  std::vector<std::thread> clients;
+  std::atomic<int> answered{0};
+  for (int k = 0; k < 4; ++k)
+    clients.emplace_back([&] {
+      httplib::Client c("127.0.0.1", std::stoi(port));
+      c.set_read_timeout(120);
+      const auto r = c.Post("/api/v1/energy", json{{"preset", "negrean2015"}, {"trajectory", {{"samples", 50'000}}}}.dump(),
+                            "application/json");
+      if (r && r->status == 200) ++answered;
+    });
+  for (std::thread& t : clients) t.join();
+  ASSERT_EQ(answered, 4);
+  const long busy = statusKb(process.pid, "VmHWM");
+  EXPECT_GT(busy - before, 100 * 1024) << "the requests did not grow the server: nothing to return";
+  long idle = statusKb(process.pid, "VmRSS");
+  for (int wait = 0; wait < 50 && idle - before > 40 * 1024; ++wait) {  // trimmed 2–2.5 s after the last reply
+    std::this_thread::sleep_for(100ms);
+    idle = statusKb(process.pid, "VmRSS");
+  }
+  EXPECT_LT(idle - before, 40 * 1024) << "kB: " << before << " before, " << busy << " at the peak, " << idle << " idle";
+  ASSERT_EQ(::kill(process.pid, SIGTERM), 0);
+  EXPECT_EQ(process.wait(20s), 0);
+}
+
 // `appell serve ARGS` as a child process with its standard error on a pipe.
 TEST(ServeCommand, ServesUntilSigtermAndExitsZero) {
   ServeProcess process({"--port", "0", "--models", APPELL_SOURCE_DIR "/models", "--web", "/no/such/web/folder"});
