@@ -1,5 +1,7 @@
 #include "app/render_command.hpp"
 
+#include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -9,6 +11,7 @@
 #include <map>
 #include <optional>
 #include <sstream>
+#include <system_error>
 
 #include "api/errors.hpp"
 #include "api/json_body.hpp"
@@ -90,10 +93,10 @@ std::vector<double> numbers(const std::string& flag, const std::string& text) {
   std::vector<double> out;
   std::stringstream in(text);
   for (std::string item; std::getline(in, item, ',');) {
-    char* end = nullptr;
-    const double x = std::strtod(item.c_str(), &end);
-    if (item.empty() || end != item.c_str() + item.size())
-      throw BadInput{flag + ": expected comma-separated numbers, got \"" + text + "\""};
+    double x = 0;  // decimal only: strtod would read 0x10 as 16
+    const auto [end, error] = std::from_chars(item.data(), item.data() + item.size(), x);
+    if (item.empty() || error != std::errc() || end != item.data() + item.size() || !std::isfinite(x))
+      throw BadInput{flag + ": expected comma-separated finite decimal numbers, got \"" + text + "\""};
     out.push_back(x);
   }
   if (text.empty() || text.back() == ',') throw BadInput{flag + ": expected comma-separated numbers, got \"" + text + "\""};

@@ -816,7 +816,8 @@ TEST(RenderCli, BadInputGivesOneLineOnStandardErrorAndStatusTwo) {
       {"render --model pendulum --q 0 --height 100000 --out " + out, "--height: expected an image height of 1..4096"},
       {"render --model pendulum --q 0", "--out is required"},
       {"render --model pendulum --q 0 --out /nonexistent-dir/pose.png", "cannot write"},
-      {"render --model pendulum --q zero --out " + out, "--q: expected comma-separated numbers"},
+      {"render --model pendulum --q zero --out " + out, "--q: expected comma-separated finite decimal numbers"},
+      {"render --model pendulum --q 0x10 --out " + out, "--q: expected comma-separated finite decimal numbers"},  // strtod read 16
       {"render --model pendulum --q 0 --camera 1,2 --out " + out, "--camera"},
       {"render --model pendulum --q 0 --wide --out " + out, "unknown argument"},
       {"render --urdf /nonexistent.urdf --q 0 --out " + out, "--urdf: no file"},
