@@ -377,6 +377,41 @@ test('an ASCII STL written in capitals, without normals, is drawn whole and lit'
   await page.close();
 });
 
+// The tool path traces the hand of an arm whose fingers come after it in the file (as Panda's
+// do), the flange of the bundled FANUC; a robot with no such name, its last link.
+test('the tool path follows the hand, not the fingers listed after it', async () => {
+  const { page, problems } = await openPage(live.browser.context, live.server.url);
+  await idle(page);
+  assert.equal(await page.evaluate(() => window.appell.toolLink()), 'flange');
+  const inertial = '<inertial><mass value="0.5"/><inertia ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial>';
+  const revolute = (name, parent, child, z) => `<joint name="${name}" type="revolute"><parent link="${parent}"/><child link="${child}"/>
+      <origin xyz="0 0 ${z}"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="50" velocity="2"/></joint>`;
+  const urdf = `<robot name="arm_with_hand">
+    <link name="base_link"/><link name="link1">${inertial}</link><link name="link2">${inertial}</link>
+    <link name="arm_hand">${inertial}</link><link name="arm_leftfinger">${inertial}</link><link name="arm_rightfinger">${inertial}</link>
+    ${revolute('j1', 'base_link', 'link1', 0.3)}${revolute('j2', 'link1', 'link2', 0.4)}
+    <joint name="hand_joint" type="fixed"><parent link="link2"/><child link="arm_hand"/><origin xyz="0 0 0.3"/></joint>
+    <joint name="finger1" type="prismatic"><parent link="arm_hand"/><child link="arm_leftfinger"/><origin xyz="0 0 0.05"/>
+      <axis xyz="0 1 0"/><limit lower="0" upper="0.04" effort="20" velocity="0.2"/></joint>
+    <joint name="finger2" type="prismatic"><parent link="arm_hand"/><child link="arm_rightfinger"/><origin xyz="0 0 0.05"/>
+      <axis xyz="0 -1 0"/><limit lower="0" upper="0.04" effort="20" velocity="0.2"/><mimic joint="finger1"/></joint>
+  </robot>`;
+  await page.evaluate((text) => {
+    const files = new DataTransfer();
+    files.items.add(new File([text], 'arm_with_hand.urdf', { type: 'application/xml' }));
+    document.querySelector('#viewer').dispatchEvent(new DragEvent('drop', { dataTransfer: files, bubbles: true, cancelable: true }));
+  }, urdf);
+  await page.waitForFunction(() => window.appell.state.dropped?.id === 'file:arm_with_hand.urdf');
+  await idle(page);
+  assert.equal(await page.evaluate(() => window.appell.toolLink()), 'arm_hand');
+  await page.selectOption('#model-select', 'planar_2r');
+  await page.waitForFunction(() => window.appell.state.modelId === 'planar_2r');
+  await idle(page);
+  assert.equal(await page.evaluate(() => window.appell.toolLink()), 'lower');
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
 test('the joints table lists a mimic joint with its rule and its position', async () => {
   const { page, problems } = await openPage(live.browser.context, live.server.url);
   await idle(page);

@@ -20,6 +20,9 @@ export function poseMatrix(pose) {
   return m;
 }
 
+// Names of a tool's frame as descriptions write them, as words between _, - or . (or at the ends).
+const TOOL_NAME = /(^|[_.-])(tool0?|tcp|ee|ee_link|eef|end_effector|endeffector|flange|hand|gripper)([_.-]|$)/i;
+
 const scratchPoint = new THREE.Vector3();
 const scratchMotion = new THREE.Matrix4();
 
@@ -112,6 +115,17 @@ export class Kinematics {
       out.set(l.name, base.multiply(l.placement));
     }
     return out;
+  }
+
+  // The link the page traces as the tool path: of the links named as a tool, a flange, a hand
+  // or a gripper is (tool0, panda_hand_tcp, ee_link, end_effector, flange, …), the one with
+  // the most joints before it (the last in the file of those), else the file's last link. A
+  // hand's fingers come after it in many files (Panda's), and are no tool.
+  toolLink() {
+    const depth = (l) => (l.movedBy ? l.movedBy.chain.length : 0);
+    let tool = null;
+    for (const l of this.links) if (TOOL_NAME.test(l.name) && (!tool || depth(l) >= depth(tool))) tool = l;
+    return (tool ?? this.links[this.links.length - 1]).name;
   }
 
   // One link frame's pose at coordinates q (linkPoses(q).get(name), without the other links'

@@ -898,6 +898,7 @@ window.appell = {
     view.links.get(link)?.traverse((o) => (n += o.isMesh && !o.name.startsWith('inertia:') ? 1 : 0));
     return n;
   },
+  toolLink: () => view.kin?.toolLink(),
   verticesOf: (link) => {
     let n = 0;
     view.links.get(link)?.traverse((o) => (n += o.isMesh && !o.name.startsWith('inertia:') ? o.geometry.attributes.position.count : 0));

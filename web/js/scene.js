@@ -433,14 +433,14 @@ export class ArmView {
     this.requestRender();
   }
 
-  // The path of the last link's origin along the computed trajectory; qs: the samples' joint
+  // The path of the tool link's origin (Kinematics.toolLink) along the computed trajectory; qs: the samples' joint
   // values, { length, at(i) } (an Array, or series.js samplesOf()).
   setPath(qs) {
     this.pathQs = qs ?? null;
     this.path?.removeFromParent();
     this.path = null;
     if (!qs?.length || !this.kin) return;
-    const tip = this.kin.links[this.kin.links.length - 1].name;
+    const tip = this.kin.toolLink();
     const pose = new THREE.Matrix4();
     const points = new Float32Array(3 * qs.length);
     for (let i = 0; i < qs.length; i++) {
