@@ -165,7 +165,32 @@ struct XmlGraph {
   std::vector<std::string> links;  // document order
   std::vector<XmlJoint> joints;    // document order
   std::string root;
+  std::vector<engine::ModelWarning> warnings;  // what urdfdom takes silently
 };
+
+// Colours that are not four numbers (rgba="0.8 0.2 0.2", as RGB): urdfdom takes them for black,
+// without a word; said once per <material>, with its link ("" for one at the top level).
+void warnOfMalformedColours(const tinyxml2::XMLElement& robot, std::vector<engine::ModelWarning>& warnings) {
+  const auto check = [&](const tinyxml2::XMLElement& material, const std::string& link) {
+    const tinyxml2::XMLElement* colour = material.FirstChildElement("color");
+    const char* rgba = colour != nullptr ? colour->Attribute("rgba") : nullptr;
+    if (rgba == nullptr) return;
+    std::istringstream in(rgba);
+    int numbers = 0;
+    for (std::string word; in >> word;) ++numbers;
+    if (numbers == 4) return;
+    const char* name = material.Attribute("name");
+    warnings.push_back({"urdf_warning", link,
+                        "material " + inQuotes(name != nullptr ? name : "") + (link.empty() ? "" : " of link " + inQuotes(link)) +
+                            ": rgba=\"" + rgba + "\" holds " + std::to_string(numbers) +
+                            " numbers, where URDF's are 4 (red, green, blue, alpha in 0..1): urdfdom reads it as black"});
+  };
+  for (const auto* material = robot.FirstChildElement("material"); material != nullptr; material = material->NextSiblingElement("material"))
+    check(*material, "");
+  for (const auto* link = robot.FirstChildElement("link"); link != nullptr; link = link->NextSiblingElement("link"))
+    for (const auto* visual = link->FirstChildElement("visual"); visual != nullptr; visual = visual->NextSiblingElement("visual"))
+      if (const auto* material = visual->FirstChildElement("material")) check(*material, link->Attribute("name"));
+}
 
 std::string requiredAttribute(const tinyxml2::XMLElement* element, const char* attribute,
                               const std::string& owner) {
@@ -230,6 +255,7 @@ XmlGraph readGraph(const std::string& text) {
     graph.links.push_back(name);
   }
   if (graph.links.empty()) fail("malformed URDF: no <link> element");
+  warnOfMalformedColours(*robot, graph.warnings);
 
   std::unordered_map<std::string, bool> jointSeen;
   for (const auto* element = robot->FirstChildElement("joint"); element != nullptr;
@@ -453,7 +479,7 @@ urdf::ModelInterfaceSharedPtr parseUrdfQuietly(const std::string& urdfText) {
 
 engine::Model loadUrdf(const std::string& urdfText, const LoadOptions& options) {
   XmlGraph graph = readGraph(urdfText);
-  std::vector<engine::ModelWarning> warnings;
+  std::vector<engine::ModelWarning> warnings = graph.warnings;
   const urdf::ModelInterfaceSharedPtr urdfModel = parseWithUrdfdom(urdfText, warnings);
   const int jointCount = static_cast<int>(graph.joints.size());
   std::unordered_map<std::string, int> jointIndex, parentJoint;  // joint name -> index; link -> its parent joint

@@ -490,6 +490,16 @@ TEST(ExportedLimits, UrdfdomWarningsAreTheModelsWarnings) {
   for (const engine::ModelWarning& w : model.warnings)
     named += w.kind == "urdf_warning" && w.message.find("grey") != std::string::npos;
   EXPECT_EQ(named, 1);
+  // a colour of three numbers (RGB), which urdfdom reads as black without a word, is said, with its link
+  std::string rgb = armWithInertias(kTriangleBroken, kTriangleBroken);
+  rgb.replace(rgb.find("</link>"), 7,
+              R"(<visual><geometry><box size="0.1 0.1 0.1"/></geometry><material name="red"><color rgba="0.8 0.2 0.2"/></material></visual></link>)");
+  const engine::Model coloured = model::loadUrdf(rgb);
+  const auto said = std::find_if(coloured.warnings.begin(), coloured.warnings.end(),
+                                 [](const engine::ModelWarning& w) { return w.message.find("rgba=\"0.8 0.2 0.2\" holds 3 numbers") != std::string::npos; });
+  ASSERT_NE(said, coloured.warnings.end());
+  EXPECT_EQ(said->kind, "urdf_warning");
+  EXPECT_EQ(said->link, "upper");
 }
 
 // ---------------------------------------------------------------------------------------
