@@ -93,7 +93,11 @@ std::vector<double> numbers(const std::string& flag, const std::string& text) {
   std::vector<double> out;
   std::stringstream in(text);
   for (std::string item; std::getline(in, item, ',');) {
-    double x = 0;  // decimal only: strtod would read 0x10 as 16
+    // decimal only (strtod would read 0x10 as 16), with spaces around it and a + sign allowed
+    const std::size_t first = item.find_first_not_of(' '), last = item.find_last_not_of(' ');
+    item = first == std::string::npos ? std::string() : item.substr(first, last - first + 1);
+    if (item.size() > 1 && item[0] == '+' && item[1] != '-') item.erase(0, 1);
+    double x = 0;
     const auto [end, error] = std::from_chars(item.data(), item.data() + item.size(), x);
     if (item.empty() || error != std::errc() || end != item.data() + item.size() || !std::isfinite(x))
       throw BadInput{flag + ": expected comma-separated finite decimal numbers, got \"" + text + "\""};

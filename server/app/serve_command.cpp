@@ -12,6 +12,7 @@
 #include <mutex>
 #include <thread>
 
+#include "api/request_memory.hpp"
 #include "model/urdf_loader.hpp"
 
 namespace appell::app {
@@ -176,6 +177,7 @@ std::string parseServeFlags(const std::vector<std::string>& args, ServeFlags& fl
 
 int serveCommand(const std::vector<std::string>& args) {
   constexpr int kBadInput = 2;
+  api::allocateFromOneHeap();  // before any thread: what requests free goes back when idle
   ServeFlags flags;
   if (const std::string error = parseServeFlags(args, flags); !error.empty()) {
     if (error == "help") {

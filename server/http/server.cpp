@@ -167,17 +167,26 @@ constexpr std::pair<const char*, const char*> kVendor[] = {
     {"/vendor/@foxglove/cdr/", "@foxglove/cdr/dist/"},
     {"/vendor/lz4js/", "lz4js/"}};
 
-// Whether the file a page path names lies outside the web folder once symbolic links are
-// resolved (a link in it to a file elsewhere): such a file is not served.
+// Whether the file httplib would serve for a page path lies outside the web folder once
+// symbolic links are resolved (a link in it to a file elsewhere): such a file is not served.
+// httplib tries its mounts in the order they were made ("/" first, then the vendor folders),
+// appends index.html to a path ending in '/', and serves the first regular file.
 bool linksOutOfWebFolder(const std::string& webDirectory, const std::string& path) {
   namespace fs = std::filesystem;
-  std::string file = webDirectory + (path == "/" ? "/index.html" : path);
+  const std::string index = path.ends_with('/') ? "index.html" : "";
+  std::vector<std::string> candidates = {webDirectory + path + index};
   for (const auto& [mount, folder] : kVendor)
-    if (path.rfind(mount, 0) == 0) file = webDirectory + "/node_modules/" + folder + path.substr(std::string_view(mount).size());
+    if (path.rfind(mount, 0) == 0)
+      candidates.push_back(webDirectory + "/node_modules/" + folder + path.substr(std::string_view(mount).size()) + index);
   std::error_code ec;
-  const fs::path real = fs::canonical(file, ec), root = fs::canonical(webDirectory, ec);
-  if (real.empty() || root.empty()) return false;  // no such file: httplib's 404
-  return std::mismatch(root.begin(), root.end(), real.begin(), real.end()).first != root.end();
+  const fs::path root = fs::canonical(webDirectory, ec);
+  if (root.empty()) return false;
+  for (const std::string& candidate : candidates) {
+    const fs::path real = fs::canonical(candidate, ec);
+    if (real.empty() || !fs::is_regular_file(real, ec)) continue;
+    return std::mismatch(root.begin(), root.end(), real.begin(), real.end()).first != root.end();
+  }
+  return false;  // no such file: httplib's 404
 }
 
 std::optional<Reply> staticRequestProblem(const Request& req) {

@@ -17,7 +17,7 @@ ModelCatalog::ModelCatalog(const std::string& directory, const std::vector<std::
   meshSearchPath_.push_back(directory);
   std::vector<std::string> served = packagePath;
   served.push_back(directory);
-  servedMeshSearchPath_ = servedPackageSearchPath(served);
+  servedMeshSearchPath_ = foldersInside(meshSearchPath_, served);
   const std::string listPath = directory + "/catalog.json";
   std::ifstream in(listPath);
   if (!in) throw ModelError(listPath + ": cannot read the model catalogue");
@@ -130,19 +130,23 @@ std::vector<std::string> packageSearchPath(const std::vector<std::string>& roots
   return out;
 }
 
-std::vector<std::string> servedPackageSearchPath(const std::vector<std::string>& roots) {
+std::vector<std::string> foldersInside(const std::vector<std::string>& folders, const std::vector<std::string>& roots) {
   namespace fs = std::filesystem;
-  std::vector<std::string> out;
+  std::vector<fs::path> realRoots;
   for (const std::string& root : roots) {
     std::error_code ec;
-    const fs::path realRoot = fs::canonical(root, ec);
+    if (fs::path real = fs::canonical(root, ec); !ec) realRoots.push_back(std::move(real));
+  }
+  std::vector<std::string> out;
+  for (const std::string& folder : folders) {
+    std::error_code ec;
+    const fs::path real = fs::canonical(folder, ec);
     if (ec) continue;
-    for (const std::string& folder : packageSearchPath({root})) {
-      const fs::path real = fs::canonical(folder, ec);
-      if (ec || std::find(out.begin(), out.end(), folder) != out.end()) continue;
-      const auto [rootEnd, realEnd] = std::mismatch(realRoot.begin(), realRoot.end(), real.begin(), real.end());
-      if (rootEnd == realRoot.end()) out.push_back(folder);  // real lies in realRoot
-    }
+    for (const fs::path& root : realRoots)
+      if (std::mismatch(root.begin(), root.end(), real.begin(), real.end()).first == root.end()) {  // real lies in root
+        out.push_back(folder);
+        break;
+      }
   }
   return out;
 }

@@ -48,8 +48,8 @@ class ModelCatalog {
   const std::string& directory() const { return directory_; }
   // Where package:// URIs resolve: the package path's folders, then the models directory.
   const std::vector<std::string>& meshSearchPath() const { return meshSearchPath_; }
-  // Where package:// URIs of requests may resolve: the same folders as far as they lie inside
-  // the package path's and the models directory's (servedPackageSearchPath).
+  // Where package:// URIs of requests may resolve: those of meshSearchPath() whose real path lies
+  // inside a package-path folder's or the models directory's (foldersInside).
   const std::vector<std::string>& servedMeshSearchPath() const { return servedMeshSearchPath_; }
 
  private:
@@ -71,11 +71,11 @@ class ModelCatalog {
 // skipped too.
 std::vector<std::string> packageSearchPath(const std::vector<std::string>& roots);
 
-// The folders of packageSearchPath(roots) that a server's requests may reach: those whose real
-// path (links resolved) lies inside their root's real path, so that a link in a root to a
-// folder elsewhere opens nothing there; a root that is a package is its own folder, its parent
-// not (MeshAccess::kInsideSearchPath opens a package that is a search folder itself).
-std::vector<std::string> servedPackageSearchPath(const std::vector<std::string>& roots);
+// The folders whose real path (links resolved) lies inside the real path of one of `roots`, in
+// their order: what a server's requests may reach of a search path, so that a link in a root
+// to a folder elsewhere opens nothing there, and the parent of a root that is a package is left
+// out (MeshAccess::kInsideSearchPath opens a package that is a search folder itself).
+std::vector<std::string> foldersInside(const std::vector<std::string>& folders, const std::vector<std::string>& roots);
 
 // The folders of the ROS_PACKAGE_PATH environment variable (colon-separated), or none.
 std::vector<std::string> rosPackagePath();

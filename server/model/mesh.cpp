@@ -222,8 +222,10 @@ std::string resolveInsideSearchPath(const std::string& uri, const std::string& p
     }
     for (const fs::path& folder : folders) {
       const fs::path candidate = (folder / relative).lexically_normal();
-      if (!isInside(candidate, folder.lexically_normal()) || !fs::exists(candidate, ec)) continue;
-      const fs::path real = fs::canonical(candidate, ec);
+      if (!isInside(candidate, folder.lexically_normal())) continue;
+      // links resolved as far as the path exists, so that a file that is not there behind a
+      // link out is refused as one that is
+      const fs::path real = fs::weakly_canonical(candidate, ec);
       if (ec) continue;
       if (!isInside(real, root)) refuse("a symbolic link leads outside the served packages");
       if (isRegularFile(real)) return real.string();
@@ -253,29 +255,31 @@ std::string resolveInsideSearchPath(const std::string& uri, const std::string& p
 // sloppy file stay apart and its mesh reports closed == false.
 namespace {
 
-// The text of an ASCII STL written in capitals ("SOLID", "FACET NORMAL", as some CAD exporters
-// write it), in lower case; nothing for any other file. assimp 5.2 takes an STL for ASCII
-// only when it starts with a lower-case "solid", and refuses the rest as neither ASCII nor
-// binary. A binary STL is 84 + 50·n bytes, n its count at byte 80, whatever its header says.
-std::optional<std::string> capitalAsciiStl(const std::string& path) {
+// An ASCII STL's text from its "solid" on, in lower case; nothing for a binary one. assimp 5.2
+// takes an STL for ASCII only when it starts with a lower-case "solid" after spaces and tabs, and
+// reads only lower-case keywords: files in capitals ("SOLID", "FACET NORMAL", as some CAD
+// exporters write them), in mixed case, or after a blank line were refused as neither ASCII
+// nor binary, or read as no triangle. A binary STL is 84 + 50·n bytes, n its count at byte 80,
+// whatever its header says.
+std::optional<std::string> asciiStlInLowerCase(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::string head(84, '\0');
   in.read(head.data(), static_cast<std::streamsize>(head.size()));
   head.resize(static_cast<std::size_t>(in.gcount()));
-  const std::size_t start = head.find_first_not_of(" \t\r\n");
-  if (start == std::string::npos || head.size() < start + 5 || head.compare(start, 5, "solid") == 0) return std::nullopt;
-  for (std::size_t i = start; i < start + 5; ++i)
-    if (std::tolower(static_cast<unsigned char>(head[i])) != "solid"[i - start]) return std::nullopt;
   std::error_code ec;
-  const std::uint64_t size = fs::file_size(path, ec);
   if (head.size() == 84) {
     std::uint64_t facets = 0;
     for (int b = 83; b >= 80; --b) facets = facets << 8 | static_cast<unsigned char>(head[b]);
-    if (size == 84 + 50 * facets) return std::nullopt;
+    if (fs::file_size(path, ec) == 84 + 50 * facets) return std::nullopt;
   }
+  in.clear();
   in.seekg(0);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t start = text.find_first_not_of(" \t\r\n");
+  if (start == std::string::npos || text.size() < start + 5) return std::nullopt;
+  text.erase(0, start);
   for (char& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (text.compare(0, 5, "solid") != 0) return std::nullopt;
   return text;
 }
 
@@ -305,9 +309,8 @@ const aiScene& readScene(Assimp::Importer& importer, const std::string& path, co
   const unsigned flags = aiProcess_RemoveComponent | aiProcess_Triangulate | aiProcess_JoinIdenticalVertices;
   const aiScene* scene = nullptr;
   try {
-    const std::optional<std::string> capitals = extension == ".stl" ? capitalAsciiStl(path) : std::nullopt;
-    scene = capitals ? importer.ReadFileFromMemory(capitals->data(), capitals->size(), flags, "stl")
-                     : importer.ReadFile(path, flags);
+    const std::optional<std::string> ascii = extension == ".stl" ? asciiStlInLowerCase(path) : std::nullopt;
+    scene = ascii ? importer.ReadFileFromMemory(ascii->data(), ascii->size(), flags, "stl") : importer.ReadFile(path, flags);
   } catch (const std::exception& e) {
     throw MeshError("mesh file " + path + ": cannot be read: " + e.what());
   }

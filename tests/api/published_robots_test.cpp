@@ -347,6 +347,8 @@ TEST(ImperfectInertias, ARotorWithoutMassKeepsItsInertia) {
   // KDL keeps it too: its RNE gives the same torque
   const test::KdlTorques kdl = test::kdlInverseDynamics(rotor, "base", "rotor", qk.col(0), qk.col(1), qk.col(2), {0, 0, -9.81});
   EXPECT_NEAR(kdl.tau(0), 2, 1e-14);
+  // strict_inertia refuses it, as every inertia no rigid body has
+  EXPECT_TRUE(test::refusedAt([&] { document(stateRequest(rotor, qk, {{"strict_inertia", true}})); }, "/strict_inertia"));
   // the same as a link of a millionth of a gram: the same numbers, not a jump at mass 0
   std::string light = rotor;
   light.replace(light.find(R"(<mass value="0"/>)"), 17, R"(<mass value="1e-9"/>)");

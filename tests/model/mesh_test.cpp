@@ -483,13 +483,21 @@ class MeshFiles : public ::testing::Test {
 
 TEST_F(MeshFiles, AsciiStlLoadsToTheBox) { expectFileBox(loadMesh(write("box.stl", asciiStl())), kTol); }
 
-// An ASCII STL in capitals, as some CAD exporters write it (assimp alone refuses it), and a
-// binary one whose header starts with "SOLID": both the box.
+// An ASCII STL in capitals, as some CAD exporters write it, one with only its keywords in
+// capitals, and one after a blank line (assimp alone refuses all three), and a binary one whose
+// header starts with "SOLID": each the box.
 TEST_F(MeshFiles, StlInCapitalsLoadsToTheBox) {
   std::string capitals = "  " + asciiStl();
   std::transform(capitals.begin(), capitals.end(), capitals.begin(), [](unsigned char c) { return std::toupper(c); });
   ASSERT_EQ(capitals.find("solid"), std::string::npos);
   expectFileBox(loadMesh(write("capitals.stl", capitals)), kTol);
+  std::string keywords = asciiStl();
+  for (const std::string word : {"facet", "normal", "outer", "loop", "vertex", "endloop", "endfacet"})
+    for (std::size_t at = keywords.find(word + " "); at != std::string::npos; at = keywords.find(word + " ", at + 1))
+      std::transform(keywords.begin() + at, keywords.begin() + at + word.size(), keywords.begin() + at, [](unsigned char c) { return std::toupper(c); });
+  ASSERT_NE(keywords.find("FACET NORMAL"), std::string::npos);
+  expectFileBox(loadMesh(write("keywords.stl", keywords)), kTol);
+  expectFileBox(loadMesh(write("blank_line.stl", "\n\r\n" + asciiStl())), kTol);
   std::string binary = binaryStl();
   binary.replace(0, 5, "SOLID");
   expectFileBox(loadMesh(write("capital_header.stl", binary)), kTol);
@@ -874,34 +882,50 @@ TEST(PackagePath, FindsPackagesByTheirNameThroughLinksAndNotInIgnoredFolders) {
   fs::remove_all(tree.root);
 }
 
-// What a server's requests may open (servedPackageSearchPath with MeshAccess::kInsideSearchPath):
-// the packages inside the folders its command line names. A folder linked in from elsewhere
-// lends none of its files, package or not; a package named on its own serves itself, not the
-// folders beside it.
+// What a server's requests may open (the search path's folders inside the folders its command
+// line names, with MeshAccess::kInsideSearchPath). A folder linked in from elsewhere lends none
+// of its files, package or not, and says nothing of what is there; a package named on its own
+// serves itself, not the packages beside it.
 TEST(PackagePath, AServerOpensNothingThroughALinkOutOfItsFolders) {
   const test::RosPackageTree tree = test::writeRosPackageTree("served");
   std::ifstream in(tree.urdfPath);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const fs::path workspace = tree.workspace, elsewhere = fs::path(tree.root) / "git";
-  const auto servedErrors = [&](const std::vector<std::string>& roots) {
+  const auto served = [](const std::vector<std::string>& roots) { return foldersInside(packageSearchPath(roots), roots); };
+  const auto servedErrors = [&](const std::string& urdf, const std::vector<std::string>& roots) {
     try {
-      return loadVisuals(text, "", servedPackageSearchPath(roots), MeshAccess::kInsideSearchPath).errors.size();
+      return loadVisuals(urdf, "", served(roots), MeshAccess::kInsideSearchPath).errors.size();
     } catch (const MeshAccessError&) {
       return std::size_t{100};  // refused
     }
   };
-  EXPECT_EQ(servedErrors({tree.workspace}), 0u);
-  // the package named on its own: it serves itself; a file in a folder beside it is no package of its
+  EXPECT_EQ(servedErrors(text, {tree.workspace}), 0u);
+  // the package named on its own serves itself; a package beside it is not served
   const fs::path package = workspace / "vendor_robots" / "demo_description";
-  EXPECT_EQ(servedErrors({package.string()}), 0u);
-  EXPECT_EQ(servedPackageSearchPath({package.string()}), std::vector<std::string>{package.string()});
+  fs::create_directories(workspace / "vendor_robots" / "sibling" / "meshes");
+  std::ofstream(workspace / "vendor_robots" / "sibling" / "package.xml") << "<package><name>sibling</name></package>";
+  fs::copy_file(package / "meshes" / "base.stl", workspace / "vendor_robots" / "sibling" / "meshes" / "base.stl");
+  std::string sibling = text;
+  for (std::size_t at; (at = sibling.find("package://demo_description/")) != std::string::npos;)
+    sibling.replace(at, std::string("package://demo_description/").size(), "package://sibling/");
+  EXPECT_EQ(servedErrors(text, {package.string()}), 0u);
+  EXPECT_EQ(served({package.string()}), std::vector<std::string>{package.string()});
+  EXPECT_EQ(servedErrors(sibling, {tree.workspace}), 1u);  // its base.stl read; it has no arm.dae
+  EXPECT_EQ(servedErrors(sibling, {package.string()}), 2u);
   // the packages' folder moved out and linked back in: the CLI follows the link, a server opens nothing through it
   fs::create_directories(elsewhere);
   fs::rename(workspace / "vendor_robots", elsewhere / "vendor_robots");
   fs::create_directory_symlink(elsewhere, workspace / "linked");
   EXPECT_TRUE(loadVisuals(text, "", packageSearchPath({tree.workspace})).errors.empty());
-  EXPECT_EQ(servedPackageSearchPath({tree.workspace}), std::vector<std::string>{tree.workspace});
-  EXPECT_EQ(servedErrors({tree.workspace}), 2u);  // both meshes: no such file in the served packages
+  EXPECT_EQ(served({tree.workspace}), std::vector<std::string>{tree.workspace});
+  EXPECT_EQ(servedErrors(text, {tree.workspace}), 2u);  // both meshes: no such file in the served packages
+  // through the link by its name: refused alike for a file there and one that is not
+  for (const char* file : {"vendor_robots/demo_description/meshes/base.stl", "vendor_robots/demo_description/meshes/none.stl"}) {
+    std::string linked = text;
+    linked.replace(linked.find("package://demo_description/meshes/base.stl"), std::string("package://demo_description/meshes/base.stl").size(),
+                   std::string("package://linked/") + file);
+    EXPECT_EQ(servedErrors(linked, {tree.workspace}), 100u) << file;
+  }
   fs::remove_all(tree.root);
 }
 

@@ -679,7 +679,7 @@ CliRun run(const std::string& arguments) {
 
 TEST(RenderCli, RendersOnePose) {
   const fs::path out = outputDir() / "pose.png";
-  const CliRun r = run("render --model fanuc_lrmate200ic5h --q 0,0.3,0.5,0,0 --width 320 --height 200 "
+  const CliRun r = run("render --model fanuc_lrmate200ic5h --q '0, +0.3, 0.5,0,0' --width 320 --height 200 "
                        "--camera -50,25,2.2,0.2,0,0.4 --frames-axes --background 1,1,1 --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.err;
   const render::Image image = render::readPng(out.string());
@@ -818,6 +818,7 @@ TEST(RenderCli, BadInputGivesOneLineOnStandardErrorAndStatusTwo) {
       {"render --model pendulum --q 0 --out /nonexistent-dir/pose.png", "cannot write"},
       {"render --model pendulum --q zero --out " + out, "--q: expected comma-separated finite decimal numbers"},
       {"render --model pendulum --q 0x10 --out " + out, "--q: expected comma-separated finite decimal numbers"},  // strtod read 16
+      {"render --model pendulum --q +-1 --out " + out, "--q: expected comma-separated finite decimal numbers"},
       {"render --model pendulum --q 0 --camera 1,2 --out " + out, "--camera"},
       {"render --model pendulum --q 0 --wide --out " + out, "unknown argument"},
       {"render --urdf /nonexistent.urdf --q 0 --out " + out, "--urdf: no file"},

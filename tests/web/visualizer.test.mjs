@@ -341,8 +341,6 @@ test('a URDF opened with its mesh folder is drawn in its colours and computes as
   await page.close();
 });
 
-// A gripper's second finger mirrors the first (URDF <mimic>): it has no coordinate, so no
-// slider, but its row in the joints table says whom it follows and shows where it is.
 // The same folder with its base mesh as an ASCII STL in capitals ("SOLID … FACET NORMAL …"),
 // as some CAD exporters write it, and its normals left 0 0 0, as some leave them: drawn with all
 // its triangles, lit in the URDF's steel blue, as the server reads and draws it.
@@ -412,6 +410,8 @@ test('the tool path follows the hand, not the fingers listed after it', async ()
   await page.close();
 });
 
+// A gripper's second finger mirrors the first (URDF <mimic>): it has no coordinate, so no
+// slider, but its row in the joints table says whom it follows and shows where it is.
 test('the joints table lists a mimic joint with its rule and its position', async () => {
   const { page, problems } = await openPage(live.browser.context, live.server.url);
   await idle(page);

@@ -31,16 +31,17 @@ function standardMaterial(rgba) {
   });
 }
 
-// An STL file's contents for three's reader; an ASCII STL written in capitals ("SOLID",
-// "FACET NORMAL", as some CAD exporters write it) in lower case, as the server reads it:
-// the reader takes a file for ASCII only when it starts with a lower-case "solid". A binary
-// STL is 84 + 50·n bytes, n its count at byte 80, whatever its header says.
+// An STL file's contents for three's reader: an ASCII one from its "solid" on, in lower case, as
+// the server reads it (three's reader takes a file for ASCII only when "solid" is in its first
+// bytes, and reads lower-case keywords only: files in capitals, "SOLID … FACET NORMAL", as some
+// CAD exporters write them, were read as binary). A binary STL is 84 + 50·n bytes, n its count
+// at byte 80, whatever its header says.
 async function stlData(file) {
   const bytes = new Uint8Array(await file.arrayBuffer());
   const binary = bytes.length >= 84 && 84 + 50 * new DataView(bytes.buffer).getUint32(80, true) === bytes.length;
-  const head = new TextDecoder().decode(bytes.subarray(0, 84)).trimStart();
-  if (binary || head.startsWith('solid') || head.slice(0, 5).toLowerCase() !== 'solid') return bytes.buffer;
-  return new TextDecoder().decode(bytes).toLowerCase();
+  if (binary) return bytes.buffer;
+  const text = new TextDecoder().decode(bytes).trimStart().toLowerCase();
+  return text.startsWith('solid') ? text : bytes.buffer;
 }
 
 // The given file a mesh URI names: the one whose path ends in most of the URI's path
