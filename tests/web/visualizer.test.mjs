@@ -160,6 +160,9 @@ test("a bad value (duration −1) shows the API's message by its field", async (
   assert.ok(await slot.isVisible());
   assert.match(await page.getAttribute('#traj-duration', 'class'), /invalid/);
   assert.match(await page.locator('#status').textContent(), /\/trajectory\/duration/);
+  // the plots still show the move that computed before: dimmed, and said
+  assert.ok(await page.evaluate(() => document.body.classList.contains('stale')));
+  assert.match(await page.locator('#status').textContent(), /the plots show the last move that computed/);
   // an element of a waypoint table: the input it names is marked, the message by the table
   await page.selectOption('#traj-type', 'waypoints');
   await page.fill('input[data-field="/trajectory/times/1"]', '0');
@@ -170,6 +173,48 @@ test("a bad value (duration −1) shows the API's message by its field", async (
   assert.match(await page.getAttribute('input[data-field="/trajectory/times/1"]', 'class'), /invalid/);
   // the duration's message is gone
   assert.equal((await slot.textContent()).trim(), '');
+  // a move that computes again is no longer dimmed
+  await page.selectOption('#traj-type', 'polynomial');
+  await page.fill('#traj-duration', '1.2');
+  await computeAndWait(page);
+  assert.equal(await page.evaluate(() => window.appell.state.error), null);
+  assert.ok(!(await page.evaluate(() => document.body.classList.contains('stale'))));
+  await page.close();
+});
+
+// A model picked, or a preset, while a Compute runs: the new robot's move is computed once the
+// running one is in, and its result shown (the old robot's answer stayed, as the new one's).
+test('a model picked while a Compute runs gets its own result', async () => {
+  const { page, problems } = await openPage(live.browser.context, live.server.url);
+  await idle(page);
+  await page.fill('#traj-samples', '100000'); // a Compute that takes longer than loading the next model
+  await page.evaluate(() => {
+    document.querySelector('#compute').click();
+    const select = document.querySelector('#model-select');
+    select.value = 'planar_2r';
+    select.dispatchEvent(new Event('change'));
+  });
+  await page.waitForFunction(() => window.appell.state.modelId === 'planar_2r');
+  await idle(page);
+  const shown = await page.evaluate(() => ({ joints: window.appell.state.current?.result?.joints, model: window.appell.state.current?.request?.model }));
+  assert.deepEqual(shown, { joints: ['shoulder', 'elbow'], model: 'planar_2r' });
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+// The preset whose move is designed (negrean2015_gentlest), then Compute: the preset's answer,
+// the designed move, as the API gives it for the preset.
+test('Compute on a preset that designs its move designs it', async () => {
+  const { page } = await openPage(live.browser.context, live.server.url);
+  await idle(page);
+  await page.selectOption('#preset-select', 'negrean2015_gentlest');
+  await idle(page);
+  await computeAndWait(page);
+  const api = await postEnergy(live.server, { preset: 'negrean2015_gentlest' });
+  assert.equal(api.status, 200);
+  const shown = await page.evaluate(() => window.appell.resultDocument());
+  assert.ok(shown.optimization, 'no optimization in the result shown');
+  assert.equal(shown.optimization.objective_end, api.body.optimization.objective_end);
   await page.close();
 });
 

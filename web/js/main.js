@@ -141,7 +141,7 @@ async function openRobot(files) {
   const notes = urdfs.length > 1 ? [`${urdfs.length} .urdf files given: ${urdfFile.path} opened (not ${urdfs.slice(1).map((f) => f.path).join(', ')})`] : [];
   try {
     const urdf = await urdfFile.file.text();
-    while (state.busy) await new Promise((resolve) => setTimeout(resolve, 20)); // the last robot's result first
+    await whenIdle(); // the last robot's result first
     const model = await api.describe({ urdf });
     const title = model.name || urdfFile.file.name.replace(/\.[^.]*$/, '');
     const id = `file:${urdfFile.file.name}`;
@@ -205,7 +205,7 @@ async function openRecording(file) {
 // Analyse: the editor's request (model, orders, payload, sensor…) with the recording's
 // trajectory, computed as any request.
 async function analyseRecording(trajectory) {
-  while (state.busy || !state.ready) await new Promise((resolve) => setTimeout(resolve, 20));
+  await whenIdle();
   const request = editor.toRequest(state.modelId);
   request.trajectory = trajectory;
   editor.setFromRequest(request);
@@ -224,10 +224,16 @@ async function modelsWithJoints(names) {
       doc = await api.model(m.id);
       modelDocuments.set(m.id, doc);
     }
-    const joints = new Set(doc.joints.map((j) => j.name));
+    const joints = new Set([...doc.joints, ...(doc.mimic ?? [])].map((j) => j.name));
     if (names.every((n) => joints.has(n))) out.push({ id: m.id, name: m.name });
   }
   return out;
+}
+
+// Until the running Compute (or Optimize) has shown its result: what changes the robot or the
+// request waits for it, so that its answer is not shown as the next one's.
+async function whenIdle() {
+  while (state.busy || !state.ready) await new Promise((resolve) => setTimeout(resolve, 20));
 }
 
 // Loads a model and starts over with its default request; false (and the reason shown) if it cannot.
@@ -249,7 +255,7 @@ async function switchModel(id) {
 
 // Switch to a model (as the Model select does); the recording's joints are checked again.
 async function useModel(id) {
-  while (state.busy) await new Promise((resolve) => setTimeout(resolve, 20));
+  await whenIdle();
   if (await switchModel(id)) setStatus(`${state.model.name}: press Analyse`, 'ok');
 }
 
@@ -324,6 +330,8 @@ function plainRequest(request) {
 // when comparing. {ghost}: the ghost to keep instead of the previous result.
 async function compute({ optimize = false, ghost } = {}) {
   if (state.busy) return;
+  // a preset whose move is designed (negrean2015_gentlest), not edited since: Compute designs it
+  if (state.presets.find((p) => p.id === $('preset-select').value)?.request?.trajectory?.optimize) optimize = true;
   const request = editor.toRequest(state.modelId);
   if (optimize) {
     const reason = unavailableReason(request.trajectory?.type);
@@ -370,6 +378,7 @@ async function compute({ optimize = false, ghost } = {}) {
       state.current.baseline = baseline ?? (state.ghost?.role === 'baseline' ? state.ghost : null);
     }
     state.error = null;
+    document.body.classList.remove('stale');
     showResult();
     markPlotsShown(t0, encodingOf(result));
     const o = result.optimization;
@@ -381,12 +390,14 @@ async function compute({ optimize = false, ghost } = {}) {
     if (err instanceof ApiError && err.optimization) error.optimization = err.optimization;
     state.error = error;
     editor.showError(error);
+    // what is still shown is the last request that computed, not this one: dimmed, and said
+    document.body.classList.toggle('stale', !!state.current);
     if (error.optimization) {
       const types = Object.fromEntries((state.model?.joints ?? []).map((j) => [j.name, j.type]));
       optimizer.showInfeasible(error.optimization, types);
     }
     if (/^\/trajectory\/optimize\/limits\/generalized_force/.test(error.field ?? '')) $('opt-torque-limits').open = true;
-    setStatus(error.field ? `error at ${error.field}` : 'error', 'error');
+    setStatus(`${error.field ? `error at ${error.field}` : 'error'}${state.current ? ' · the plots show the last move that computed' : ''}`, 'error');
   } finally {
     setBusy(false);
   }
@@ -748,10 +759,14 @@ function wire() {
     if (file) await openRecording(file);
   });
   $('model-select').addEventListener('change', async (e) => {
-    if (await switchModel(e.target.value)) await compute();
+    const id = e.target.value;
+    await whenIdle();
+    if (await switchModel(id)) await compute();
   });
   $('preset-select').addEventListener('change', async (e) => {
-    if (e.target.value) await choosePreset(e.target.value);
+    const id = e.target.value;
+    await whenIdle();
+    if (id) await choosePreset(id);
   });
   $('play').addEventListener('click', () => togglePlay());
   $('scrub').addEventListener('input', (e) => {
@@ -816,6 +831,7 @@ function wire() {
   });
   window.addEventListener('hashchange', async () => {
     const request = requestFromHash(location.hash);
+    await whenIdle();
     if (request && JSON.stringify(request) !== JSON.stringify(state.request)) {
       await applyRequest(request);
       await compute({ optimize: !!request.trajectory?.optimize });
@@ -908,9 +924,7 @@ window.appell = {
   // decoded (responseMs), to every plot drawn (plotsMs), to the next frame painted (paintMs);
   // count: how many Computes were measured
   timing: () => ({ ...timing }),
-  idle: async () => {
-    while (!state.ready || state.busy) await new Promise((r) => setTimeout(r, 20));
-  },
+  idle: whenIdle,
 };
 
 start();

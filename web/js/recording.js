@@ -584,9 +584,11 @@ export class RecordingPanel {
     return jointStateSets(this.messages, { joints: this.modelJoints() });
   }
 
+  // The model's joints a message may name: its coordinates and its mimic joints (the server
+  // takes a mimic joint's values for its leader's).
   modelJoints() {
-    const joints = this.model()?.joints;
-    return joints ? new Set(joints.map((j) => j.name)) : null;
+    const model = this.model();
+    return model?.joints ? new Set([...model.joints, ...(model.mimic ?? [])].map((j) => j.name)) : null;
   }
 
   // What the JointState topic picked gives: its messages, their rate, the publishers merged and
@@ -606,7 +608,7 @@ export class RecordingPanel {
     const names = this.names();
     const host = $('recording-joints');
     const model = this.model();
-    const known = new Set((model?.joints ?? []).map((j) => j.name));
+    const known = this.modelJoints() ?? new Set();
     const matched = names.filter((n) => known.has(n));
     const list = (xs) => escapeHtml(xs.slice(0, 6).join(', ') + (xs.length > 6 ? ` … (${xs.length})` : ''));
     if (!names.length) {
