@@ -182,6 +182,26 @@ test("a bad value (duration −1) shows the API's message by its field", async (
   await page.close();
 });
 
+// A ROS trajectory (from a recording or a link), then "polynomial": the move goes from the
+// message's first positions to its last over its duration (it went from 0 to 0: no move at all).
+test('a polynomial chosen after a ROS trajectory starts and ends where the message does', async () => {
+  const request = { model: 'fanuc_lrmate200ic5h', trajectory: { type: 'joint_trajectory', samples: 21, message: {
+    joint_names: ['joint_3', 'joint_1'],
+    points: [{ positions: [0.2, -0.1], time_from_start: { sec: 0, nanosec: 0 } },
+      { positions: [0.5, 0.3], time_from_start: { sec: 0, nanosec: 600000000 } },
+      { positions: [0.7, 0.4], time_from_start: { sec: 1, nanosec: 500000000 } }] } } };
+  const hash = Buffer.from(JSON.stringify(request)).toString('base64url');
+  const { page, problems } = await openPage(live.browser.context, `${live.server.url}#request=${hash}`);
+  await idle(page);
+  assert.equal(await page.evaluate(() => window.appell.state.request.trajectory.type), 'joint_trajectory');
+  await page.selectOption('#traj-type', 'polynomial');
+  await computeAndWait(page);
+  const tr = await page.evaluate(() => window.appell.state.request.trajectory);
+  assert.deepEqual([tr.type, tr.start, tr.goal, tr.duration], ['polynomial', [-0.1, 0, 0.2, 0, 0], [0.4, 0, 0.7, 0, 0], 1.5]);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
 // A model picked, or a preset, while a Compute runs: the new robot's move is computed once the
 // running one is in, and its result shown (the old robot's answer stayed, as the new one's).
 test('a model picked while a Compute runs gets its own result', async () => {

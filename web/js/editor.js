@@ -25,6 +25,31 @@ function rosPoints(tr) {
   return (m.trajectory?.[0]?.joint_trajectory ?? m).points?.length ?? '?';
 }
 
+// A recorded move's first and last positions, in the model's joint order (`names`), and its
+// duration: what a polynomial or waypoint move chosen instead starts from (a joint the
+// recording does not give stays at 0). Null for other moves.
+function recordedEnds(tr, names) {
+  const seconds = (d) => Number(d?.sec ?? d?.secs ?? 0) + Number(d?.nanosec ?? d?.nsecs ?? 0) * 1e-9;
+  const inOrder = (given, values) => names.map((n) => {
+    const i = (given ?? []).indexOf(n);
+    return i >= 0 && Number.isFinite(values?.[i]) ? values[i] : 0;
+  });
+  if (tr.type === 'joint_trajectory') {
+    const m = tr.message ?? {};
+    const jt = m.trajectory?.[0]?.joint_trajectory ?? m;
+    const points = jt.points ?? [];
+    if (!points.length) return null;
+    return { start: inOrder(jt.joint_names, points[0].positions), goal: inOrder(jt.joint_names, points[points.length - 1].positions),
+      duration: seconds(points[points.length - 1].time_from_start) - seconds(points[0].time_from_start) };
+  }
+  if (tr.type === 'samples' && tr.joint_states?.length) {
+    const first = tr.joint_states[0], last = tr.joint_states[tr.joint_states.length - 1];
+    return { start: inOrder(first.name, first.position), goal: inOrder(last.name, last.position),
+      duration: seconds(last.header?.stamp) - seconds(first.header?.stamp) };
+  }
+  return null;
+}
+
 const round = (v, d = 4) => (Number.isFinite(v) ? Number(v.toFixed(d)) : v);
 
 // Number fields show 4 decimals but keep the exact value they were given (π stays π in the
@@ -620,12 +645,14 @@ export class Editor {
     }
     typeSelect.value = tr.type ?? 'polynomial';
     if (!bspline) $('traj-degree').value = String(tr.degree ?? 5); // a B-spline's degree is no polynomial's
-    setNum($('traj-duration'), tr.duration ?? (tr.times ? tr.times[tr.times.length - 1] : bspline && tr.knots?.length ? tr.knots[tr.knots.length - 1] : 1));
+    const recorded = recordedEnds(tr, this.model.joints.map((j) => j.name));
+    const recordedDuration = recorded?.duration > 0 ? recorded.duration : null;
+    setNum($('traj-duration'), tr.duration ?? (tr.times ? tr.times[tr.times.length - 1] : bspline && tr.knots?.length ? tr.knots[tr.knots.length - 1] : recordedDuration ?? 1));
     $('traj-samples').value = String(tr.samples ?? 101);
     const n = this.model.joints.length;
     // (a clamped B-spline starts at its first control point and ends at its last)
-    const start = tr.start ?? tr.positions?.[0] ?? tr.initial?.q ?? tr.control_points?.[0] ?? new Array(n).fill(0);
-    const goal = tr.goal ?? tr.positions?.[tr.positions.length - 1] ?? tr.control_points?.[tr.control_points.length - 1] ?? start;
+    const start = tr.start ?? tr.positions?.[0] ?? tr.initial?.q ?? tr.control_points?.[0] ?? recorded?.start ?? new Array(n).fill(0);
+    const goal = tr.goal ?? tr.positions?.[tr.positions.length - 1] ?? tr.control_points?.[tr.control_points.length - 1] ?? recorded?.goal ?? start;
     this.startInputs.forEach((input, j) => {
       setNum(input, start[j] ?? 0);
       input.previousElementSibling.value = input.value;
