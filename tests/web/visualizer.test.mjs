@@ -202,6 +202,21 @@ test('a polynomial chosen after a ROS trajectory starts and ends where the messa
   await page.close();
 });
 
+// A pressed chip (a chart's "highest") keeps its white label while the pointer is on it (the
+// hover colour was the pressed background's: the label vanished).
+test("a pressed chip's label stays readable under the pointer", async () => {
+  const { page } = await openPage(live.browser.context, live.server.url);
+  await idle(page);
+  const chip = page.locator('.highest-toggle').first();
+  await chip.click();
+  assert.equal(await chip.getAttribute('aria-pressed'), 'true');
+  await chip.hover();
+  const style = await chip.evaluate((b) => ({ color: getComputedStyle(b).color, background: getComputedStyle(b).backgroundColor }));
+  assert.equal(style.color, 'rgb(255, 255, 255)');
+  assert.notEqual(style.background, style.color);
+  await page.close();
+});
+
 // A model picked, or a preset, while a Compute runs: the new robot's move is computed once the
 // running one is in, and its result shown (the old robot's answer stayed, as the new one's).
 test('a model picked while a Compute runs gets its own result', async () => {
