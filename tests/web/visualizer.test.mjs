@@ -217,6 +217,24 @@ test("a pressed chip's label stays readable under the pointer", async () => {
   await page.close();
 });
 
+// A number field holding what is no number ("1e", as typed on the way to 1e-3): the browser
+// gives it no value; the page says so by the field and sends nothing, where the request went
+// without it (the server's default, silently) or with null.
+test('a number field that holds no number is named, and nothing is sent', async () => {
+  const { page } = await openPage(live.browser.context, live.server.url);
+  await idle(page);
+  const sent = await page.evaluate(() => JSON.stringify(window.appell.state.request));
+  await page.locator('#traj-duration').fill('');
+  await page.locator('#traj-duration').pressSequentially('1e');
+  assert.ok(await page.evaluate(() => document.querySelector('#traj-duration').validity.badInput));
+  await page.click('#compute');
+  await idle(page);
+  const slot = page.locator('.field[data-field="/trajectory/duration"] > .field-error');
+  assert.match(await slot.textContent(), /expected a number/);
+  assert.equal(await page.evaluate(() => JSON.stringify(window.appell.state.request)), sent);
+  await page.close();
+});
+
 // A model picked, or a preset, while a Compute runs: the new robot's move is computed once the
 // running one is in, and its result shown (the old robot's answer stayed, as the new one's).
 test('a model picked while a Compute runs gets its own result', async () => {

@@ -328,8 +328,24 @@ function plainRequest(request) {
 // design panel's trajectory.optimize; the response is the optimized move, and the move as it
 // was (this request without optimize: the one shown, or computed alongside) becomes the ghost
 // when comparing. {ghost}: the ghost to keep instead of the previous result.
+// A shown number field that holds what is no number ("abc", "1e400"): the browser gives it no
+// value, so the request would go without it (the server's default) or with null. Its pointer
+// (the field's, or its box's) and a message, else null.
+function unreadableNumberField() {
+  const input = [...document.querySelectorAll('input[type=number]')].find((i) => i.validity.badInput && !i.closest('[hidden]'));
+  if (!input) return null;
+  const field = input.dataset.field ?? input.closest('[data-field]')?.dataset.field ?? '';
+  return { code: 'client', field, message: `${field || 'a field'}: expected a number (what is typed there is none)` };
+}
+
 async function compute({ optimize = false, ghost } = {}) {
   if (state.busy) return;
+  const unreadable = unreadableNumberField();
+  if (unreadable) {
+    editor.showError(unreadable);
+    setStatus(`error at ${unreadable.field}`, 'error');
+    return;
+  }
   // a preset whose move is designed (negrean2015_gentlest), not edited since: Compute designs it
   if (state.presets.find((p) => p.id === $('preset-select').value)?.request?.trajectory?.optimize) optimize = true;
   const request = editor.toRequest(state.modelId);
