@@ -235,6 +235,28 @@ test('a number field that holds no number is named, and nothing is sent', async 
   await page.close();
 });
 
+// Links as users write them by hand: a preset with keys over it is opened as the server reads
+// it; one that is no request (a number, text that does not decode) opens the first preset and
+// says why, where it failed (or was replaced) without a word and left "loading model…".
+test('a link holding a preset, or no request, opens what it can and says why', async () => {
+  const link = (request) => `${live.server.url}#request=${Buffer.from(JSON.stringify(request)).toString('base64url')}`;
+  let { page } = await openPage(live.browser.context, link({ preset: 'negrean2015', trajectory: { samples: 31 } }));
+  await idle(page);
+  const api = await postEnergy(live.server, { preset: 'negrean2015', trajectory: { samples: 31 } });
+  const shown = await page.evaluate(() => window.appell.resultDocument());
+  assert.equal(shown.time.length, 31);
+  assert.deepEqual(shown.energy['2'], api.body.energy['2']);
+  await page.close();
+  for (const bad of [link(42), `${live.server.url}#request=%%%not-base64`]) {
+    ({ page } = await openPage(live.browser.context, bad));
+    await idle(page);
+    assert.match(await page.textContent('#status'), /the link's request was not opened/, bad);
+    assert.ok(await page.isHidden('#viewer-loading'), bad);
+    assert.equal(await page.evaluate(() => window.appell.state.error), null, bad);
+    await page.close();
+  }
+});
+
 // A model picked, or a preset, while a Compute runs: the new robot's move is computed once the
 // running one is in, and its result shown (the old robot's answer stayed, as the new one's).
 test('a model picked while a Compute runs gets its own result', async () => {

@@ -16,15 +16,30 @@ export function decodeRequest(text) {
 }
 
 // The request in a location hash, or null.
+// The request a link's #request=… holds (an object), else null: none there, or one that does
+// not decode to an object (hasRequestInHash tells the two apart).
 export function requestFromHash(hash) {
-  const params = new URLSearchParams(String(hash ?? '').replace(/^#/, ''));
-  const r = params.get('request');
+  const r = new URLSearchParams(String(hash ?? '').replace(/^#/, '')).get('request');
   if (!r) return null;
   try {
-    return decodeRequest(r);
+    const request = decodeRequest(r);
+    return request && typeof request === 'object' && !Array.isArray(request) ? request : null;
   } catch {
     return null;
   }
+}
+
+export const hasRequestInHash = (hash) => new URLSearchParams(String(hash ?? '').replace(/^#/, '')).has('request');
+
+// RFC 7386 merge patch, as the server applies a request's keys to its preset's.
+export function mergePatch(target, patch) {
+  if (!patch || typeof patch !== 'object' || Array.isArray(patch)) return structuredClone(patch);
+  const out = target && typeof target === 'object' && !Array.isArray(target) ? { ...target } : {};
+  for (const [key, value] of Object.entries(patch)) {
+    if (value === null) delete out[key];
+    else out[key] = mergePatch(out[key], value);
+  }
+  return out;
 }
 
 export function hashForRequest(request) {

@@ -5,7 +5,7 @@ import { ArmView } from './scene.js';
 import { Editor } from './editor.js';
 import { Plots } from './plots.js';
 import { renderSummary, readSummary } from './summary.js';
-import { requestFromHash, hashForRequest, download, resultToCsv } from './export.js';
+import { requestFromHash, hasRequestInHash, mergePatch, hashForRequest, download, resultToCsv } from './export.js';
 import { fmt, escapeHtml } from './format.js';
 import { plainDocument, encodingOf, samplesOf, hasSeries } from './series.js';
 import { valueAt } from './decimate.js';
@@ -275,6 +275,12 @@ function defaultRequest(model) {
 }
 
 async function applyRequest(request) {
+  if (request.preset !== undefined) {  // {"preset": id, …}: the preset's request with the other keys over it, as the server reads it
+    const { preset: presetId, ...patch } = request;
+    const preset = state.presets.find((p) => p.id === presetId);
+    if (!preset) throw new ApiError(0, { error: { code: 'unknown_preset', field: '/preset', message: `no preset "${presetId}"` } });
+    request = mergePatch(preset.request, patch);
+  }
   const id = request.model ?? state.modelId;
   if (!state.models.some((m) => m.id === id)) throw new ApiError(0, { error: { code: 'unknown_model', field: '/model', message: `the 3D view shows bundled models only; "${id}" is not one` } });
   if (id !== state.modelId) {
@@ -284,6 +290,7 @@ async function applyRequest(request) {
   editor.setFromRequest(request);
   optimizer.setFromRequest(request);
   syncMarkers();
+  return request;
 }
 
 async function choosePreset(id) {
@@ -848,9 +855,16 @@ function wire() {
   window.addEventListener('hashchange', async () => {
     const request = requestFromHash(location.hash);
     await whenIdle();
-    if (request && JSON.stringify(request) !== JSON.stringify(state.request)) {
-      await applyRequest(request);
-      await compute({ optimize: !!request.trajectory?.optimize });
+    if (!request) {
+      if (hasRequestInHash(location.hash)) setStatus("the link's request was not opened: it does not decode to a request", 'error');
+      return;
+    }
+    if (JSON.stringify(request) === JSON.stringify(state.request)) return;
+    try {
+      const applied = await applyRequest(request);
+      await compute({ optimize: !!applied.trajectory?.optimize });
+    } catch (err) {
+      setStatus(`the link's request was not opened: ${err.message}`, 'error');
     }
   });
 }
@@ -867,17 +881,26 @@ async function start() {
     for (const m of models) $('model-select').querySelector(`option[value="${CSS.escape(m.id)}"]`).title = m.source ?? '';
     $('preset-select').append(...presets.map((p) => new Option(p.title ?? p.id, p.id)));
 
-    const fromHash = requestFromHash(location.hash);
-    if (fromHash) {
-      await applyRequest(fromHash);
-    } else if (presets.length) {
+    // the link's request, else the first preset (and then why the link's was not opened)
+    let opened = requestFromHash(location.hash);
+    let linkProblem = hasRequestInHash(location.hash) && !opened ? 'it does not decode to a request' : null;
+    if (opened) {
+      try {
+        opened = await applyRequest(opened);
+      } catch (err) {
+        linkProblem = err.message;
+        opened = null;
+      }
+    }
+    if (!opened && presets.length) {
       await choosePreset(presets[0].id);
-    } else {
+    } else if (!opened) {
       await loadModel(models[0].id);
       editor.setFromRequest(defaultRequest(state.model));
     }
     // a link to an optimized move reopens as that optimization
-    await compute({ optimize: !!fromHash?.trajectory?.optimize });
+    await compute({ optimize: !!opened?.trajectory?.optimize });
+    if (linkProblem) setStatus(`the link's request was not opened (${linkProblem}): the first preset is shown`, 'error');
   } catch (err) {
     setStatus(`cannot start: ${err.message}`, 'error');
     if (err instanceof ApiError && err.field) editor.showError({ message: err.message, field: err.field });
