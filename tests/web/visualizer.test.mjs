@@ -257,6 +257,30 @@ test('a link holding a preset, or no request, opens what it can and says why', a
   }
 });
 
+// The y axes' ticks (plots.js linearSplits): at least two inside the range whatever its size,
+// in steps of 1, 2, 2.5 or 5 × 10^k (a fast move's E(3) chart, to 4.4e14, showed none).
+test('every linear y axis has two ticks or more, in round steps', async () => {
+  const { page } = await openPage(live.browser.context, live.server.url);
+  await idle(page);
+  const cases = await page.evaluate(async () => {
+    const { linearSplits } = await import('/js/plots.js');
+    const out = [];
+    for (const [min, max] of [[0, 4.5e6], [1e13, 4.4e14], [0, 1300], [-3, 5], [-2.2e-7, -1e-8], [0.5, 0.5000001]])
+      for (const height of [50, 80, 130])
+        out.push({ min, max, height, ticks: linearSplits({ bbox: { height: height * devicePixelRatio } }, 1, min, max) });
+    return out;
+  });
+  for (const { min, max, height, ticks } of cases) {
+    const inside = ticks.filter((v) => v >= min - 1e-9 * (max - min) && v <= max + 1e-9 * (max - min));
+    assert.ok(inside.length >= 2, `${min}..${max} at ${height} px: ${ticks}`);
+    const step = ticks[1] - ticks[0];
+    const mantissa = step / 10 ** Math.floor(Math.log10(step));
+    assert.ok([1, 2, 2.5, 5, 10].some((m) => Math.abs(mantissa - m) < 1e-6), `step ${step}`);
+    for (let i = 1; i < ticks.length; i++) assert.ok(Math.abs(ticks[i] - ticks[i - 1] - step) <= 1e-6 * Math.abs(step), `${ticks}`);
+  }
+  await page.close();
+});
+
 // A model picked, or a preset, while a Compute runs: the new robot's move is computed once the
 // running one is in, and its result shown (the old robot's answer stayed, as the new one's).
 test('a model picked while a Compute runs gets its own result', async () => {

@@ -340,7 +340,7 @@ export class Plots {
       },
       axes: [
         { label: 't [s]', labelSize: 13, labelFont: LABEL_FONT, font: FONT, size: 26, gap: 2, values: (u, vals) => vals.map(tick), grid: { stroke: '#e6e9ee', width: 1 }, ticks: { stroke: '#c9cfd6', width: 1, size: 4 } },
-        { label: spec.yLabel, labelSize: 16, labelFont: LABEL_FONT, font: FONT, size: 50, gap: 3, values: (u, vals) => (log ? sparse(vals) : vals.map(tick)), grid: { stroke: '#e6e9ee', width: 1 }, ticks: { stroke: '#c9cfd6', width: 1, size: 4 } },
+        { label: spec.yLabel, labelSize: 16, labelFont: LABEL_FONT, font: FONT, size: 50, gap: 3, values: (u, vals) => (log ? sparse(vals) : vals.map(tick)), ...(log ? {} : { splits: linearSplits }), grid: { stroke: '#e6e9ee', width: 1 }, ticks: { stroke: '#c9cfd6', width: 1, size: 4 } },
       ],
       series: [
         { label: 't', value: readout(0, (k) => `${valueAt(c.full[0], k).toFixed(3)} s`) },
@@ -579,6 +579,19 @@ function logRange(max) {
 function sparse(vals) {
   const every = Math.max(1, Math.ceil(vals.length / 4));
   return vals.map((v, i) => ((vals.length - 1 - i) % every === 0 ? tick(v) : ''));
+}
+
+// A linear y axis's ticks: steps of 1, 2, 2.5 or 5 × 10^k, about 28 px apart, and at least two
+// within the range (uPlot's own left a chart 80 px high with one tick, or none, at 4e14).
+export function linearSplits(u, axisIdx, min, max) {
+  if (!(max > min)) return [min];
+  const count = Math.max(3, Math.floor(u.bbox.height / devicePixelRatio / 28));
+  const raw = (max - min) / count;
+  const decade = 10 ** Math.floor(Math.log10(raw));
+  const step = [1, 2, 2.5, 5, 10].map((m) => m * decade).find((s) => s >= raw * (1 - 1e-12));
+  const out = [];
+  for (let k = Math.ceil(min / step - 1e-9); k * step <= max + step * 1e-9; k++) out.push(k * step);
+  return out;
 }
 
 function padRange(min, max) {
