@@ -400,6 +400,14 @@ test('a narrow window stacks the panels in one column', async () => {
   assert.ok(layout.scrollWidth <= layout.innerWidth + 1, `horizontal overflow: ${layout.scrollWidth} > ${layout.innerWidth}`);
   assert.ok(layout.view.width > 550 && layout.editor.width > 550 && layout.plots.width > 550);
   assert.ok(layout.view.top < layout.editor.top && layout.editor.top < layout.plots.top);
+  // a phone's width, and widths just under the three columns' 1130 px: nothing wider than the window
+  for (const width of [390, 1101, 1129, 1131]) {
+    await narrow.setViewportSize({ width, height: 900 });
+    // (the charts follow the panel's width when its ResizeObserver has fired)
+    await narrow.waitForFunction((w) => document.documentElement.scrollWidth <= w + 1, width, { timeout: 5000 }).catch(() => {});
+    const scrollWidth = await narrow.evaluate(() => document.documentElement.scrollWidth);
+    assert.ok(scrollWidth <= width + 1, `at ${width} px the page is ${scrollWidth} px wide`);
+  }
   await narrow.close();
 });
 
