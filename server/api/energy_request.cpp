@@ -185,7 +185,10 @@ json limitWarnings(const engine::Model& model, const std::vector<double>& time, 
       // The message is for people: 4 significant digits and units ("value" and "limit" are exact).
       const bool speed = std::string(c.kind) == "velocity_limit";
       const std::string unit = std::string(joint.type == engine::JointType::kRevolute ? "rad" : "m") + (speed ? "/s" : "");
-      const auto shown = [](double x) { return trajectory::formatNumber(x, 4); };
+      // (with the digits that tell the value from the limit: not "speed 2 rad/s exceeds its limit 2 rad/s")
+      int digits = 4;
+      while (digits < 17 && trajectory::formatNumber(c.value(at), digits) == trajectory::formatNumber(bound, digits)) ++digits;
+      const auto shown = [digits](double x) { return trajectory::formatNumber(x, digits); };
       warnings.push_back({{"kind", c.kind},
                           {"joint", joint.name},
                           {"time", time[at]},

@@ -8,8 +8,10 @@
 namespace appell::api {
 namespace {
 
+// "expected an integer, got 2.5": a number or a boolean as given, any other value by its type
 [[noreturn]] void wrongType(const std::string& pointer, const std::string& expected, const json& got) {
-  throw ApiError(400, "invalid_field", pointer, "expected " + expected + ", got " + std::string(got.type_name()));
+  const std::string given = got.is_number() || got.is_boolean() ? got.dump() : std::string(got.type_name());
+  throw ApiError(400, "invalid_field", pointer, "expected " + expected + ", got " + given);
 }
 
 // Levenshtein distance: insertions, deletions and substitutions of one character.

@@ -130,6 +130,14 @@ TEST(EnergyRequest, WholeNumbersWrittenAsDoublesAreIntegers) {
   json integers = pendulumRequest();
   integers["orders"] = {0, 1, 2};
   EXPECT_EQ(energyOf(request)["energy"], energyOf(integers)["energy"]);
+  // one that is not says what it was given
+  request["orders"] = {0, 2.5};
+  try {
+    energyOf(request);
+    ADD_FAILURE() << "2.5 taken as an order";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(std::string(e.what()), "/orders/1: expected an integer, got 2.5");
+  }
 }
 
 // On a link fixed to the last body, the payload sits where that link's frame is.
@@ -259,6 +267,8 @@ TEST(EnergyRequest, RoundingAtALimitIsNoWarning) {
   ASSERT_EQ(beyond.size(), 1u);
   EXPECT_EQ(beyond[0]["kind"], "position_limit");
   EXPECT_EQ(beyond[0]["joint"], "joint_3");
+  // its message tells the value from the limit (0 at 4 digits is both)
+  EXPECT_EQ(beyond[0]["message"].get<std::string>().rfind("joint_3: position -1e-06 m exceeds its limit 0 m", 0), 0u) << beyond[0]["message"];
 }
 
 // The budget is checked before anything is computed, on the text and on the series held.

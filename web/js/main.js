@@ -406,7 +406,7 @@ async function compute({ optimize = false, ghost } = {}) {
     markPlotsShown(t0, encodingOf(result));
     const o = result.optimization;
     if (o) setStatus(`✓ ${objectiveName(o.objective)} ${o.reduction_percent >= 0 ? '−' : '+'}${fmt(Math.abs(o.reduction_percent), 3)} % · ${String(o.status).replace(/_/g, ' ')}`, o.status === 'converged' ? 'ok' : '');
-    else setStatus(`✓ ${result.time.length} samples`, 'ok');
+    else setStatus(`✓ ${result.time.length} sample${result.time.length === 1 ? '' : 's'}`, 'ok');
     $('status').title = `computed in ${Math.round(state.lastComputeMs)} ms (${encodingOf(result).toUpperCase()})`;
   } catch (err) {
     const error = err instanceof ApiError ? { code: err.code, message: err.message, field: err.field } : { code: 'client', message: String(err), field: '' };
