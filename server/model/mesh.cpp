@@ -275,6 +275,7 @@ std::optional<std::string> asciiStlInLowerCase(const std::string& path) {
   in.clear();
   in.seekg(0);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);  // a byte order mark, as the page's reader skips it
   const std::size_t start = text.find_first_not_of(" \t\r\n");
   if (start == std::string::npos || text.size() < start + 5) return std::nullopt;
   text.erase(0, start);

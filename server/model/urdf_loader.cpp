@@ -691,12 +691,12 @@ engine::Model loadUrdf(const std::string& urdfText, const LoadOptions& options) 
     bodyPseudoInertia[body] += x * engine::pseudoInertia(local) * x.transpose();
   }
   for (std::size_t i = 0; i < specs.size(); ++i) specs[i].body = engine::massProperties(bodyPseudoInertia[i]);
-  // strict_inertia refuses the links that carry their body's mass, and those with an inertia
-  // but no mass; a frame fixed to a link with a millionth of its body's mass or less
-  // (onshape-to-robot's 1e-9 kg frames) is no body of its own, and only warned, as every link
-  // is without strict_inertia.
+  // strict_inertia refuses the links that carry their body's mass, and an inertia on a body
+  // without mass (a rotor alone); a frame fixed to a link with a millionth of its body's mass or
+  // less (onshape-to-robot's 1e-9 kg frames) is no body of its own, and only warned, as every
+  // link is without strict_inertia.
   for (const NotPhysical& n : notPhysical) {
-    if (options.strictInertia && (n.mass > 1e-6 * specs[n.body].body.mass || n.mass == 0))
+    if (options.strictInertia && (n.mass > 1e-6 * specs[n.body].body.mass || specs[n.body].body.mass == 0))
       failOption({"strict_inertia"}, "link " + inQuotes(n.link) + ": " + n.problem + " (strict_inertia)");
     warnings.push_back({"inertia_not_physical", n.link, "link " + inQuotes(n.link) + ": " + n.problem + "; computed as given",
                         n.moments});

@@ -267,8 +267,10 @@ TEST(EnergyRequest, RoundingAtALimitIsNoWarning) {
   ASSERT_EQ(beyond.size(), 1u);
   EXPECT_EQ(beyond[0]["kind"], "position_limit");
   EXPECT_EQ(beyond[0]["joint"], "joint_3");
-  // its message tells the value from the limit (0 at 4 digits is both)
-  EXPECT_EQ(beyond[0]["message"].get<std::string>().rfind("joint_3: position -1e-06 m exceeds its limit 0 m", 0), 0u) << beyond[0]["message"];
+  // a message tells the value from the limit: 0.200001 and 0.2 are both 0.2 at 4 digits
+  const json above = warningsAt(0.200001);
+  ASSERT_EQ(above.size(), 1u);
+  EXPECT_EQ(above[0]["message"].get<std::string>().rfind("joint_3: position 0.200001 m exceeds its limit 0.2 m", 0), 0u) << above[0]["message"];
 }
 
 // The budget is checked before anything is computed, on the text and on the series held.

@@ -484,7 +484,8 @@ class MeshFiles : public ::testing::Test {
 TEST_F(MeshFiles, AsciiStlLoadsToTheBox) { expectFileBox(loadMesh(write("box.stl", asciiStl())), kTol); }
 
 // An ASCII STL in capitals, as some CAD exporters write it, one with only its keywords in
-// capitals, and one after a blank line (assimp alone refuses all three), and a binary one whose
+// capitals, one after a blank line and one after a byte order mark (assimp alone refuses all
+// four), and a binary one whose
 // header starts with "SOLID": each the box.
 TEST_F(MeshFiles, StlInCapitalsLoadsToTheBox) {
   std::string capitals = "  " + asciiStl();
@@ -498,6 +499,7 @@ TEST_F(MeshFiles, StlInCapitalsLoadsToTheBox) {
   ASSERT_NE(keywords.find("FACET NORMAL"), std::string::npos);
   expectFileBox(loadMesh(write("keywords.stl", keywords)), kTol);
   expectFileBox(loadMesh(write("blank_line.stl", "\n\r\n" + asciiStl())), kTol);
+  expectFileBox(loadMesh(write("byte_order_mark.stl", "\xEF\xBB\xBF" + asciiStl())), kTol);
   std::string binary = binaryStl();
   binary.replace(0, 5, "SOLID");
   expectFileBox(loadMesh(write("capital_header.stl", binary)), kTol);

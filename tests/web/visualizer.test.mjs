@@ -265,12 +265,15 @@ test('every linear y axis has two ticks or more, in round steps', async () => {
   const cases = await page.evaluate(async () => {
     const { linearSplits } = await import('/js/plots.js');
     const out = [];
-    for (const [min, max] of [[0, 4.5e6], [1e13, 4.4e14], [0, 1300], [-3, 5], [-2.2e-7, -1e-8], [0.5, 0.5000001]])
-      for (const height of [50, 80, 130])
+    for (const [min, max] of [[0, 4.5e6], [1e13, 4.4e14], [0, 1300], [-3, 5], [-2.2e-7, -1e-8], [0.5, 0.5000001], [0.5, 3.6]])
+      for (const height of [50, 80, 130, 400])
         out.push({ min, max, height, ticks: linearSplits({ bbox: { height: height * devicePixelRatio } }, 1, min, max) });
-    return out;
+    // a range of a rounding step or so (a joint held at 1 with noise): its ends, not a loop without end
+    const held = [[1, 1.0000000000000002], [5e6, 5e6 + 1e-9]].map(([min, max]) => linearSplits({ bbox: { height: 80 } }, 1, min, max));
+    return { out, held };
   });
-  for (const { min, max, height, ticks } of cases) {
+  for (const ticks of cases.held) assert.ok(ticks.length === 2 && ticks[1] > ticks[0], `${ticks}`);
+  for (const { min, max, height, ticks } of cases.out) {
     const inside = ticks.filter((v) => v >= min - 1e-9 * (max - min) && v <= max + 1e-9 * (max - min));
     assert.ok(inside.length >= 2, `${min}..${max} at ${height} px: ${ticks}`);
     const step = ticks[1] - ticks[0];
@@ -314,6 +317,11 @@ test('Compute on a preset that designs its move designs it', async () => {
   const shown = await page.evaluate(() => window.appell.resultDocument());
   assert.ok(shown.optimization, 'no optimization in the result shown');
   assert.equal(shown.optimization.objective_end, api.body.optimization.objective_end);
+  // its duration edited: the preset is left, and Compute computes the move as it is
+  await page.fill('#traj-duration', '1.2');
+  assert.equal(await page.inputValue('#preset-select'), '');
+  await computeAndWait(page);
+  assert.equal(await page.evaluate(() => window.appell.resultDocument().optimization), undefined);
   await page.close();
 });
 
@@ -528,7 +536,8 @@ test('an ASCII STL written in capitals, without normals, is drawn whole and lit'
 });
 
 // The tool path traces the hand of an arm whose fingers come after it in the file (as Panda's
-// do), the flange of the bundled FANUC; a robot with no such name, its last link.
+// do), named as a gripper's parts (as Fetch's are), the flange of the bundled FANUC; a robot
+// with no such name, its last link.
 test('the tool path follows the hand, not the fingers listed after it', async () => {
   const { page, problems } = await openPage(live.browser.context, live.server.url);
   await idle(page);
@@ -538,12 +547,12 @@ test('the tool path follows the hand, not the fingers listed after it', async ()
       <origin xyz="0 0 ${z}"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="50" velocity="2"/></joint>`;
   const urdf = `<robot name="arm_with_hand">
     <link name="base_link"/><link name="link1">${inertial}</link><link name="link2">${inertial}</link>
-    <link name="arm_hand">${inertial}</link><link name="arm_leftfinger">${inertial}</link><link name="arm_rightfinger">${inertial}</link>
+    <link name="arm_hand">${inertial}</link><link name="l_gripper_finger_link">${inertial}</link><link name="r_gripper_finger_link">${inertial}</link>
     ${revolute('j1', 'base_link', 'link1', 0.3)}${revolute('j2', 'link1', 'link2', 0.4)}
     <joint name="hand_joint" type="fixed"><parent link="link2"/><child link="arm_hand"/><origin xyz="0 0 0.3"/></joint>
-    <joint name="finger1" type="prismatic"><parent link="arm_hand"/><child link="arm_leftfinger"/><origin xyz="0 0 0.05"/>
+    <joint name="finger1" type="prismatic"><parent link="arm_hand"/><child link="l_gripper_finger_link"/><origin xyz="0 0 0.05"/>
       <axis xyz="0 1 0"/><limit lower="0" upper="0.04" effort="20" velocity="0.2"/></joint>
-    <joint name="finger2" type="prismatic"><parent link="arm_hand"/><child link="arm_rightfinger"/><origin xyz="0 0 0.05"/>
+    <joint name="finger2" type="prismatic"><parent link="arm_hand"/><child link="r_gripper_finger_link"/><origin xyz="0 0 0.05"/>
       <axis xyz="0 -1 0"/><limit lower="0" upper="0.04" effort="20" velocity="0.2"/><mimic joint="finger1"/></joint>
   </robot>`;
   await page.evaluate((text) => {

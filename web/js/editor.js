@@ -26,26 +26,32 @@ function rosPoints(tr) {
 }
 
 // A recorded move's first and last positions, in the model's joint order (`names`), and its
-// duration: what a polynomial or waypoint move chosen instead starts from (a joint the
-// recording does not give stays at 0). Null for other moves.
+// duration: what a polynomial or waypoint move chosen instead starts from. A joint a
+// JointTrajectory's points do not give is at its trajectory_start (a MoveIt plan's), one that
+// JointState messages give is at the first and last message that names it (publishers merged),
+// any other at 0. Null for other moves.
 function recordedEnds(tr, names) {
   const seconds = (d) => Number(d?.sec ?? d?.secs ?? 0) + Number(d?.nanosec ?? d?.nsecs ?? 0) * 1e-9;
-  const inOrder = (given, values) => names.map((n) => {
+  const valueOf = (given, values, n) => {
     const i = (given ?? []).indexOf(n);
-    return i >= 0 && Number.isFinite(values?.[i]) ? values[i] : 0;
-  });
+    return i >= 0 && Number.isFinite(values?.[i]) ? values[i] : undefined;
+  };
   if (tr.type === 'joint_trajectory') {
     const m = tr.message ?? {};
     const jt = m.trajectory?.[0]?.joint_trajectory ?? m;
     const points = jt.points ?? [];
     if (!points.length) return null;
-    return { start: inOrder(jt.joint_names, points[0].positions), goal: inOrder(jt.joint_names, points[points.length - 1].positions),
+    const held = m.trajectory_start?.joint_state ?? {};
+    const at = (point, n) => valueOf(jt.joint_names, point.positions, n) ?? valueOf(held.name, held.position, n) ?? 0;
+    return { start: names.map((n) => at(points[0], n)), goal: names.map((n) => at(points[points.length - 1], n)),
       duration: seconds(points[points.length - 1].time_from_start) - seconds(points[0].time_from_start) };
   }
   if (tr.type === 'samples' && tr.joint_states?.length) {
-    const first = tr.joint_states[0], last = tr.joint_states[tr.joint_states.length - 1];
-    return { start: inOrder(first.name, first.position), goal: inOrder(last.name, last.position),
-      duration: seconds(last.header?.stamp) - seconds(first.header?.stamp) };
+    const states = tr.joint_states;
+    const first = (n, list) => list.map((s) => valueOf(s.name, s.position, n)).find((v) => v !== undefined) ?? 0;
+    const reversed = states.slice().reverse();
+    return { start: names.map((n) => first(n, states)), goal: names.map((n) => first(n, reversed)),
+      duration: seconds(states[states.length - 1].header?.stamp) - seconds(states[0].header?.stamp) };
   }
   return null;
 }
@@ -136,7 +142,8 @@ export class Editor {
       this.renderSim();
       this.changed();
     });
-    for (const id of ['sim-duration', 'sim-tolerance']) $(id).addEventListener('input', () => this.changed());
+    for (const id of ['sim-duration', 'sim-tolerance', 'traj-duration', 'traj-samples']) $(id).addEventListener('input', () => this.changed());
+    $('traj-degree').addEventListener('change', () => this.changed());
     $('sensor-csv').addEventListener('change', (e) => this.loadCsv(e.target.files?.[0]));
     $('sensor-csv-clear').addEventListener('click', () => this.setMeasured(null));
     for (const id of ['payload-on', 'payload-link', 'payload-mass', 'sensor-on', 'sensor-link'])

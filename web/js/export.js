@@ -15,7 +15,6 @@ export function decodeRequest(text) {
   return JSON.parse(new TextDecoder().decode(bytes));
 }
 
-// The request in a location hash, or null.
 // The request a link's #request=… holds (an object), else null: none there, or one that does
 // not decode to an object (hasRequestInHash tells the two apart).
 export function requestFromHash(hash) {
@@ -36,6 +35,7 @@ export function mergePatch(target, patch) {
   if (!patch || typeof patch !== 'object' || Array.isArray(patch)) return structuredClone(patch);
   const out = target && typeof target === 'object' && !Array.isArray(target) ? { ...target } : {};
   for (const [key, value] of Object.entries(patch)) {
+    if (key === '__proto__') continue; // no request key: it would set the object's prototype
     if (value === null) delete out[key];
     else out[key] = mergePatch(out[key], value);
   }

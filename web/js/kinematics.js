@@ -21,7 +21,9 @@ export function poseMatrix(pose) {
 }
 
 // Names of a tool's frame as descriptions write them, as words between _, - or . (or at the ends).
-const TOOL_NAME = /(^|[_.-])(tool0?|tcp|ee|ee_link|eef|end_effector|endeffector|flange|hand|gripper)([_.-]|$)/i;
+const TOOL_NAME = /(^|[_.-])(tool0?|tcp|ee|eef|end_effector|endeffector|flange|hand|gripper)([_.-]|$)/i;
+// …but not a gripper's parts (Fetch's l_gripper_finger_link, PR2's r_gripper_l_finger_tip_link)
+const GRIPPER_PART = /finger|knuckle|jaw|pad|(^|[_.-])tip([_.-]|$)/i;
 
 const scratchPoint = new THREE.Vector3();
 const scratchMotion = new THREE.Matrix4();
@@ -118,13 +120,14 @@ export class Kinematics {
   }
 
   // The link the page traces as the tool path: of the links named as a tool, a flange, a hand
-  // or a gripper is (tool0, panda_hand_tcp, ee_link, end_effector, flange, …), the one with
-  // the most joints before it (the last in the file of those), else the file's last link. A
-  // hand's fingers come after it in many files (Panda's), and are no tool.
+  // or a gripper is (tool0, panda_hand_tcp, ee_link, end_effector, flange, …) and not as a
+  // gripper's part, the one with the most joints before it (the last in the file of those),
+  // else the file's last link. A hand's fingers come after it in many files (Panda's).
   toolLink() {
     const depth = (l) => (l.movedBy ? l.movedBy.chain.length : 0);
     let tool = null;
-    for (const l of this.links) if (TOOL_NAME.test(l.name) && (!tool || depth(l) >= depth(tool))) tool = l;
+    for (const l of this.links)
+      if (TOOL_NAME.test(l.name) && !GRIPPER_PART.test(l.name) && (!tool || depth(l) >= depth(tool))) tool = l;
     return (tool ?? this.links[this.links.length - 1]).name;
   }
 

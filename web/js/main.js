@@ -236,6 +236,16 @@ async function whenIdle() {
   while (state.busy || !state.ready) await new Promise((resolve) => setTimeout(resolve, 20));
 }
 
+// Changes of the robot or the request (a model, a preset or a link chosen) one after the other,
+// each once the Compute before it is in: two chosen during one Compute would otherwise resume
+// together, and the second's answer be dropped for the first's.
+let changes = Promise.resolve();
+function oneAtATime(change) {
+  const run = changes.then(whenIdle).then(change);
+  changes = run.catch(() => {});
+  return run;
+}
+
 // Loads a model and starts over with its default request; false (and the reason shown) if it cannot.
 async function switchModel(id) {
   try {
@@ -289,6 +299,7 @@ async function applyRequest(request) {
   }
   editor.setFromRequest(request);
   optimizer.setFromRequest(request);
+  $('preset-select').value = ''; // a preset's, choosePreset names it again
   syncMarkers();
   return request;
 }
@@ -331,30 +342,32 @@ function plainRequest(request) {
   return out;
 }
 
-// Compute: the editor's request. Optimize ({optimize: true}): the same request with the Motion
-// design panel's trajectory.optimize; the response is the optimized move, and the move as it
-// was (this request without optimize: the one shown, or computed alongside) becomes the ghost
-// when comparing. {ghost}: the ghost to keep instead of the previous result.
-// A shown number field that holds what is no number ("abc", "1e400"): the browser gives it no
-// value, so the request would go without it (the server's default) or with null. Its pointer
-// (the field's, or its box's) and a message, else null.
-function unreadableNumberField() {
-  const input = [...document.querySelectorAll('input[type=number]')].find((i) => i.validity.badInput && !i.closest('[hidden]'));
+// A number field the request reads that holds what is no number ("abc", "1e400"): the browser
+// gives it no value, so the request would go without it (the server's default) or with null.
+// Its pointer (the field's, or its box's) and a message, else null. Fields not read are not
+// looked at: hidden or disabled ones, and the Motion design panel's but for an Optimize.
+function unreadableNumberField(optimize) {
+  const read = (i) => !i.disabled && !i.closest('[hidden]') && (optimize || !i.closest('#optimize-options'));
+  const input = [...document.querySelectorAll('input[type=number]')].find((i) => i.validity.badInput && read(i));
   if (!input) return null;
   const field = input.dataset.field ?? input.closest('[data-field]')?.dataset.field ?? '';
   return { code: 'client', field, message: `${field || 'a field'}: expected a number (what is typed there is none)` };
 }
 
+// Compute: the editor's request. Optimize ({optimize: true}): the same request with the Motion
+// design panel's trajectory.optimize; the response is the optimized move, and the move as it
+// was (this request without optimize: the one shown, or computed alongside) becomes the ghost
+// when comparing. {ghost}: the ghost to keep instead of the previous result.
 async function compute({ optimize = false, ghost } = {}) {
   if (state.busy) return;
-  const unreadable = unreadableNumberField();
+  // a preset whose move is designed (negrean2015_gentlest), not edited since: Compute designs it
+  if (state.presets.find((p) => p.id === $('preset-select').value)?.request?.trajectory?.optimize) optimize = true;
+  const unreadable = unreadableNumberField(optimize);
   if (unreadable) {
     editor.showError(unreadable);
     setStatus(`error at ${unreadable.field}`, 'error');
     return;
   }
-  // a preset whose move is designed (negrean2015_gentlest), not edited since: Compute designs it
-  if (state.presets.find((p) => p.id === $('preset-select').value)?.request?.trajectory?.optimize) optimize = true;
   const request = editor.toRequest(state.modelId);
   if (optimize) {
     const reason = unavailableReason(request.trajectory?.type);
@@ -781,15 +794,15 @@ function wire() {
     $('recording-file').value = '';
     if (file) await openRecording(file);
   });
-  $('model-select').addEventListener('change', async (e) => {
+  $('model-select').addEventListener('change', (e) => {
     const id = e.target.value;
-    await whenIdle();
-    if (await switchModel(id)) await compute();
+    oneAtATime(async () => {
+      if (await switchModel(id)) await compute();
+    });
   });
-  $('preset-select').addEventListener('change', async (e) => {
+  $('preset-select').addEventListener('change', (e) => {
     const id = e.target.value;
-    await whenIdle();
-    if (id) await choosePreset(id);
+    if (id) oneAtATime(() => choosePreset(id));
   });
   $('play').addEventListener('click', () => togglePlay());
   $('scrub').addEventListener('input', (e) => {
@@ -852,20 +865,18 @@ function wire() {
     e.preventDefault();
     togglePlay();
   });
-  window.addEventListener('hashchange', async () => {
-    const request = requestFromHash(location.hash);
-    await whenIdle();
-    if (!request) {
-      if (hasRequestInHash(location.hash)) setStatus("the link's request was not opened: it does not decode to a request", 'error');
-      return;
-    }
-    if (JSON.stringify(request) === JSON.stringify(state.request)) return;
-    try {
-      const applied = await applyRequest(request);
-      await compute({ optimize: !!applied.trajectory?.optimize });
-    } catch (err) {
-      setStatus(`the link's request was not opened: ${err.message}`, 'error');
-    }
+  window.addEventListener('hashchange', () => {
+    const request = requestFromHash(location.hash), undecodable = !request && hasRequestInHash(location.hash);
+    oneAtATime(async () => {
+      if (undecodable) setStatus("the link's request was not opened: it does not decode to a request", 'error');
+      if (!request || JSON.stringify(request) === JSON.stringify(state.request)) return;
+      try {
+        const applied = await applyRequest(request);
+        await compute({ optimize: !!applied.trajectory?.optimize });
+      } catch (err) {
+        setStatus(`the link's request was not opened: ${err.message}`, 'error');
+      }
+    });
   });
 }
 
@@ -900,7 +911,7 @@ async function start() {
     }
     // a link to an optimized move reopens as that optimization
     await compute({ optimize: !!opened?.trajectory?.optimize });
-    if (linkProblem) setStatus(`the link's request was not opened (${linkProblem}): the first preset is shown`, 'error');
+    if (linkProblem) setStatus(`the link's request was not opened (${linkProblem}): ${presets.length ? 'the first preset is shown' : "the first model's default move is shown"}`, 'error');
   } catch (err) {
     setStatus(`cannot start: ${err.message}`, 'error');
     if (err instanceof ApiError && err.field) editor.showError({ message: err.message, field: err.field });

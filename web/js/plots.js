@@ -581,17 +581,22 @@ function sparse(vals) {
   return vals.map((v, i) => ((vals.length - 1 - i) % every === 0 ? tick(v) : ''));
 }
 
-// A linear y axis's ticks: steps of 1, 2, 2.5 or 5 × 10^k, about 28 px apart, and at least two
-// within the range (uPlot's own left a chart 80 px high with one tick, or none, at 4e14).
+// A linear y axis's ticks: steps of 1, 2, 2.5 or 5 × 10^k, the smallest about 28 px apart or
+// more, else the largest closer that leaves two ticks within the range (uPlot's own left a
+// chart 80 px high with one tick, or none, at 4e14); the range's ends where it is a few
+// rounding steps of its values wide (no step tells its ticks apart).
 export function linearSplits(u, axisIdx, min, max) {
   if (!(max > min)) return [min];
   const count = Math.max(3, Math.floor(u.bbox.height / devicePixelRatio / 28));
   const raw = (max - min) / count;
   const decade = 10 ** Math.floor(Math.log10(raw));
-  const step = [1, 2, 2.5, 5, 10].map((m) => m * decade).find((s) => s >= raw * (1 - 1e-12));
-  const out = [];
-  for (let k = Math.ceil(min / step - 1e-9); k * step <= max + step * 1e-9; k++) out.push(k * step);
-  return out;
+  const steps = [0.1, 0.2, 0.25, 0.5, 1, 2, 2.5, 5, 10].map((m) => m * decade);
+  for (let i = steps.findIndex((s) => s >= raw * (1 - 1e-12)); i >= 0; i--) {
+    const first = Math.ceil(min / steps[i] - 1e-9), last = Math.floor(max / steps[i] + 1e-9);
+    if (Math.max(Math.abs(first), Math.abs(last)) > 2 ** 52) break;
+    if (last > first) return Array.from({ length: last - first + 1 }, (_, k) => (first + k) * steps[i]);
+  }
+  return [min, max];
 }
 
 function padRange(min, max) {
