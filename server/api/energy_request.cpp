@@ -223,9 +223,7 @@ std::vector<std::string> readOutputs(const json& request, int maxOrder) {
   const json* field = member(request, "", "outputs");
   if (field == nullptr) return valid;
   for (const std::string& key : requestedOnlyOutputs()) valid.push_back(key);
-  if (!field->is_array())
-    throw ApiError(400, "invalid_field", "/outputs",
-                   "expected an array of series names (" + joined(valid) + "), got " + std::string(field->type_name()));
+  if (!field->is_array()) wrongType("/outputs", "an array of series names (" + joined(valid) + ")", *field);
   std::vector<int> listedAt(valid.size(), -1);  // per valid name: its index in the request, -1 if not listed
   for (std::size_t i = 0; i < field->size(); ++i) {
     const std::string ptr = "/outputs/" + std::to_string(i);

@@ -6,13 +6,13 @@
 #include <vector>
 
 namespace appell::api {
-namespace {
 
-// "expected an integer, got 2.5": a number or a boolean as given, any other value by its type
 [[noreturn]] void wrongType(const std::string& pointer, const std::string& expected, const json& got) {
   const std::string given = got.is_number() || got.is_boolean() ? got.dump() : std::string(got.type_name());
   throw ApiError(400, "invalid_field", pointer, "expected " + expected + ", got " + given);
 }
+
+namespace {
 
 // Levenshtein distance: insertions, deletions and substitutions of one character.
 std::size_t editDistance(std::string_view a, std::string_view b) {

@@ -36,4 +36,8 @@ Eigen::VectorXd readVector(const json& value, const std::string& pointer, int si
 // 422 invalid_value: a well-formed value that is impossible.
 [[noreturn]] void invalidValue(const std::string& pointer, const std::string& message);
 
+// A 400 invalid_field at `pointer`: "expected <expected>, got 2.5" (a number or a boolean as
+// given, any other value by its type: "got string").
+[[noreturn]] void wrongType(const std::string& pointer, const std::string& expected, const nlohmann::json& got);
+
 }  // namespace appell::api

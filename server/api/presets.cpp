@@ -3,6 +3,7 @@
 #include <numbers>
 
 #include "api/errors.hpp"
+#include "api/json_fields.hpp"
 
 namespace appell::api {
 namespace {
@@ -69,7 +70,7 @@ json presetList() {
 json expandPreset(const json& request) {
   if (!request.is_object() || !request.contains("preset")) return request;
   const json& id = request["preset"];
-  if (!id.is_string()) throw ApiError(400, "invalid_field", "/preset", "expected a string, got " + std::string(id.type_name()));
+  if (!id.is_string()) wrongType("/preset", "a string", id);
   for (const json& preset : presetList()) {
     if (preset["id"] != id) continue;
     // The request's other keys patch the preset's request (RFC 7386 merge patch).

@@ -138,11 +138,11 @@ RenderView readRenderView(const json& request, const engine::Model& model, const
   view.scene.aspect = static_cast<double>(view.width) / view.height;
   if (const json* camera = member(request, "", "camera")) view.scene.camera = readCamera(*camera);
   if (const json* axes = member(request, "", "frames_axes")) {
-    if (!axes->is_boolean()) throw ApiError(400, "invalid_field", "/frames_axes", "expected true or false, got " + std::string(axes->type_name()));
+    if (!axes->is_boolean()) wrongType("/frames_axes", "true or false", *axes);
     view.scene.frameAxes = axes->get<bool>();
   }
   if (const json* grid = member(request, "", "grid")) {
-    if (!grid->is_boolean()) throw ApiError(400, "invalid_field", "/grid", "expected true or false, got " + std::string(grid->type_name()));
+    if (!grid->is_boolean()) wrongType("/grid", "true or false", *grid);
     view.scene.grid = grid->get<bool>();
   }
   if (const json* background = member(request, "", "background")) {
