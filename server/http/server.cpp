@@ -23,6 +23,7 @@
 #include <thread>
 
 #include "http/connections.hpp"
+#include "model/paths.hpp"
 
 namespace appell::http {
 namespace {
@@ -184,7 +185,7 @@ bool linksOutOfWebFolder(const std::string& webDirectory, const std::string& pat
   for (const std::string& candidate : candidates) {
     const fs::path real = fs::canonical(candidate, ec);
     if (real.empty() || !fs::is_regular_file(real, ec)) continue;
-    return std::mismatch(root.begin(), root.end(), real.begin(), real.end()).first != root.end();
+    return !model::isInsideFolder(real, root);
   }
   return false;  // no such file: httplib's 404
 }

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <nlohmann/json.hpp>
 
+#include "model/paths.hpp"
 #include "model/urdf_loader.hpp"
 
 namespace appell::model {
@@ -143,7 +144,7 @@ std::vector<std::string> foldersInside(const std::vector<std::string>& folders, 
     const fs::path real = fs::canonical(folder, ec);
     if (ec) continue;
     for (const fs::path& root : realRoots)
-      if (std::mismatch(root.begin(), root.end(), real.begin(), real.end()).first == root.end()) {  // real lies in root
+      if (isInsideFolder(real, root)) {
         out.push_back(folder);
         break;
       }

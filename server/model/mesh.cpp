@@ -28,6 +28,8 @@
 #include <string_view>
 #include <unordered_map>
 
+#include "model/paths.hpp"
+
 namespace appell::model {
 namespace {
 
@@ -187,16 +189,6 @@ std::vector<fs::path> renamedPackageFolders(const fs::path& dir, const std::stri
   return out;
 }
 
-// True when `inner` is `outer` or lies below it; both absolute and normalised.
-bool isInside(const fs::path& inner, const fs::path& outer) {
-  auto i = inner.begin();
-  for (auto o = outer.begin(); o != outer.end(); ++o, ++i) {
-    if (o->empty()) continue;  // the empty last element of a path ending in '/'
-    if (i == inner.end() || *i != *o) return false;
-  }
-  return true;
-}
-
 // resolveMeshUri under MeshAccess::kInsideSearchPath. Where a URI points is judged from its
 // text before any file is looked at, so the answer tells nothing about files elsewhere.
 std::string resolveInsideSearchPath(const std::string& uri, const std::string& package, const fs::path& relative,
@@ -222,12 +214,12 @@ std::string resolveInsideSearchPath(const std::string& uri, const std::string& p
     }
     for (const fs::path& folder : folders) {
       const fs::path candidate = (folder / relative).lexically_normal();
-      if (!isInside(candidate, folder.lexically_normal())) continue;
+      if (!isInsideFolder(candidate, folder.lexically_normal())) continue;
       // links resolved as far as the path exists, so that a file that is not there behind a
       // link out is refused as one that is
       const fs::path real = fs::weakly_canonical(candidate, ec);
       if (ec) continue;
-      if (!isInside(real, root)) refuse("a symbolic link leads outside the served packages");
+      if (!isInsideFolder(real, root)) refuse("a symbolic link leads outside the served packages");
       if (isRegularFile(real)) return real.string();
     }
   }
