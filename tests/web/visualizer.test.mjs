@@ -200,6 +200,23 @@ test('a polynomial chosen after a ROS trajectory starts and ends where the messa
   assert.deepEqual([tr.type, tr.start, tr.goal, tr.duration], ['polynomial', [-0.1, 0, 0.2, 0, 0], [0.4, 0, 0.7, 0, 0], 1.5]);
   assert.deepEqual(problems, []);
   await page.close();
+
+  // JointState samples of two publishers (an arm's driver, a wrist's), each naming its own
+  // joints: every joint from the first and the last message that names it
+  const stamp = (s) => ({ sec: s, nanosec: 0 });
+  const states = [];
+  for (let k = 0; k <= 10; ++k) {
+    states.push({ header: { stamp: stamp(k) }, name: ['joint_1', 'joint_2', 'joint_3'], position: [0.1 * k, 0.2, -0.05 * k] });
+    states.push({ header: { stamp: stamp(k) }, name: ['joint_4', 'joint_5'], position: [0.3 + 0.01 * k, -0.2] });
+  }
+  const logged = { model: 'fanuc_lrmate200ic5h', trajectory: { type: 'samples', joint_states: states, smoothing: 1 } };
+  const opened = await openPage(live.browser.context, `${live.server.url}#request=${Buffer.from(JSON.stringify(logged)).toString('base64url')}`);
+  await idle(opened.page);
+  await opened.page.selectOption('#traj-type', 'polynomial');
+  await computeAndWait(opened.page);
+  const fromStates = await opened.page.evaluate(() => window.appell.state.request.trajectory);
+  assert.deepEqual([fromStates.start, fromStates.goal, fromStates.duration], [[0, 0.2, 0, 0.3, -0.2], [1, 0.2, -0.5, 0.4, -0.2], 10]);
+  await opened.page.close();
 });
 
 // A pressed chip (a chart's "highest") keeps its white label while the pointer is on it (the
