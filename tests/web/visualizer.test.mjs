@@ -24,6 +24,15 @@ function qAt(body, t, j) {
   return body.q[i - 1][j] + a * (body.q[i][j] - body.q[i - 1][j]);
 }
 
+// URDF text dropped on the 3D view as a file of that name, as a user drops one.
+async function dropUrdf(page, name, text) {
+  await page.evaluate(([name, text]) => {
+    const files = new DataTransfer();
+    files.items.add(new File([text], name, { type: 'application/xml' }));
+    document.querySelector('#viewer').dispatchEvent(new DragEvent('drop', { dataTransfer: files, bubbles: true, cancelable: true }));
+  }, [name, text]);
+}
+
 async function computeAndWait(page) {
   await page.click('#compute');
   await page.waitForFunction(() => !window.appell.state.busy);
@@ -494,11 +503,7 @@ test('a URDF opened with its mesh folder is drawn in its colours and computes as
   assert.deepEqual(problems, []);
 
   // The URDF alone, dropped on the 3D view: no meshes, so inertia boxes and link frames; it still computes.
-  await page.evaluate((text) => {
-    const files = new DataTransfer();
-    files.items.add(new File([text], 'dropped.urdf', { type: 'application/xml' }));
-    document.querySelector('#viewer').dispatchEvent(new DragEvent('drop', { dataTransfer: files, bubbles: true, cancelable: true }));
-  }, urdf);
+  await dropUrdf(page, 'dropped.urdf', urdf);
   await page.waitForFunction(() => window.appell.state.dropped?.id === 'file:dropped.urdf' && window.appell.missingMeshes().length === 2);
   await idle(page);
   assert.equal(await page.evaluate(() => window.appell.state.error), null);
@@ -572,11 +577,7 @@ test('the tool path follows the hand, not the fingers listed after it', async ()
     <joint name="finger2" type="prismatic"><parent link="arm_hand"/><child link="r_gripper_finger_link"/><origin xyz="0 0 0.05"/>
       <axis xyz="0 -1 0"/><limit lower="0" upper="0.04" effort="20" velocity="0.2"/><mimic joint="finger1"/></joint>
   </robot>`;
-  await page.evaluate((text) => {
-    const files = new DataTransfer();
-    files.items.add(new File([text], 'arm_with_hand.urdf', { type: 'application/xml' }));
-    document.querySelector('#viewer').dispatchEvent(new DragEvent('drop', { dataTransfer: files, bubbles: true, cancelable: true }));
-  }, urdf);
+  await dropUrdf(page, 'arm_with_hand.urdf', urdf);
   await page.waitForFunction(() => window.appell.state.dropped?.id === 'file:arm_with_hand.urdf');
   await idle(page);
   assert.equal(await page.evaluate(() => window.appell.toolLink()), 'arm_hand');
@@ -601,11 +602,7 @@ test('the joints table lists a mimic joint with its rule and its position', asyn
     <joint name="right_slide" type="prismatic"><parent link="base_link"/><child link="right"/><axis xyz="0 1 0"/>
       <limit lower="-0.05" upper="0.01" effort="20" velocity="0.1"/><mimic joint="left_slide" multiplier="-1" offset="0.01"/></joint>
   </robot>`;
-  await page.evaluate((text) => {
-    const files = new DataTransfer();
-    files.items.add(new File([text], 'gripper.urdf', { type: 'application/xml' }));
-    document.querySelector('#viewer').dispatchEvent(new DragEvent('drop', { dataTransfer: files, bubbles: true, cancelable: true }));
-  }, urdf);
+  await dropUrdf(page, 'gripper.urdf', urdf);
   await page.waitForFunction(() => window.appell.state.dropped?.id === 'file:gripper.urdf');
   await idle(page);
   const rows = await page.$$eval('#joint-table tbody tr', (trs) =>
