@@ -589,6 +589,37 @@ test('the tool path follows the hand, not the fingers listed after it', async ()
   await page.close();
 });
 
+// A dropped arm's first move keeps to its speed limits: a continuous joint (no range: a quarter
+// turn, 1.571 rad) limited to 1 rad/s needs 3.0 s at the quintic's peak speed, 15/8 · Δq /
+// duration (2.946 s, up to the next 0.1 s), where the robots bundled keep 1 s.
+test('the default move of a dropped robot keeps to its speed limits', async () => {
+  const { page, problems } = await openPage(live.browser.context, live.server.url);
+  await idle(page);
+  const inertial = '<inertial><mass value="1"/><inertia ixx="1e-2" iyy="1e-2" izz="1e-2" ixy="0" ixz="0" iyz="0"/></inertial>';
+  const urdf = `<robot name="wrists">
+    <link name="base_link"/><link name="a">${inertial}</link><link name="b">${inertial}</link>
+    <joint name="turn" type="continuous"><parent link="base_link"/><child link="a"/><axis xyz="0 0 1"/>
+      <limit effort="10" velocity="1.0"/></joint>
+    <joint name="wide" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 0 0.2"/><axis xyz="0 1 0"/>
+      <limit lower="-6.283185307179586" upper="6.283185307179586" effort="10" velocity="3.14159"/></joint>
+  </robot>`;
+  await dropUrdf(page, 'wrists.urdf', urdf);
+  await page.waitForFunction(() => window.appell.state.dropped?.id === 'file:wrists.urdf' && window.appell.state.current);
+  await idle(page);
+  const shown = await page.evaluate(() => {
+    const { request, result } = window.appell.state.current;
+    const peak = (j) => Math.max(...Array.from(result.qd, (row) => Math.abs(row[j])));
+    return { trajectory: request.trajectory, warnings: result.warnings, peaks: [peak(0), peak(1)] };
+  });
+  assert.deepEqual(shown.trajectory.goal, [1.571, 3.142]);
+  assert.equal(shown.trajectory.duration, 3);
+  assert.deepEqual(shown.warnings.filter((w) => w.kind === 'velocity_limit'), []);
+  assert.ok(Math.abs(shown.peaks[0] - (1.875 * 1.571) / 3) < 1e-3, `peak speed of turn ${shown.peaks[0]}`); // 0.982 rad/s
+  assert.ok(shown.peaks[1] <= 3.14159, `peak speed of wide ${shown.peaks[1]}`);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
 // A gripper's second finger mirrors the first (URDF <mimic>): it has no coordinate, so no
 // slider, but its row in the joints table says whom it follows and shows where it is.
 test('the joints table lists a mimic joint with its rule and its position', async () => {

@@ -269,18 +269,24 @@ async function useModel(id) {
   if (await switchModel(id)) setStatus(`${state.model.name}: press Analyse`, 'ok');
 }
 
+// A quarter of each joint's range from 0 (or its nearest limit), in 1 s or, where a joint's speed
+// limit needs it, longer: the quintic's peak speed is 15/8 · |goal − start| / duration.
 function defaultRequest(model) {
   const start = [], goal = [];
+  let duration = 1;
   for (const j of model.joints) {
     const lo = j.limits?.lower ?? -Math.PI, hi = j.limits?.upper ?? Math.PI;
     const s = Math.min(hi, Math.max(lo, 0));
+    const g = Number(Math.min(hi, s + 0.25 * (hi - lo)).toFixed(3));
     start.push(s);
-    goal.push(Number(Math.min(hi, s + 0.25 * (hi - lo)).toFixed(3)));
+    goal.push(g);
+    const speed = j.limits?.velocity;
+    if (speed > 0) duration = Math.max(duration, Math.ceil((10 * 1.875 * Math.abs(g - s)) / speed) / 10);
   }
   return {
     model: model.id,
     orders: [0, 1, 2, 3],
-    trajectory: { type: 'polynomial', degree: 5, duration: 1, start, goal, samples: 201 },
+    trajectory: { type: 'polynomial', degree: 5, duration, start, goal, samples: 201 },
   };
 }
 
