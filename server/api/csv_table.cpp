@@ -14,16 +14,18 @@ namespace {
 
 // The separator of a file, from its first line (the header, or the first data line): a
 // semicolon if it has one outside double quotes (a spreadsheet's, whose numbers may hold
-// decimal commas), else a comma, else spaces and tabs (UR's RTDE record.py writes spaces). One
+// decimal commas), else a comma, else a tab (each one a separator: names may hold spaces, and
+// two tabs an empty cell), else spaces (UR's RTDE record.py writes them; a run is one). One
 // for the whole file, so that a cell of text holding another separator cannot change it for its line.
 char separatorOf(const std::string& line) {
-  bool quoted = false, comma = false;
+  bool quoted = false, comma = false, tab = false;
   for (char c : line) {
     if (c == '"') quoted = !quoted;
     else if (!quoted && c == ';') return ';';
     else if (!quoted && c == ',') comma = true;
+    else if (!quoted && c == '\t') tab = true;
   }
-  return comma ? ',' : ' ';
+  return comma ? ',' : tab ? '\t' : ' ';
 }
 
 // The cells of a line, as RFC 4180 has them: a cell in double quotes may hold the separator,
@@ -192,13 +194,34 @@ int csvColumn(const CsvTable& table, const std::string& name, const std::string&
                                              : "the CSV has no column \"" + name + "\" (its columns: " + names + ")");
 }
 
-double csvTimeUnitOfName(const std::string& name) {
-  if (name == "%time") return 1e-9;
-  for (const auto& [unit, scale] : {std::pair{"ns", 1e-9}, {"us", 1e-6}, {"ms", 1e-3}, {"s", 1.0}})
+CsvNamedUnit csvSplitUnit(const std::string& name) {
+  const auto endsWith = [&](const std::string& suffix) {
+    return name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
+  };
+  for (const char* unit : {"ns", "us", "ms", "s", "rad", "deg", "m"})
     for (const std::string& suffix : {std::string("_") + unit, std::string("[") + unit + "]", std::string("(") + unit + ")",
                                       std::string(" ") + unit})
-      if (name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) return scale;
-  return 0;
+      if (endsWith(suffix)) {
+        const std::string rest = name.substr(0, name.size() - suffix.size());
+        const auto last = rest.find_last_not_of(' ');
+        if (last != std::string::npos) return {rest.substr(0, last + 1), unit};
+      }
+  return {name, ""};
+}
+
+double csvTimeUnitOfName(const std::string& name) {
+  if (name == "%time") return 1e-9;
+  const std::string_view unit = csvSplitUnit(name).unit;
+  return unit == "ns" ? 1e-9 : unit == "us" ? 1e-6 : unit == "ms" ? 1e-3 : unit == "s" ? 1.0 : 0.0;
+}
+
+int csvTimeNameRank(const std::string& name) {
+  std::string base = csvSplitUnit(name).name;
+  for (char& c : base) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const char* names[] = {"%time", "t", "timestamp", "time", "__time", "stamp", "field.header.stamp"};
+  for (int rank = 0; rank < static_cast<int>(std::size(names)); ++rank)
+    if (base == names[rank]) return rank;
+  return -1;
 }
 
 CsvUnits readCsvUnits(const json* field, const std::string& pointer, bool withAngle) {
@@ -213,6 +236,7 @@ CsvUnits readCsvUnits(const json* field, const std::string& pointer, bool withAn
     if (units.time == 0) invalidValue(pointer + "/time", "expected \"s\", \"ms\", \"us\" or \"ns\", got \"" + unit + "\"");
   }
   if (const json* a = member(*field, pointer, "angle")) {
+    units.angleGiven = true;
     const std::string& unit = readString(*a, pointer + "/angle");
     units.angle = unit == "rad" ? 1 : unit == "deg" ? M_PI / 180 : 0;
     if (units.angle == 0) invalidValue(pointer + "/angle", "expected \"rad\" or \"deg\", got \"" + unit + "\"");

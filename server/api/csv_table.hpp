@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace appell::api {
@@ -16,7 +17,7 @@ struct CsvTable {
   std::vector<int> textRow;         // and its data row
 };
 
-// Reads `text`: decimal numbers separated by commas (or semicolons, or spaces and tabs: the
+// Reads `text`: decimal numbers separated by commas (or semicolons, tabs, or runs of spaces: the
 // file's first line decides; cells may be in double quotes, RFC 4180's, and hold the separator
 // there), `columns` on every line (`meaning` says what they are, for the message:
 // "time, then one per joint"; ≤ 0: a logger's file, as many as the first data line has, empty
@@ -43,15 +44,28 @@ int csvHeaderColumn(const CsvTable& table, const std::string& name, const std::s
 // there is no header, it has no such column or names it twice.
 int csvColumn(const CsvTable& table, const std::string& name, const std::string& pointer);
 
+// A column's name and the unit its end states: "_ms", "[ms]", "(ms)", " ms", " [ms]" with a unit
+// of ns, us, ms, s (time), rad, deg (angle) or m; no unit: the name as it is, unit "".
+struct CsvNamedUnit {
+  std::string name;
+  std::string_view unit;
+};
+CsvNamedUnit csvSplitUnit(const std::string& name);
+
 // The time unit (seconds per unit) a column's name states: rostopic's "%time" (`rostopic echo
-// -p`: nanoseconds), or a suffix "_ns", "[ns]", "(ns)", " ns" (ms, us, s alike); 0 if none.
+// -p`: nanoseconds), or a suffix as csvSplitUnit reads it; 0 if none.
 double csvTimeUnitOfName(const std::string& name);
+
+// Whether a column's name says it is the time: time, timestamp, t, stamp, %time (rostopic's),
+// __time (PlotJuggler's), field.header.stamp, in any case, a unit after it or not; the rank of
+// the name (the lower, the more it is meant: %time before t, timestamp, time, …), -1 if none.
+int csvTimeNameRank(const std::string& name);
 
 // "units": {"time": "s" | "ms" | "us" | "ns", "angle": "rad" | "deg"} (null field: s and rad):
 // seconds per time unit, radians per angle unit. Throws ApiError naming the field.
 struct CsvUnits {
   double time = 1, angle = 1;
-  bool timeGiven = false;
+  bool timeGiven = false, angleGiven = false;
 };
 CsvUnits readCsvUnits(const nlohmann::json* field, const std::string& pointer, bool withAngle);
 

@@ -21,7 +21,13 @@ json fromYaml(const YAML::Node& node, std::size_t& budget, const std::string& po
   switch (node.Type()) {
     case YAML::NodeType::Sequence: {
       json out = json::array();
-      for (const YAML::Node& item : node) out.push_back(fromYaml(item, budget, pointer));
+      for (const YAML::Node& item : node) {
+        // ros2 topic echo cuts each array to 128 items (--truncate-length) and writes '...' for the rest
+        if (item.IsScalar() && item.Scalar() == "...")
+          invalidValue(pointer, "a list ends in '...' after " + std::to_string(out.size()) +
+                                    " items: ros2 topic echo cut it short; echo the messages again with --full-length");
+        out.push_back(fromYaml(item, budget, pointer));
+      }
       return out;
     }
     case YAML::NodeType::Map: {
@@ -85,6 +91,23 @@ class MimicCheck {
   std::vector<engine::MimicJoint> mimics_;
 };
 
+// A message's positions, one per name, checked where they are read: the value of a joint the
+// model does not have or does not move may be NaN or null (a gripper's, a mock driver's: its
+// JSON has null for NaN), and is NaN here.
+Eigen::VectorXd readNamedPositions(const json& value, const std::string& pointer, const NamedJoints& where) {
+  const std::size_t count = where.coordinate.size();
+  if (!value.is_array()) wrongType(pointer, "an array of numbers", value);
+  if (value.size() != count)
+    invalidValue(pointer, "expected " + std::to_string(count) + " values (one per name), got " + std::to_string(value.size()));
+  Eigen::VectorXd v(static_cast<Eigen::Index>(count));
+  for (std::size_t i = 0; i < count; ++i) {
+    const json& x = value[i];
+    const bool unread = where.coordinate[i] < 0 && (x.is_null() || (x.is_number() && !std::isfinite(x.get<double>())));
+    v(static_cast<Eigen::Index>(i)) = unread ? std::numeric_limits<double>::quiet_NaN() : readNumber(x, pointer + "/" + std::to_string(i));
+  }
+  return v;
+}
+
 }  // namespace
 
 json mimicMismatchWarnings(const std::vector<MimicMismatch>& mismatches, const std::string& source) {
@@ -117,8 +140,7 @@ RosTime rosTime(const json& value, const std::string& pointer) {
   // ROS 2's {sec, nanosec}, ROS 1's {secs, nsecs}, Foxglove's {sec, nsec}; any other key is refused
   // (an unread nanoseconds key would move the time silently)
   const json& t = expectKeys(value, pointer, {"sec", "nanosec", "secs", "nsecs", "nsec"});
-  const json* sec = memberOf(t, pointer, {"sec", "secs"});
-  if (sec == nullptr) invalidValue(pointer, "expected {\"sec\": …, \"nanosec\": …} or a number of seconds");
+  const json* sec = memberOf(t, pointer, {"sec", "secs"});  // left out, 0: a message's default (ros2 topic pub's YAML)
   if (t.contains("sec") && t.contains("secs"))
     throw ApiError(400, "invalid_field", pointer + "/secs", "give the seconds once: \"sec\" and \"secs\" both given");
   const char* nanosecKey = nullptr;
@@ -127,7 +149,7 @@ RosTime rosTime(const json& value, const std::string& pointer) {
       if (nanosecKey != nullptr) invalidValue(pointer, std::string("give the nanoseconds once: \"") + nanosecKey + "\" and \"" + key + "\" both given");
       nanosecKey = key;
     }
-  const double s = readNumber(*sec, pointer + (t.contains("sec") ? "/sec" : "/secs"));
+  const double s = sec ? readNumber(*sec, pointer + (t.contains("sec") ? "/sec" : "/secs")) : 0;
   const double ns = nanosecKey ? readNumber(t[nanosecKey], pointer + "/" + nanosecKey) : 0;
   return {s, ns};
 }
@@ -222,7 +244,7 @@ JointTrajectoryPoints readJointTrajectoryMessage(const json& message, const std:
         const json* positions = member(*state, at, "position");
         if (names && positions) {
           const NamedJoints where = coordinatesOfNames(model, *names, at + "/name", &out.ignored);
-          const Eigen::VectorXd values = readVector(*positions, at + "/position", static_cast<int>(where.coordinate.size()));
+          const Eigen::VectorXd values = readNamedPositions(*positions, at + "/position", where);
           for (std::size_t i = 0; i < where.coordinate.size(); ++i)
             if (where.coordinate[i] >= 0) {
               out.start(where.coordinate[i]) = where.coordinateValue(i, values(i));
@@ -251,6 +273,9 @@ JointTrajectoryPoints readJointTrajectoryMessage(const json& message, const std:
   addNew(out.fromMimic, where.fromMimic);
   addNew(out.notMoving, where.notMoving);
   const json& points = required(t, ptr, "points");
+  if (points.is_array() && points.empty() && out.multiDofIgnored)
+    invalidValue(ptr + "/points", "the plan moves only multi-DOF joints (multi_dof_joint_trajectory: a mobile base's, a "
+                                  "floating joint's), which are not analysed: it has no point of the arm's joints");
   if (!points.is_array() || points.size() < 1 || static_cast<int>(points.size()) > maxPoints)
     invalidValue(ptr + "/points", "expected 1.." + std::to_string(maxPoints) + " trajectory points");
   const int count = static_cast<int>(points.size()), width = static_cast<int>(where.coordinate.size());
@@ -359,7 +384,7 @@ JointStateSamples readJointStates(const json& messages, const std::string& point
     } else {
       lastStamp[set] = stamp;
     }
-    const Eigen::VectorXd q = readVector(position, at + "/position", static_cast<int>(where.coordinate.size()));
+    const Eigen::VectorXd q = readNamedPositions(position, at + "/position", where);
     mimicCheck.compare(m["name"], q, out.mimicMismatches);
     addNew(out.fromMimic, where.fromMimic);
     addNew(out.notMoving, where.notMoving);

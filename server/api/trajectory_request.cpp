@@ -225,18 +225,37 @@ void expectSecondsOrUnit(const CsvUnits& units, double firstTime, const std::str
                                      ", too large for seconds: give their unit, \"units\": {\"time\": \"ns\"} (or \"us\", \"ms\")");
 }
 
-// A controller's CSV: "columns": {"time": NAME, "joints": {joint: NAME, …}}, or without it the
-// header's columns named like the model's joints (time: "time", "timestamp", "%time" or the
-// first column); "units": {"time", "angle"}, the time's unit else the one its column's name
-// states. Times relative to the first row, to the digits given (its time in timeOffset).
-void readMappedCsv(const CsvTable& table, const json& t, const std::string& ptr, const engine::Model& model,
-                   Eigen::VectorXd& times, Eigen::MatrixXd& values, double& timeOffset, json& warnings) {
+// The model coordinate a CSV column's name gives, -1 if none: the joint's name, with a unit
+// after it or not ("elbow_joint [rad]"), or PlotJuggler's "/joint_states/elbow_joint/position".
+int coordinateOfColumnName(const std::string& column, const std::vector<std::string>& names) {
+  const std::string base = csvSplitUnit(column).name;
+  for (std::size_t u = 0; u < names.size(); ++u) {
+    const std::string plotted = "/" + names[u] + "/position";
+    if (column == names[u] || base == names[u] ||
+        (column.size() > plotted.size() && column.compare(column.size() - plotted.size(), plotted.size(), plotted) == 0))
+      return static_cast<int>(u);
+  }
+  return -1;
+}
+
+// A CSV of samples: "columns": {"time": NAME, "joints": {joint: NAME, …}}; without it the
+// header's columns named like the model's joints (coordinateOfColumnName), the time the column
+// its name says is (csvTimeNameRank) or the first; without a header naming a joint, time then
+// one column per joint in the model's order (a `columns_by_position` warning where a header
+// names them otherwise). "units": {"time", "angle"}, else the units the columns' names state,
+// else s and rad. Times relative to the first row, to the digits given (its time in timeOffset).
+void readCsvSamples(const CsvTable& table, const json& t, const std::string& ptr, const engine::Model& model,
+                    Eigen::VectorXd& times, Eigen::MatrixXd& values, double& timeOffset, json& warnings) {
+  const std::string field = ptr + "/csv";
   CsvUnits units = readCsvUnits(member(t, ptr, "units"), ptr + "/units", true);
   const std::vector<std::string> names = engine::coordinateNames(model);
   const std::vector<engine::JointType> types = coordinateTypes(model);
-  int timeColumn = 0;
-  std::vector<int> jointColumns(model.dof, -1);
-  if (const json* columns = member(t, ptr, "columns")) {
+  const int dof = model.dof, columnCount = static_cast<int>(table.rows.cols());
+  int timeColumn = -1;
+  std::vector<int> jointColumns(dof, -1);
+  const auto header = [&](int c) { return c < static_cast<int>(table.header.size()) ? table.header[c] : std::string(); };
+  const json* columns = member(t, ptr, "columns");
+  if (columns != nullptr) {
     const std::string at = ptr + "/columns";
     expectKeys(expectObject(*columns, at), at, {"time", "joints"});
     if (const json* time = member(*columns, at, "time")) timeColumn = csvColumn(table, readString(*time, at + "/time"), at + "/time");
@@ -248,14 +267,47 @@ void readMappedCsv(const CsvTable& table, const json& t, const std::string& ptr,
       jointColumns[found - names.begin()] = csvColumn(table, readString(column, jointAt), jointAt);
     }
   } else {
-    for (const char* name : {"time", "timestamp", "t", "%time"})
-      if (const int c = csvHeaderColumn(table, name, ptr + "/csv"); c >= 0) timeColumn = c;
-    for (int u = 0; u < model.dof; ++u) jointColumns[u] = csvHeaderColumn(table, names[u], ptr + "/csv");
+    int bestRank = -1;
+    for (int c = 0; c < static_cast<int>(table.header.size()); ++c) {
+      if (const int rank = csvTimeNameRank(table.header[c]); rank >= 0 && (bestRank < 0 || rank < bestRank))
+        timeColumn = c, bestRank = rank;
+      const int u = coordinateOfColumnName(table.header[c], names);
+      if (u < 0) continue;
+      if (jointColumns[u] >= 0)
+        invalidValue(field, "the CSV's header names \"" + names[u] + "\" twice (columns " + std::to_string(jointColumns[u] + 1) +
+                                " and " + std::to_string(c + 1) + "): which one is meant cannot be told; name its columns apart");
+      jointColumns[u] = c;
+    }
+    const bool named = std::any_of(jointColumns.begin(), jointColumns.end(), [](int c) { return c >= 0; }) ||
+                       std::any_of(table.header.begin(), table.header.end(), [&](const std::string& h) {
+                         return std::find(model.jointNames.begin(), model.jointNames.end(), h) != model.jointNames.end();
+                       });
+    if (!named) {  // time, then one column per joint
+      if (columnCount != dof + 1)
+        invalidValue(field, "expected " + std::to_string(dof + 1) + " columns (time, then one per joint), got " +
+                                std::to_string(columnCount) + "; name them with \"columns\"");
+      timeColumn = 0;
+      for (int u = 0; u < dof; ++u) jointColumns[u] = u + 1;
+      if (!table.header.empty()) {  // a header that names no joint: say how its columns were taken
+        std::string pairs;
+        for (int u = 0; u < dof; ++u) pairs += (u ? ", " : "") + table.header[u + 1] + " as " + names[u];
+        warnings.push_back({{"kind", "columns_by_position"},
+                            {"message", "the CSV's header names no joint of the model, so its columns are read in the model's order: " +
+                                            table.header[0] + " as the time, " + pairs}});
+      }
+    }
   }
-  const std::string field = ptr + "/csv";
+  if (timeColumn < 0) {  // the first column, unless it is a joint's
+    for (int u = 0; u < dof; ++u)
+      if (jointColumns[u] == 0)
+        invalidValue(columns != nullptr ? ptr + "/columns/time" : field,
+                     "no column is the time: the first, \"" + header(0) + "\", is " + names[u] +
+                         "'s; name the time's column time, timestamp, t or stamp (a unit may follow: time_ms, \"time [s]\"), "
+                         "or give \"columns\": {\"time\": …}");
+    timeColumn = 0;
+  }
   expectTwoRows(table, field);
-  const std::string timeName = timeColumn < static_cast<int>(table.header.size()) ? table.header[timeColumn] : "";
-  if (const double named = csvTimeUnitOfName(timeName); !units.timeGiven && named > 0) units.time = named, units.timeGiven = true;
+  if (const double named = csvTimeUnitOfName(header(timeColumn)); !units.timeGiven && named > 0) units.time = named, units.timeGiven = true;
   const Eigen::VectorXd sinceFirst = csvColumnSinceFirst(table, timeColumn, field);  // every value checked finite
   const double first = table.rows(0, timeColumn);
   expectSecondsOrUnit(units, first, ptr);
@@ -267,18 +319,26 @@ void readMappedCsv(const CsvTable& table, const json& t, const std::string& ptr,
     warnings.push_back({{"kind", "time_unit_assumed"},
                         {"message", "the CSV's times are read as seconds, its rows " + json(meanInterval).dump() +
                                         " s apart on average; if they are in ms, us or ns, give \"units\": {\"time\": …}"}});
-  values = Eigen::MatrixXd::Zero(model.dof, times.size());
+  values = Eigen::MatrixXd::Zero(dof, times.size());
   int held = 0;
-  for (int u = 0; u < model.dof; ++u) {
+  for (int u = 0; u < dof; ++u) {
     if (jointColumns[u] < 0) {
       warnings.push_back(heldJointWarning(names[u], 0, "the CSV"));
       ++held;
       continue;
     }
-    const double scale = types[u] == engine::JointType::kRevolute ? units.angle : 1.0;
+    double scale = 1;
+    if (types[u] == engine::JointType::kRevolute) {  // the angle's unit: "units", else the one the column's name states
+      const std::string_view stated = csvSplitUnit(header(jointColumns[u])).unit;
+      const bool degrees = stated == "deg";
+      if (units.angleGiven && (stated == "deg" || stated == "rad") && (units.angle != 1) != degrees)
+        invalidValue(ptr + "/units/angle", "the CSV's column \"" + header(jointColumns[u]) + "\" states " + std::string(stated) +
+                                               ", \"units\" another: give the one the file has, or leave \"angle\" out");
+      scale = units.angleGiven ? units.angle : degrees ? M_PI / 180 : 1.0;
+    }
     values.row(u) = scale * csvFiniteColumn(table, jointColumns[u], field).transpose();
   }
-  if (held == model.dof)
+  if (held == dof)
     invalidValue(ptr + "/columns", "no column names a joint of the model: give \"columns\": {\"time\": …, \"joints\": {joint: column, …}}");
 }
 
@@ -298,38 +358,10 @@ SampledTrajectory readSamples(const json& t, const std::string& ptr, const engin
   if (const json* csv = member(t, ptr, "csv")) {
     timesField = ptr + "/csv";
     const std::string& text = readString(*csv, timesField);
-    CsvTable table = readCsvTable(text, timesField, -1, "time, then one per joint", limits.maxSamples);
-    const bool named = t.contains("columns") ||
-                       std::any_of(table.header.begin(), table.header.end(), [&](const std::string& h) {
-                         return std::find(model.jointNames.begin(), model.jointNames.end(), h) != model.jointNames.end();
-                       });
-    if (named) {
-      double offset = 0;
-      readMappedCsv(table, t, ptr, model, times, values, offset, warnings);
-      source["time_offset"] = offset;
-    } else {
-      if (table.rows.cols() != dof + 1)
-        invalidValue(timesField, "expected " + std::to_string(dof + 1) + " columns (time, then one per joint), got " +
-                                     std::to_string(table.rows.cols()) + "; name them with \"columns\"");
-      const CsvUnits units = readCsvUnits(member(t, ptr, "units"), ptr + "/units", true);
-      const std::vector<engine::JointType> types = coordinateTypes(model);
-      expectTwoRows(table, timesField);
-
-      const Eigen::VectorXd given = csvFiniteColumn(table, 0, timesField);
-      expectSecondsOrUnit(units, given(0), ptr);
-      times = readTimes(units.time * given, timesField, 2, limits.maxSamples);
-      values.resize(dof, times.size());
-      for (int u = 0; u < dof; ++u)
-        values.row(u) = (types[u] == engine::JointType::kRevolute ? units.angle : 1.0) * csvFiniteColumn(table, u + 1, timesField).transpose();
-      if (!table.header.empty()) {  // a header that names no joint: say how its columns were taken
-        const std::vector<std::string> names = engine::coordinateNames(model);
-        std::string pairs;
-        for (int u = 0; u < dof; ++u) pairs += (u ? ", " : "") + table.header[u + 1] + " as " + names[u];
-        warnings.push_back({{"kind", "columns_by_position"},
-                            {"message", "the CSV's header names no joint of the model, so its columns are read in the model's order: " +
-                                            table.header[0] + " as the time, " + pairs}});
-      }
-    }
+    const CsvTable table = readCsvTable(text, timesField, -1, "time, then one per joint", limits.maxSamples);
+    double offset = 0;
+    readCsvSamples(table, t, ptr, model, times, values, offset, warnings);
+    source["time_offset"] = offset;
   } else if (t.contains("joint_states") || t.contains("yaml")) {
     json messages;
     if (const json* yaml = member(t, ptr, "yaml")) {

@@ -7,6 +7,7 @@
 
 #include <Eigen/LU>
 #include <cmath>
+#include <functional>
 #include <numbers>
 #include <tuple>
 
@@ -464,6 +465,14 @@ TEST(JointTrajectoryRequest, WhatTheAnalysisLeavesOutIsAWarning) {
   EXPECT_NE(warningOf(robot(base), "multi_dof_ignored"), nullptr);
   EXPECT_EQ(warningOf(robot({{"joint_names", json::array()}, {"points", json::array()}}), "multi_dof_ignored"), nullptr);
   EXPECT_EQ(warningOf(robot({{"joint_names", {"base"}}, {"points", json::array()}}), "multi_dof_ignored"), nullptr);  // no motion
+  try {  // a mobile base's plan alone: said so, not "expected 1..N points"
+    run(request({{"type", "joint_trajectory"}, {"message", {{"joint_trajectory", {{"joint_names", json::array()}, {"points", json::array()}}},
+                                                            {"multi_dof_joint_trajectory", base}}}}));
+    FAIL() << "no error";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.field, "/trajectory/message/joint_trajectory/points");
+    EXPECT_NE(std::string(e.what()).find("moves only multi-DOF joints"), std::string::npos) << e.what();
+  }
 }
 
 // A sample at a point's time meets the segment after it, as the controller's [t0, t1) does; the
@@ -610,12 +619,98 @@ TEST(CsvRequest, QuotedCellsHoldTheSeparatorAndSpreadsheetsDecimalCommasAreRead)
   std::string headerless;
   for (int i = 0; i < 10; ++i) headerless += std::to_string(i) + ",5;0;0," + std::to_string(i) + "5;0;0;0\n";
   const json bare = run(request({{"type", "samples"}, {"csv", headerless}, {"smoothing", 1.0}, {"at", {1.25}}}, {"q"}));
-  EXPECT_NEAR(bare["q"][0][1].get<double>(), 0.125, 1e-9);  // q = 0.1 t: times as given
+  EXPECT_NEAR(bare["q"][0][1].get<double>(), 0.175, 1e-9);  // q = 0.1 t, t from 0.5 s: times since the first row
+  EXPECT_EQ(bare["fit"]["time_offset"], 0.5);
   // Spaces between cells (UR's RTDE), CRLF line ends after a trailing space: no extra cell.
   std::string spaced = "time joint_2 \r\n";
   for (int i = 0; i < 10; ++i) spaced += std::to_string(i) + "  0." + std::to_string(i) + " \r\n";
   const json rtde = run(request({{"type", "samples"}, {"csv", spaced}, {"smoothing", 1.0}, {"at", {2.5}}}, {"q"}));
   EXPECT_NEAR(rtde["q"][0][1].get<double>(), 0.25, 1e-9);
+}
+
+// joint_2 = 0.1 + 0.5 t sampled at 20 rows over [0, 0.95] s; `time` the time's cell, in its unit.
+std::string jointTwoRows(const std::function<std::string(double t)>& line) {
+  std::string out;
+  for (int i = 0; i < 20; ++i) out += line(0.05 * i) + "\n";
+  return out;
+}
+
+// A logger's time column is found by its name wherever it stands ("Time" last, "time_s",
+// "stamp", PlotJuggler's "__time"); a joint's column is never read as the time.
+TEST(CsvRequest, TheTimeColumnIsFoundByItsNameWhereverItStands) {
+  for (const char* name : {"Time", "time_s", "stamp", "__time", "time [s]"}) {
+    const std::string csv = "joint_1,joint_2," + std::string(name) + "\n" +
+                            jointTwoRows([](double t) { return "0.2," + json(0.1 + 0.5 * t).dump() + "," + json(t).dump(); });
+    const json response = run(request({{"type", "samples"}, {"csv", csv}, {"smoothing", 0.0}, {"at", {0.5}}}, {"q", "qd"}));
+    EXPECT_NEAR(response["q"][0][1].get<double>(), 0.35, 1e-12) << name;
+    EXPECT_NEAR(response["qd"][0][1].get<double>(), 0.5, 1e-9) << name;
+    EXPECT_NEAR(response["q"][0][0].get<double>(), 0.2, 1e-12) << name;
+  }
+  // PlotJuggler's names: /topic/joint/position (the joint's velocity and effort columns are not positions)
+  const std::string plotted = "__time,/joint_states/joint_2/effort,/joint_states/joint_2/position,/joint_states/joint_2/velocity\n" +
+                              jointTwoRows([](double t) { return json(100 + t).dump() + ",7," + json(0.1 + 0.5 * t).dump() + ",0.5"; });
+  const json fromPlot = run(request({{"type", "samples"}, {"csv", plotted}, {"smoothing", 0.0}, {"at", {0.5}}}, {"q"}));
+  EXPECT_NEAR(fromPlot["q"][0][1].get<double>(), 0.35, 1e-9);
+  EXPECT_EQ(fromPlot["fit"]["time_offset"], 100.0);
+  // no column named as the time, and the first is a joint's: refused, not read as the time
+  const std::string noTime = "joint_2,joint_1,elapsed\n" + jointTwoRows([](double t) { return json(0.1 + 0.5 * t).dump() + ",0.2," + json(t).dump(); });
+  try {
+    run(request({{"type", "samples"}, {"csv", noTime}}));
+    FAIL() << "no error";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.field, "/trajectory/csv");
+    EXPECT_NE(std::string(e.what()).find("no column is the time: the first, \"joint_2\", is joint_2's"), std::string::npos) << e.what();
+  }
+}
+
+// A CSV of time then one column per joint, named otherwise ("q1 …") or not at all, is read as a
+// named one is: the time's unit from its name, times since the first row to the digits given
+// (19-digit epoch nanoseconds), the `time_unit_assumed` warning; and tabs separate cells whose
+// names hold spaces, two tabs an empty cell.
+TEST(CsvRequest, ACsvByPositionReadsItsTimeAsANamedOneDoes) {
+  const auto rows = [](const std::function<std::string(double t)>& time, const std::string& separator) {
+    std::string out;
+    for (int i = 0; i < 25; ++i) {
+      const double t = 0.004 * i;
+      out += time(t) + separator + "0" + separator + json(0.1 + 0.5 * t).dump() + separator + "0" + separator + "0" + separator + "0\n";
+    }
+    return out;
+  };
+  const json inMilliseconds = run(request({{"type", "samples"}, {"smoothing", 0.0}, {"at", {0.048}},
+      {"csv", "time [ms],q1,q2,q3,q4,q5\n" + rows([](double t) { return json(1000 * t).dump(); }, ",")}}, {"q", "qd"}));
+  EXPECT_NEAR(inMilliseconds["q"][0][1].get<double>(), 0.1 + 0.5 * 0.048, 1e-12);
+  EXPECT_NEAR(inMilliseconds["qd"][0][1].get<double>(), 0.5, 1e-9);
+  EXPECT_EQ(warningsOf(inMilliseconds, "columns_by_position").size(), 1u);
+  EXPECT_EQ(warningsOf(inMilliseconds, "time_unit_assumed").size(), 0u);
+  // no header: milliseconds read as seconds are said
+  const json unsaid = run(request({{"type", "samples"}, {"csv", rows([](double t) { return json(1000 * t).dump(); }, ",")}}, {"q"}));
+  EXPECT_EQ(warningsOf(unsaid, "time_unit_assumed").size(), 1u);
+  // epoch nanoseconds of 19 digits, no header: times since the first row keep their nanoseconds
+  std::string stamped;
+  for (int i = 0; i < 25; ++i) {
+    const long long ns = 1700000000123456789LL + 4000000LL * i;
+    stamped += std::to_string(ns) + ",0," + json(0.1 + 0.5 * 0.004 * i).dump() + ",0,0,0\n";
+  }
+  const json fromEpoch = run(request({{"type", "samples"}, {"csv", stamped}, {"units", {{"time", "ns"}}}, {"smoothing", 0.0}, {"at", {0.048}}},
+                                     {"q", "qdd"}));
+  EXPECT_NEAR(fromEpoch["q"][0][1].get<double>(), 0.1 + 0.5 * 0.048, 1e-12);
+  EXPECT_NEAR(fromEpoch["qdd"][0][1].get<double>(), 0.0, 1e-6);  // a line: with absolute stamps it was 0.1 off
+  EXPECT_NEAR(fromEpoch["fit"]["time_offset"].get<double>(), 1700000000.123456789, 1e-6);
+  // tab-separated, names with spaces, an empty cell in a column not used
+  std::string tabbed = "Time (s)\tjoint_2 (rad)\tnote\tjoint_1 (rad)\n";
+  for (int i = 0; i < 20; ++i) tabbed += json(0.05 * i).dump() + "\t" + json(0.1 + 0.5 * 0.05 * i).dump() + "\t\t0.2\n";
+  const json fromTabs = run(request({{"type", "samples"}, {"csv", tabbed}, {"smoothing", 0.0}, {"at", {0.5}}}, {"q"}));
+  EXPECT_NEAR(fromTabs["q"][0][1].get<double>(), 0.35, 1e-12);
+  EXPECT_NEAR(fromTabs["q"][0][0].get<double>(), 0.2, 1e-12);
+}
+
+// A column's name may state degrees ("joint_2 [deg]"); "units" that say otherwise are refused.
+TEST(CsvRequest, DegreesStatedByAColumnsNameAreRead) {
+  const std::string csv = "time,joint_2 [deg]\n" + jointTwoRows([](double t) { return json(t).dump() + "," + json(90 * t).dump(); });
+  const json response = run(request({{"type", "samples"}, {"csv", csv}, {"smoothing", 0.0}, {"at", {0.5}}}, {"q"}));
+  EXPECT_NEAR(response["q"][0][1].get<double>(), std::numbers::pi / 4, 1e-12);
+  EXPECT_TRUE(test::refusedAt([&] { run(request({{"type", "samples"}, {"csv", csv}, {"units", {{"angle", "rad"}}}})); },
+                              "/trajectory/units/angle"));
 }
 
 TEST(CsvRequest, AColumnNamedTwiceAndHexadecimalCellsAreRefused) {
@@ -668,6 +763,49 @@ TEST(JointTrajectoryRequest, SecondsGivenTwiceAndYamlsNanAreRefusedByTheirField)
     EXPECT_EQ(e.field, "/trajectory/yaml/points/1/positions/0");
     EXPECT_NE(std::string(e.what()).find("finite"), std::string::npos) << e.what();
   }
+}
+
+// A gripper's joint the model does not have may be NaN (ros2_control's mock hardware publishes
+// it), or null as JSON writes NaN: it is not read. The model's own joints must be finite.
+TEST(JointStateRequest, ANanOfAJointLeftOutIsNotRead) {
+  std::string yaml;
+  json messages = json::array();
+  for (int i = 0; i < 10; ++i) {
+    const double t = 0.05 * i;
+    yaml += "header:\n  stamp: {sec: 100, nanosec: " + std::to_string(50000000 * i) + "}\nname: [joint_2, finger_joint]\n"
+            "position: [" + json(0.5 * t).dump() + ", .nan]\n---\n";
+    messages.push_back({{"header", {{"stamp", stamp(100 + t)}}}, {"name", {"joint_2", "finger_joint"}}, {"position", {0.5 * t, nullptr}}});
+  }
+  for (const json& trajectory : {json{{"type", "samples"}, {"yaml", yaml}, {"smoothing", 0.0}, {"at", {0.2}}},
+                                 json{{"type", "samples"}, {"joint_states", messages}, {"smoothing", 0.0}, {"at", {0.2}}}}) {
+    const json response = run(request(trajectory, {"q"}));
+    EXPECT_NEAR(response["q"][0][1].get<double>(), 0.1, 1e-12);
+    EXPECT_EQ(warningsOf(response, "joint_ignored").size(), 1u);
+  }
+  messages[3]["position"] = {nullptr, 0.0};
+  EXPECT_TRUE(test::refusedAt([&] { run(request({{"type", "samples"}, {"joint_states", messages}})); },
+                              "/trajectory/joint_states/3/position/0"));
+}
+
+// `ros2 topic echo` cuts arrays at 128 items and writes '...' after them: named, with the flag
+// that prints them whole. A time without `sec` (ros2 topic pub's YAML leaves defaults out) is 0 s and its nanoseconds.
+TEST(YamlRequest, AnEchoCutShortIsNamedAndATimeWithoutSecondsIsItsNanoseconds) {
+  std::string cut = "joint_names: [joint_2]\npoints:\n";
+  for (int i = 0; i < 128; ++i) cut += "- positions: [" + json(0.001 * i).dump() + "]\n  time_from_start: {sec: " + std::to_string(i) + "}\n";
+  cut += "- '...'\n";
+  try {
+    run(request({{"type", "joint_trajectory"}, {"yaml", cut}}));
+    FAIL() << "no error";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.field, "/trajectory/yaml");
+    EXPECT_NE(std::string(e.what()).find("after 128 items: ros2 topic echo cut it short; echo the messages again with --full-length"),
+              std::string::npos) << e.what();
+  }
+  const std::string pub = "joint_names: [joint_2]\npoints:\n- positions: [0.0]\n  time_from_start: {}\n"
+                          "- positions: [0.2]\n  time_from_start: {nanosec: 400000000}\n";
+  const json response = run(request({{"type", "joint_trajectory"}, {"yaml", pub}}, {"q"}));
+  EXPECT_DOUBLE_EQ(response["time"].back().get<double>(), 0.4);
+  EXPECT_DOUBLE_EQ(response["q"].back()[1].get<double>(), 0.2);
 }
 
 // A gripper driver that publishes one finger, a mimic of the slider: the slider is derived from
