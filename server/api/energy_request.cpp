@@ -186,8 +186,7 @@ json limitWarnings(const engine::Model& model, const std::vector<double>& time, 
       const bool speed = std::string(c.kind) == "velocity_limit";
       const std::string unit = std::string(joint.type == engine::JointType::kRevolute ? "rad" : "m") + (speed ? "/s" : "");
       // (with the digits that tell the value from the limit: not "speed 2 rad/s exceeds its limit 2 rad/s")
-      int digits = 4;
-      while (digits < 17 && trajectory::formatNumber(c.value(at), digits) == trajectory::formatNumber(bound, digits)) ++digits;
+      const int digits = trajectory::digitsApart(c.value(at), bound, 4);
       const auto shown = [digits](double x) { return trajectory::formatNumber(x, digits); };
       warnings.push_back({{"kind", c.kind},
                           {"joint", joint.name},

@@ -134,13 +134,14 @@ SampledTrajectory optimizedTrajectory(const SampledTrajectory& trajectory, const
     optimization["worst_violation"] = limitJson(*r.worstViolation);
     if (!r.limitsMetOnce && request.spec.maxEvaluations > 0) {
       const trajectory::LimitValue& w = *r.worstViolation;
+      const int digits = trajectory::digitsApart(std::abs(w.value), w.limit, 6);
       const std::string budget = r.status == "iteration_limit" ? " (stopped at max_iterations: more may find one)"
                                  : r.status == "time_limit"    ? " (stopped at the time limit)"
                                                                : "";
       ApiError error(422, "infeasible_limits", ptr + "/limits",
                      "no move tried meets the limits" + budget + ": the " + w.kind + " of joint " + w.joint + " reaches " +
-                         trajectory::formatNumber(w.value, 6) + " at t = " + trajectory::formatNumber(w.time, 6) +
-                         " s against a limit of " + trajectory::formatNumber(w.limit, 6));
+                         trajectory::formatNumber(w.value, digits) + " at t = " + trajectory::formatNumber(w.time, 6) +
+                         " s against a limit of " + trajectory::formatNumber(w.limit, digits));
       json details = optimization;
       details.erase("trajectory");
       error.details = {{"optimization", std::move(details)}};

@@ -22,6 +22,10 @@ constexpr double kLimitMargin = 1e-6;  // limits imposed at (1 − margin)·limi
 constexpr double kFeasibility = 1e-6;  // a limit counts as met up to (1 + this)·limit
 constexpr double kActive = 1e-4;       // a limit counts as active from (1 − this)·limit
 constexpr int kCheckPointsPerInterval = 32;
+constexpr int kLeastCheckPoints = 256;  // over the move, however few its knot intervals
+// A grid maximum is refined when it, or the parabola through it and its neighbours, comes
+// within this of the limit: a peak between grid points rises above both by ~ h² |f''| / 8.
+constexpr double kRefineWithin = 0.05;
 // The quadrature's pieces: each knot interval is cut into pieces of at most 1/5 of the move, so
 // that a design with few knots sums its objective as finely as the default 4 knots do (one
 // interval over the whole move read ∫E^(2) of the seed's move 7e-4 off).
@@ -262,14 +266,15 @@ class Problem {
   }
 
   // The local maxima of each limit's ratio on the check grid (kCheckPointsPerInterval points
-  // per knot interval and the end); those within 10⁻³ of the limit refined by golden-section
-  // search between the grid neighbours.
+  // per knot interval, kLeastCheckPoints over the move at least, and the end); those that may
+  // reach the limit (kRefineWithin) refined by golden-section search between the grid neighbours.
   std::vector<Peak> limitPeaks(const Eigen::VectorXd& z) {
     const std::vector<double> breaks = distinctKnots(correction_->knots());
+    const int intervals = static_cast<int>(breaks.size()) - 1;
+    const int perInterval = std::max(kCheckPointsPerInterval, (kLeastCheckPoints + intervals - 1) / intervals);
     std::vector<double> grid;
-    for (std::size_t i = 0; i + 1 < breaks.size(); ++i)
-      for (int j = 0; j < kCheckPointsPerInterval; ++j)
-        grid.push_back(breaks[i] + (breaks[i + 1] - breaks[i]) * j / kCheckPointsPerInterval);
+    for (int i = 0; i < intervals; ++i)
+      for (int j = 0; j < perInterval; ++j) grid.push_back(breaks[i] + (breaks[i + 1] - breaks[i]) * j / perInterval);
     grid.push_back(breaks.back());
     const Eigen::MatrixXd values = limitValues(z, grid);
     const int count = static_cast<int>(grid.size());
@@ -279,8 +284,13 @@ class Problem {
       for (int i = 0; i < count; ++i) {
         const double r = ratio(i);
         if ((i > 0 && ratio(i - 1) > r) || (i + 1 < count && ratio(i + 1) >= r)) continue;
+        double reach = r;  // the parabola's vertex through the neighbours (equal spacing assumed)
+        if (i > 0 && i + 1 < count) {
+          const double before = ratio(i - 1), after = ratio(i + 1), bend = 2 * r - before - after;
+          if (bend > 0) reach = r + (after - before) * (after - before) / (8 * bend);
+        }
         Peak peak{e, grid[i], r, values(e, i)};
-        if (r > 1 - 1e-3) refine(z, peak, grid[std::max(i - 1, 0)], grid[std::min(i + 1, count - 1)]);
+        if (reach > 1 - kRefineWithin) refine(z, peak, grid[std::max(i - 1, 0)], grid[std::min(i + 1, count - 1)]);
         peaks.push_back(peak);
       }
     }

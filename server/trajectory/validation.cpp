@@ -13,6 +13,12 @@ std::string formatNumber(double v, int significantDigits) {
   return os.str();
 }
 
+int digitsApart(double value, double limit, int least) {
+  int digits = least;
+  while (digits < 17 && formatNumber(value, digits) == formatNumber(limit, digits)) ++digits;
+  return digits;
+}
+
 void requireIncreasingTimes(const Eigen::VectorXd& times, Eigen::Index minimum, const std::string& why) {
   if (times.size() < minimum)
     throw std::invalid_argument("times: expected at least " + std::to_string(minimum) + (why.empty() ? " values" : " samples (" + why + ")") +

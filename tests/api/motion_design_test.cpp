@@ -104,6 +104,29 @@ TEST(MotionDesignRequest, SpeedAndTorqueLimitsHoldAtTenTimesDenserSamples) {
   EXPECT_LT(o["objective_end"].get<double>(), o["objective_start"].get<double>());
 }
 
+// A peak of dQ/dt that falls between two check points, both 0.5 % below the limit, is found
+// and kept: with 2 knots (3 intervals of 32 check points) joint_5's dQ/dt rose 8.6e-4 above its
+// limit in the move returned as converged. Its limits, all of them, hold at 20,001 samples.
+TEST(MotionDesignRequest, LimitsHoldBetweenTheCheckPoints) {
+  json request = {{"model", "fanuc_lrmate200ic5h"}, {"orders", {2}},
+                  {"trajectory", {{"type", "polynomial"}, {"degree", 5}, {"duration", 1.07}, {"samples", 101},
+                                  {"start", {0.128, -0.656, -0.822, -0.028, -0.645}}, {"goal", {-0.366, 0.786, 0.841, 0.860, 0.278}}}}};
+  const json limits = {{"generalized_force", {nullptr, nullptr, nullptr, 0.2614, 0.0002}},
+                       {"generalized_force_rate", {nullptr, nullptr, 10.38, nullptr, 0.0015}}};
+  request["trajectory"]["optimize"] = {{"objective", "energy_2"}, {"knots", 2}, {"limits", limits}};
+  const json o = run(request)["optimization"];
+  EXPECT_EQ(o["status"], "converged");
+  json dense = {{"model", "fanuc_lrmate200ic5h"}, {"orders", {0}}, {"outputs", {"generalized_force"}}, {"trajectory", o["trajectory"]}};
+  dense["trajectory"]["samples"] = 20001;
+  const json replayed = run(dense);
+  for (const auto& [order, field] : {std::pair{"0", "generalized_force"}, {"1", "generalized_force_rate"}})
+    for (int c = 0; c < 5; ++c) {
+      const json& limit = limits[field][c];
+      if (limit.is_null()) continue;
+      EXPECT_LE(maxAbs(replayed["generalized_force"][order], c), limit.get<double>() * (1 + 1e-6)) << field << " " << c;
+    }
+}
+
 // The joints' ranges: the seed's move with joint_4 held at 2.0 rad, near its upper limit (2.0944
 // rad). Without "position" the gentlest move swings it past the limit; with it, the move stays in
 // range at ten times denser samples, and the range is the active limit, reported as q and its bound.
@@ -195,6 +218,16 @@ TEST(MotionDesignRequest, AHeldEndJustOverALimitIs422) {
   } catch (const api::ApiError& e) {
     EXPECT_EQ(e.code, "infeasible_limits");
     EXPECT_EQ(api::errorBody(e)["error"]["optimization"]["worst_violation"]["time"], 0.0);
+  }
+  // Over by 2.7e-6 (|Q| = 14.297539 at t = 0): the message shows the digits that tell the two
+  // apart, where at 6 both read 14.2975.
+  json closer = r;
+  closer["trajectory"]["optimize"]["limits"]["generalized_force"][0] = 14.2975;
+  try {
+    run(closer);
+    FAIL() << "no error";
+  } catch (const api::ApiError& e) {
+    EXPECT_NE(std::string(e.what()).find("reaches -14.29754 at t = 0 s against a limit of 14.2975"), std::string::npos) << e.what();
   }
 }
 
