@@ -18,8 +18,13 @@ json okJson(const std::string& description, const json& schema) {
   return {{"description", description}, {"content", jsonContent(schema)}};
 }
 
-// Answers every route can give.
+// Answers every route can give (the transport's too: a request head the server does not read).
 json withCommonErrors(json responses) {
+  if (!responses.contains("400"))
+    responses["400"] = errorResponse("The HTTP request is malformed (bad_request: a header line over 8 KiB, a bad Content-Length)");
+  responses["414"] = errorResponse("The request line is too long (uri_too_long)");
+  responses["416"] = errorResponse("A Range header that cannot be satisfied: more than one range, or a malformed one");
+  responses["431"] = errorResponse("More than 100 header lines or 64 KiB of them (headers_too_large)");
   responses["405"] = errorResponse("Method not allowed on this path; the Allow header lists the methods");
   responses["500"] = errorResponse("Internal error (a bug); the body never carries internals");
   return responses;
@@ -67,7 +72,10 @@ json schemas() {
                                                           "range_not_satisfiable, not_found, method_not_allowed, too_many_joints, internal"}}},
             {"message", {{"type", "string"}, {"description", "what was expected, naming the field"}}},
             {"field", {{"type", "string"}, {"nullable", true},
-                       {"description", "JSON pointer to the field at fault; null when the request as a whole is"}}}}}}}}}};
+                       {"description", "JSON pointer to the field at fault; null when the request as a whole is"}}},
+            {"optimization", {{"type", "object"},
+                              {"description", "infeasible_limits only: the design's report as in EnergyResponse.optimization "
+                                              "(status, worst_violation, …), without the trajectory"}}}}}}}}}};
   s["Health"] = {{"type", "object"},
                  {"required", {"status", "version"}},
                  {"properties", {{"status", {{"type", "string"}, {"enum", {"ok"}}}}, {"version", {{"type", "string"}}}}}};
@@ -89,7 +97,15 @@ json schemas() {
         {"dof", {{"type", "integer"}}},
         {"gravity", numberArray("m/s², base frame")},
         {"joints", {{"type", "array"}, {"items", {{"type", "object"}}}}},
-        {"mimic", {{"type", "array"}, {"items", {{"type", "object"}}}, {"description", "{joint, leader, multiplier, offset}"}}},
+        {"mimic", {{"type", "array"},
+                   {"items", {{"type", "object"},
+                              {"required", {"name", "leader", "multiplier", "offset"}},
+                              {"properties", {{"name", {{"type", "string"}}},
+                                              {"leader", {{"type", "string"}, {"description", "a joint of joints"}}},
+                                              {"multiplier", {{"type", "number"}}},
+                                              {"offset", {{"type", "number"}}}}}}},
+                   {"description", "each mimic joint as an entry of joints (name, type, link, parent_link, axis, origin, "
+                                   "limits) with the rule it follows: q = multiplier · q_leader + offset"}}},
         {"links", {{"type", "array"}, {"items", {{"type", "object"}}}}},
         {"visuals", {{"type", "array"}, {"items", {{"type", "object"}}}}},
         {"visual_errors", {{"type", "array"}, {"items", {{"type", "string"}}}, {"description", "meshes that could not be read"}}},
@@ -175,8 +191,8 @@ json schemas() {
                     {"properties",
                      {{"position", {{"type", "boolean"}, {"description", "the model's joint ranges, mimic joints too"}}},
                       {"velocity", {{"type", "boolean"}, {"description", "the model's speed limits, mimic joints too"}}},
-                      {"generalized_force", {{"type", "array"}, {"description", "per joint: |Q| ≤ limit (N·m or N), null for none"}}},
-                      {"generalized_force_rate", {{"type", "array"}, {"description", "per joint: |dQ/dt| ≤ limit, null for none"}}}}}}},
+                      {"generalized_force", {{"type", "array"}, {"items", {{"type", "number"}, {"nullable", true}}}, {"description", "per joint: |Q| ≤ limit (N·m or N), null for none"}}},
+                      {"generalized_force_rate", {{"type", "array"}, {"items", {{"type", "number"}, {"nullable", true}}}, {"description", "per joint: |dQ/dt| ≤ limit, null for none"}}}}}}},
         {"max_iterations", {{"type", "integer"}, {"minimum", 0}, {"maximum", 10000}, {"default", 500},
                             {"description", "evaluations of the objective; 0: the objective of the given move, unchanged"}}},
         {"tolerance", {{"type", "number"}, {"minimum", 1e-15}, {"maximum", 0.01}, {"default", 1e-8},

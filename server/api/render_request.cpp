@@ -1,11 +1,13 @@
 #include "api/render_request.hpp"
 
+#include <cmath>
 #include <filesystem>
 
 #include "api/energy_request.hpp"
 #include "api/json_fields.hpp"
 #include "api/model_source.hpp"
 #include "api/presets.hpp"
+#include "model/urdf_loader.hpp"
 #include "model/visuals.hpp"
 #include "render/png.hpp"
 
@@ -13,6 +15,8 @@ namespace appell::api {
 namespace {
 
 std::string numberText(double x) { return json(x).dump(); }
+
+constexpr double kFarthest = 1e6;  // m: a camera's distance and target, at most
 
 int readSize(const json& request, const std::string& key, int fallback, int maximum) {
   const json* field = member(request, "", key);
@@ -36,10 +40,17 @@ render::CameraOptions readCamera(const json& camera) {
   }
   if (const json* v = member(camera, ptr, "distance")) {
     const double d = readNumber(*v, ptr + "/distance");
-    if (!(d > 0) || d > 1e6) invalidValue(ptr + "/distance", "expected a distance > 0 (m), got " + numberText(d));
+    if (!(d > 0) || d > kFarthest)
+      invalidValue(ptr + "/distance", "expected a distance in (0, " + numberText(kFarthest) + "] m, got " + numberText(d));
     out.distance = d;
   }
-  if (const json* v = member(camera, ptr, "target")) out.target = readVector(*v, ptr + "/target", 3, "x, y, z");
+  if (const json* v = member(camera, ptr, "target")) {
+    out.target = readVector(*v, ptr + "/target", 3, "x, y, z");
+    for (int i = 0; i < 3; ++i)
+      if (std::abs((*out.target)(i)) > kFarthest)
+        invalidValue(ptr + "/target/" + std::to_string(i), "expected at most " + numberText(kFarthest) + " m from the origin, got " +
+                                                               numberText((*out.target)(i)));
+  }
   if (const json* v = member(camera, ptr, "fov")) {
     const double fov = readNumber(*v, ptr + "/fov");
     if (!(fov >= 1 && fov <= 150)) invalidValue(ptr + "/fov", "expected a vertical field of view of 1..150 degrees, got " + numberText(fov));
@@ -172,8 +183,18 @@ render::Image renderImage(const json& rawRequest, const model::ModelCatalog& cat
 render::Image renderImage(const json& rawRequest, const RenderRobot& robot, render::Renderer& renderer,
                           const RenderLimits& limits) {
   const json& request = expectObject(rawRequest, "");
+  // an energy request's keys of its move are not read by a picture of one pose: not ignored silently
+  for (const char* key : {"orders", "trajectory", "tune_duration", "outputs", "precision"})
+    if (request.contains(key))
+      throw ApiError(400, "unknown_field", std::string("/") + key,
+                     std::string("a render of one pose draws \"q\" and reads no \"") + key +
+                         "\" (appell render --request FILE --frames N draws a move)");
   const RenderView view = readRenderView(request, *robot.model, limits);
   const Eigen::VectorXd q = readVector(required(request, "", "q"), "/q", robot.model->dof);
+  for (Eigen::Index i = 0; i < q.size(); ++i)
+    if (std::abs(q(i)) > model::kLargestJointValue)
+      invalidValue("/q/" + std::to_string(i), "beyond any pose: at most " + numberText(model::kLargestJointValue) + " rad or m, got " +
+                                                  numberText(q(i)));
   return draw(renderer, sceneOf(robot, view, q), view);
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
+#include <regex>
 #include <string_view>
 
 #include "api/mesh_document.hpp"
@@ -142,9 +143,21 @@ Reply health() { return jsonReply({{"status", "ok"}, {"version", version()}}); }
 
 Reply listModels(const Context& context) { return jsonReply(api::modelList(context.catalog)); }
 
+// A message about a robot's meshes as a client reads it: where the server looked is its own
+// layout (a request's own URDF gets "no such file in the packages this server serves"), so the
+// folders tried are left out and any other absolute path keeps its file name.
+std::string withoutServerPaths(std::string message) {
+  if (const auto tried = message.find("; tried "); tried != std::string::npos)
+    message = message.substr(0, tried) + " in the folders this server was given";
+  static const std::regex path(R"re((^|[\s("'])/[^\s,;:"')]*/([^/\s,;:"')]+))re");
+  return std::regex_replace(message, path, "$1$2");
+}
+
 Reply getModel(const Context& context, const std::string& id) {
   try {
-    return jsonReply(api::modelDocument(context.catalog, id));
+    json document = api::modelDocument(context.catalog, id);
+    for (json& error : document["visual_errors"]) error = withoutServerPaths(error.get<std::string>());
+    return jsonReply(document);
   } catch (const api::ApiError& e) {
     return errorReply(e);
   }
@@ -226,7 +239,8 @@ Reply postRender(const Context& context, const std::string& contentType, const s
     if (!rendered.missingMeshes.empty()) {
       json messages = json::array();
       std::size_t bytes = 0, shown = 0;
-      for (const std::string& m : rendered.missingMeshes) {
+      for (const std::string& missing : rendered.missingMeshes) {
+        const std::string m = withoutServerPaths(missing);
         const std::size_t size = json(m).dump(-1, ' ', true).size() + 1;
         if (bytes + size > 1900) break;
         messages.push_back(m);

@@ -443,6 +443,12 @@ struct Server::Impl {
       res.set_header("Connection", "close");
       return Handled::Handled;
     }
+    if (api && req.path.find('\0') != std::string::npos) {  // %00: an id or a mesh name cannot hold one
+      apply(errorReply(400, "invalid_path", "the path holds a NUL byte"), res);
+      closeIfBodyUnread(req, res);
+      return Handled::Handled;
+    }
+    if (api && req.method == "HEAD") res.set_header("Accept-Ranges", "none");  // as GET: an API reply is whole (httplib says "bytes")
     if (!api && (req.method == "GET" || req.method == "HEAD")) {
       std::optional<Reply> problem = staticRequestProblem(req);
       if (!problem && linksOutOfWebFolder(options.webDirectory, req.path))

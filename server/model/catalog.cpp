@@ -50,7 +50,7 @@ void ModelCatalog::addRobot(const std::string& id, const std::string& urdfPath, 
   if (find(id) != nullptr) throw ModelError("robot id \"" + id + "\" is already taken");
   std::vector<std::string> searchPath = meshSearchPath_;
   for (const std::string& dir : packageSearchPath(extraPackagePath)) searchPath.push_back(dir);
-  CatalogEntry entry{id, id, urdfPath, urdfPath, 0};
+  CatalogEntry entry{id, id, std::filesystem::path(urdfPath).filename().string(), urdfPath, 0};  // the source: the file, not where it lies
   add(std::move(entry), std::filesystem::absolute(urdfPath).parent_path().string(), searchPath);
 }
 

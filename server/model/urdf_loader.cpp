@@ -35,7 +35,6 @@ using engine::Vector3;
 
 std::string inQuotes(const std::string& name) { return "'" + name + "'"; }
 
-constexpr double kLargestLockedValue = 1e6;  // rad or m: a locked joint's value, at most
 
 std::string decimal(double value) {
   std::ostringstream out;
@@ -544,9 +543,9 @@ engine::Model loadUrdf(const std::string& urdfText, const LoadOptions& options) 
     if (it == jointIndex.end()) failOption({"locked", name}, "locked: no joint named " + inQuotes(name));
     if (!isMovable(graph.joints[it->second])) failOption({"locked", name}, "locked: joint " + inQuotes(name) + " is fixed");
     if (!std::isfinite(value)) failOption({"locked", name}, "locked: the value of joint " + inQuotes(name) + " is not finite");
-    if (std::abs(value) > kLargestLockedValue)  // beyond any pose; 1e200 m made the merged inertia overflow
+    if (std::abs(value) > kLargestJointValue)  // beyond any pose; 1e200 m made the merged inertia overflow
       failOption({"locked", name}, "locked: the value of joint " + inQuotes(name) + ", " + decimal(value) + ", is beyond any pose (at most " +
-                                       decimal(kLargestLockedValue) + " rad or m)");
+                                       decimal(kLargestJointValue) + " rad or m)");
   }
   const auto lockedValue = [&](int j) {
     const auto it = options.locked.find(graph.joints[j].name);

@@ -28,6 +28,9 @@ class ModelError : public std::runtime_error {
   std::vector<std::string> option_;
 };
 
+// A joint's value beyond any pose (rad or m): a locked joint's, a rendered pose's, at most.
+inline constexpr double kLargestJointValue = 1e6;
+
 // The part of a description to model, as KDL's getChain and Pinocchio's buildReducedModel take it.
 struct SubChain {
   std::string root;  // link that becomes the fixed base (it keeps its pose in the URDF root's frame)

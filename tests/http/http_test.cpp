@@ -328,6 +328,7 @@ TEST(HttpEndpoints, Health) {
   ASSERT_TRUE(head);
   EXPECT_EQ(head->status, 200);
   EXPECT_TRUE(head->body.empty());
+  EXPECT_EQ(head->get_header_value("Accept-Ranges"), "none");  // as GET serves it: whole (httplib's HEAD said "bytes")
 }
 
 TEST(HttpEndpoints, ModelsAndOneModel) {
@@ -652,6 +653,33 @@ TEST(HttpEndpoints, OpenApiListsTheTrajectoriesKeys) {
   EXPECT_TRUE(schemas["ModelDocument"]["properties"]["id"]["nullable"].get<bool>());
 }
 
+// OpenAPI 3.0 wants every array schema's items; what the server sends is listed: a mimic
+// joint's keys in the model document, an infeasible design's report in the error, the
+// transport's statuses on every operation.
+TEST(HttpEndpoints, OpenApiIsWellFormedAndListsWhatTheServerSends) {
+  const json doc = api::openapiDocument(http::version());
+  std::vector<std::string> itemless;
+  std::function<void(const json&, const std::string&)> walk = [&](const json& node, const std::string& at) {
+    if (node.is_object()) {
+      if (node.value("type", json()) == "array" && !node.contains("items")) itemless.push_back(at);
+      for (const auto& [key, value] : node.items()) walk(value, at + "/" + key);
+    } else if (node.is_array()) {
+      for (std::size_t i = 0; i < node.size(); ++i) walk(node[i], at + "/" + std::to_string(i));
+    }
+  };
+  walk(doc, "");
+  EXPECT_EQ(itemless, std::vector<std::string>{});
+  const json& schemas = doc["components"]["schemas"];
+  const json described = api::urdfDocument({{"urdf", test::gripperUrdf(true)}});
+  ASSERT_FALSE(described["mimic"].empty());
+  for (const json& key : schemas["ModelDocument"]["properties"]["mimic"]["items"]["required"])
+    EXPECT_TRUE(described["mimic"][0].contains(key.get<std::string>())) << key;
+  EXPECT_TRUE(schemas["Error"]["properties"]["error"]["properties"].contains("optimization"));
+  for (const auto& [path, item] : doc["paths"].items())
+    for (const auto& [method, operation] : item.items())
+      for (const char* status : {"400", "414", "416", "431"}) EXPECT_TRUE(operation["responses"].contains(status)) << path << " " << method << " " << status;
+}
+
 TEST(HttpEndpoints, OpenApiDescribesOutputsAndPrecision) {
   const json schemas = api::openapiDocument(http::version())["components"]["schemas"];
   const json& properties = schemas["EnergyRequest"]["properties"];
@@ -691,6 +719,24 @@ TEST(HttpEndpoints, RenderAnswersAPngOfThePose) {
   const auto path = post(*c, "/api/v1/render", json{{"model", "/etc/passwd.urdf"}, {"q", {0}}}.dump());
   ASSERT_TRUE(path);
   EXPECT_EQ(path->status, 404);
+  // An energy request's keys of a move are not read by one pose: refused, not ignored. A pose or
+  // a camera beyond any robot's reach (a blank picture) is a 422 at its field.
+  const json pendulum = {{"model", "pendulum"}, {"q", {0.3}}, {"width", 32}, {"height", 24}};
+  for (const char* key : {"orders", "trajectory", "tune_duration", "outputs", "precision"}) {
+    json withKey = pendulum;
+    withKey[key] = "x";
+    expectError(post(*c, "/api/v1/render", withKey.dump()), 400, "unknown_field", std::string("/") + key);
+  }
+  json far = pendulum;
+  far["q"] = {1e300};
+  expectError(post(*c, "/api/v1/render", far.dump()), 422, "invalid_value", "/q/0");
+  far = pendulum;
+  far["camera"] = {{"target", {1e300, 0, 0}}};
+  expectError(post(*c, "/api/v1/render", far.dump()), 422, "invalid_value", "/camera/target/0");
+  far["camera"] = {{"distance", 1e7}};
+  const auto distant = post(*c, "/api/v1/render", far.dump());
+  ASSERT_TRUE(distant);
+  EXPECT_NE(distant->body.find("expected a distance in (0, 1000000.0] m"), std::string::npos) << distant->body;
 }
 
 // A one-joint robot whose link is drawn with the mesh `uri`.
@@ -1451,6 +1497,7 @@ TEST(HttpTransport, StaticFilesWithModuleTypesAndNoWayOut) {
     EXPECT_EQ(r->body.find("NOT-FOR-CLIENTS"), std::string::npos) << hidden;
   }
   expectError(c->Get("/index.html%00.js"), 400, "invalid_path");
+  expectError(c->Get("/api/v1/models/%00"), 400, "invalid_path");  // an id cannot hold a NUL (it cut the message short)
   // One byte range at most (1,100 ranges once made a 1.3 GB reply).
   std::string ranges = "bytes=0-";
   for (int k = 0; k < 1100; ++k) ranges += ",0-";
@@ -1711,10 +1758,27 @@ TEST(ServeCommand, ServesARobotFileWithTheMeshesOfItsPackagePath) {
 
   // Without the package path the robot still serves its dynamics, and says which meshes it lacks.
   ServeProcess bare({"--port", "0", "--models", APPELL_SOURCE_DIR "/models", "--web", "/none", "--robot", tree.urdfPath});
-  ASSERT_FALSE(bare.waitFor(std::regex(R"(appell: serving http://127\.0\.0\.1:(\d+)/)"), 60s).empty()) << bare.err;
+  const std::string barePort = bare.waitFor(std::regex(R"(appell: serving http://127\.0\.0\.1:(\d+)/)"), 60s);
+  ASSERT_FALSE(barePort.empty()) << bare.err;
   EXPECT_NE(bare.err.find("warning: robot demo: link 'arm': mesh URI package://demo_description/meshes/arm.dae"),
             std::string::npos)
       << bare.err;
+  // Over HTTP the same, without the folders the server looked in (its own layout), as for inline URDF.
+  httplib::Client b("127.0.0.1", std::stoi(barePort));
+  const auto lacking = b.Get("/api/v1/models/demo");
+  ASSERT_TRUE(lacking);
+  const json lackingDocument = json::parse(lacking->body);
+  ASSERT_FALSE(lackingDocument["visual_errors"].empty()) << lacking->body;
+  const auto picture = b.Post("/api/v1/render", R"({"model": "demo", "q": [0.3], "width": 32, "height": 24})", "application/json");
+  ASSERT_TRUE(picture);
+  ASSERT_EQ(picture->status, 200) << picture->body;
+  for (const std::string& text : {lacking->body, picture->get_header_value("X-Appell-Missing-Meshes")}) {
+    EXPECT_NE(text.find("package://demo_description/meshes/arm.dae"), std::string::npos) << text;
+    EXPECT_EQ(text.find(tree.root), std::string::npos) << text;
+    EXPECT_EQ(text.find(APPELL_SOURCE_DIR), std::string::npos) << text;
+  }
+  const json demoEntry = json::parse(b.Get("/api/v1/models")->body).back();
+  EXPECT_EQ(demoEntry["source"], std::filesystem::path(tree.urdfPath).filename().string());
   ::kill(bare.pid, SIGTERM);
   EXPECT_EQ(bare.wait(20s), 0) << bare.err;
 

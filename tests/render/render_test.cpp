@@ -646,7 +646,7 @@ TEST(RenderRequest, BadInputNamesTheField) {
   check(with({{"height", 100000}}), 422, "/height", "got 100000");
   check(with({{"width", 1.5}}), 400, "/width", "integer");
   check(with({{"camera", {{"elevation", 90}}}}), 422, "/camera/elevation", "(-90, 90)");
-  check(with({{"camera", {{"distance", -1}}}}), 422, "/camera/distance", "> 0");
+  check(with({{"camera", {{"distance", -1}}}}), 422, "/camera/distance", "in (0, 1000000.0] m");
   check(with({{"camera", {{"target", {1, 2}}}}}), 422, "/camera/target", "expected 3");
   check(with({{"background", {2, 0, 0}}}), 422, "/background/0", "[0, 1]");
   check(with({{"frames_axes", "yes"}}), 400, "/frames_axes", "true or false");
