@@ -84,17 +84,15 @@ bool isDecimal(const std::string& cell) {
   return i == cell.size();
 }
 
-}  // namespace
-
-CsvTable readCsvTable(const std::string& text, const std::string& pointer, int columns, const std::string& meaning,
-                      int maxRows) {
+// readCsvTable with the separator `separator` (0: the first line's), which it sets.
+CsvTable readCsvTableWith(const std::string& text, const std::string& pointer, int columns, const std::string& meaning,
+                          int maxRows, char& separator) {
   CsvTable table;
   std::vector<double> values, lows;
   const bool flexible = columns <= 0;  // a logger's CSV: empty cells (libfranka's) read as NaN
   std::istringstream lines(text.rfind("\xEF\xBB\xBF", 0) == 0 ? text.substr(3) : text);  // without a UTF-8 byte order mark
   std::string line;
   int rows = 0;
-  char separator = 0;
   for (int number = 1; std::getline(lines, line); ++number) {
     const auto first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#') continue;
@@ -155,6 +153,31 @@ CsvTable readCsvTable(const std::string& text, const std::string& pointer, int c
   return table;
 }
 
+}  // namespace
+
+CsvTable readCsvTable(const std::string& text, const std::string& pointer, int columns, const std::string& meaning,
+                      int maxRows) {
+  char separator = 0;
+  try {
+    return readCsvTableWith(text, pointer, columns, meaning, maxRows, separator);
+  } catch (const ApiError&) {
+    if (separator != '\t') throw;
+    // tabs that align rather than separate (runs of them, a trailing one, a header over
+    // space-separated lines): the file read as whitespace-separated, as before tabs were cells
+    try {
+      char whitespace = ' ';
+      return readCsvTableWith(text, pointer, columns, meaning, maxRows, whitespace);
+    } catch (const ApiError&) {
+    }
+    throw;
+  }
+}
+
+void csvNamedTwice(const std::string& name, int first, int second, const std::string& pointer) {
+  invalidValue(pointer, "the CSV's header names \"" + name + "\" twice (columns " + std::to_string(first + 1) + " and " +
+                            std::to_string(second + 1) + "): which one is meant cannot be told; name its columns apart, or give \"columns\"");
+}
+
 Eigen::VectorXd csvFiniteColumn(const CsvTable& table, int column, const std::string& pointer) {
   const std::string name =
       column < static_cast<int>(table.header.size()) ? "\"" + table.header[column] + "\"" : std::to_string(column + 1);
@@ -178,9 +201,7 @@ int csvHeaderColumn(const CsvTable& table, const std::string& name, const std::s
   int found = -1;
   for (std::size_t c = 0; c < table.header.size(); ++c) {
     if (table.header[c] != name) continue;
-    if (found >= 0)
-      invalidValue(pointer, "the CSV's header names \"" + name + "\" twice (columns " + std::to_string(found + 1) + " and " +
-                                std::to_string(c + 1) + "): which one is meant cannot be told; name its columns apart");
+    if (found >= 0) csvNamedTwice(name, found, static_cast<int>(c), pointer);
     found = static_cast<int>(c);
   }
   return found;
@@ -195,13 +216,10 @@ int csvColumn(const CsvTable& table, const std::string& name, const std::string&
 }
 
 CsvNamedUnit csvSplitUnit(const std::string& name) {
-  const auto endsWith = [&](const std::string& suffix) {
-    return name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
-  };
   for (const char* unit : {"ns", "us", "ms", "s", "rad", "deg", "m"})
     for (const std::string& suffix : {std::string("_") + unit, std::string("[") + unit + "]", std::string("(") + unit + ")",
                                       std::string(" ") + unit})
-      if (endsWith(suffix)) {
+      if (name.size() > suffix.size() && name.ends_with(suffix)) {
         const std::string rest = name.substr(0, name.size() - suffix.size());
         const auto last = rest.find_last_not_of(' ');
         if (last != std::string::npos) return {rest.substr(0, last + 1), unit};
@@ -209,18 +227,32 @@ CsvNamedUnit csvSplitUnit(const std::string& name) {
   return {name, ""};
 }
 
+namespace {
+
+// A column's name without the time unit it states (a length or an angle is not one: "time_m" stays whole).
+CsvNamedUnit splitTimeUnit(const std::string& name) {
+  const CsvNamedUnit split = csvSplitUnit(name);
+  if (split.unit == "ns" || split.unit == "us" || split.unit == "ms" || split.unit == "s") return split;
+  return {name, ""};
+}
+
+}  // namespace
+
 double csvTimeUnitOfName(const std::string& name) {
-  if (name == "%time") return 1e-9;
-  const std::string_view unit = csvSplitUnit(name).unit;
-  return unit == "ns" ? 1e-9 : unit == "us" ? 1e-6 : unit == "ms" ? 1e-3 : unit == "s" ? 1.0 : 0.0;
+  const CsvNamedUnit split = splitTimeUnit(name);
+  if (split.unit.empty())  // rostopic echo -p's receipt time and header stamps: nanoseconds
+    return name == "%time" || name == "field.header.stamp" ? 1e-9 : 0.0;
+  return split.unit == "ns" ? 1e-9 : split.unit == "us" ? 1e-6 : split.unit == "ms" ? 1e-3 : 1.0;
 }
 
 int csvTimeNameRank(const std::string& name) {
-  std::string base = csvSplitUnit(name).name;
-  for (char& c : base) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  const char* names[] = {"%time", "t", "timestamp", "time", "__time", "stamp", "field.header.stamp"};
+  const std::string base = splitTimeUnit(name).name;
+  if (base.size() == 1 && base[0] == 't') return 6;  // one letter: only as written (a "T" may be a temperature), after the words
+  std::string lower = base;
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const char* names[] = {"%time", "timestamp", "time", "__time", "stamp", "field.header.stamp"};
   for (int rank = 0; rank < static_cast<int>(std::size(names)); ++rank)
-    if (base == names[rank]) return rank;
+    if (lower == names[rank]) return rank;
   return -1;
 }
 

@@ -36,6 +36,9 @@ Eigen::VectorXd csvFiniteColumn(const CsvTable& table, int column, const std::st
 // nanoseconds or seconds with nine decimals, keep their nanoseconds), every value finite.
 Eigen::VectorXd csvColumnSinceFirst(const CsvTable& table, int column, const std::string& pointer);
 
+// A 422 naming `pointer`: the header names `name` in columns first and second (from 0).
+[[noreturn]] void csvNamedTwice(const std::string& name, int first, int second, const std::string& pointer);
+
 // The index of the header's column `name`, -1 if it has none; a 422 naming `pointer` when the
 // header names it twice (which column is meant cannot be told).
 int csvHeaderColumn(const CsvTable& table, const std::string& name, const std::string& pointer);
@@ -52,13 +55,14 @@ struct CsvNamedUnit {
 };
 CsvNamedUnit csvSplitUnit(const std::string& name);
 
-// The time unit (seconds per unit) a column's name states: rostopic's "%time" (`rostopic echo
-// -p`: nanoseconds), or a suffix as csvSplitUnit reads it; 0 if none.
+// The time unit (seconds per unit) a column's name states: rostopic's "%time" and
+// "field.header.stamp" (`rostopic echo -p`: nanoseconds), or a suffix of a time unit as
+// csvSplitUnit reads it; 0 if none.
 double csvTimeUnitOfName(const std::string& name);
 
-// Whether a column's name says it is the time: time, timestamp, t, stamp, %time (rostopic's),
-// __time (PlotJuggler's), field.header.stamp, in any case, a unit after it or not; the rank of
-// the name (the lower, the more it is meant: %time before t, timestamp, time, …), -1 if none.
+// Whether a column's name says it is the time: %time (rostopic's), timestamp, time, __time
+// (PlotJuggler's), stamp, field.header.stamp in any case, or t; a time unit after it or not.
+// The rank of the name (the lower, the more it is meant, in that order), -1 if none.
 int csvTimeNameRank(const std::string& name);
 
 // "units": {"time": "s" | "ms" | "us" | "ns", "angle": "rad" | "deg"} (null field: s and rad):

@@ -134,7 +134,7 @@ SampledTrajectory optimizedTrajectory(const SampledTrajectory& trajectory, const
     optimization["worst_violation"] = limitJson(*r.worstViolation);
     if (!r.limitsMetOnce && request.spec.maxEvaluations > 0) {
       const trajectory::LimitValue& w = *r.worstViolation;
-      const int digits = trajectory::digitsApart(std::abs(w.value), w.limit, 6);
+      const int digits = trajectory::digitsApart(std::abs(w.value), std::abs(w.limit), 6);
       const std::string budget = r.status == "iteration_limit" ? " (stopped at max_iterations: more may find one)"
                                  : r.status == "time_limit"    ? " (stopped at the time limit)"
                                                                : "";

@@ -175,6 +175,14 @@ RenderView readRenderView(const json& request, const engine::Model& model, const
   return view;
 }
 
+void refuseKeysOfAMove(const json& request) {
+  for (const char* key : {"orders", "trajectory", "tune_duration", "outputs", "precision"})
+    if (request.contains(key))
+      throw ApiError(400, "unknown_field", std::string("/") + key,
+                     std::string("a render of one pose draws \"q\" and reads no \"") + key +
+                         "\" (appell render --request FILE --frames N draws a move)");
+}
+
 render::Image renderImage(const json& rawRequest, const model::ModelCatalog& catalog, render::Renderer& renderer,
                           const RenderLimits& limits) {
   return renderImage(rawRequest, resolveRenderRobot(expectObject(rawRequest, ""), catalog), renderer, limits);
@@ -183,12 +191,6 @@ render::Image renderImage(const json& rawRequest, const model::ModelCatalog& cat
 render::Image renderImage(const json& rawRequest, const RenderRobot& robot, render::Renderer& renderer,
                           const RenderLimits& limits) {
   const json& request = expectObject(rawRequest, "");
-  // an energy request's keys of its move are not read by a picture of one pose: not ignored silently
-  for (const char* key : {"orders", "trajectory", "tune_duration", "outputs", "precision"})
-    if (request.contains(key))
-      throw ApiError(400, "unknown_field", std::string("/") + key,
-                     std::string("a render of one pose draws \"q\" and reads no \"") + key +
-                         "\" (appell render --request FILE --frames N draws a move)");
   const RenderView view = readRenderView(request, *robot.model, limits);
   const Eigen::VectorXd q = readVector(required(request, "", "q"), "/q", robot.model->dof);
   for (Eigen::Index i = 0; i < q.size(); ++i)

@@ -70,6 +70,11 @@ struct RenderedPng {
   std::string png;
   std::vector<std::string> missingMeshes;  // RenderRobot::visualErrors
 };
+// A request for a picture of one pose, as sent (before its preset is expanded): a key of an
+// energy request's move (orders, trajectory, tune_duration, outputs, precision) is a 400
+// unknown_field naming it, not ignored.
+void refuseKeysOfAMove(const nlohmann::json& request);
+
 RenderedPng renderPng(const nlohmann::json& request, const model::ModelCatalog& catalog, const RenderLimits& limits = {});
 // One pose as an image, drawn by `renderer`.
 render::Image renderImage(const nlohmann::json& request, const model::ModelCatalog& catalog, render::Renderer& renderer,

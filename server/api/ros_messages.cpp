@@ -103,6 +103,9 @@ Eigen::VectorXd readNamedPositions(const json& value, const std::string& pointer
   for (std::size_t i = 0; i < count; ++i) {
     const json& x = value[i];
     const bool unread = where.coordinate[i] < 0 && (x.is_null() || (x.is_number() && !std::isfinite(x.get<double>())));
+    if (x.is_null() && !unread)  // JSON has no NaN: a recording's unset position (NaN) comes as null
+      invalidValue(pointer + "/" + std::to_string(i), "null, where a joint of the model needs a number (a NaN in the recording, as "
+                                                      "JSON writes it: the joint's position was not known)");
     v(static_cast<Eigen::Index>(i)) = unread ? std::numeric_limits<double>::quiet_NaN() : readNumber(x, pointer + "/" + std::to_string(i));
   }
   return v;

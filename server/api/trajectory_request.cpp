@@ -225,35 +225,33 @@ void expectSecondsOrUnit(const CsvUnits& units, double firstTime, const std::str
                                      ", too large for seconds: give their unit, \"units\": {\"time\": \"ns\"} (or \"us\", \"ms\")");
 }
 
-// The model coordinate a CSV column's name gives, -1 if none: the joint's name, with a unit
-// after it or not ("elbow_joint [rad]"), or PlotJuggler's "/joint_states/elbow_joint/position".
+// The model coordinate a CSV column's name gives, -1 if none: a joint's name as it is, else with
+// a unit after it ("elbow_joint [rad]"), or PlotJuggler's "/joint_states/elbow_joint/position".
 int coordinateOfColumnName(const std::string& column, const std::vector<std::string>& names) {
+  if (const auto exact = std::find(names.begin(), names.end(), column); exact != names.end()) return static_cast<int>(exact - names.begin());
   const std::string base = csvSplitUnit(column).name;
-  for (std::size_t u = 0; u < names.size(); ++u) {
-    const std::string plotted = "/" + names[u] + "/position";
-    if (column == names[u] || base == names[u] ||
-        (column.size() > plotted.size() && column.compare(column.size() - plotted.size(), plotted.size(), plotted) == 0))
-      return static_cast<int>(u);
-  }
+  for (std::size_t u = 0; u < names.size(); ++u)
+    if (base == names[u] || column.ends_with("/" + names[u] + "/position")) return static_cast<int>(u);
   return -1;
 }
 
 // A CSV of samples: "columns": {"time": NAME, "joints": {joint: NAME, …}}; without it the
-// header's columns named like the model's joints (coordinateOfColumnName), the time the column
-// its name says is (csvTimeNameRank) or the first; without a header naming a joint, time then
-// one column per joint in the model's order (a `columns_by_position` warning where a header
-// names them otherwise). "units": {"time", "angle"}, else the units the columns' names state,
-// else s and rad. Times relative to the first row, to the digits given (its time in timeOffset).
+// header's columns named like the model's joints (coordinateOfColumnName); without a header
+// naming a joint, the time then one column per joint in the model's order (a
+// `columns_by_position` warning where a header names them otherwise). The time: "columns"'
+// time, else the column its name says is (csvTimeNameRank) and no joint's, else the first.
+// "units": {"time", "angle"}, else the units the columns' names state, else s and rad. Times
+// relative to the first row, to the digits given (its time in timeOffset).
 void readCsvSamples(const CsvTable& table, const json& t, const std::string& ptr, const engine::Model& model,
                     Eigen::VectorXd& times, Eigen::MatrixXd& values, double& timeOffset, json& warnings) {
   const std::string field = ptr + "/csv";
   CsvUnits units = readCsvUnits(member(t, ptr, "units"), ptr + "/units", true);
   const std::vector<std::string> names = engine::coordinateNames(model);
   const std::vector<engine::JointType> types = coordinateTypes(model);
-  const int dof = model.dof, columnCount = static_cast<int>(table.rows.cols());
+  const int dof = model.dof, columnCount = static_cast<int>(table.rows.cols()), headerCount = static_cast<int>(table.header.size());
   int timeColumn = -1;
   std::vector<int> jointColumns(dof, -1);
-  const auto header = [&](int c) { return c < static_cast<int>(table.header.size()) ? table.header[c] : std::string(); };
+  const auto header = [&](int c) { return c < headerCount ? table.header[c] : std::string(); };
   const json* columns = member(t, ptr, "columns");
   if (columns != nullptr) {
     const std::string at = ptr + "/columns";
@@ -267,34 +265,37 @@ void readCsvSamples(const CsvTable& table, const json& t, const std::string& ptr
       jointColumns[found - names.begin()] = csvColumn(table, readString(column, jointAt), jointAt);
     }
   } else {
-    int bestRank = -1;
-    for (int c = 0; c < static_cast<int>(table.header.size()); ++c) {
-      if (const int rank = csvTimeNameRank(table.header[c]); rank >= 0 && (bestRank < 0 || rank < bestRank))
-        timeColumn = c, bestRank = rank;
+    for (int c = 0; c < headerCount; ++c) {
       const int u = coordinateOfColumnName(table.header[c], names);
       if (u < 0) continue;
-      if (jointColumns[u] >= 0)
-        invalidValue(field, "the CSV's header names \"" + names[u] + "\" twice (columns " + std::to_string(jointColumns[u] + 1) +
-                                " and " + std::to_string(c + 1) + "): which one is meant cannot be told; name its columns apart");
+      if (jointColumns[u] >= 0) csvNamedTwice(names[u], jointColumns[u], c, field);
       jointColumns[u] = c;
     }
-    const bool named = std::any_of(jointColumns.begin(), jointColumns.end(), [](int c) { return c >= 0; }) ||
-                       std::any_of(table.header.begin(), table.header.end(), [&](const std::string& h) {
-                         return std::find(model.jointNames.begin(), model.jointNames.end(), h) != model.jointNames.end();
-                       });
-    if (!named) {  // time, then one column per joint
-      if (columnCount != dof + 1)
-        invalidValue(field, "expected " + std::to_string(dof + 1) + " columns (time, then one per joint), got " +
-                                std::to_string(columnCount) + "; name them with \"columns\"");
-      timeColumn = 0;
-      for (int u = 0; u < dof; ++u) jointColumns[u] = u + 1;
-      if (!table.header.empty()) {  // a header that names no joint: say how its columns were taken
-        std::string pairs;
-        for (int u = 0; u < dof; ++u) pairs += (u ? ", " : "") + table.header[u + 1] + " as " + names[u];
-        warnings.push_back({{"kind", "columns_by_position"},
-                            {"message", "the CSV's header names no joint of the model, so its columns are read in the model's order: " +
-                                            table.header[0] + " as the time, " + pairs}});
-      }
+  }
+  const auto isJointColumn = [&](int c) { return std::find(jointColumns.begin(), jointColumns.end(), c) != jointColumns.end(); };
+  if (timeColumn < 0) {  // the column named as the time, not a joint's
+    int bestRank = -1;
+    for (int c = 0; c < headerCount; ++c)
+      if (const int rank = csvTimeNameRank(table.header[c]); rank >= 0 && !isJointColumn(c) && (bestRank < 0 || rank < bestRank))
+        timeColumn = c, bestRank = rank;
+  }
+  const bool named = columns != nullptr || std::any_of(jointColumns.begin(), jointColumns.end(), [](int c) { return c >= 0; }) ||
+                     std::any_of(table.header.begin(), table.header.end(), [&](const std::string& h) {
+                       return std::find(model.jointNames.begin(), model.jointNames.end(), h) != model.jointNames.end();
+                     });
+  if (!named) {  // the time (the column named so, else the first), then one column per joint in order
+    if (columnCount != dof + 1)
+      invalidValue(field, "expected " + std::to_string(dof + 1) + " columns (time, then one per joint), got " +
+                              std::to_string(columnCount) + "; name them with \"columns\"");
+    if (timeColumn < 0) timeColumn = 0;
+    for (int c = 0, u = 0; c < columnCount; ++c)
+      if (c != timeColumn) jointColumns[u++] = c;
+    if (!table.header.empty()) {  // a header that names no joint: say how its columns were taken
+      std::string pairs;
+      for (int u = 0; u < dof; ++u) pairs += (u ? ", " : "") + table.header[jointColumns[u]] + " as " + names[u];
+      warnings.push_back({{"kind", "columns_by_position"},
+                          {"message", "the CSV's header names no joint of the model, so its columns are read in the model's order: " +
+                                          table.header[timeColumn] + " as the time, " + pairs}});
     }
   }
   if (timeColumn < 0) {  // the first column, unless it is a joint's

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
-#include <regex>
+#include <cstring>
 #include <string_view>
 
 #include "api/mesh_document.hpp"
@@ -145,12 +145,28 @@ Reply listModels(const Context& context) { return jsonReply(api::modelList(conte
 
 // A message about a robot's meshes as a client reads it: where the server looked is its own
 // layout (a request's own URDF gets "no such file in the packages this server serves"), so the
-// folders tried are left out and any other absolute path keeps its file name.
-std::string withoutServerPaths(std::string message) {
-  if (const auto tried = message.find("; tried "); tried != std::string::npos)
-    message = message.substr(0, tried) + " in the folders this server was given";
-  static const std::regex path(R"re((^|[\s("'])/[^\s,;:"')]*/([^/\s,;:"')]+))re");
-  return std::regex_replace(message, path, "$1$2");
+// folders tried are left out and any other absolute path (file:// or not) keeps its file name.
+std::string withoutServerPaths(const std::string& message) {
+  std::string text = message;
+  if (const auto tried = text.find("; tried /"); tried != std::string::npos)
+    text = text.substr(0, tried) + " in the folders this server was given";
+  std::string out;
+  out.reserve(text.size());
+  const auto ends = [](char c) { return std::isspace(static_cast<unsigned char>(c)) || std::strchr(",;\"')", c) != nullptr; };
+  for (std::size_t i = 0; i < text.size();) {
+    const bool starts = i == 0 || std::isspace(static_cast<unsigned char>(text[i - 1])) || std::strchr("(\"'", text[i - 1]) != nullptr;
+    const std::size_t path = text.compare(i, 8, "file:///") == 0 ? i + 7 : i;
+    if (!starts || text[path] != '/') {
+      out += text[i++];
+      continue;
+    }
+    std::size_t end = path;
+    while (end < text.size() && !ends(text[end]) && !(text[end] == ':' && (end + 1 == text.size() || text[end + 1] == ' '))) ++end;
+    const std::size_t name = text.rfind('/', end - 1) + 1;
+    out += text.substr(i, path - i) + (name > path + 1 ? "…/" : "/") + text.substr(name, end - name);
+    i = end;
+  }
+  return out;
 }
 
 Reply getModel(const Context& context, const std::string& id) {
@@ -183,15 +199,17 @@ Reply getMesh(const Context& context, const std::string& id, const std::string& 
 
 namespace {
 
-// A POST body as a request object: JSON media type, size, nesting depth, presets expanded,
-// the robot checked against the server's limits.
-json readPostedRequest(const Context& context, const std::string& contentType, const std::string& body) {
+// A POST body as a request object: JSON media type, size, nesting depth, `check` on it as sent,
+// presets expanded, the robot checked against the server's limits.
+json readPostedRequest(const Context& context, const std::string& contentType, const std::string& body,
+                       void (*check)(const json&) = nullptr) {
   if (!isJsonContentType(contentType))
     throw api::ApiError(415, "unsupported_media_type", "",
                         "expected Content-Type: application/json (UTF-8), got \"" + contentType +
                             "\"; with curl: -H 'Content-Type: application/json' --data-binary @request.json");
   json request = api::parseJsonBody(body, context.limits.maxJsonDepth);
   if (!request.is_object()) throw api::ApiError(400, "invalid_field", "/", std::string("expected an object, got ") + request.type_name());
+  if (check != nullptr) check(request);
   if (request.contains("preset")) request = api::expandPreset(request);  // once: the api reads the result as it is
   checkRobot(context, request);
   return request;
@@ -230,7 +248,7 @@ Reply postEnergy(const Context& context, const std::string& contentType, const s
 Reply postRender(const Context& context, const std::string& contentType, const std::string& body) {
   try {
     if (body.size() > context.limits.maxBodyBytes) return bodyTooLarge(context.limits.maxBodyBytes);
-    const json request = readPostedRequest(context, contentType, body);
+    const json request = readPostedRequest(context, contentType, body, api::refuseKeysOfAMove);
     api::RenderedPng rendered = api::renderPng(request, context.catalog);
     Reply reply{200, "image/png", std::move(rendered.png), {}, nullptr};
     // A PNG has no room for warnings: the meshes not drawn go in a header, as a JSON array of

@@ -448,7 +448,7 @@ struct Server::Impl {
       closeIfBodyUnread(req, res);
       return Handled::Handled;
     }
-    if (api && req.method == "HEAD") res.set_header("Accept-Ranges", "none");  // as GET: an API reply is whole (httplib says "bytes")
+    if (api) res.set_header("Accept-Ranges", "none");  // an API reply is sent whole (httplib's HEAD would say "bytes")
     if (!api && (req.method == "GET" || req.method == "HEAD")) {
       std::optional<Reply> problem = staticRequestProblem(req);
       if (!problem && linksOutOfWebFolder(options.webDirectory, req.path))

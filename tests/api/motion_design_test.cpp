@@ -229,6 +229,15 @@ TEST(MotionDesignRequest, AHeldEndJustOverALimitIs422) {
   } catch (const api::ApiError& e) {
     EXPECT_NE(std::string(e.what()).find("reaches -14.29754 at t = 0 s against a limit of 14.2975"), std::string::npos) << e.what();
   }
+  // the same below a lower bound: joint_2 starts 2.4e-6 rad under its −1.0472 rad
+  json below = seedMove({{"limits", {{"position", true}}}});
+  below["trajectory"]["start"][1] = -1.0472024;
+  try {
+    run(below);
+    FAIL() << "no error";
+  } catch (const api::ApiError& e) {
+    EXPECT_NE(std::string(e.what()).find("reaches -1.047202 at t = 0 s against a limit of -1.0472"), std::string::npos) << e.what();
+  }
 }
 
 // Out of evaluations before any move kept the limits (the given one breaks them): a 422 that

@@ -551,11 +551,15 @@ TEST(CsvRequest, RostopicsCsvWithTextColumnsAndNanosecondStampsSinceTheEpoch) {
     EXPECT_EQ(e.field, "/trajectory/csv");
     EXPECT_NE(std::string(e.what()).find("column \"field.name0\" holds \"joint_1\""), std::string::npos) << e.what();
   }
-  // epoch nanoseconds under a name that states no unit: refused, not read as 1.7e18 s
+  // the header stamps, rostopic's nanoseconds too; epoch nanoseconds under a name that states no unit: refused, not read as 1.7e18 s
   json stamped = columns;
   stamped["time"] = "field.header.stamp";
-  EXPECT_TRUE(test::refusedAt([&] { run(request({{"type", "samples"}, {"csv", csv}, {"columns", stamped}})); }, "/trajectory/units"));
-  const json given = run(request({{"type", "samples"}, {"csv", csv}, {"columns", stamped}, {"units", {{"time", "ns"}}}, {"samples", 11}}, {"q"}));
+  EXPECT_EQ(run(request({{"type", "samples"}, {"csv", csv}, {"columns", stamped}, {"samples", 11}}, {"q"}))["time"], direct["time"]);
+  std::string countOnly = csv;
+  countOnly.replace(countOnly.find("field.header.stamp"), std::string("field.header.stamp").size(), "stamp_count");
+  stamped["time"] = "stamp_count";
+  EXPECT_TRUE(test::refusedAt([&] { run(request({{"type", "samples"}, {"csv", countOnly}, {"columns", stamped}})); }, "/trajectory/units"));
+  const json given = run(request({{"type", "samples"}, {"csv", countOnly}, {"columns", stamped}, {"units", {{"time", "ns"}}}, {"samples", 11}}, {"q"}));
   EXPECT_EQ(given["time"], direct["time"]);
   // a unit in the column's name; rows a second or more apart without one: a warning
   std::string milliseconds = "t_ms,joint_1\n", seconds = "time,joint_1\n";
@@ -704,6 +708,78 @@ TEST(CsvRequest, ACsvByPositionReadsItsTimeAsANamedOneDoes) {
   EXPECT_NEAR(fromTabs["q"][0][0].get<double>(), 0.2, 1e-12);
 }
 
+// A chain of joints named as loggers' columns could be: "t", "joint" and "joint_s" (a unit-like suffix).
+std::string awkwardlyNamedUrdf() {
+  const std::string inertial = R"(<inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>)";
+  std::string urdf = "<robot name=\"awkward\"><link name=\"base\"/>";
+  const char* joints[] = {"t", "joint", "joint_s"};
+  std::string parent = "base";
+  for (const char* joint : joints) {
+    const std::string link = std::string("after_") + joint;
+    urdf += "<link name=\"" + link + "\">" + inertial + "</link><joint name=\"" + joint + "\" type=\"revolute\"><parent link=\"" +
+            parent + "\"/><child link=\"" + link + "\"/><origin xyz=\"0 0 0.2\"/><axis xyz=\"0 1 0\"/>"
+            "<limit lower=\"-3\" upper=\"3\" effort=\"10\" velocity=\"3\"/></joint>";
+    parent = link;
+  }
+  return urdf + "</robot>";
+}
+
+// What a header's names could be mistaken for: a joint's exact name wins over another's with a
+// unit split off; a joint named "t" is a joint, not the time; "T" (a temperature) is not the
+// time; a time named last in a CSV by position, or beside "columns" without "time", is found;
+// field.header.stamp is in nanoseconds; "time_m" is no time in seconds.
+TEST(CsvRequest, NamesThatLookLikeOthersAreReadAsTheyAre) {
+  const std::string urdf = awkwardlyNamedUrdf();
+  const auto awkward = [&](const std::string& csv, json extra = json::object()) {
+    json trajectory = {{"type", "samples"}, {"csv", csv}, {"smoothing", 0.0}, {"at", {0.5}}};
+    trajectory.update(extra);
+    return api::energy({{"urdf", urdf}, {"orders", {0}}, {"outputs", {"q"}}, {"trajectory", trajectory}}, bundledCatalog());
+  };
+  const json exact = awkward("time,joint,joint_s,t\n" + jointTwoRows([](double x) {
+    return json(x).dump() + "," + json(0.1 * x).dump() + "," + json(0.2 * x).dump() + "," + json(0.3 * x).dump(); }));
+  EXPECT_NEAR(exact["q"][0][0].get<double>(), 0.15, 1e-12);  // t
+  EXPECT_NEAR(exact["q"][0][1].get<double>(), 0.05, 1e-12);  // joint
+  EXPECT_NEAR(exact["q"][0][2].get<double>(), 0.10, 1e-12);  // joint_s
+  // "T" rises as a temperature does: not the time, not a joint (the fanuc's joint_2 = 0.2 + 0.4 t)
+  const std::string temperature = "time,joint_2,T\n" + jointTwoRows([](double x) {
+    return json(x).dump() + "," + json(0.2 + 0.4 * x).dump() + "," + json(40 + 2 * x).dump(); });
+  const json warm = run(request({{"type", "samples"}, {"csv", temperature}, {"smoothing", 0.0}, {"at", {0.5}}}, {"q"}));
+  EXPECT_NEAR(warm["q"][0][1].get<double>(), 0.4, 1e-12);
+  EXPECT_EQ(warm["fit"]["time_offset"], 0.0);
+  // by position, the time last
+  std::string last = "q1,q2,q3,q4,q5,Time\n";
+  for (int i = 0; i < 20; ++i) last += "0," + json(0.2 + 0.4 * 0.05 * i).dump() + ",0,0,0," + json(0.05 * i).dump() + "\n";
+  const json timeLast = run(request({{"type", "samples"}, {"csv", last}, {"smoothing", 0.0}, {"at", {0.5}}}, {"q"}));
+  EXPECT_NEAR(timeLast["q"][0][1].get<double>(), 0.4, 1e-12);
+  // "columns" with joints only: the time is the column named so
+  const std::string mapped = "raw_2,timestamp\n" + jointTwoRows([](double x) { return json(0.2 + 0.4 * x).dump() + "," + json(x).dump(); });
+  const json byMap = run(request({{"type", "samples"}, {"csv", mapped}, {"columns", {{"joints", {{"joint_2", "raw_2"}}}}},
+                                  {"smoothing", 0.0}, {"at", {0.5}}}, {"q"}));
+  EXPECT_NEAR(byMap["q"][0][1].get<double>(), 0.4, 1e-12);
+  // rostopic's header stamps, nanoseconds since the epoch
+  std::string stamps = "field.header.stamp,joint_2\n";
+  for (int i = 0; i < 20; ++i) stamps += std::to_string(1700000000000000000LL + 50000000LL * i) + "," + json(0.2 + 0.4 * 0.05 * i).dump() + "\n";
+  const json fromStamps = run(request({{"type", "samples"}, {"csv", stamps}, {"smoothing", 0.0}, {"at", {0.5}}}, {"q"}));
+  EXPECT_NEAR(fromStamps["q"][0][1].get<double>(), 0.4, 1e-12);
+  EXPECT_EQ(fromStamps["fit"]["time_offset"], 1.7e9);
+  // "time_m" is no time in seconds: the first column, "time", is
+  const std::string minutes = "time,joint_2,time_m\n" + jointTwoRows([](double x) {
+    return json(x).dump() + "," + json(0.2 + 0.4 * x).dump() + "," + json(x / 60).dump(); });
+  EXPECT_NEAR(run(request({{"type", "samples"}, {"csv", minutes}, {"smoothing", 0.0}, {"at", {0.5}}}, {"q"}))["q"][0][1].get<double>(), 0.4, 1e-12);
+}
+
+// Tabs that align rather than separate (a header padded with two, a tab after each line, a
+// tab-separated header over space-separated lines) read as whitespace did before tabs were cells.
+TEST(CsvRequest, TabsThatAlignColumnsStillRead) {
+  for (const auto& [head, separator, end] : {std::tuple{"time\t\tjoint_2\n", "\t", "\n"}, {"time\tjoint_2\n", "\t", "\t\n"},
+                                             {"time\tjoint_2\n", " ", "\n"}}) {
+    std::string csv = head;
+    for (int i = 0; i < 20; ++i) csv += json(0.05 * i).dump() + separator + json(0.2 + 0.4 * 0.05 * i).dump() + end;
+    const json read = run(request({{"type", "samples"}, {"csv", csv}, {"smoothing", 0.0}, {"at", {0.5}}}, {"q"}));
+    EXPECT_NEAR(read["q"][0][1].get<double>(), 0.4, 1e-12) << csv.substr(0, 40);
+  }
+}
+
 // A column's name may state degrees ("joint_2 [deg]"); "units" that say otherwise are refused.
 TEST(CsvRequest, DegreesStatedByAColumnsNameAreRead) {
   const std::string csv = "time,joint_2 [deg]\n" + jointTwoRows([](double t) { return json(t).dump() + "," + json(90 * t).dump(); });
@@ -783,8 +859,13 @@ TEST(JointStateRequest, ANanOfAJointLeftOutIsNotRead) {
     EXPECT_EQ(warningsOf(response, "joint_ignored").size(), 1u);
   }
   messages[3]["position"] = {nullptr, 0.0};
-  EXPECT_TRUE(test::refusedAt([&] { run(request({{"type", "samples"}, {"joint_states", messages}})); },
-                              "/trajectory/joint_states/3/position/0"));
+  try {
+    run(request({{"type", "samples"}, {"joint_states", messages}}));
+    FAIL() << "no error";
+  } catch (const api::ApiError& e) {
+    EXPECT_EQ(e.field, "/trajectory/joint_states/3/position/0");
+    EXPECT_NE(std::string(e.what()).find("null, where a joint of the model needs a number (a NaN in the recording"), std::string::npos) << e.what();
+  }
 }
 
 // `ros2 topic echo` cuts arrays at 128 items and writes '...' after them: named, with the flag

@@ -109,7 +109,6 @@ std::pair<std::string, std::string> someMesh() {
   return {};
 }
 
-
 // --- body parsing -------------------------------------------------------------------------
 
 TEST(HttpJsonBody, Utf8IsCheckedByteByByte) {
@@ -737,6 +736,10 @@ TEST(HttpEndpoints, RenderAnswersAPngOfThePose) {
   const auto distant = post(*c, "/api/v1/render", far.dump());
   ASSERT_TRUE(distant);
   EXPECT_NE(distant->body.find("expected a distance in (0, 1000000.0] m"), std::string::npos) << distant->body;
+  // a preset's robot with a pose: its move's keys came from the preset, not the client
+  const auto seed = post(*c, "/api/v1/render", json{{"preset", "negrean2015"}, {"q", {0, 0, 0.5, 0, 0}}, {"width", 32}, {"height", 24}}.dump());
+  ASSERT_TRUE(seed);
+  EXPECT_EQ(seed->status, 200) << seed->body;
 }
 
 // A one-joint robot whose link is drawn with the mesh `uri`.
@@ -746,6 +749,20 @@ std::string urdfWithMesh(const std::string& uri) {
 <visual><geometry><mesh filename=")" + uri + R"("/></geometry></visual></link>
 <joint name="j" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
 <limit lower="-3" upper="3" effort="1" velocity="1"/></joint></robot>)";
+}
+
+// A mesh URI of 40 kB (its message is the client's own text): the picture, its header within
+// its budget, and the server still answering.
+TEST(HttpEndpoints, ALongMeshUriIsNamedWithinTheHeadersBudget) {
+  auto c = shared().client();
+  std::string uri = "package://demo/x /";
+  for (int i = 0; i < 20000; ++i) uri += "a/";
+  uri += "b.stl";
+  const auto r = post(*c, "/api/v1/render", json{{"urdf", urdfWithMesh(uri)}, {"q", {0}}, {"width", 32}, {"height", 24}}.dump());
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200) << r->body.substr(0, 300);
+  EXPECT_LT(r->get_header_value("X-Appell-Missing-Meshes").size(), 2100u);
+  expectHealthy(shared());
 }
 
 // An inline URDF may not make the server open a file of its choosing: every way to name a

@@ -581,3 +581,106 @@ test('dropped on the page: an lz4 recording is read, a .mcap dropped on the 3D v
   assert.deepEqual(problems, []);
   await page.close();
 });
+
+// A small bag written as rosbag2 does, with `channels` [{topic, type, messages: [{logTime, message}]}]
+// (a channel may have none: a topic registered by `ros2 bag record -a` that never published);
+// `schemaOf(type)` the schema text stored. Without chunk indexes the page reads it whole.
+async function smallBag(channels, { chunkIndex = true, compression = 'none', schemaOf = schemaText } = {}) {
+  const buffer = new TempBuffer();
+  const writer = new McapWriter({ writable: buffer, chunkSize: 4096, compressChunk: COMPRESS[compression], useChunkIndex: chunkIndex,
+                                  useSummaryOffsets: chunkIndex, useStatistics: true });
+  await writer.start({ profile: 'ros2', library: 'appell test (rosbag2 layout)' });
+  const messages = [];
+  for (const c of channels) {
+    const [pkg, name] = c.type.split('/');
+    const text = schemaOf(c.type);
+    const schemaId = await writer.registerSchema({ name: `${pkg}/msg/${name}`, encoding: 'ros2msg', data: new TextEncoder().encode(text) });
+    const id = await writer.registerChannel({ topic: c.topic, schemaId, messageEncoding: 'cdr', metadata: new Map() });
+    const cdr = new MessageWriter(parse(schemaText(c.type), { ros2: true }));
+    for (const m of c.messages) messages.push({ channelId: id, logTime: m.logTime, publishTime: m.logTime, data: cdr.writeMessage(m.message) });
+  }
+  messages.sort((a, b) => (a.logTime < b.logTime ? -1 : a.logTime > b.logTime ? 1 : 0));
+  let sequence = 0;
+  for (const m of messages) await writer.addMessage({ ...m, sequence: sequence++ });
+  await writer.end();
+  return Buffer.from(buffer.get());
+}
+
+// JointStates of the FANUC at 100 Hz: logged on the wall clock; stamped by `stampAt(i, logNs)`.
+function jointStates(count, stampAt) {
+  return Array.from({ length: count }, (_, i) => {
+    const t = i / 100, logNs = nsAt(t);
+    return { logTime: logNs, message: { header: { stamp: stampAt(i, logNs), frame_id: '' }, name: JOINTS, position: JOINTS.map((_, j) => q(j, t)), velocity: [], effort: [] } };
+  });
+}
+
+test('bags as recorders leave them: a topic without messages counted 0 and not picked, sim-time stamps with unstamped first messages, a damaged chunk, an empty schema, the previous topic\'s line gone', async () => {
+  const { page, problems } = await startPage();
+  // MoveIt running, no plan made: its topics registered without messages
+  const idleMoveIt = await smallBag([
+    { topic: '/display_planned_path', type: 'moveit_msgs/DisplayTrajectory', messages: [] },
+    { topic: '/arm_controller/joint_trajectory', type: 'trajectory_msgs/JointTrajectory', messages: [] },
+    { topic: '/joint_states', type: 'sensor_msgs/JointState', messages: jointStates(50, (i, ns) => stampOf(ns)) },
+  ]);
+  await page.setInputFiles('#recording-file', { name: 'idle.mcap', mimeType: 'application/octet-stream', buffer: idleMoveIt });
+  const idleRead = await recordingRead(page, 'idle.mcap');
+  assert.equal(idleRead.error, '');
+  assert.equal(idleRead.topic, '/joint_states');
+  assert.deepEqual(idleRead.topics.map((t) => [t.topic, t.count]), [['/arm_controller/joint_trajectory', 0], ['/display_planned_path', 0], ['/joint_states', 50]]);
+  assert.match(await page.textContent('#recording-topic-info'), /50 messages over/);
+
+  // sim time: the first 3 messages stamped 0 (before /clock), the others on the simulation's clock
+  const simTime = await smallBag([{ topic: '/joint_states', type: 'sensor_msgs/JointState',
+    messages: jointStates(60, (i) => (i < 3 ? { sec: 0, nanosec: 0 } : { sec: 0, nanosec: i * 10000000 })) }]);
+  await page.setInputFiles('#recording-file', { name: 'sim.mcap', mimeType: 'application/octet-stream', buffer: simTime });
+  assert.equal((await recordingRead(page, 'sim.mcap')).error, '');
+  const { request, error } = await analyse(page);
+  assert.equal(error, null);
+  const states = request.trajectory.joint_states;
+  assert.equal(states.length, 57);
+  assert.deepEqual(states[0].header.stamp, { sec: 0, nanosec: 30000000 });
+  assert.match(await page.textContent('#recording-notes'), /3 messages stamped 0 among stamps on another clock than the log's \(sim time\): left out/);
+
+  // a chunk damaged in a bag without an index (read whole): said, not read as a bag cut short
+  const whole = await smallBag([{ topic: '/joint_states', type: 'sensor_msgs/JointState', messages: jointStates(300, (i, ns) => stampOf(ns)) }],
+                               { chunkIndex: false });
+  const damaged = Buffer.from(whole);
+  for (let k = 0; k < 16; ++k) damaged[Math.floor(whole.length * 0.4) + k] ^= 0xff;
+  await page.setInputFiles('#recording-file', { name: 'damaged.mcap', mimeType: 'application/octet-stream', buffer: damaged });
+  const broken = await page.waitForFunction(() => /damaged\.mcap/.test(window.appell.recording().error) && window.appell.recording()).then((h) => h.jsonValue());
+  assert.match(broken.error, /^damaged\.mcap is damaged after its first \d+ messages: Incorrect chunk CRC/);
+  assert.equal(await page.textContent('#recording-topic-info'), '', 'the previous topic\'s line is gone');
+  assert.ok(await page.isDisabled('#recording-analyse'));
+
+  // a schema left empty: the topic cannot be decoded, and says why
+  const empty = await smallBag([{ topic: '/joint_states', type: 'sensor_msgs/JointState', messages: jointStates(20, (i, ns) => stampOf(ns)) }],
+                               { schemaOf: () => '' });
+  await page.setInputFiles('#recording-file', { name: 'empty.mcap', mimeType: 'application/octet-stream', buffer: empty });
+  const emptyRead = await recordingRead(page, 'empty.mcap');
+  assert.match(emptyRead.error, /its schema \(sensor_msgs\/msg\/JointState\) is empty/);
+  assert.ok(await page.isDisabled('#recording-analyse'));
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+// A dropped robot's URDF goes in the request too: the JointStates sent leave room for it (a
+// 700 kB URDF beside 2 MiB of them was a 413).
+test('a JointState topic thinned for the body leaves room for a dropped robot\'s URDF', async () => {
+  const { page, problems } = await startPage();
+  const bag = await smallBag([{ topic: '/joint_states', type: 'sensor_msgs/JointState', messages: jointStates(30000, (i, ns) => stampOf(ns)) }]);
+  await page.setInputFiles('#recording-file', { name: 'long.mcap', mimeType: 'application/octet-stream', buffer: bag });
+  assert.equal((await recordingRead(page, 'long.mcap')).error, '');
+  // the robot shown as if dropped: its URDF text goes with the request
+  await page.evaluate(() => { window.appell.state.dropped = { id: window.appell.state.modelId, urdf: 'x'.repeat(700000) }; });
+  let sent = 0;
+  await page.route('**/api/v1/energy', (route) => {
+    sent = route.request().postDataBuffer().length;
+    return route.fulfill({ status: 422, contentType: 'application/json', body: JSON.stringify({ error: { code: 'invalid_urdf', message: 'not a robot', field: '/urdf' } }) });
+  });
+  await page.click('#recording-analyse');
+  await page.waitForFunction(() => window.appell.state.error && !window.appell.state.busy);
+  assert.ok(sent > 1e6 && sent <= 2 * 1024 * 1024, `${sent} bytes sent`);
+  assert.match(await page.textContent('#recording-notes'), /stamps sent \(the server takes requests up to 2 MiB\)/);
+  await page.close();
+  assert.ok(problems.every((p) => /422/.test(p)), problems.join('\n'));
+});

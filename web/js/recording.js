@@ -111,7 +111,21 @@ const stampKey = (s) => `${s.sec}:${s.nanosec}`;
 // A JointState message's stamp: its header's, or its log time where the stamp is zero.
 function stampOfRecord(r) {
   const stamp = timeOf(r.message.header?.stamp);
-  return stamp.sec === 0 && stamp.nanosec === 0 ? { stamp: fromNanoseconds(BigInt(r.logTime)), byLog: true } : { stamp, byLog: false };
+  return isZero(stamp) ? { stamp: fromNanoseconds(BigInt(r.logTime)), byLog: true } : { stamp, byLog: false };
+}
+const isZero = (stamp) => stamp.sec === 0 && stamp.nanosec === 0;
+const CLOCKS_AGREE_NS = 60n * 1000000000n; // header stamps within a minute of the log times: one clock
+
+// The messages of one publisher (one set of names) stamped 0 while its other stamps are on another
+// clock than the log's (sim time: the first ones, published before /clock ran): their log time
+// would mix the two clocks, so they are left out.
+function unstampedOnAnotherClock(records) {
+  const zero = records.filter((r) => isZero(timeOf(r.message.header?.stamp)));
+  const stamped = records.find((r) => !isZero(timeOf(r.message.header?.stamp)));
+  if (!zero.length || !stamped) return [];
+  const t = timeOf(stamped.message.header.stamp);
+  const offset = BigInt(t.sec) * 1000000000n + BigInt(t.nanosec) - BigInt(stamped.logTime);
+  return (offset < 0n ? -offset : offset) > CLOCKS_AGREE_NS ? zero : [];
 }
 
 // The publishers of a JointState topic, told apart by the set of joints their messages name: the
@@ -129,6 +143,12 @@ export function jointStateSets(records, { joints = null } = {}) {
     if (!groups.has(key)) groups.set(key, { names, records: [] });
     groups.get(key).records.push(r);
   }
+  let unstamped = 0;
+  for (const g of groups.values()) {
+    const drop = new Set(unstampedOnAnotherClock(g.records));
+    unstamped += drop.size;
+    if (drop.size) g.records = g.records.filter((r) => !drop.has(r));
+  }
   const bySize = [...groups.values()].sort((a, b) => b.records.length - a.records.length);
   const keysOf = (g) => new Set(g.records.map((r) => stampKey(stampOfRecord(r).stamp)));
   // the first: the largest set of the model's joints (a gripper may publish more often), else the largest
@@ -145,8 +165,8 @@ export function jointStateSets(records, { joints = null } = {}) {
     for (const n of g.names) given.add(n);
     shared = common;
   }
-  const left = records.length - chosen.reduce((sum, g) => sum + g.records.length, 0);
-  return { sets: chosen.map((g) => g.records), names: [...given], shared, left, groups: groups.size };
+  const left = records.length - unstamped - chosen.reduce((sum, g) => sum + g.records.length, 0);
+  return { sets: chosen.map((g) => g.records), names: [...given], shared, left, unstamped, groups: groups.size };
 }
 
 // JointState messages ([{logTime (ns, bigint), message}], in the order recorded) as a request's
@@ -155,9 +175,10 @@ export function jointStateSets(records, { joints = null } = {}) {
 // (what the server merges into one sample each). A topic too large for one request body is sent
 // every k-th stamp. `notes` says what was left out.
 export function jointStatesRequest(records, { maxBytes = MAX_BODY_BYTES, maxMessages = MAX_MESSAGES, joints = null } = {}) {
-  const { sets, shared, left, groups } = jointStateSets(records, { joints });
+  const { sets, shared, left, unstamped, groups } = jointStateSets(records, { joints });
   const notes = [];
   if (left) notes.push(`${left} of ${records.length} messages name other joints (${groups} sets of names): left out`);
+  if (unstamped) notes.push(`${plural(unstamped, 'message')} stamped 0 among stamps on another clock than the log's (sim time): left out`);
   const sent = new Set(sets.flat());
   const merged = sets.length > 1;
   let stampedByLog = 0, unshared = 0;
@@ -253,8 +274,12 @@ export class Recording {
       for (const [id, s] of this.reader.schemasById) this.schemas.set(id, s);
       for (const c of this.reader.chunkIndexes) this.compressions.set(c.compression, (this.compressions.get(c.compression) ?? 0) + 1);
       const stats = this.reader.statistics?.channelMessageCounts;
-      if (stats) for (const [id, n] of stats) this.counts.set(id, Number(n));
-      else await this.countMotionMessages();
+      if (stats) {
+        for (const id of this.channels.keys()) this.counts.set(id, 0); // a channel without messages is not in the statistics
+        for (const [id, n] of stats) this.counts.set(id, Number(n));
+      } else {
+        await this.countMotionMessages();
+      }
       return;
     }
     // no summary (a recording cut short): the records in file order
@@ -293,9 +318,15 @@ export class Recording {
       const compression = /Unsupported compression (\S+)/.exec(err.message)?.[1];
       if (compression) throw this.compressionError(compression);
       if (!this.channels.size) throw new RecordingError(`cannot read ${this.name}: ${err.message}`);
-      this.truncated = err.message; // the records up to there are kept
+      // a file cut short ends in the middle of a record, which the reader waits for: this is damage
+      throw new RecordingError(`${this.name} is damaged after its first ${plural(this.messageCount(), 'message')}: ${err.message}`);
     }
-    if (!this.truncated && !reader.done()) this.truncated = 'the file ends before its footer';
+    if (!reader.done()) this.truncated = 'the file ends before its footer';
+    for (const id of this.channels.keys()) if (!this.counts.has(id)) this.counts.set(id, 0);
+  }
+
+  messageCount() {
+    return [...this.counts.values()].reduce((a, b) => a + b, 0);
   }
 
   compressionError(compression) {
@@ -329,6 +360,7 @@ export class Recording {
       if (t.kind) {
         if (c.messageEncoding !== 'cdr') t.reasons.push(`its messages are "${c.messageEncoding}", not ROS 2's CDR`);
         else if (schema?.encoding !== 'ros2msg') t.reasons.push(`its schema is "${schema?.encoding}", not ros2msg`);
+        else if (!new TextDecoder().decode(schema.data).trim()) t.reasons.push(`its schema (${schema.name}) is empty: the file does not say how its messages are laid out`);
       }
       byTopic.set(c.topic, t);
     }
@@ -397,9 +429,11 @@ const logSeconds = (ns, t0) => Number(BigInt(ns) - BigInt(t0)) * 1e-9;
 // topic, the interpolation, the joints against the model's, and Analyse.
 export class RecordingPanel {
   // onAnalyse(trajectory, {label}) computes the request; model() is the model shown; matching(names)
-  // resolves to the models (id, name) that have every one of those joints.
-  constructor({ onAnalyse, model, matching, onUseModel }) {
+  // resolves to the models (id, name) that have every one of those joints; otherBytes() is what the
+  // request holds besides its trajectory (a dropped robot's URDF text), within the body's limit too.
+  constructor({ onAnalyse, model, matching, onUseModel, otherBytes = () => 0 }) {
     this.onAnalyse = onAnalyse;
+    this.otherBytes = otherBytes;
     this.model = model;
     this.matching = matching;
     this.onUseModel = onUseModel;
@@ -443,6 +477,7 @@ export class RecordingPanel {
     $('recording-joints').replaceChildren();
     $('recording-analyse').disabled = true;
     $('recording-notes').textContent = '';
+    $('recording-topic-info').textContent = '';
     this.setError('');
     $('recording-info').textContent = `reading ${file.name}…`;
     section.scrollIntoView?.({ block: 'nearest' });
@@ -452,9 +487,13 @@ export class RecordingPanel {
         if (this.opening !== opening) return;
         this.recording = rec;
         this.renderTopics();
-        const first = rec.topics.find((t) => t.supported);
+        // the first motion topic with messages (a topic registered by a recorder may have none)
+        const first = rec.topics.find((t) => t.supported && t.count !== 0) ?? rec.topics.find((t) => t.supported);
+        const schemaless = rec.topics.filter((t) => t.type === '(no schema)').map((t) => t.topic);
         if (first) await this.select(first.topic);
-        else if (!rec.topics.some((t) => t.kind)) this.setError(`${file.name} has no JointTrajectory, DisplayTrajectory or JointState topic`);
+        else if (!rec.topics.some((t) => t.kind))
+          this.setError(`${file.name} has no JointTrajectory, DisplayTrajectory or JointState topic` +
+            (schemaless.length ? ` (${schemaless.join(', ')}: no schema in the file, so no type to read them by)` : ''));
         else this.setError(rec.topics.find((t) => t.kind).reason);
       } catch (err) {
         if (this.opening !== opening) return;
@@ -635,7 +674,8 @@ export class RecordingPanel {
     const t = this.topic;
     if (!t || !this.messages?.length) return null;
     if (t.kind === 'joint_state') {
-      const { trajectory, notes, duration } = jointStatesRequest(this.messages, { joints: this.modelJoints() });
+      const maxBytes = MAX_BODY_BYTES - this.otherBytes();
+      const { trajectory, notes, duration } = jointStatesRequest(this.messages, { joints: this.modelJoints(), maxBytes });
       return { trajectory, notes, topic: t.topic, kind: t.kind, label: `${t.topic} · ${plural(trajectory.joint_states.length, 'JointState')} · ${fmt(duration, 4)} s` };
     }
     const index = Number($('recording-message').value);
