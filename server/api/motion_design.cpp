@@ -132,7 +132,7 @@ SampledTrajectory optimizedTrajectory(const SampledTrajectory& trajectory, const
   for (const trajectory::LimitValue& l : r.activeLimits) optimization["active_limits"].push_back(limitJson(l));
   if (r.worstViolation) {
     optimization["worst_violation"] = limitJson(*r.worstViolation);
-    if (!r.limitsMetOnce && request.spec.maxEvaluations > 0) {
+    if (!r.limitsMetOnce && request.spec.maxEvaluations != 0) {
       const trajectory::LimitValue& w = *r.worstViolation;
       const int digits = trajectory::digitsApart(std::abs(w.value), std::abs(w.limit), 6);
       const std::string budget = r.status == "iteration_limit" ? " (stopped at max_iterations: more may find one)"

@@ -22,6 +22,10 @@ constexpr double kLimitMargin = 1e-6;  // limits imposed at (1 − margin)·limi
 constexpr double kFeasibility = 1e-6;  // a limit counts as met up to (1 + this)·limit
 constexpr double kActive = 1e-4;       // a limit counts as active from (1 − this)·limit
 constexpr int kCheckPointsPerInterval = 32;
+// The quadrature nodes where the limits are imposed from the start, at most (every k-th of them;
+// the knots and ends as well): SLSQP's work grows with constraints × variables², and the peaks
+// between them are added round by round. A move of many knots (32: 330 nodes) took a minute.
+constexpr int kMostConstrainedNodes = 64;
 constexpr int kLeastCheckPoints = 256;  // over the move, however few its knot intervals
 // A grid maximum is refined when it, or the parabola through it and its neighbours, comes
 // within this of the limit: a peak between grid points rises above both by ~ h² |f''| / 8.
@@ -81,6 +85,7 @@ struct LimitEntry {
 // A time where the move is evaluated: its base derivatives and how Δ's variables enter them.
 struct Point {
   double time, weight;  // weight: the quadrature's (0: a constrained time only)
+  bool constrained;     // the limits are imposed here
   Eigen::MatrixXd base; // dof × (K + 1): q₀^(k)(t)
   Eigen::MatrixXd phi;  // (K + 1) × f: Δ_u^(k)(t) = Σ_a phi(k, a) z_{u,a}
 };
@@ -182,6 +187,8 @@ class Problem {
         for (std::size_t j = 0; j < nodes.size(); ++j) addPoint(breaks[i] + h * (k + nodes[j]), h * weights[j]);
     }
     quadraturePoints_ = static_cast<int>(points_.size());
+    const int stride = (quadraturePoints_ + kMostConstrainedNodes - 1) / kMostConstrainedNodes;
+    for (int g = 0; g < quadraturePoints_; ++g) points_[g].constrained = !limits_.empty() && g % stride == 0;
     if (!limits_.empty())
       for (double t : breaks) addPoint(t, 0);  // the knots and both ends are constrained too
     // What SLSQP holds: a dense constraint Jacobian (constraints × variables), copied.
@@ -209,7 +216,10 @@ class Problem {
     return scale;
   }
   bool limited() const { return !limits_.empty(); }
-  int constraints() const { return 2 * static_cast<int>(limits_.size()) * static_cast<int>(points_.size()); }
+  int constraints() const {
+    const auto constrained = std::count_if(points_.begin(), points_.end(), [](const Point& p) { return p.constrained; });
+    return 2 * static_cast<int>(limits_.size()) * static_cast<int>(constrained);
+  }
 
   // J and, with `gradient`, ∂J/∂z; the constraint values c (≤ 0 within the limits) and their
   // gradients (row-major, constraints × variables) when asked for. Cached per z.
@@ -242,11 +252,11 @@ class Problem {
   // Adds the times of the peaks where a limit exceeds its imposed bound; false when there are none.
   bool addViolatedTimes(const std::vector<Peak>& peaks) {
     if (2.0 * static_cast<double>(constraints()) * variables() > 2 * kMaxJacobianEntries) return false;
-    const std::size_t before = points_.size();
+    const int before = constraints();
     for (const Peak& p : peaks)
       if (exceedsImposed(p)) addTime(p.time);
     cached_ = false;
-    return points_.size() > before;
+    return constraints() > before;
   }
   // Whether every peak keeps its imposed bound, to half the margin (SLSQP's iterates are within
   // its tolerance of it), and the limit to the report's tolerance: a round's end that may be the answer.
@@ -451,14 +461,15 @@ class Problem {
 
   // A constrained time, unless one is there already.
   void addTime(double t) {
-    const bool known =
-        std::any_of(points_.begin(), points_.end(), [&](const Point& p) { return std::abs(p.time - t) <= 1e-9 * duration_; });
-    if (!known) addPoint(t, 0);
+    const auto known = std::find_if(points_.begin(), points_.end(), [&](const Point& p) { return std::abs(p.time - t) <= 1e-9 * duration_; });
+    if (known == points_.end()) addPoint(t, 0);
+    else known->constrained = true;
   }
 
+  // A point of the quadrature (weight > 0, constrained as the constructor decides) or a constrained time.
   void addPoint(double t, double weight) {
     const int order = sampler_.derivativeOrder();
-    Point p{t, weight, base_.derivatives(t, order), {}};
+    Point p{t, weight, weight == 0, base_.derivatives(t, order), {}};
     Eigen::MatrixXd basis(order + 1, basis_.rows());
     correction_->basisInto(t, order, basis);
     p.phi = basis * basis_;
@@ -520,13 +531,14 @@ class Problem {
 
     // Constraints: ±value/limit − imposed ≤ 0 for each limit at each constrained time.
     const int limits = static_cast<int>(limits_.size());
-    c_.resize(2 * limits * count);
+    c_.resize(constraints());
     if (withGradient) gradientC_.setZero(c_.size(), n);
     RowMatrix d(dof_, free_);  // one constraint's gradient, in the layout of z
-    for (int g = 0; g < count; ++g)
+    for (int g = 0, constrained = 0; g < count; ++g) {
+      if (!points_[g].constrained) continue;
       for (int e = 0; e < limits; ++e) {
         const LimitEntry& entry = limits_[e];
-        const int row = 2 * (g * limits + e);
+        const int row = 2 * (constrained * limits + e);
         if (heldAt(points_[g], entry)) {  // no move changes it (heldEndViolation reports it): no constraint
           c_(row) = c_(row + 1) = -1;
           continue;
@@ -546,6 +558,8 @@ class Problem {
         gradientC_.row(row) = flat / entry.limit;
         gradientC_.row(row + 1) = -flat / entry.limit;
       }
+      ++constrained;
+    }
     cached_ = true;
     cachedGradient_ = withGradient;
     // A step counts when it meets the imposed bounds (as SLSQP's iterates do, to its tolerance).
@@ -692,6 +706,7 @@ OptimizedMotion optimizeMotion(const engine::Model& model, const Trajectory& bas
   Problem problem(model, base, shape, spec, stop);
   OptimizationReport report;
   report.variables = problem.variables();
+  const int budget = spec.maxEvaluations >= 0 ? spec.maxEvaluations : evaluationsFor(problem.variables());
   try {
     report.objectiveStart = problem.startObjective();
   } catch (const nlopt::forced_stop&) {
@@ -714,11 +729,11 @@ OptimizedMotion optimizeMotion(const engine::Model& model, const Trajectory& bas
     if (withinLimits && J < keptJ) kept = candidate, keptJ = J;
   };
   if (!heldEnds) consider(z, report.objectiveStart, !problem.limited() || Problem::keepsLimits(problem.limitPeaks(z)));
-  if (spec.maxEvaluations > 0 && !heldEnds) {
+  if (budget > 0 && !heldEnds) {
     double tolerance = spec.tolerance;
     lastWithin = false;
     for (int round = 0; round < kExchangeRounds; ++round) {
-      const int remaining = spec.maxEvaluations - problem.evaluations;
+      const int remaining = budget - problem.evaluations;
       const double time = spec.maxSeconds - seconds();
       if (remaining <= 0 || time <= 0) {
         result = remaining <= 0 ? nlopt::MAXEVAL_REACHED : nlopt::MAXTIME_REACHED;
@@ -778,11 +793,11 @@ OptimizedMotion optimizeMotion(const engine::Model& model, const Trajectory& bas
   if (kept.size() > 0) z = kept;
   OptimizedMotion out;
   out.motion = problem.motion(z);
-  report.objectiveEnd = spec.maxEvaluations == 0 ? report.objectiveStart : problem.integral(*out.motion);
+  report.objectiveEnd = budget == 0 ? report.objectiveStart : problem.integral(*out.motion);
   report.evaluations = problem.evaluations;
-  report.iterations = spec.maxEvaluations == 0 ? 0 : problem.iterations;
+  report.iterations = budget == 0 ? 0 : problem.iterations;
   report.limitsMetOnce = !heldEnds && (!problem.limited() || kept.size() > 0);
-  report.status = spec.maxEvaluations == 0 || result == nlopt::MAXEVAL_REACHED ? "iteration_limit"
+  report.status = budget == 0 || result == nlopt::MAXEVAL_REACHED ? "iteration_limit"
                   : result == nlopt::MAXTIME_REACHED                         ? "time_limit"
                   : result == nlopt::FAILURE || stoppedOutside              ? "stalled"
                                                                              : "converged";

@@ -66,13 +66,18 @@ struct PiecewiseShape {
   std::vector<Breakpoint> breakpoints;  // inside the move
 };
 
+// The evaluations a design may take unless it says (max_iterations): 20 per variable, at least
+// 500. SLSQP within limits needed about 19 per variable (the seed's move within its Q limits:
+// 824 evaluations at 8 knots, 1,732 at 16), where 500 left the design infeasible.
+inline int evaluationsFor(int variables) { return variables * 20 > 500 ? variables * 20 : 500; }
+
 struct OptimizationSpec {
   MotionObjective objective;
   int knots = 4;                 // K: evenly spaced inside knots of the correction
   int hold = 2;                  // H: derivatives of the ends held (1 … 4)
   std::vector<double> viaTimes;  // inside times where the move keeps its value (s)
   MotionLimits limits;
-  int maxEvaluations = 500;      // of J and its gradient; 0: J of the given move only
+  int maxEvaluations = -1;       // of J and its gradient; 0: J of the given move only; -1: evaluationsFor(variables)
   double tolerance = 1e-8;       // relative change of J at which the optimizer stops
   double maxSeconds = 60;
 };

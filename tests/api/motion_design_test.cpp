@@ -127,6 +127,19 @@ TEST(MotionDesignRequest, LimitsHoldBetweenTheCheckPoints) {
     }
 }
 
+// More knots, more variables: the default budget grows with them (20 per variable). With 8
+// knots the seed's move within its Q limits took 824 evaluations; at the old fixed 500 no move
+// tried kept the limits (a 422).
+TEST(MotionDesignRequest, TheDefaultBudgetGrowsWithTheKnots) {
+  json request = {{"preset", "negrean2015_gentlest"}};
+  request["trajectory"]["optimize"] = {{"knots", 8}, {"limits", {{"velocity", true}, {"generalized_force", {nullptr, 40, 20, nullptr, nullptr}}}}};
+  const json o = run(request)["optimization"];
+  EXPECT_EQ(o["status"], "converged");
+  EXPECT_GT(o["evaluations"].get<int>(), 500);
+  EXPECT_LE(o["evaluations"].get<int>(), 20 * o["variables"].get<int>());
+  EXPECT_GT(o["reduction_percent"].get<double>(), 9);  // 4 knots: 2.04 %
+}
+
 // The joints' ranges: the seed's move with joint_4 held at 2.0 rad, near its upper limit (2.0944
 // rad). Without "position" the gentlest move swings it past the limit; with it, the move stays in
 // range at ten times denser samples, and the range is the active limit, reported as q and its bound.

@@ -158,9 +158,12 @@ void simulation(benchmark::State& state) {
 
 // Motion design of the seed's move at 1.0 s (its payload included; negrean2015_gentlest): ∫E^(2)
 // by L-BFGS, 5 joints × 6 free control points (a degree-7 correction, 4 knots), to 1e-8
-// relative; `limits`: also within the speed limits and |Q| ≤ 40, 20 N·m on joints 2, 3 (SLSQP).
-void optimize(benchmark::State& state, bool limits) {
+// relative; `limits`: also within the speed limits and |Q| ≤ 40, 20 N·m on joints 2, 3 (SLSQP);
+// `knots` other than the preset's 4 (16: 170 nodes of its quadrature, where the limits are
+// imposed from the start at 64 of them).
+void optimize(benchmark::State& state, bool limits, int knots = 4) {
   json request = {{"preset", "negrean2015_gentlest"}};
+  if (knots != 4) request["trajectory"]["optimize"]["knots"] = knots;
   if (limits)
     request["trajectory"]["optimize"]["limits"] = {{"velocity", true}, {"generalized_force", {nullptr, 40, 20, nullptr, nullptr}}};
   const api::EnergyRequest read = api::readEnergyRequest(request, test::bundledCatalog());
@@ -200,6 +203,7 @@ const bool kRegistered = [] {
   add("BM_Simulation/negrean2015/order2/1s", simulation);
   add("BM_Optimize/energy_2/fanuc_lrmate200ic5h/K4", [](benchmark::State& s) { optimize(s, false); });
   add("BM_Optimize/energy_2/fanuc_lrmate200ic5h/K4/limits", [](benchmark::State& s) { optimize(s, true); });
+  add("BM_Optimize/energy_2/fanuc_lrmate200ic5h/K16/limits", [](benchmark::State& s) { optimize(s, true, 16); });
   return true;
 }();
 
