@@ -135,7 +135,11 @@ SampledTrajectory optimizedTrajectory(const SampledTrajectory& trajectory, const
     if (!r.limitsMetOnce && request.spec.maxEvaluations != 0) {
       const trajectory::LimitValue& w = *r.worstViolation;
       const int digits = trajectory::digitsApart(std::abs(w.value), std::abs(w.limit), 6);
-      const std::string budget = r.status == "iteration_limit" ? " (stopped at max_iterations: more may find one)"
+      const std::string budget = r.status == "iteration_limit"
+                                     ? request.spec.maxEvaluations < 0
+                                           ? " (stopped at the default budget of " + std::to_string(r.budget) +
+                                                 " evaluations: a larger max_iterations, up to 10000, may find one)"
+                                           : " (stopped at max_iterations: more may find one)"
                                  : r.status == "time_limit"    ? " (stopped at the time limit)"
                                                                : "";
       ApiError error(422, "infeasible_limits", ptr + "/limits",

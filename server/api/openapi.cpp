@@ -194,7 +194,7 @@ json schemas() {
                       {"generalized_force", {{"type", "array"}, {"items", {{"type", "number"}, {"nullable", true}}}, {"description", "per joint: |Q| ≤ limit (N·m or N), null for none"}}},
                       {"generalized_force_rate", {{"type", "array"}, {"items", {{"type", "number"}, {"nullable", true}}}, {"description", "per joint: |dQ/dt| ≤ limit, null for none"}}}}}}},
         {"max_iterations", {{"type", "integer"}, {"minimum", 0}, {"maximum", 10000},
-                            {"description", "evaluations of the objective (default: 20 per variable, at least 500); 0: the "
+                            {"description", "evaluations of the objective (default: 20 per variable, 500 to 10000); 0: the "
                                             "objective of the given move, unchanged"}}},
         {"tolerance", {{"type", "number"}, {"minimum", 1e-15}, {"maximum", 0.01}, {"default", 1e-8},
                        {"description", "relative change of the objective at which to stop"}}}}}};

@@ -308,7 +308,11 @@ void readCsvSamples(const CsvTable& table, const json& t, const std::string& ptr
     timeColumn = 0;
   }
   expectTwoRows(table, field);
-  if (const double named = csvTimeUnitOfName(header(timeColumn)); !units.timeGiven && named > 0) units.time = named, units.timeGiven = true;
+  double stated = csvTimeUnitOfName(header(timeColumn));
+  const Eigen::ArrayXd timeCells = table.rows.col(timeColumn).array();
+  if (stated == 1e-9 && csvSplitUnit(header(timeColumn)).unit.empty() && (timeCells != timeCells.round()).any())
+    stated = 0;  // rostopic's %time and header stamps are whole nanoseconds: with fractions, another tool's seconds
+  if (!units.timeGiven && stated > 0) units.time = stated, units.timeGiven = true;
   const Eigen::VectorXd sinceFirst = csvColumnSinceFirst(table, timeColumn, field);  // every value checked finite
   const double first = table.rows(0, timeColumn);
   expectSecondsOrUnit(units, first, ptr);

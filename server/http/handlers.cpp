@@ -148,14 +148,16 @@ Reply listModels(const Context& context) { return jsonReply(api::modelList(conte
 // folders tried are left out and any other absolute path (file:// or not) keeps its file name.
 std::string withoutServerPaths(const std::string& message) {
   std::string text = message;
-  if (const auto tried = text.find("; tried /"); tried != std::string::npos)
+  if (const auto tried = text.find("; tried "); tried != std::string::npos && text.compare(tried + 8, 7, "nothing") != 0)
     text = text.substr(0, tried) + " in the folders this server was given";
   std::string out;
   out.reserve(text.size());
   const auto ends = [](char c) { return std::isspace(static_cast<unsigned char>(c)) || std::strchr(",;\"')", c) != nullptr; };
   for (std::size_t i = 0; i < text.size();) {
     const bool starts = i == 0 || std::isspace(static_cast<unsigned char>(text[i - 1])) || std::strchr("(\"'", text[i - 1]) != nullptr;
-    const std::size_t path = text.compare(i, 8, "file:///") == 0 ? i + 7 : i;
+    const std::size_t path = text.compare(i, 8, "file:///") == 0             ? i + 7
+                             : text.compare(i, 17, "file://localhost/") == 0 ? i + 16
+                                                                             : i;
     if (!starts || text[path] != '/') {
       out += text[i++];
       continue;

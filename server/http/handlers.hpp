@@ -65,6 +65,10 @@ Reply health();
 Reply listModels(const Context& context);
 // GET /api/v1/models/{id}: api::modelDocument (404 unknown_model).
 Reply getModel(const Context& context, const std::string& id);
+
+// A message about a robot's meshes as a client reads it: without the folders the server looked in
+// ("; tried …" and the notes after it) and with only the file name of any other absolute path.
+std::string withoutServerPaths(const std::string& message);
 // GET /api/v1/models/{id}/meshes/{name}: model/gltf-binary with ETag and Cache-Control;
 // 304 (no body) when `ifNoneMatch` (the If-None-Match header, "" if absent) matches.
 Reply getMesh(const Context& context, const std::string& id, const std::string& name, const std::string& ifNoneMatch);

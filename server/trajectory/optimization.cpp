@@ -22,9 +22,9 @@ constexpr double kLimitMargin = 1e-6;  // limits imposed at (1 − margin)·limi
 constexpr double kFeasibility = 1e-6;  // a limit counts as met up to (1 + this)·limit
 constexpr double kActive = 1e-4;       // a limit counts as active from (1 − this)·limit
 constexpr int kCheckPointsPerInterval = 32;
-// The quadrature nodes where the limits are imposed from the start, at most (every k-th of them;
-// the knots and ends as well): SLSQP's work grows with constraints × variables², and the peaks
-// between them are added round by round. A move of many knots (32: 330 nodes) took a minute.
+// The quadrature nodes where the limits are imposed from the start, at most (spread evenly over
+// them; the knots and ends as well): SLSQP's work grows with constraints × variables², and the
+// peaks between them are added round by round. A move of 32 knots (363 nodes) took a minute.
 constexpr int kMostConstrainedNodes = 64;
 constexpr int kLeastCheckPoints = 256;  // over the move, however few its knot intervals
 // A grid maximum is refined when it, or the parabola through it and its neighbours, comes
@@ -187,8 +187,9 @@ class Problem {
         for (std::size_t j = 0; j < nodes.size(); ++j) addPoint(breaks[i] + h * (k + nodes[j]), h * weights[j]);
     }
     quadraturePoints_ = static_cast<int>(points_.size());
-    const int stride = (quadraturePoints_ + kMostConstrainedNodes - 1) / kMostConstrainedNodes;
-    for (int g = 0; g < quadraturePoints_; ++g) points_[g].constrained = !limits_.empty() && g % stride == 0;
+    if (!limits_.empty())
+      for (int k = 0, chosen = std::min(quadraturePoints_, kMostConstrainedNodes); k < chosen; ++k)
+        points_[static_cast<std::size_t>(k) * quadraturePoints_ / chosen].constrained = true;
     if (!limits_.empty())
       for (double t : breaks) addPoint(t, 0);  // the knots and both ends are constrained too
     // What SLSQP holds: a dense constraint Jacobian (constraints × variables), copied.
@@ -252,11 +253,13 @@ class Problem {
   // Adds the times of the peaks where a limit exceeds its imposed bound; false when there are none.
   bool addViolatedTimes(const std::vector<Peak>& peaks) {
     if (2.0 * static_cast<double>(constraints()) * variables() > 2 * kMaxJacobianEntries) return false;
-    const int before = constraints();
-    for (const Peak& p : peaks)
-      if (exceedsImposed(p)) addTime(p.time);
+    const int before = constraints(), perTime = 2 * static_cast<int>(limits_.size());
+    for (const Peak& p : peaks)  // within the budget of constraint gradients
+      if (exceedsImposed(p) && static_cast<double>(constraints() + perTime) * variables() <= kMaxJacobianEntries) addTime(p.time);
     cached_ = false;
-    return constraints() > before;
+    if (constraints() == before) return false;
+    lowestJ_ = std::numeric_limits<double>::infinity();  // steps count anew against the limits now imposed
+    return true;
   }
   // Whether every peak keeps its imposed bound, to half the margin (SLSQP's iterates are within
   // its tolerance of it), and the limit to the report's tolerance: a round's end that may be the answer.
@@ -707,6 +710,7 @@ OptimizedMotion optimizeMotion(const engine::Model& model, const Trajectory& bas
   OptimizationReport report;
   report.variables = problem.variables();
   const int budget = spec.maxEvaluations >= 0 ? spec.maxEvaluations : evaluationsFor(problem.variables());
+  report.budget = budget;
   try {
     report.objectiveStart = problem.startObjective();
   } catch (const nlopt::forced_stop&) {

@@ -66,10 +66,10 @@ struct PiecewiseShape {
   std::vector<Breakpoint> breakpoints;  // inside the move
 };
 
-// The evaluations a design may take unless it says (max_iterations): 20 per variable, at least
-// 500. SLSQP within limits needed about 19 per variable (the seed's move within its Q limits:
-// 824 evaluations at 8 knots, 1,732 at 16), where 500 left the design infeasible.
-inline int evaluationsFor(int variables) { return variables * 20 > 500 ? variables * 20 : 500; }
+// The evaluations a design may take unless it says (max_iterations): 20 per variable, 500 to
+// 10,000. SLSQP within limits needed about 19 per variable (the seed's move within its Q limits:
+// 939 evaluations at 8 knots, 1,709 at 16), where 500 left the design infeasible.
+inline int evaluationsFor(int variables) { return variables * 20 < 500 ? 500 : variables * 20 > 10'000 ? 10'000 : variables * 20; }
 
 struct OptimizationSpec {
   MotionObjective objective;
@@ -93,6 +93,7 @@ struct OptimizationReport {
   double objectiveStart = 0, objectiveEnd = 0;
   int iterations = 0;   // evaluations that lowered J while within the limits (steps taken)
   int evaluations = 0;  // of J (with or without its gradient)
+  int budget = 0;       // the evaluations it was allowed (max_iterations, or evaluationsFor)
   int variables = 0;    // dof × free control points per joint
   double seconds = 0;
   // "converged" (J changed by less than the tolerance), "iteration_limit", "time_limit",

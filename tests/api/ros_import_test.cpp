@@ -762,9 +762,13 @@ TEST(CsvRequest, NamesThatLookLikeOthersAreReadAsTheyAre) {
   const json fromStamps = run(request({{"type", "samples"}, {"csv", stamps}, {"smoothing", 0.0}, {"at", {0.5}}}, {"q"}));
   EXPECT_NEAR(fromStamps["q"][0][1].get<double>(), 0.4, 1e-12);
   EXPECT_EQ(fromStamps["fit"]["time_offset"], 1.7e9);
-  // "time_m" is no time in seconds: the first column, "time", is
-  const std::string minutes = "time,joint_2,time_m\n" + jointTwoRows([](double x) {
-    return json(x).dump() + "," + json(0.2 + 0.4 * x).dump() + "," + json(x / 60).dump(); });
+  // the same name over seconds with fractions (another tool's export): seconds
+  std::string inSeconds = "field.header.stamp,joint_2\n";
+  for (int i = 0; i < 20; ++i) inSeconds += json(1700000000.0 + 0.05 * i).dump() + "," + json(0.2 + 0.4 * 0.05 * i).dump() + "\n";
+  EXPECT_NEAR(run(request({{"type", "samples"}, {"csv", inSeconds}, {"smoothing", 0.0}, {"at", {0.5}}}, {"q"}))["q"][0][1].get<double>(), 0.4, 1e-6);
+  // "time_m" is no time in seconds (it was taken, as the first of two "time"s): "time" is
+  const std::string minutes = "time_m,joint_2,time\n" + jointTwoRows([](double x) {
+    return json(x / 60).dump() + "," + json(0.2 + 0.4 * x).dump() + "," + json(x).dump(); });
   EXPECT_NEAR(run(request({{"type", "samples"}, {"csv", minutes}, {"smoothing", 0.0}, {"at", {0.5}}}, {"q"}))["q"][0][1].get<double>(), 0.4, 1e-12);
 }
 

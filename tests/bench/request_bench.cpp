@@ -159,7 +159,7 @@ void simulation(benchmark::State& state) {
 // Motion design of the seed's move at 1.0 s (its payload included; negrean2015_gentlest): ∫E^(2)
 // by L-BFGS, 5 joints × 6 free control points (a degree-7 correction, 4 knots), to 1e-8
 // relative; `limits`: also within the speed limits and |Q| ≤ 40, 20 N·m on joints 2, 3 (SLSQP);
-// `knots` other than the preset's 4 (16: 170 nodes of its quadrature, where the limits are
+// `knots` other than the preset's 4 (16: 187 nodes of its quadrature, where the limits are
 // imposed from the start at 64 of them).
 void optimize(benchmark::State& state, bool limits, int knots = 4) {
   json request = {{"preset", "negrean2015_gentlest"}};

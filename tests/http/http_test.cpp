@@ -751,6 +751,20 @@ std::string urdfWithMesh(const std::string& uri) {
 <limit lower="-3" upper="3" effort="1" velocity="1"/></joint></robot>)";
 }
 
+// What the server's mesh messages say over HTTP: the URI, not where the server looked (its
+// folders as given, relative or not, and the notes about them), nor other absolute paths.
+TEST(HttpEndpoints, MeshMessagesLeaveOutTheServersFolders) {
+  EXPECT_EQ(http::withoutServerPaths("link 'arm': mesh URI package://nopkg/m.stl: no such file; tried ws/src/nopkg/m.stl, /opt/ws/nopkg/m.stl; "
+                                     "no folder above /home/me/robot holds package nopkg"),
+            "link 'arm': mesh URI package://nopkg/m.stl: no such file in the folders this server was given");
+  EXPECT_EQ(http::withoutServerPaths("mesh URI m.stl: no such file; tried nothing (relative URI and no URDF directory)"),
+            "mesh URI m.stl: no such file; tried nothing (relative URI and no URDF directory)");
+  EXPECT_EQ(http::withoutServerPaths("cannot read file:///srv/robots/arm.dae: bad header"), "cannot read file://…/arm.dae: bad header");
+  EXPECT_EQ(http::withoutServerPaths("cannot read file://localhost/srv/arm.dae"), "cannot read file://localhost…/arm.dae");
+  EXPECT_EQ(http::withoutServerPaths("\"/srv/a/b.stl\" (binary STL) is empty"), "\"…/b.stl\" (binary STL) is empty");
+  EXPECT_EQ(http::withoutServerPaths("speed 2 m/s at /"), "speed 2 m/s at /");
+}
+
 // A mesh URI of 40 kB (its message is the client's own text): the picture, its header within
 // its budget, and the server still answering.
 TEST(HttpEndpoints, ALongMeshUriIsNamedWithinTheHeadersBudget) {

@@ -53,7 +53,7 @@ const editor = new Editor({
 const optimizer = new OptimizePanel({ onChange: () => ($('preset-select').value = '') });
 const recording = new RecordingPanel({
   onAnalyse: (trajectory) => analyseRecording(trajectory),
-  otherBytes: () => (state.dropped?.id === state.modelId ? JSON.stringify(state.dropped.urdf).length : 0),
+  otherBytes: () => (state.dropped?.id === state.modelId ? new TextEncoder().encode(JSON.stringify(state.dropped.urdf)).length : 0),
   model: () => state.model,
   matching: (names) => modelsWithJoints(names),
   onUseModel: (id) => useModel(id),

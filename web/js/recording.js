@@ -674,7 +674,7 @@ export class RecordingPanel {
     const t = this.topic;
     if (!t || !this.messages?.length) return null;
     if (t.kind === 'joint_state') {
-      const maxBytes = MAX_BODY_BYTES - this.otherBytes();
+      const maxBytes = Math.max(MAX_BODY_BYTES - this.otherBytes(), 64 * 1024); // a URDF near the limit: the server names it
       const { trajectory, notes, duration } = jointStatesRequest(this.messages, { joints: this.modelJoints(), maxBytes });
       return { trajectory, notes, topic: t.topic, kind: t.kind, label: `${t.topic} · ${plural(trajectory.joint_states.length, 'JointState')} · ${fmt(duration, 4)} s` };
     }
