@@ -18,7 +18,7 @@ struct CsvTable {
 };
 
 // Reads `text`: decimal numbers separated by commas (or semicolons, tabs, or runs of spaces: the
-// file's first line decides; cells may be in double quotes, RFC 4180's, and hold the separator
+// file's first line decides, and a file of tabs that only align is read as of spaces; cells may be in double quotes, RFC 4180's, and hold the separator
 // there), `columns` on every line (`meaning` says what they are, for the message:
 // "time, then one per joint"; ≤ 0: a logger's file, as many as the first data line has, empty
 // cells, and cells of text (a frame_id, a joint's name), read as NaN — csvFiniteColumn checks

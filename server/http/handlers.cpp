@@ -143,9 +143,8 @@ Reply health() { return jsonReply({{"status", "ok"}, {"version", version()}}); }
 
 Reply listModels(const Context& context) { return jsonReply(api::modelList(context.catalog)); }
 
-// A message about a robot's meshes as a client reads it: where the server looked is its own
-// layout (a request's own URDF gets "no such file in the packages this server serves"), so the
-// folders tried are left out and any other absolute path (file:// or not) keeps its file name.
+// (Where the server looked is its own layout: a request's own URDF gets "no such file in the
+// packages this server serves".)
 std::string withoutServerPaths(const std::string& message) {
   std::string text = message;
   if (const auto tried = text.find("; tried "); tried != std::string::npos && text.compare(tried + 8, 7, "nothing") != 0)

@@ -235,21 +235,11 @@ TEST(MotionDesignRequest, AHeldEndJustOverALimitIs422) {
   // apart, where at 6 both read 14.2975.
   json closer = r;
   closer["trajectory"]["optimize"]["limits"]["generalized_force"][0] = 14.2975;
-  try {
-    run(closer);
-    FAIL() << "no error";
-  } catch (const api::ApiError& e) {
-    EXPECT_NE(std::string(e.what()).find("reaches -14.29754 at t = 0 s against a limit of 14.2975"), std::string::npos) << e.what();
-  }
+  EXPECT_TRUE(test::refusedAt([&] { run(closer); }, "/trajectory/optimize/limits", "reaches -14.29754 at t = 0 s against a limit of 14.2975"));
   // the same below a lower bound: joint_2 starts 2.4e-6 rad under its −1.0472 rad
   json below = seedMove({{"limits", {{"position", true}}}});
   below["trajectory"]["start"][1] = -1.0472024;
-  try {
-    run(below);
-    FAIL() << "no error";
-  } catch (const api::ApiError& e) {
-    EXPECT_NE(std::string(e.what()).find("reaches -1.047202 at t = 0 s against a limit of -1.0472"), std::string::npos) << e.what();
-  }
+  EXPECT_TRUE(test::refusedAt([&] { run(below); }, "/trajectory/optimize/limits", "reaches -1.047202 at t = 0 s against a limit of -1.0472"));
 }
 
 // Out of evaluations before any move kept the limits (the given one breaks them): a 422 that

@@ -465,14 +465,10 @@ TEST(JointTrajectoryRequest, WhatTheAnalysisLeavesOutIsAWarning) {
   EXPECT_NE(warningOf(robot(base), "multi_dof_ignored"), nullptr);
   EXPECT_EQ(warningOf(robot({{"joint_names", json::array()}, {"points", json::array()}}), "multi_dof_ignored"), nullptr);
   EXPECT_EQ(warningOf(robot({{"joint_names", {"base"}}, {"points", json::array()}}), "multi_dof_ignored"), nullptr);  // no motion
-  try {  // a mobile base's plan alone: said so, not "expected 1..N points"
-    run(request({{"type", "joint_trajectory"}, {"message", {{"joint_trajectory", {{"joint_names", json::array()}, {"points", json::array()}}},
-                                                            {"multi_dof_joint_trajectory", base}}}}));
-    FAIL() << "no error";
-  } catch (const api::ApiError& e) {
-    EXPECT_EQ(e.field, "/trajectory/message/joint_trajectory/points");
-    EXPECT_NE(std::string(e.what()).find("moves only multi-DOF joints"), std::string::npos) << e.what();
-  }
+  // a mobile base's plan alone: said so, not "expected 1..N points"
+  const json baseOnly = {{"joint_trajectory", {{"joint_names", json::array()}, {"points", json::array()}}}, {"multi_dof_joint_trajectory", base}};
+  EXPECT_TRUE(test::refusedAt([&] { run(request({{"type", "joint_trajectory"}, {"message", baseOnly}})); },
+                              "/trajectory/message/joint_trajectory/points", "moves only multi-DOF joints"));
 }
 
 // A sample at a point's time meets the segment after it, as the controller's [t0, t1) does; the
@@ -658,13 +654,8 @@ TEST(CsvRequest, TheTimeColumnIsFoundByItsNameWhereverItStands) {
   EXPECT_EQ(fromPlot["fit"]["time_offset"], 100.0);
   // no column named as the time, and the first is a joint's: refused, not read as the time
   const std::string noTime = "joint_2,joint_1,elapsed\n" + jointTwoRows([](double t) { return json(0.1 + 0.5 * t).dump() + ",0.2," + json(t).dump(); });
-  try {
-    run(request({{"type", "samples"}, {"csv", noTime}}));
-    FAIL() << "no error";
-  } catch (const api::ApiError& e) {
-    EXPECT_EQ(e.field, "/trajectory/csv");
-    EXPECT_NE(std::string(e.what()).find("no column is the time: the first, \"joint_2\", is joint_2's"), std::string::npos) << e.what();
-  }
+  EXPECT_TRUE(test::refusedAt([&] { run(request({{"type", "samples"}, {"csv", noTime}})); }, "/trajectory/csv",
+                              "no column is the time: the first, \"joint_2\", is joint_2's"));
 }
 
 // A CSV of time then one column per joint, named otherwise ("q1 …") or not at all, is read as a
@@ -799,13 +790,8 @@ TEST(CsvRequest, AColumnNamedTwiceAndHexadecimalCellsAreRefused) {
     twice += std::to_string(i) + ",0.1,0.2,0.3\n";
     hex += std::to_string(i) + "," + (i == 3 ? "0x10" : "0.1") + "\n";
   }
-  try {
-    run(request({{"type", "samples"}, {"csv", twice}}));
-    FAIL() << "no error";
-  } catch (const api::ApiError& e) {
-    EXPECT_EQ(e.field, "/trajectory/csv");
-    EXPECT_NE(std::string(e.what()).find("names \"joint_1\" twice (columns 2 and 4)"), std::string::npos) << e.what();
-  }
+  EXPECT_TRUE(test::refusedAt([&] { run(request({{"type", "samples"}, {"csv", twice}})); }, "/trajectory/csv",
+                              "names \"joint_1\" twice (columns 2 and 4)"));
   try {  // strtod reads 0x10 as 16: not a logger's number
     run(request({{"type", "samples"}, {"csv", hex}}));
     FAIL() << "no error";
@@ -836,13 +822,8 @@ TEST(JointTrajectoryRequest, SecondsGivenTwiceAndYamlsNanAreRefusedByTheirField)
   const std::string yaml = "joint_names: [joint_2]\npoints:\n"
                            "- positions: [0.0]\n  time_from_start: {sec: 0, nanosec: 0}\n"
                            "- positions: [.nan]\n  time_from_start: {sec: 1, nanosec: 0}\n";
-  try {
-    run(request({{"type", "joint_trajectory"}, {"yaml", yaml}}));
-    FAIL() << "no error";
-  } catch (const api::ApiError& e) {
-    EXPECT_EQ(e.field, "/trajectory/yaml/points/1/positions/0");
-    EXPECT_NE(std::string(e.what()).find("finite"), std::string::npos) << e.what();
-  }
+  EXPECT_TRUE(test::refusedAt([&] { run(request({{"type", "joint_trajectory"}, {"yaml", yaml}})); }, "/trajectory/yaml/points/1/positions/0",
+                              "finite"));
 }
 
 // A gripper's joint the model does not have may be NaN (ros2_control's mock hardware publishes
@@ -863,13 +844,8 @@ TEST(JointStateRequest, ANanOfAJointLeftOutIsNotRead) {
     EXPECT_EQ(warningsOf(response, "joint_ignored").size(), 1u);
   }
   messages[3]["position"] = {nullptr, 0.0};
-  try {
-    run(request({{"type", "samples"}, {"joint_states", messages}}));
-    FAIL() << "no error";
-  } catch (const api::ApiError& e) {
-    EXPECT_EQ(e.field, "/trajectory/joint_states/3/position/0");
-    EXPECT_NE(std::string(e.what()).find("null, where a joint of the model needs a number (a NaN in the recording"), std::string::npos) << e.what();
-  }
+  EXPECT_TRUE(test::refusedAt([&] { run(request({{"type", "samples"}, {"joint_states", messages}})); }, "/trajectory/joint_states/3/position/0",
+                              "null, where a joint of the model needs a number (a NaN in the recording"));
 }
 
 // `ros2 topic echo` cuts arrays at 128 items and writes '...' after them: named, with the flag
@@ -878,14 +854,8 @@ TEST(YamlRequest, AnEchoCutShortIsNamedAndATimeWithoutSecondsIsItsNanoseconds) {
   std::string cut = "joint_names: [joint_2]\npoints:\n";
   for (int i = 0; i < 128; ++i) cut += "- positions: [" + json(0.001 * i).dump() + "]\n  time_from_start: {sec: " + std::to_string(i) + "}\n";
   cut += "- '...'\n";
-  try {
-    run(request({{"type", "joint_trajectory"}, {"yaml", cut}}));
-    FAIL() << "no error";
-  } catch (const api::ApiError& e) {
-    EXPECT_EQ(e.field, "/trajectory/yaml");
-    EXPECT_NE(std::string(e.what()).find("after 128 items: ros2 topic echo cut it short; echo the messages again with --full-length"),
-              std::string::npos) << e.what();
-  }
+  EXPECT_TRUE(test::refusedAt([&] { run(request({{"type", "joint_trajectory"}, {"yaml", cut}})); }, "/trajectory/yaml",
+                              "after 128 items: ros2 topic echo cut it short; echo the messages again with --full-length"));
   const std::string pub = "joint_names: [joint_2]\npoints:\n- positions: [0.0]\n  time_from_start: {}\n"
                           "- positions: [0.2]\n  time_from_start: {nanosec: 400000000}\n";
   const json response = run(request({{"type", "joint_trajectory"}, {"yaml", pub}}, {"q"}));
